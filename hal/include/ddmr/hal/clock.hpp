@@ -1,0 +1,25 @@
+// ddmr/hal/clock.hpp — time for the cycle.
+//
+// The cycle never reads the operating system's clock itself. A Clock gives it "now" and lets
+// the executive wait until the next period. Two implementations exist:
+//   - a lock-step clock for simulation (time advances by exactly one period per wait, as fast
+//     as the machine runs; deterministic),
+//   - a real-time clock (tools/: CLOCK_MONOTONIC, clock_nanosleep with TIMER_ABSTIME).
+// Both calls are on the hot path: noexcept, no allocation.
+#pragma once
+
+#include <cstdint>
+
+namespace ddmr::hal {
+
+class Clock {
+public:
+    virtual ~Clock() = default;
+    // [ns] monotonic time.
+    virtual std::int64_t now_ns() noexcept = 0;
+    // Block until `deadline_ns` (absolute, same time base as now_ns()). Returns now_ns()
+    // after waking; a deadline in the past returns at once.
+    virtual std::int64_t wait_until(std::int64_t deadline_ns) noexcept = 0;
+};
+
+}  // namespace ddmr::hal
