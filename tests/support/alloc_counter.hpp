@@ -1,0 +1,22 @@
+// tests/support/alloc_counter.hpp — counts every heap allocation in the process.
+//
+// Link `ddmr_alloc_counter` into a test (or benchmark) binary and every malloc / calloc /
+// realloc / aligned allocation (and so every operator new, which goes through malloc) is
+// counted, per thread and in total. Normal builds interpose the C allocator and forward to
+// glibc; sanitizer builds use the sanitizer's malloc hooks instead (the sanitizer owns malloc).
+// Used to prove the cycle's contract: after initialisation, zero allocations per cycle.
+#pragma once
+
+#include <cstdint>
+
+namespace ddmr::test {
+
+// Allocations made by the calling thread since it started.
+std::uint64_t allocations_this_thread() noexcept;
+// Allocations made by all threads.
+std::uint64_t allocations_total() noexcept;
+// True when the counter is linked in and hooked (a sanity check a test must assert first,
+// so that a zero count can never come from a counter that is not counting).
+bool alloc_counter_active() noexcept;
+
+}  // namespace ddmr::test
