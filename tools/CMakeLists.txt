@@ -1,0 +1,8 @@
+# Validating YAML reader (start-up only).
+add_library(ddmr_yaml STATIC src/yaml_reader.cpp)
+target_include_directories(ddmr_yaml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ddmr_yaml PUBLIC yaml-cpp)
+
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app.cmake)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/app.cmake)
+endif()
