@@ -1,0 +1,172 @@
+// ddmr/cia402/driver.hpp — the two wheel drives as CANopen CiA 402 nodes on one CAN bus.
+//
+// Cia402WheelDrives implements hal::WheelDrives on a can::CanBus it is handed (protocol !=
+// transport: it never opens a socket). Construction does no I/O and cannot fail; start() does
+// the whole bring-up and returns the first failure as text; read()/write() are the cycle.
+//
+// Start-up (start(); bounded: every step has a timeout from the configuration):
+//   1. NMT reset communication to each node (000#82nn) and wait for its boot-up (7nn#00)
+//      — or, with startup_nmt = pre_operational, NMT 000#80nn and an SDO upload of 0x1000:00.
+//   2. Per node over SDO (expedited, with retries): modes of operation 0x6060 = 10 (CST) or 4
+//      (profile torque); each TPDO: COB-ID disabled (bit 31), transmission type (1 = every
+//      SYNC in CST; 255 = event in profile torque, plus inhibit time / event timer if
+//      configured), mapping count 0, entries, count, COB-ID enabled; unused TPDOs disabled;
+//      RPDO likewise; heartbeat producer 0x1017; rated torque 0x6076 read when it is needed
+//      and not configured; target torque 0x6071 = 0 (so enabling cannot apply a stale torque).
+//   3. NMT start (000#01nn).
+//   4. CiA 402 state machine over SDO (write 0x6040, read 0x6041): shutdown 0x0006 → switch on
+//      0x0007 → enable operation 0x000F, until Operation Enabled; a drive found in Fault gets
+//      0x0000, a rising edge 0x0080, and then the normal walk; a drive that stays in Fault
+//      fails start().
+//   A failure message names the node, the wheel(s), the step and the abort code, e.g.
+//     node 2 (left wheel): SDO download 0x6060:00 = 10 aborted: 0x06090030 value range of parameter exceeded
+//
+// Cycle (read() then write(), every period; noexcept, no allocation, no lock, bounded):
+//   read(): drains at most kMaxRxPerRead frames; decodes TPDOs (by the same mapping tables that
+//     configured them), heartbeats (consumer: timeout or a state other than operational →
+//     fault), EMCY (any code except 0x0000 → fault, code kept). A frame with an unknown id, a
+//     wrong DLC or an impossible value is counted in LinkStatus::rx_ignored and never used.
+//     Positions (int32 counts) are unwrapped into int64 (0x7FFFFFF0 → 0x80000010 is +32 counts).
+//     Faults are latched until the next start().
+//   write(): per node one RPDO (controlword 0x000F + target torque per wheel in the drive's
+//     unit, clamped to ±max_torque_nm and to int16), then in CST one SYNC (080#). A NaN
+//     command or any latched fault commands 0 to both wheels.
+//   stop(): RPDO with torque 0, RPDO with the stop controlword (quick stop 0x0002 / disable
+//     operation 0x0007 / disable voltage 0x0000), stop_settle_ms, then NMT pre-operational or
+//     stop (or nothing) per node.
+//
+// Clock hook: `now_ns` returns monotonic time [ns]; it is used only by start() and stop() to
+// bound their waits (read()/write() use the cycle's now_ns argument). `sleep_ns` (optional)
+// is called by start()/stop() while waiting for a frame, to give the CPU away (e.g. a
+// clock_nanosleep wrapper; a test passes one that advances its fake clock). Without it, the
+// waits busy-poll the bus. Both are plain function pointers so the driver holds no std::function.
+//
+// Feedback fields (hal::WheelFeedback): status = the wheel's last statusword; error =
+//   (fault cause bits << 24) | (EMCY error register << 16) | EMCY error code, 0 = no fault;
+//   age_ns = now_ns − the read() in which the newest position/velocity arrived.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "ddmr/can/bus.hpp"
+#include "ddmr/cia402/config.hpp"
+#include "ddmr/cia402/layout.hpp"
+#include "ddmr/cia402/protocol.hpp"
+#include "ddmr/cia402/sdo_client.hpp"
+#include "ddmr/hal/wheel_drives.hpp"
+
+namespace ddmr::cia402 {
+
+// Fault causes, the top byte of WheelFeedback::error.
+enum FaultCause : std::uint32_t {
+    kFaultEmcy = 1u << 0,               // EMCY with a non-zero error code
+    kFaultHeartbeatTimeout = 1u << 1,   // no heartbeat for heartbeat_timeout_ms
+    kFaultNmtState = 1u << 2,           // heartbeat reports a state other than operational
+    kFaultDriveFault = 1u << 3,         // statusword Fault / Fault reaction active
+    kFaultNotEnabled = 1u << 4,         // statusword left Operation Enabled
+    kFaultFeedbackTimeout = 1u << 5,    // no TPDO for feedback_timeout_ms
+};
+
+// Bus load [bits/s] of this configuration's cyclic traffic at `loop_rate_hz`, with worst-case
+// stuffed frame lengths (can::worst_case_frame_bits): per cycle every RPDO and (CST) one SYNC;
+// the TPDOs (CST: every cycle; profile torque: at most every inhibit time, else assumed once
+// per cycle, or the event timer if that is faster); heartbeats at 1000/heartbeat_producer_ms
+// per node. Pure; O(1).
+double cia402_bus_load_bits_per_s(const Cia402Config& cfg, double loop_rate_hz) noexcept;
+
+class Cia402WheelDrives final : public hal::WheelDrives {
+public:
+    static constexpr int kMaxRxPerRead = 64;  // frames drained per read() at most
+
+    using NowFn = std::int64_t (*)();
+    using SleepFn = void (*)(std::int64_t ns);
+
+    // No I/O. `cfg` is copied and validated in start(). `bus` must outlive the driver.
+    Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, NowFn now_ns, SleepFn sleep_ns = nullptr) noexcept;
+
+    hal::StartResult start() override;
+    hal::LinkStatus read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept override;
+    void write(std::int64_t now_ns, const hal::TorqueCommand& cmd) noexcept override;
+    void stop() noexcept override;
+
+    // --- inspection (tests, diagnostics; any time) ---
+    bool started() const noexcept { return started_; }
+    const Layout& layout() const noexcept { return layout_; }
+    double rated_torque_nm(int wheel) const noexcept { return rated_torque_nm_[wheel]; }
+    std::uint32_t fault_causes(int wheel) const noexcept { return wheel_[wheel].fault_causes; }
+    std::uint32_t rx_ignored() const noexcept { return rx_ignored_; }
+
+private:
+    struct WheelState {
+        bool have_position = false;
+        bool have_velocity = false;
+        bool have_torque = false;
+        bool have_statusword = false;
+        std::int32_t last_position_raw = 0;
+        std::int64_t position_counts = 0;  // unwrapped
+        std::int32_t velocity_raw = 0;
+        std::int16_t torque_raw = 0;
+        std::uint16_t statusword = 0;
+        std::int64_t sample_ns = 0;
+        std::uint32_t sequence = 0;
+        std::uint32_t fault_causes = 0;
+        std::uint16_t emcy_code = 0;
+        std::uint8_t emcy_register = 0;
+    };
+    struct NodeState {
+        bool baseline_set = false;  // supervision timers start at the first read() after start()
+        std::int64_t last_heartbeat_ns = 0;
+        bool tpdo_seen = false;
+        std::int64_t last_tpdo_ns = 0;
+        std::uint16_t startup_emcy_code = 0;  // last EMCY seen during start(), for messages
+        std::uint8_t startup_emcy_register = 0;
+        bool booted = false;
+    };
+
+    // start() helpers; each returns false after writing the failure into result_.
+    bool boot_nodes();
+    bool configure_node(int n);
+    bool configure_pdo(int n, bool tx, int i, const PdoMap& map);
+    bool enable_axis(int n, int wheel);
+    bool sdo_download(int n, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
+    bool sdo_upload(int n, std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t& value);
+    bool read_statusword(int n, int wheel, std::uint16_t& sw);
+    void send_startup(const can::CanFrame& f);
+    void pump_startup() noexcept;  // drain frames while waiting: SDO → client, boot-up/heartbeat/EMCY noted
+    void idle() noexcept;
+    void fail(int n, const char* fmt, ...) noexcept;
+    ObjectAddress address(int wheel, std::uint16_t base, std::uint16_t shared_flag) const noexcept;
+    const char* node_label(int n) const noexcept;
+
+    // cycle helpers
+    void handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;
+    void supervise(std::int64_t now_ns) noexcept;
+    void latch_node_fault(int n, std::uint32_t cause) noexcept;
+    std::int16_t torque_to_raw(int wheel, double torque_nm) const noexcept;
+    void send_rpdos(std::uint16_t controlword, const std::int16_t raw[kChannels]) noexcept;
+    bool any_fault() const noexcept;
+
+    Cia402Config cfg_;
+    can::CanBus& bus_;
+    NowFn now_fn_;
+    SleepFn sleep_fn_;
+
+    Layout layout_{};
+    NodeState node_state_[kMaxNodes]{};
+    WheelState wheel_[kChannels]{};
+    double rated_torque_nm_[kChannels] = {0.0, 0.0};
+    // precomputed conversions per wheel (direction and gear ratio included)
+    double rad_per_count_[kChannels] = {0.0, 0.0};
+    double rad_s_per_velocity_unit_[kChannels] = {0.0, 0.0};
+    double nm_per_torque_unit_[kChannels] = {0.0, 0.0};   // torque actual → wheel Nm
+    double torque_unit_per_nm_[kChannels] = {0.0, 0.0};   // wheel Nm → target torque unit
+
+    SdoClient sdo_;
+    hal::StartResult result_{};
+    bool started_ = false;
+    std::uint32_t rx_ignored_ = 0;
+    std::uint32_t tx_dropped_ = 0;
+};
+
+}  // namespace ddmr::cia402
