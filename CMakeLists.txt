@@ -30,6 +30,10 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
+# Test support that the executable can link too (allocation counter).
+add_library(ddmr_alloc_counter STATIC tests/support/alloc_counter.cpp)
+target_include_directories(ddmr_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
+
 add_subdirectory(hal)
 add_subdirectory(firmware)
 add_subdirectory(sim)

@@ -1,7 +1,6 @@
 include(GoogleTest)
 
-add_library(ddmr_alloc_counter STATIC support/alloc_counter.cpp)
-target_include_directories(ddmr_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# ddmr_alloc_counter is defined at the top level (the executable links it too).
 
 # Per-area test folders; each has its own CMakeLists.txt.
 foreach(sub core sim tools socketcan odrive cia402 canbackend hil)

@@ -53,19 +53,22 @@ void YamlMap::fail(const std::string& key, const std::string& what) const {
 
 bool YamlMap::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
-const YAML::Node* YamlMap::find(const std::string& key) {
+bool YamlMap::find(const std::string& key, YAML::Node& out) {
     used_.insert(key);
-    if (!node_.IsMap()) return nullptr;
-    // yaml-cpp's operator[] on a const node does not insert.
+    if (!node_.IsMap()) return false;
     for (auto it = node_.begin(); it != node_.end(); ++it) {
-        if (it->first.IsScalar() && it->first.Scalar() == key) return &it->second;
+        if (it->first.IsScalar() && it->first.Scalar() == key) {
+            out = it->second;  // a handle to the same node
+            return true;
+        }
     }
-    return nullptr;
+    return false;
 }
 
 double YamlMap::number(const std::string& key, double def, Range r) {
-    const YAML::Node* n = find(key);
-    if (n == nullptr) return def;
+    YAML::Node nn;
+    if (!find(key, nn)) return def;
+    const YAML::Node* n = &nn;
     if (!n->IsScalar()) fail(key, " = " + scalar_text(*n) + ": must be a number " + r.describe());
     double v = 0.0;
     const std::string& s = n->Scalar();
@@ -89,8 +92,9 @@ double YamlMap::number_required(const std::string& key, Range r) {
 }
 
 long long YamlMap::integer(const std::string& key, long long def, long long lo, long long hi) {
-    const YAML::Node* n = find(key);
-    if (n == nullptr) return def;
+    YAML::Node nn;
+    if (!find(key, nn)) return def;
+    const YAML::Node* n = &nn;
     const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
     if (!n->IsScalar()) fail(key, " = " + scalar_text(*n) + ": must be " + range);
     const std::string& s = n->Scalar();
@@ -107,8 +111,9 @@ long long YamlMap::integer(const std::string& key, long long def, long long lo, 
 }
 
 bool YamlMap::boolean(const std::string& key, bool def) {
-    const YAML::Node* n = find(key);
-    if (n == nullptr) return def;
+    YAML::Node nn;
+    if (!find(key, nn)) return def;
+    const YAML::Node* n = &nn;
     const std::string s = n->IsScalar() ? n->Scalar() : scalar_text(*n);
     if (s == "true") return true;
     if (s == "false") return false;
@@ -116,8 +121,9 @@ bool YamlMap::boolean(const std::string& key, bool def) {
 }
 
 std::string YamlMap::string(const std::string& key, const std::string& def) {
-    const YAML::Node* n = find(key);
-    if (n == nullptr) return def;
+    YAML::Node nn;
+    if (!find(key, nn)) return def;
+    const YAML::Node* n = &nn;
     if (!n->IsScalar()) fail(key, " = " + scalar_text(*n) + ": must be a string");
     return n->Scalar();
 }
@@ -132,8 +138,9 @@ std::string YamlMap::choice(const std::string& key, const std::string& def, cons
 }
 
 std::vector<double> YamlMap::numbers(const std::string& key, const std::vector<double>& def, std::size_t n, Range r) {
-    const YAML::Node* node = find(key);
-    if (node == nullptr) return def;
+    YAML::Node nn;
+    if (!find(key, nn)) return def;
+    const YAML::Node* node = &nn;
     if (!node->IsSequence() || node->size() != n)
         fail(key, " = " + scalar_text(*node) + ": must be a list of " + std::to_string(n) + " numbers");
     std::vector<double> out;
@@ -158,8 +165,9 @@ std::vector<double> YamlMap::numbers(const std::string& key, const std::vector<d
 }
 
 YamlMap YamlMap::map(const std::string& key) {
-    const YAML::Node* n = find(key);
-    return YamlMap(n ? *n : YAML::Node(), file_, key_path(key));
+    YAML::Node nn;
+    const bool present = find(key, nn);
+    return YamlMap(present ? nn : YAML::Node(), file_, key_path(key));
 }
 
 void YamlMap::finish() const {

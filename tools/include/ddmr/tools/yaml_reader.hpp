@@ -67,7 +67,8 @@ public:
     [[noreturn]] void fail(const std::string& key, const std::string& what) const;
 
 private:
-    const YAML::Node* find(const std::string& key);
+    // Marks `key` as read; true and the value in `out` if present.
+    bool find(const std::string& key, YAML::Node& out);
     YAML::Node node_;
     std::string file_;
     std::string path_;

@@ -1,0 +1,128 @@
+// ddmr/firmware/cycle.hpp — one period of the firmware: read → estimate → reference → control →
+// limit → write → record.
+//
+// Contract (this is firmware, not a script): after construction and begin(), step() performs
+// no heap allocation, takes no lock, throws nothing, has no unbounded loop and makes no system
+// call other than the backend's read()/write() (the counting-allocator test proves it for every
+// backend). Everything it touches exists before the first cycle. The reference time of cycle k
+// is k·dt (the schedule), never the wall clock, so a run is reproducible.
+//
+// Safety: a basic supervisor is part of every step: invalid, stale or faulted feedback, a bad
+// link, or a non-finite number anywhere in the cycle's state latches a fault, and from then on
+// the cycle writes zero torque. The reason is in every record and in the summary.
+#pragma once
+
+#include <cstdint>
+
+#include "ddmr/firmware/dynamic.hpp"
+#include "ddmr/firmware/kinematic.hpp"
+#include "ddmr/firmware/model.hpp"
+#include "ddmr/firmware/odometry.hpp"
+#include "ddmr/firmware/telemetry.hpp"
+#include "ddmr/firmware/trajectory.hpp"
+#include "ddmr/hal/clock.hpp"
+#include "ddmr/hal/wheel_drives.hpp"
+
+namespace ddmr::fw {
+
+enum class SupervisorState : std::uint32_t { run = 0, fault = 1, finished = 2 };
+enum class FaultReason : std::uint32_t {
+    none = 0,
+    feedback_invalid = 1,   // a wheel never reported
+    feedback_stale = 2,     // a wheel's newest sample is older than the timeout
+    drive_fault = 3,        // a drive reports an error
+    link_down = 4,          // bus-off / link not usable
+    non_finite = 5,         // NaN or Inf in the cycle's state
+};
+const char* to_string(FaultReason r) noexcept;
+const char* to_string(SupervisorState s) noexcept;
+
+struct CycleConfig {
+    double dt_s = 1e-3;                    // [s] fixed step
+    Pose initial_pose{};                   // odometry starts here
+    double torque_limit_nm = 100.0;        // [Nm] per wheel
+    double slew_limit_nm_s = 0.0;          // [Nm/s] per wheel, 0 = off
+    double feedback_timeout_s = 0.01;      // [s]
+    double transient_s = 5.0;              // [s] metrics ignore the start
+    double converge_tol_v_m_s = 0.01;      // convergence tolerance on |v_e|
+    double converge_tol_w_rad_s = 0.01;    // on |ω_e|
+    bool stop_at_trajectory_end = true;
+};
+
+// Run metrics, accumulated inside the cycle (allocation-free), so the summary never depends on
+// the telemetry ring (paper-notes N9).
+struct RunMetrics {
+    std::uint64_t cycles = 0;
+    std::uint64_t samples_after_transient = 0;
+    double sum_d2 = 0.0, max_d = 0.0;
+    double sum_ev2 = 0.0, sum_ew2 = 0.0, max_ev = 0.0, max_ew = 0.0;
+    double tv_nm = 0.0;                    // Σ|Δτ| over both wheels
+    double tv_time_s = 0.0;
+    double peak_torque_nm = 0.0;
+    double last_violation_v_s = 0.0;       // last time |v_e| > tol
+    double last_violation_w_s = 0.0;
+    std::uint64_t guard_hits = 0;
+    std::uint64_t saturated_cycles = 0;
+    std::uint64_t telemetry_dropped = 0;
+    double max_lateness_s = 0.0;
+    double sum_lateness_s = 0.0;
+
+    double rms_distance() const noexcept;
+    double rms_ev() const noexcept;
+    double rms_ew() const noexcept;
+    double tv_per_s() const noexcept { return tv_time_s > 0.0 ? tv_nm / tv_time_s : 0.0; }
+};
+
+class Cycle {
+public:
+    Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
+          const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
+          hal::Clock* clock = nullptr) noexcept;
+
+    // First read; odometry zeroed on the current wheel angles at the initial pose.
+    // Returns false (and latches the fault) if the feedback is not usable.
+    bool begin(std::int64_t now_ns) noexcept;
+
+    // One period. `lateness_ns` is how late this cycle started (from the executive), recorded.
+    // Returns the supervisor state after the step.
+    SupervisorState step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept;
+
+    // Skip `n` periods of the schedule (overrun re-phasing): the reference time moves on.
+    void skip(std::uint64_t n) noexcept { k_ += n; }
+
+    const RunMetrics& metrics() const noexcept { return m_; }
+    SupervisorState state() const noexcept { return state_; }
+    FaultReason fault() const noexcept { return fault_; }
+    int fault_wheel() const noexcept { return fault_wheel_; }
+    std::uint32_t fault_code() const noexcept { return fault_code_; }
+    const Record& last() const noexcept { return rec_; }
+    std::uint64_t cycle_index() const noexcept { return k_; }
+
+private:
+    void trip(FaultReason r, int wheel, std::uint32_t code) noexcept;
+    bool check_feedback(const hal::LinkStatus& link) noexcept;
+
+    CycleConfig cfg_;
+    const Model& model_;
+    hal::WheelDrives& drives_;
+    const Trajectory& traj_;
+    KinematicController kin_;
+    DynamicController& dyn_;
+    TelemetryRing* ring_;
+    hal::Clock* clock_;  // only to time the compute part of a cycle (may be null)
+    Odometry odo_;
+    hal::DriveFeedback fb_{};
+    hal::TorqueCommand cmd_{};
+    Record rec_{};
+    RunMetrics m_{};
+    std::uint64_t k_ = 0;
+    SupervisorState state_ = SupervisorState::run;
+    FaultReason fault_ = FaultReason::none;
+    int fault_wheel_ = -1;
+    std::uint32_t fault_code_ = 0;
+    int saturated_[2] = {0, 0};
+    double prev_tau_[2] = {0.0, 0.0};
+    bool have_prev_tau_ = false;
+};
+
+}  // namespace ddmr::fw

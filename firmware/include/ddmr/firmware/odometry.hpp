@@ -1,0 +1,62 @@
+// ddmr/firmware/odometry.hpp — pose and body velocities from the two wheel encoders.
+//
+// Pose: each update integrates the wheel-angle increments as an exact circular arc
+// (constant wheel speeds over the interval give the exact pose, whatever dt). Velocities:
+// v, ω from the drives' wheel-velocity estimates (paper eq. 5). Allocation-free, O(1).
+#pragma once
+
+#include <cmath>
+
+#include "ddmr/firmware/model.hpp"
+
+namespace ddmr::fw {
+
+class Odometry {
+public:
+    Odometry() = default;
+    Odometry(double wheel_radius_m, double half_track_m) : R_(wheel_radius_m), L_(half_track_m) {}
+
+    // Start at `pose` with the current wheel angles as the zero.
+    void reset(const Pose& pose, double angle_r_rad, double angle_l_rad) noexcept {
+        pose_ = pose;
+        last_r_ = angle_r_rad;
+        last_l_ = angle_l_rad;
+    }
+
+    void update(double angle_r_rad, double angle_l_rad, double vel_r_rad_s, double vel_l_rad_s) noexcept {
+        const double dr = angle_r_rad - last_r_;
+        const double dl = angle_l_rad - last_l_;
+        last_r_ = angle_r_rad;
+        last_l_ = angle_l_rad;
+        const double ds = R_ * (dr + dl) / 2.0;            // [m]
+        const double dth = R_ * (dr - dl) / (2.0 * L_);    // [rad]
+        const double th0 = pose_.theta_rad;
+        if (std::fabs(dth) < 1e-9) {
+            const double thm = th0 + dth / 2.0;
+            pose_.x_m += ds * std::cos(thm);
+            pose_.y_m += ds * std::sin(thm);
+        } else {
+            const double r = ds / dth;
+            pose_.x_m += r * (std::sin(th0 + dth) - std::sin(th0));
+            pose_.y_m -= r * (std::cos(th0 + dth) - std::cos(th0));
+        }
+        pose_.theta_rad = wrap_angle(th0 + dth);
+        v_m_s_ = R_ * (vel_r_rad_s + vel_l_rad_s) / 2.0;
+        w_rad_s_ = R_ * (vel_r_rad_s - vel_l_rad_s) / (2.0 * L_);
+    }
+
+    const Pose& pose() const noexcept { return pose_; }
+    double v_m_s() const noexcept { return v_m_s_; }
+    double omega_rad_s() const noexcept { return w_rad_s_; }
+
+private:
+    double R_ = 0.25;
+    double L_ = 1.0;
+    Pose pose_{};
+    double last_r_ = 0.0;
+    double last_l_ = 0.0;
+    double v_m_s_ = 0.0;
+    double w_rad_s_ = 0.0;
+};
+
+}  // namespace ddmr::fw

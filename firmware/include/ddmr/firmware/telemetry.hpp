@@ -1,0 +1,71 @@
+// ddmr/firmware/telemetry.hpp — the fixed-size record the cycle emits every period.
+//
+// One Record per cycle leaves the cycle through a TelemetryRing (lock-free SPSC) to a writer
+// thread that formats CSV (tools/). The column list below is the single source of the CSV
+// header and of the order of fields (TELEMETRY_FIELDS is an X-macro).
+#pragma once
+
+#include <cstdint>
+
+#include "ddmr/firmware/spsc_ring.hpp"
+
+namespace ddmr::fw {
+
+// X(name, unit)
+#define DDMR_TELEMETRY_FIELDS(X) \
+    X(t, "s")                    \
+    X(x_ref, "m")                \
+    X(y_ref, "m")                \
+    X(theta_ref, "rad")          \
+    X(x, "m")                    \
+    X(y, "m")                    \
+    X(theta, "rad")              \
+    X(v, "m/s")                  \
+    X(omega, "rad/s")            \
+    X(v_traj, "m/s")             \
+    X(omega_traj, "rad/s")       \
+    X(v_ref, "m/s")              \
+    X(omega_ref, "rad/s")        \
+    X(dv_ref, "m/s2")            \
+    X(domega_ref, "rad/s2")      \
+    X(distance, "m")             \
+    X(theta_e, "rad")            \
+    X(e_v, "m")                  \
+    X(e_omega, "rad")            \
+    X(ed_v, "m/s")               \
+    X(ed_omega, "rad/s")         \
+    X(edd_v, "m/s2")             \
+    X(edd_omega, "rad/s2")       \
+    X(s_v, "-")                  \
+    X(s_omega, "-")              \
+    X(u_eq_r, "Nm")              \
+    X(u_eq_l, "Nm")              \
+    X(u_n_r, "Nm")               \
+    X(u_n_l, "Nm")               \
+    X(tau_demand_r, "Nm")        \
+    X(tau_demand_l, "Nm")        \
+    X(tau_r, "Nm")               \
+    X(tau_l, "Nm")               \
+    X(wheel_angle_r, "rad")      \
+    X(wheel_angle_l, "rad")      \
+    X(wheel_vel_r, "rad/s")      \
+    X(wheel_vel_l, "rad/s")      \
+    X(feedback_age_r, "s")       \
+    X(feedback_age_l, "s")       \
+    X(lateness, "s")             \
+    X(compute_time, "s")
+
+struct Record {
+    std::uint64_t cycle = 0;
+    std::uint32_t state = 0;      // SupervisorState
+    std::uint32_t fault = 0;      // FaultReason
+    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped
+#define DDMR_DECLARE_FIELD(name, unit) double name = 0.0;
+    DDMR_TELEMETRY_FIELDS(DDMR_DECLARE_FIELD)
+#undef DDMR_DECLARE_FIELD
+};
+
+inline constexpr std::size_t kTelemetryRingCapacity = 1u << 15;  // 32768 records: 33 s of buffering at 1 kHz
+using TelemetryRing = SpscRing<Record, kTelemetryRingCapacity>;
+
+}  // namespace ddmr::fw

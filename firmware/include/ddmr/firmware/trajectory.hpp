@@ -1,0 +1,93 @@
+// ddmr/firmware/trajectory.hpp — reference trajectories with analytic derivatives.
+//
+// Every generator gives, at time t, the reference robot's pose (x_r, y_r, θ_r), its velocities
+// v_r, ω_r and their time derivatives v̇_r, ω̇_r, all analytic (no finite differences), so the
+// kinematic laws can form q̈_r exactly (paper-notes N5/N6). sample() is allocation-free and
+// O(1) (the waypoint spline is O(log n), n fixed at start-up).
+//
+// Curves given as p(t) use one formula (reference_from_curve): for a plane curve with
+// derivatives p', p'', p''' w.r.t. its parameter u and a time law u(t):
+//   θ = atan2(y', x'),  κ' = (x'y'' − y'x'')/|p'|²   (dθ/du)
+//   v = |p'| u̇,  ω = κ' u̇,  v̇ = (p'·p''/|p'|) u̇² + |p'| ü,  ω̇ = κ'' u̇² + κ' ü
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include "ddmr/firmware/types.hpp"
+
+namespace ddmr::fw {
+
+struct Reference {
+    Pose pose{};
+    double v_m_s = 0.0;       // v_r
+    double w_rad_s = 0.0;     // ω_r
+    double dv_m_s2 = 0.0;     // v̇_r
+    double dw_rad_s2 = 0.0;   // ω̇_r
+    bool finished = false;    // past the end of a finite trajectory (holds the last pose)
+};
+
+// p and its first three derivatives with respect to the curve parameter u; u̇, ü of the time law.
+Reference reference_from_curve(const Eigen::Vector2d& p, const Eigen::Vector2d& d1, const Eigen::Vector2d& d2,
+                               const Eigen::Vector2d& d3, double u_dot, double u_ddot) noexcept;
+
+class Trajectory {
+public:
+    virtual ~Trajectory() = default;
+    virtual Reference sample(double t_s) const noexcept = 0;
+    // [s] natural end (for a finite path), or a negative number for an endless one.
+    virtual double duration_s() const noexcept { return -1.0; }
+};
+
+// Circle of radius r around (cx, cy) at constant speed; starts at angle phase0, counter-clockwise
+// for speed > 0.
+class CircleTrajectory final : public Trajectory {
+public:
+    CircleTrajectory(double cx_m, double cy_m, double radius_m, double speed_m_s, double phase0_rad);
+    Reference sample(double t_s) const noexcept override;
+
+private:
+    double cx_, cy_, r_, v_, phase0_;
+};
+
+// Figure-eight (lemniscate of Gerono): x = cx + a sin(Ωt), y = cy + (a/2) sin(2Ωt), Ω = 2π/period.
+class EightTrajectory final : public Trajectory {
+public:
+    EightTrajectory(double cx_m, double cy_m, double size_m, double period_s);
+    Reference sample(double t_s) const noexcept override;
+
+private:
+    double cx_, cy_, a_, w_;
+};
+
+// Straight line from (x0, y0) with heading θ at constant speed.
+class LineTrajectory final : public Trajectory {
+public:
+    LineTrajectory(double x0_m, double y0_m, double heading_rad, double speed_m_s);
+    Reference sample(double t_s) const noexcept override;
+
+private:
+    double x0_, y0_, th_, v_;
+};
+
+// Waypoints joined by a natural cubic spline (chord-length parameter), run from rest to rest
+// with a quintic time law whose peak speed parameter is `peak_speed_m_s`:
+//   u(t) = S σ(t/T), σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵, T = 15 S / (8 v_peak)  (σ' peaks at 15/8).
+// The path's total chord length is S. After T the reference holds the last point (finished).
+class WaypointTrajectory final : public Trajectory {
+public:
+    WaypointTrajectory(std::vector<Eigen::Vector2d> points, double peak_speed_m_s);
+    Reference sample(double t_s) const noexcept override;
+    double duration_s() const noexcept override { return T_; }
+    std::size_t size() const noexcept { return pts_.size(); }
+
+private:
+    void eval(double u, Eigen::Vector2d& p, Eigen::Vector2d& d1, Eigen::Vector2d& d2, Eigen::Vector2d& d3) const noexcept;
+    std::vector<Eigen::Vector2d> pts_;
+    std::vector<double> knots_;               // cumulative chord length
+    std::vector<Eigen::Vector2d> second_;     // spline second derivatives at the knots
+    double S_ = 0.0;
+    double T_ = 0.0;
+};
+
+}  // namespace ddmr::fw

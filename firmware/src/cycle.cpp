@@ -1,0 +1,221 @@
+#include "ddmr/firmware/cycle.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ddmr::fw {
+
+const char* to_string(FaultReason r) noexcept {
+    switch (r) {
+        case FaultReason::none: return "none";
+        case FaultReason::feedback_invalid: return "feedback_invalid";
+        case FaultReason::feedback_stale: return "feedback_stale";
+        case FaultReason::drive_fault: return "drive_fault";
+        case FaultReason::link_down: return "link_down";
+        case FaultReason::non_finite: return "non_finite";
+    }
+    return "unknown";
+}
+
+const char* to_string(SupervisorState s) noexcept {
+    switch (s) {
+        case SupervisorState::run: return "run";
+        case SupervisorState::fault: return "fault";
+        case SupervisorState::finished: return "finished";
+    }
+    return "unknown";
+}
+
+double RunMetrics::rms_distance() const noexcept {
+    return samples_after_transient ? std::sqrt(sum_d2 / static_cast<double>(samples_after_transient)) : 0.0;
+}
+double RunMetrics::rms_ev() const noexcept {
+    return samples_after_transient ? std::sqrt(sum_ev2 / static_cast<double>(samples_after_transient)) : 0.0;
+}
+double RunMetrics::rms_ew() const noexcept {
+    return samples_after_transient ? std::sqrt(sum_ew2 / static_cast<double>(samples_after_transient)) : 0.0;
+}
+
+Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
+             const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
+             hal::Clock* clock) noexcept
+    : cfg_(cfg), model_(model), drives_(drives), traj_(trajectory), kin_(kinematic), dyn_(dynamic), ring_(ring),
+      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m) {}
+
+void Cycle::trip(FaultReason r, int wheel, std::uint32_t code) noexcept {
+    if (state_ == SupervisorState::fault) return;  // latched: the first reason stays
+    state_ = SupervisorState::fault;
+    fault_ = r;
+    fault_wheel_ = wheel;
+    fault_code_ = code;
+}
+
+bool Cycle::check_feedback(const hal::LinkStatus& link) noexcept {
+    if (!link.ok || link.bus_off) {
+        trip(FaultReason::link_down, -1, link.bus_off ? 1u : 0u);
+        return false;
+    }
+    const auto timeout_ns = static_cast<std::int64_t>(cfg_.feedback_timeout_s * 1e9);
+    for (int w = 0; w < hal::kWheels; ++w) {
+        const hal::WheelFeedback& f = fb_.wheel[w];
+        if (!f.valid) {
+            trip(FaultReason::feedback_invalid, w, 0);
+            return false;
+        }
+        if (f.fault) {
+            trip(FaultReason::drive_fault, w, f.error);
+            return false;
+        }
+        if (f.age_ns > timeout_ns) {
+            trip(FaultReason::feedback_stale, w, static_cast<std::uint32_t>(std::min<std::int64_t>(f.age_ns / 1000, 0xFFFFFFFF)));
+            return false;
+        }
+        if (!std::isfinite(f.angle_rad) || !std::isfinite(f.velocity_rad_s)) {
+            trip(FaultReason::non_finite, w, 0);
+            return false;
+        }
+    }
+    return true;
+}
+
+bool Cycle::begin(std::int64_t now_ns) noexcept {
+    const hal::LinkStatus link = drives_.read(now_ns, fb_);
+    k_ = 0;
+    dyn_.reset();
+    odo_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
+    return check_feedback(link);
+}
+
+SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept {
+    const double t = static_cast<double>(k_) * cfg_.dt_s;
+    Record& r = rec_;
+    r = Record{};
+    r.cycle = k_;
+    r.t = t;
+    r.lateness = static_cast<double>(lateness_ns) * 1e-9;
+
+    // read
+    const hal::LinkStatus link = drives_.read(now_ns, fb_);
+    const bool fb_ok = check_feedback(link);
+    const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
+    const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
+    r.wheel_angle_r = fr.angle_rad;
+    r.wheel_angle_l = fl.angle_rad;
+    r.wheel_vel_r = fr.velocity_rad_s;
+    r.wheel_vel_l = fl.velocity_rad_s;
+    r.feedback_age_r = static_cast<double>(fr.age_ns) * 1e-9;
+    r.feedback_age_l = static_cast<double>(fl.age_ns) * 1e-9;
+
+    // estimate
+    if (fb_ok) odo_.update(fr.angle_rad, fl.angle_rad, fr.velocity_rad_s, fl.velocity_rad_s);
+    const Pose& pose = odo_.pose();
+    const Vec2 qd(odo_.v_m_s(), odo_.omega_rad_s());
+
+    // reference
+    const Reference ref = traj_.sample(t);
+    if (ref.finished && cfg_.stop_at_trajectory_end && state_ == SupervisorState::run)
+        state_ = SupervisorState::finished;
+
+    // control
+    const KinematicOutput ko = kin_.update(pose, qd[0], qd[1], ref);
+    const DynamicOutput dyn = dyn_.update(qd, ko.qd_r, ko.qdd_r, saturated_);
+
+    // limit
+    double tau[2] = {dyn.tau[0], dyn.tau[1]};
+    bool finite = true;
+    for (double v : {dyn.tau[0], dyn.tau[1], dyn.s[0], dyn.s[1], pose.x_m, pose.y_m, pose.theta_rad})
+        finite = finite && std::isfinite(v);
+    if (!finite) trip(FaultReason::non_finite, -1, 0);
+    const bool active = state_ == SupervisorState::run;
+    for (int w = 0; w < 2; ++w) {
+        double u = active ? tau[w] : 0.0;
+        saturated_[w] = 0;
+        if (u > cfg_.torque_limit_nm) {
+            u = cfg_.torque_limit_nm;
+            saturated_[w] = 1;
+        } else if (u < -cfg_.torque_limit_nm) {
+            u = -cfg_.torque_limit_nm;
+            saturated_[w] = -1;
+        }
+        if (active && cfg_.slew_limit_nm_s > 0.0 && have_prev_tau_) {
+            const double max_step = cfg_.slew_limit_nm_s * cfg_.dt_s;
+            const double clamped = std::clamp(u, prev_tau_[w] - max_step, prev_tau_[w] + max_step);
+            if (clamped != u) saturated_[w] = u > clamped ? 1 : -1;
+            u = clamped;
+        }
+        cmd_.torque_nm[w] = u;
+    }
+
+    // write
+    drives_.write(now_ns, cmd_);
+
+    // metrics
+    RunMetrics& m = m_;
+    ++m.cycles;
+    if (have_prev_tau_) {
+        m.tv_nm += std::fabs(cmd_.torque_nm[0] - prev_tau_[0]) + std::fabs(cmd_.torque_nm[1] - prev_tau_[1]);
+        m.tv_time_s += cfg_.dt_s;
+    }
+    prev_tau_[0] = cmd_.torque_nm[0];
+    prev_tau_[1] = cmd_.torque_nm[1];
+    have_prev_tau_ = true;
+    m.peak_torque_nm = std::max({m.peak_torque_nm, std::fabs(cmd_.torque_nm[0]), std::fabs(cmd_.torque_nm[1])});
+    if (std::fabs(dyn.ed[0]) > cfg_.converge_tol_v_m_s) m.last_violation_v_s = t;
+    if (std::fabs(dyn.ed[1]) > cfg_.converge_tol_w_rad_s) m.last_violation_w_s = t;
+    if (t >= cfg_.transient_s && active) {
+        ++m.samples_after_transient;
+        m.sum_d2 += ko.distance * ko.distance;
+        m.max_d = std::max(m.max_d, ko.distance);
+        m.sum_ev2 += dyn.ed[0] * dyn.ed[0];
+        m.sum_ew2 += dyn.ed[1] * dyn.ed[1];
+        m.max_ev = std::max(m.max_ev, std::fabs(dyn.ed[0]));
+        m.max_ew = std::max(m.max_ew, std::fabs(dyn.ed[1]));
+    }
+    if (dyn.guard_hit) ++m.guard_hits;
+    if (saturated_[0] != 0 || saturated_[1] != 0) ++m.saturated_cycles;
+    m.max_lateness_s = std::max(m.max_lateness_s, r.lateness);
+    m.sum_lateness_s += r.lateness;
+
+    // record
+    r.state = static_cast<std::uint32_t>(state_);
+    r.fault = static_cast<std::uint32_t>(fault_);
+    r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u);
+    r.x_ref = ref.pose.x_m;
+    r.y_ref = ref.pose.y_m;
+    r.theta_ref = ref.pose.theta_rad;
+    r.x = pose.x_m;
+    r.y = pose.y_m;
+    r.theta = pose.theta_rad;
+    r.v = qd[0];
+    r.omega = qd[1];
+    r.v_traj = ref.v_m_s;
+    r.omega_traj = ref.w_rad_s;
+    r.v_ref = ko.qd_r[0];
+    r.omega_ref = ko.qd_r[1];
+    r.dv_ref = ko.qdd_r[0];
+    r.domega_ref = ko.qdd_r[1];
+    r.distance = ko.distance;
+    r.theta_e = ko.theta_e;
+    r.e_v = dyn.e[0];
+    r.e_omega = dyn.e[1];
+    r.ed_v = dyn.ed[0];
+    r.ed_omega = dyn.ed[1];
+    r.edd_v = dyn.edd[0];
+    r.edd_omega = dyn.edd[1];
+    r.s_v = dyn.s[0];
+    r.s_omega = dyn.s[1];
+    r.u_eq_r = dyn.u_eq[0];
+    r.u_eq_l = dyn.u_eq[1];
+    r.u_n_r = dyn.u_n[0];
+    r.u_n_l = dyn.u_n[1];
+    r.tau_demand_r = dyn.tau[0];
+    r.tau_demand_l = dyn.tau[1];
+    r.tau_r = cmd_.torque_nm[0];
+    r.tau_l = cmd_.torque_nm[1];
+    if (clock_ != nullptr) r.compute_time = static_cast<double>(clock_->now_ns() - now_ns) * 1e-9;
+    if (ring_ != nullptr && !ring_->push(r)) ++m.telemetry_dropped;
+    ++k_;
+    return state_;
+}
+
+}  // namespace ddmr::fw

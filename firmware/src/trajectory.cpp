@@ -1,0 +1,145 @@
+#include "ddmr/firmware/trajectory.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace ddmr::fw {
+
+Reference reference_from_curve(const Eigen::Vector2d& p, const Eigen::Vector2d& d1, const Eigen::Vector2d& d2,
+                               const Eigen::Vector2d& d3, double u_dot, double u_ddot) noexcept {
+    Reference r;
+    r.pose.x_m = p.x();
+    r.pose.y_m = p.y();
+    const double n2 = d1.squaredNorm();
+    const double n = std::sqrt(n2);
+    r.pose.theta_rad = std::atan2(d1.y(), d1.x());
+    if (n2 < 1e-18) return r;  // a cusp: heading held by atan2(0,0) = 0; speeds 0
+    const double cross = d1.x() * d2.y() - d1.y() * d2.x();
+    const double cross_d = d1.x() * d3.y() - d1.y() * d3.x();
+    const double dot = d1.dot(d2);
+    const double k1 = cross / n2;                                   // dθ/du
+    const double k2 = cross_d / n2 - 2.0 * cross * dot / (n2 * n2);  // d²θ/du²
+    r.v_m_s = n * u_dot;
+    r.w_rad_s = k1 * u_dot;
+    r.dv_m_s2 = (dot / n) * u_dot * u_dot + n * u_ddot;
+    r.dw_rad_s2 = k2 * u_dot * u_dot + k1 * u_ddot;
+    return r;
+}
+
+CircleTrajectory::CircleTrajectory(double cx_m, double cy_m, double radius_m, double speed_m_s, double phase0_rad)
+    : cx_(cx_m), cy_(cy_m), r_(radius_m), v_(speed_m_s), phase0_(phase0_rad) {
+    if (!(radius_m > 0.0)) throw std::invalid_argument("circle radius must be > 0");
+}
+
+Reference CircleTrajectory::sample(double t) const noexcept {
+    const double w = v_ / r_;
+    const double ph = phase0_ + w * t;
+    Reference ref;
+    ref.pose.x_m = cx_ + r_ * std::cos(ph);
+    ref.pose.y_m = cy_ + r_ * std::sin(ph);
+    constexpr double kHalfPi = 1.57079632679489661923;
+    ref.pose.theta_rad = wrap_angle(v_ >= 0.0 ? ph + kHalfPi : ph - kHalfPi);
+    ref.v_m_s = std::fabs(v_);
+    ref.w_rad_s = w;
+    return ref;
+}
+
+EightTrajectory::EightTrajectory(double cx_m, double cy_m, double size_m, double period_s)
+    : cx_(cx_m), cy_(cy_m), a_(size_m), w_(2.0 * 3.14159265358979323846 / period_s) {
+    if (!(size_m > 0.0) || !(period_s > 0.0)) throw std::invalid_argument("figure-eight size and period must be > 0");
+}
+
+Reference EightTrajectory::sample(double t) const noexcept {
+    // Parameter u = t (u̇ = 1, ü = 0): x = a sin(Ωt), y = (a/2) sin(2Ωt).
+    const double s1 = std::sin(w_ * t), c1 = std::cos(w_ * t);
+    const double s2 = std::sin(2 * w_ * t), c2 = std::cos(2 * w_ * t);
+    const double a = a_, w = w_;
+    const Eigen::Vector2d p(cx_ + a * s1, cy_ + 0.5 * a * s2);
+    const Eigen::Vector2d d1(a * w * c1, a * w * c2);
+    const Eigen::Vector2d d2(-a * w * w * s1, -2.0 * a * w * w * s2);
+    const Eigen::Vector2d d3(-a * w * w * w * c1, -4.0 * a * w * w * w * c2);
+    return reference_from_curve(p, d1, d2, d3, 1.0, 0.0);
+}
+
+LineTrajectory::LineTrajectory(double x0_m, double y0_m, double heading_rad, double speed_m_s)
+    : x0_(x0_m), y0_(y0_m), th_(heading_rad), v_(speed_m_s) {}
+
+Reference LineTrajectory::sample(double t) const noexcept {
+    Reference r;
+    r.pose.x_m = x0_ + v_ * t * std::cos(th_);
+    r.pose.y_m = y0_ + v_ * t * std::sin(th_);
+    r.pose.theta_rad = wrap_angle(th_);
+    r.v_m_s = v_;
+    return r;
+}
+
+WaypointTrajectory::WaypointTrajectory(std::vector<Eigen::Vector2d> points, double peak_speed_m_s)
+    : pts_(std::move(points)) {
+    const std::size_t n = pts_.size();
+    if (n < 2) throw std::invalid_argument("a waypoint path needs at least 2 points");
+    if (!(peak_speed_m_s > 0.0)) throw std::invalid_argument("waypoint peak speed must be > 0");
+    knots_.assign(n, 0.0);
+    for (std::size_t i = 1; i < n; ++i) {
+        const double h = (pts_[i] - pts_[i - 1]).norm();
+        if (!(h > 1e-9)) throw std::invalid_argument("waypoints " + std::to_string(i) + " and " +
+                                                     std::to_string(i + 1) + " are the same point");
+        knots_[i] = knots_[i - 1] + h;
+    }
+    S_ = knots_.back();
+    T_ = 15.0 * S_ / (8.0 * peak_speed_m_s);
+    // Natural cubic spline, both coordinates at once: tridiagonal system for the second
+    // derivatives (Thomas algorithm), zero at both ends.
+    second_.assign(n, Eigen::Vector2d::Zero());
+    if (n > 2) {
+        std::vector<double> c(n, 0.0);
+        std::vector<Eigen::Vector2d> d(n, Eigen::Vector2d::Zero());
+        for (std::size_t i = 1; i + 1 < n; ++i) {
+            const double h0 = knots_[i] - knots_[i - 1], h1 = knots_[i + 1] - knots_[i];
+            const double a = h0, b = 2.0 * (h0 + h1), cc = h1;
+            const Eigen::Vector2d rhs = 6.0 * ((pts_[i + 1] - pts_[i]) / h1 - (pts_[i] - pts_[i - 1]) / h0);
+            const double denom = b - a * c[i - 1];
+            c[i] = cc / denom;
+            d[i] = (rhs - a * d[i - 1]) / denom;
+        }
+        for (std::size_t i = n - 2; i >= 1; --i) {
+            second_[i] = d[i] - c[i] * second_[i + 1];
+            if (i == 1) break;
+        }
+    }
+}
+
+void WaypointTrajectory::eval(double u, Eigen::Vector2d& p, Eigen::Vector2d& d1, Eigen::Vector2d& d2,
+                              Eigen::Vector2d& d3) const noexcept {
+    u = std::clamp(u, 0.0, S_);
+    auto it = std::upper_bound(knots_.begin(), knots_.end(), u);
+    std::size_t i = static_cast<std::size_t>(it - knots_.begin());
+    i = std::clamp<std::size_t>(i, 1, knots_.size() - 1) - 1;  // segment [i, i+1]
+    const double h = knots_[i + 1] - knots_[i];
+    const double a = (knots_[i + 1] - u) / h, b = (u - knots_[i]) / h;
+    const Eigen::Vector2d& y0 = pts_[i];
+    const Eigen::Vector2d& y1 = pts_[i + 1];
+    const Eigen::Vector2d& m0 = second_[i];
+    const Eigen::Vector2d& m1 = second_[i + 1];
+    p = a * y0 + b * y1 + ((a * a * a - a) * m0 + (b * b * b - b) * m1) * (h * h / 6.0);
+    d1 = (y1 - y0) / h - (3.0 * a * a - 1.0) * h / 6.0 * m0 + (3.0 * b * b - 1.0) * h / 6.0 * m1;
+    d2 = a * m0 + b * m1;
+    d3 = (m1 - m0) / h;
+}
+
+Reference WaypointTrajectory::sample(double t) const noexcept {
+    double tau = T_ > 0.0 ? t / T_ : 1.0;
+    const bool done = tau >= 1.0;
+    tau = std::clamp(tau, 0.0, 1.0);
+    const double t2 = tau * tau, t3 = t2 * tau;
+    const double sigma = 10 * t3 - 15 * t3 * tau + 6 * t3 * t2;
+    const double dsigma = (30 * t2 - 60 * t3 + 30 * t3 * tau) / T_;
+    const double ddsigma = (60 * tau - 180 * t2 + 120 * t3) / (T_ * T_);
+    Eigen::Vector2d p, d1, d2, d3;
+    eval(S_ * sigma, p, d1, d2, d3);
+    Reference r = reference_from_curve(p, d1, d2, d3, S_ * dsigma, S_ * ddsigma);
+    r.finished = done;
+    return r;
+}
+
+}  // namespace ddmr::fw

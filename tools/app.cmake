@@ -1,0 +1,18 @@
+# The application library (config, runner, I/O) and the `ddmr` executable.
+add_library(ddmr_app STATIC
+  ${CMAKE_CURRENT_LIST_DIR}/src/app_config.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/io.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/runner.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/cli.cpp
+)
+target_include_directories(ddmr_app PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
+target_link_libraries(ddmr_app PUBLIC ddmr_firmware ddmr_sim ddmr_yaml Threads::Threads)
+
+option(DDMR_COUNT_ALLOCATIONS "Build the allocation counter into ddmr (the summary reports allocations per run)" ON)
+add_executable(ddmr ${CMAKE_CURRENT_LIST_DIR}/src/main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/backends.cpp)
+target_link_libraries(ddmr PRIVATE ddmr_app)
+target_compile_definitions(ddmr PRIVATE DDMR_DEFAULT_CONFIG="${PROJECT_SOURCE_DIR}/config/paper.yaml")
+if(DDMR_COUNT_ALLOCATIONS)
+  target_link_libraries(ddmr PRIVATE ddmr_alloc_counter)
+  target_compile_definitions(ddmr PRIVATE DDMR_WITH_ALLOC_COUNTER)
+endif()

@@ -1,0 +1,74 @@
+// ddmr/tools/app_config.hpp — the whole configuration of one `ddmr` run, as plain structs.
+//
+// Parsed once at start-up from YAML (every key validated, unknown keys rejected: see
+// yaml_reader.hpp), then overridden by the command line. Nothing here is read by the cycle;
+// the runner turns it into the firmware's own config structs before the first cycle.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include <yaml-cpp/yaml.h>
+
+#include "ddmr/firmware/cycle.hpp"
+#include "ddmr/firmware/dynamic.hpp"
+#include "ddmr/firmware/kinematic.hpp"
+#include "ddmr/firmware/model.hpp"
+#include "ddmr/sim/plant.hpp"
+#include "ddmr/sim/sim_robot.hpp"
+
+namespace ddmr::tools {
+
+enum class TrajectoryType { circle, eight, line, waypoints };
+
+struct TrajectoryConfig {
+    TrajectoryType type = TrajectoryType::circle;
+    // circle
+    double circle_cx_m = 0.0, circle_cy_m = 0.0, circle_radius_m = 5.0, circle_speed_m_s = 1.0,
+           circle_phase_rad = 0.0;
+    // figure-eight
+    double eight_cx_m = 0.0, eight_cy_m = 0.0, eight_size_m = 5.0, eight_period_s = 40.0;
+    // line
+    double line_x0_m = 0.0, line_y0_m = 0.0, line_heading_rad = 0.0, line_speed_m_s = 1.0;
+    // waypoints from CSV
+    std::string waypoints_file;
+    double waypoints_peak_speed_m_s = 1.0;
+};
+
+struct AppConfig {
+    std::string source;  // file the configuration came from ("" = built-in defaults)
+    double rate_hz = 1000.0;
+    double duration_s = 40.0;
+    bool realtime = false;
+    std::string backend = "sim";  // sim | can
+    std::string out_dir = "out";
+    bool telemetry = true;
+
+    fw::RobotParams model = fw::RobotParams::paper();  // the controller's model
+    fw::CycleConfig cycle{};
+    TrajectoryConfig trajectory{};
+    fw::KinematicLaw kinematic_law = fw::KinematicLaw::kanayama;
+    fw::KinematicGains kinematic{};
+    fw::DynamicLaw dynamic_law = fw::DynamicLaw::twotsm;
+    fw::DynamicGains dynamic{};
+
+    sim::PlantConfig plant{};    // true robot, disturbance, payload, seed
+    sim::SensorConfig sensors{};
+
+    YAML::Node can;  // the `can:` section, parsed by the CAN backend when backend == can
+
+    double dt_s() const { return 1.0 / rate_hz; }
+};
+
+// Parse a YAML document (already loaded) into an AppConfig. `file` names it in errors.
+// Throws ConfigError (message: file, key path, value, allowed range).
+AppConfig parse_app_config(const YAML::Node& root, const std::string& file);
+AppConfig load_app_config(const std::string& file);
+
+const char* to_string(fw::DynamicLaw law);
+const char* to_string(fw::KinematicLaw law);
+const char* to_string(TrajectoryType t);
+bool parse_dynamic_law(const std::string& s, fw::DynamicLaw& out);
+bool parse_kinematic_law(const std::string& s, fw::KinematicLaw& out);
+
+}  // namespace ddmr::tools

@@ -1,0 +1,53 @@
+// ddmr/tools/runner.hpp — wires one run from an AppConfig (the one place objects are made) and runs it.
+//
+// Every object the cycle touches is created here before the first cycle; the run then goes
+// through fw::run_fixed_rate. Used by `ddmr run` and by the tests and studies that need a
+// whole run in-process.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "ddmr/firmware/cycle.hpp"
+#include "ddmr/firmware/executive.hpp"
+#include "ddmr/hal/wheel_drives.hpp"
+#include "ddmr/tools/app_config.hpp"
+
+namespace ddmr::tools {
+
+struct RunResult {
+    fw::RunMetrics metrics{};
+    fw::ExecutiveStats exec{};
+    fw::SupervisorState state = fw::SupervisorState::run;
+    fw::FaultReason fault = fw::FaultReason::none;
+    int fault_wheel = -1;
+    std::uint32_t fault_code = 0;
+    std::uint64_t telemetry_written = 0;
+    bool telemetry_io_error = false;
+    bool allocations_counted = false;
+    std::uint64_t cycle_allocations = 0;  // heap allocations on the cycle thread during the loop
+    double gamma2 = 0.0;
+    double beta = 0.0;
+    std::string backend_message;
+    std::string telemetry_path;
+};
+
+struct RunHooks {
+    // Counts the calling thread's allocations (set when the counter is built in).
+    std::uint64_t (*allocations_this_thread)() = nullptr;
+    const std::atomic<bool>* stop = nullptr;
+    // Makes the CAN backend (set by the executable when CAN drivers are built in).
+    std::function<std::unique_ptr<hal::WheelDrives>(const AppConfig&)> make_can_backend;
+};
+
+// Throws std::runtime_error / ConfigError for start-up failures (bad waypoint file, backend
+// that will not start, output folder not writable).
+RunResult run(const AppConfig& cfg, const RunHooks& hooks = {});
+
+// The multi-line human summary printed by `ddmr run`.
+std::string format_summary(const AppConfig& cfg, const RunResult& r);
+
+}  // namespace ddmr::tools

@@ -1,0 +1,231 @@
+#include "ddmr/tools/app_config.hpp"
+
+#include <cmath>
+
+#include "ddmr/tools/yaml_reader.hpp"
+
+namespace ddmr::tools {
+
+const char* to_string(fw::DynamicLaw law) {
+    switch (law) {
+        case fw::DynamicLaw::lsm: return "lsm";
+        case fw::DynamicLaw::tsm: return "tsm";
+        case fw::DynamicLaw::twotsm: return "2tsm";
+        case fw::DynamicLaw::pi: return "pi";
+    }
+    return "?";
+}
+const char* to_string(fw::KinematicLaw law) { return law == fw::KinematicLaw::pursuit ? "pursuit" : "kanayama"; }
+const char* to_string(TrajectoryType t) {
+    switch (t) {
+        case TrajectoryType::circle: return "circle";
+        case TrajectoryType::eight: return "eight";
+        case TrajectoryType::line: return "line";
+        case TrajectoryType::waypoints: return "waypoints";
+    }
+    return "?";
+}
+bool parse_dynamic_law(const std::string& s, fw::DynamicLaw& out) {
+    if (s == "lsm") out = fw::DynamicLaw::lsm;
+    else if (s == "tsm") out = fw::DynamicLaw::tsm;
+    else if (s == "2tsm") out = fw::DynamicLaw::twotsm;
+    else if (s == "pi") out = fw::DynamicLaw::pi;
+    else return false;
+    return true;
+}
+bool parse_kinematic_law(const std::string& s, fw::KinematicLaw& out) {
+    if (s == "pursuit") out = fw::KinematicLaw::pursuit;
+    else if (s == "kanayama") out = fw::KinematicLaw::kanayama;
+    else return false;
+    return true;
+}
+
+namespace {
+
+// Robot parameters: the six primary values of Table 1; m, I_w, I derived (paper-notes N2)
+// unless given explicitly.
+fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
+    fw::RobotParams p = def;
+    const Range pos = Range::positive();
+    p.m_c_kg = m.number("m_c_kg", def.m_c_kg, pos);
+    p.m_a_kg = m.number("m_a_kg", def.m_a_kg, pos);
+    p.m_w_kg = m.number("m_w_kg", def.m_w_kg, pos);
+    p.wheel_radius_m = m.number("wheel_radius_m", def.wheel_radius_m, pos);
+    p.half_track_m = m.number("half_track_m", def.half_track_m, pos);
+    p.d_m = m.number("d_m", def.d_m, Range::non_negative());
+    p.derive();
+    p.mass_kg = m.number("mass_kg", p.mass_kg, pos);
+    p.wheel_inertia_kgm2 = m.number("wheel_inertia_kgm2", p.wheel_inertia_kgm2, pos);
+    p.body_inertia_kgm2 = m.number("body_inertia_kgm2", p.body_inertia_kgm2, pos);
+    if (p.m_c_kg > p.mass_kg) m.fail("m_c_kg", " = " + std::to_string(p.m_c_kg) + ": must not exceed mass_kg (" +
+                                                  std::to_string(p.mass_kg) + ")");
+    m.finish();
+    return p;
+}
+
+}  // namespace
+
+AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
+    AppConfig c;
+    c.source = file;
+    YamlMap top(root, file, "");
+
+    {
+        YamlMap loop = top.map("loop");
+        c.rate_hz = loop.number("rate_hz", c.rate_hz, Range::closed(1.0, 20000.0));
+        c.duration_s = loop.number("duration_s", c.duration_s, {0.0, 86400.0, true, false});
+        c.realtime = loop.boolean("realtime", c.realtime);
+        loop.finish();
+    }
+    c.backend = top.choice("backend", c.backend, {"sim", "can"});
+    {
+        YamlMap out = top.map("output");
+        c.out_dir = out.string("dir", c.out_dir);
+        if (c.out_dir.empty()) out.fail("dir", ": must not be empty");
+        c.telemetry = out.boolean("telemetry", c.telemetry);
+        out.finish();
+    }
+    {
+        YamlMap robot = top.map("robot");
+        c.model = parse_robot(robot, fw::RobotParams::paper());
+    }
+    {
+        YamlMap p = top.map("initial_pose");
+        c.cycle.initial_pose.x_m = p.number("x_m", 0.0);
+        c.cycle.initial_pose.y_m = p.number("y_m", 0.0);
+        c.cycle.initial_pose.theta_rad = p.number("theta_rad", 0.0, Range::closed(-10.0, 10.0));
+        p.finish();
+    }
+    {
+        YamlMap t = top.map("trajectory");
+        const std::string type = t.choice("type", "circle", {"circle", "eight", "line", "waypoints"});
+        TrajectoryConfig& tc = c.trajectory;
+        tc.type = type == "circle" ? TrajectoryType::circle
+                  : type == "eight" ? TrajectoryType::eight
+                  : type == "line"  ? TrajectoryType::line
+                                    : TrajectoryType::waypoints;
+        YamlMap ci = t.map("circle");
+        tc.circle_cx_m = ci.number("center_x_m", tc.circle_cx_m);
+        tc.circle_cy_m = ci.number("center_y_m", tc.circle_cy_m);
+        tc.circle_radius_m = ci.number("radius_m", tc.circle_radius_m, Range::positive());
+        tc.circle_speed_m_s = ci.number("speed_m_s", tc.circle_speed_m_s, Range::closed(-20.0, 20.0));
+        tc.circle_phase_rad = ci.number("phase_rad", tc.circle_phase_rad, Range::closed(-10.0, 10.0));
+        ci.finish();
+        YamlMap e = t.map("eight");
+        tc.eight_cx_m = e.number("center_x_m", tc.eight_cx_m);
+        tc.eight_cy_m = e.number("center_y_m", tc.eight_cy_m);
+        tc.eight_size_m = e.number("size_m", tc.eight_size_m, Range::positive());
+        tc.eight_period_s = e.number("period_s", tc.eight_period_s, Range::positive());
+        e.finish();
+        YamlMap l = t.map("line");
+        tc.line_x0_m = l.number("start_x_m", tc.line_x0_m);
+        tc.line_y0_m = l.number("start_y_m", tc.line_y0_m);
+        tc.line_heading_rad = l.number("heading_rad", tc.line_heading_rad, Range::closed(-10.0, 10.0));
+        tc.line_speed_m_s = l.number("speed_m_s", tc.line_speed_m_s, Range::closed(-20.0, 20.0));
+        l.finish();
+        YamlMap w = t.map("waypoints");
+        tc.waypoints_file = w.string("file", tc.waypoints_file);
+        tc.waypoints_peak_speed_m_s = w.number("peak_speed_m_s", tc.waypoints_peak_speed_m_s, Range::positive());
+        w.finish();
+        if (tc.type == TrajectoryType::waypoints && tc.waypoints_file.empty())
+            t.fail("waypoints.file", ": missing (type is waypoints)");
+        t.finish();
+    }
+    {
+        YamlMap k = top.map("kinematic");
+        const std::string law = k.choice("law", to_string(c.kinematic_law), {"pursuit", "kanayama"});
+        parse_kinematic_law(law, c.kinematic_law);
+        fw::KinematicGains& g = c.kinematic;
+        g.K_v = k.number("K_v", g.K_v, Range::positive());
+        g.K_w = k.number("K_w", g.K_w, Range::positive());
+        g.K_x = k.number("K_x", g.K_x, Range::positive());
+        g.K_y = k.number("K_y", g.K_y, Range::positive());
+        g.K_theta = k.number("K_theta", g.K_theta, Range::positive());
+        g.pursuit_min_distance_m = k.number("pursuit_min_distance_m", g.pursuit_min_distance_m, Range::positive());
+        k.finish();
+    }
+    {
+        YamlMap d = top.map("dynamic");
+        const std::string law = d.choice("controller", to_string(c.dynamic_law), {"lsm", "tsm", "2tsm", "pi"});
+        parse_dynamic_law(law, c.dynamic_law);
+        fw::DynamicGains& g = c.dynamic;
+        g.k = d.number("k", g.k, Range::non_negative());
+        g.mu = d.number("mu", g.mu, Range::positive());
+        g.lsm_lambda = d.number("lsm_lambda", g.lsm_lambda, Range::positive());
+        g.tsm_lambda = d.number("tsm_lambda", g.tsm_lambda, Range::positive());
+        g.tsm_power = d.number("tsm_power", g.tsm_power, Range::open(0.0, 1.0));
+        g.tsm_e_floor = d.number("tsm_e_floor", g.tsm_e_floor, Range::positive());
+        g.gamma1 = d.number("gamma1", g.gamma1, Range::positive());
+        g.alpha = d.number("alpha", g.alpha, Range::open(0.0, 1.0));
+        g.pi_kp = d.number("pi_kp", g.pi_kp, Range::positive());
+        g.pi_ki = d.number("pi_ki", g.pi_ki, Range::non_negative());
+        g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz, Range::positive());
+        g.un_limit_nm = d.number("un_limit_nm", g.un_limit_nm, Range::positive());
+        d.finish();
+    }
+    {
+        YamlMap l = top.map("limits");
+        c.cycle.torque_limit_nm = l.number("torque_nm", c.cycle.torque_limit_nm, Range::positive());
+        c.cycle.slew_limit_nm_s = l.number("slew_nm_s", c.cycle.slew_limit_nm_s, Range::non_negative());
+        l.finish();
+    }
+    {
+        YamlMap s = top.map("supervisor");
+        c.cycle.feedback_timeout_s = s.number("feedback_timeout_s", c.cycle.feedback_timeout_s, Range::positive());
+        c.cycle.stop_at_trajectory_end = s.boolean("stop_at_trajectory_end", c.cycle.stop_at_trajectory_end);
+        s.finish();
+    }
+    {
+        YamlMap m = top.map("metrics");
+        c.cycle.transient_s = m.number("transient_s", c.cycle.transient_s, Range::non_negative());
+        c.cycle.converge_tol_v_m_s = m.number("converge_tol_v_m_s", c.cycle.converge_tol_v_m_s, Range::positive());
+        c.cycle.converge_tol_w_rad_s = m.number("converge_tol_w_rad_s", c.cycle.converge_tol_w_rad_s, Range::positive());
+        m.finish();
+    }
+    {
+        YamlMap s = top.map("sim");
+        sim::PlantConfig& p = c.plant;
+        p.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, 0x7FFFFFFFFFFFFFFFLL));
+        p.substep_s = s.number("substep_s", p.substep_s, Range::closed(1e-6, 1e-2));
+        p.torque_max_nm = s.number("torque_max_nm", p.torque_max_nm, Range::positive());
+        YamlMap tr = s.map("true_robot");
+        p.true_params = parse_robot(tr, c.model);
+        YamlMap dist = s.map("disturbance");
+        p.disturbance.enabled = dist.boolean("enabled", p.disturbance.enabled);
+        p.disturbance.amplitude = dist.number("amplitude", p.disturbance.amplitude, Range::non_negative());
+        p.disturbance.frequency_rad_s = dist.number("frequency_rad_s", p.disturbance.frequency_rad_s, Range::non_negative());
+        p.disturbance.noise = dist.number("noise", p.disturbance.noise, Range::non_negative());
+        dist.finish();
+        YamlMap enc = s.map("encoder");
+        c.sensors.counts_per_rev = enc.integer("counts_per_rev", c.sensors.counts_per_rev, 0, 1LL << 32);
+        c.sensors.pll_bandwidth_rad_s = enc.number("pll_bandwidth_rad_s", c.sensors.pll_bandwidth_rad_s, Range::positive());
+        c.sensors.feedback_delay_s = enc.number("feedback_delay_s", c.sensors.feedback_delay_s, Range::closed(0.0, 0.05));
+        enc.finish();
+        YamlMap pay = s.map("payload");
+        p.payload_time_s = pay.number("time_s", p.payload_time_s, Range::at_least(-1.0));
+        p.payload_mass_factor = pay.number("mass_factor", p.payload_mass_factor, Range::closed(0.1, 10.0));
+        pay.finish();
+        s.finish();
+        if (c.sensors.counts_per_rev > 0 && c.sensors.pll_bandwidth_rad_s * p.substep_s > 0.5)
+            throw ConfigError(file + ": sim.encoder.pll_bandwidth_rad_s = " + std::to_string(c.sensors.pll_bandwidth_rad_s) +
+                              ": too high for sim.substep_s (bandwidth × sub-step must be <= 0.5)");
+        if (p.substep_s > c.dt_s() * (1.0 + 1e-9))
+            throw ConfigError(file + ": sim.substep_s = " + std::to_string(p.substep_s) +
+                              ": must not exceed the loop period 1/loop.rate_hz = " + std::to_string(c.dt_s()));
+    }
+    c.plant.initial_pose = c.cycle.initial_pose;
+    c.cycle.dt_s = c.dt_s();
+    // The `can:` section is validated by the CAN backend; here it is only kept, and only allowed
+    // as a mapping.
+    if (top.has("can")) {
+        YamlMap can = top.map("can");  // marks it used; checks it is a mapping
+        c.can = root["can"];
+        (void)can;
+    }
+    top.finish();
+    return c;
+}
+
+AppConfig load_app_config(const std::string& file) { return parse_app_config(load_yaml_file(file), file); }
+
+}  // namespace ddmr::tools

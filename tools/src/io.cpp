@@ -1,0 +1,171 @@
+#include "ddmr/tools/io.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <cstring>
+#include <ctime>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace ddmr::tools {
+
+namespace {
+std::string trim(const std::string& s) {
+    const auto a = s.find_first_not_of(" \t\r");
+    if (a == std::string::npos) return "";
+    const auto b = s.find_last_not_of(" \t\r");
+    return s.substr(a, b - a + 1);
+}
+bool parse_double(const std::string& s, double& out) {
+    const std::string t = trim(s);
+    if (t.empty()) return false;
+    const char* b = t.data();
+    const char* e = t.data() + t.size();
+    if (*b == '+') ++b;
+    auto [p, ec] = std::from_chars(b, e, out);
+    return ec == std::errc() && p == e;
+}
+}  // namespace
+
+std::vector<Eigen::Vector2d> parse_waypoints_csv(const std::string& text, const std::string& name) {
+    std::vector<Eigen::Vector2d> pts;
+    std::istringstream in(text);
+    std::string line;
+    int row = 0;
+    bool first_content = true;
+    while (std::getline(in, line)) {
+        ++row;
+        const std::string t = trim(line);
+        if (t.empty() || t[0] == '#') continue;
+        const auto comma = t.find(',');
+        if (first_content) {
+            first_content = false;
+            if (comma != std::string::npos && trim(t.substr(0, comma)) == "x" && trim(t.substr(comma + 1)) == "y")
+                continue;  // header
+        }
+        if (comma == std::string::npos || t.find(',', comma + 1) != std::string::npos)
+            throw InputError(name + ": row " + std::to_string(row) + ": expected 2 columns \"x,y\", got \"" + t + "\"");
+        double x = 0.0, y = 0.0;
+        if (!parse_double(t.substr(0, comma), x) || !parse_double(t.substr(comma + 1), y))
+            throw InputError(name + ": row " + std::to_string(row) + ": not two numbers: \"" + t + "\"");
+        if (!std::isfinite(x) || !std::isfinite(y))
+            throw InputError(name + ": row " + std::to_string(row) + ": non-finite coordinate: \"" + t + "\"");
+        if (!pts.empty() && (pts.back() - Eigen::Vector2d(x, y)).norm() < 1e-9)
+            throw InputError(name + ": row " + std::to_string(row) + ": repeats the previous waypoint");
+        pts.emplace_back(x, y);
+    }
+    if (pts.size() < 2)
+        throw InputError(name + ": needs at least 2 waypoints, found " + std::to_string(pts.size()));
+    return pts;
+}
+
+std::vector<Eigen::Vector2d> load_waypoints_csv(const std::string& path) {
+    std::ifstream f(path);
+    if (!f) throw InputError(path + ": cannot open the waypoint file: " + std::strerror(errno));
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return parse_waypoints_csv(ss.str(), path);
+}
+
+std::string telemetry_csv_header() {
+    std::string h = "cycle,state,fault,flags";
+#define DDMR_HEADER_FIELD(name, unit) h += std::string(",") + #name + "[" + unit + "]";
+    DDMR_TELEMETRY_FIELDS(DDMR_HEADER_FIELD)
+#undef DDMR_HEADER_FIELD
+    return h;
+}
+
+std::size_t format_telemetry_row(const fw::Record& r, char* buf, std::size_t cap) {
+    char* p = buf;
+    char* end = buf + cap;
+    auto put_u = [&](std::uint64_t v) {
+        auto res = std::to_chars(p, end, v);
+        p = res.ptr;
+    };
+    auto put_d = [&](double v) {
+        *p++ = ',';
+        auto res = std::to_chars(p, end, v);
+        p = res.ptr;
+    };
+    put_u(r.cycle);
+    *p++ = ',';
+    put_u(r.state);
+    *p++ = ',';
+    put_u(r.fault);
+    *p++ = ',';
+    put_u(r.flags);
+#define DDMR_ROW_FIELD(name, unit) put_d(r.name);
+    DDMR_TELEMETRY_FIELDS(DDMR_ROW_FIELD)
+#undef DDMR_ROW_FIELD
+    *p++ = '\n';
+    return static_cast<std::size_t>(p - buf);
+}
+
+TelemetryWriter::TelemetryWriter(fw::TelemetryRing& ring, std::string path) : ring_(ring), path_(std::move(path)) {}
+
+TelemetryWriter::~TelemetryWriter() {
+    if (th_.joinable()) stop();
+}
+
+void TelemetryWriter::start() {
+    f_ = std::fopen(path_.c_str(), "w");
+    if (f_ == nullptr) throw std::runtime_error(path_ + ": cannot write the telemetry file: " + std::strerror(errno));
+    const std::string h = telemetry_csv_header() + "\n";
+    if (std::fputs(h.c_str(), f_) < 0) io_error_ = true;
+    th_ = std::thread([this] { run(); });
+}
+
+std::size_t TelemetryWriter::drain() {
+    fw::Record r;
+    char buf[4096];
+    std::size_t n = 0;
+    while (ring_.pop(r)) {
+        const std::size_t len = format_telemetry_row(r, buf, sizeof buf);
+        if (std::fwrite(buf, 1, len, f_) != len) io_error_ = true;
+        ++n;
+    }
+    written_ += n;
+    return n;
+}
+
+void TelemetryWriter::run() {
+    while (!stop_.load(std::memory_order_acquire)) {
+        if (drain() == 0) {
+            timespec ts{0, 2'000'000};  // 2 ms
+            nanosleep(&ts, nullptr);
+        }
+    }
+    drain();
+}
+
+void TelemetryWriter::stop() {
+    stop_.store(true, std::memory_order_release);
+    if (th_.joinable()) th_.join();
+    if (f_ != nullptr) {
+        if (std::fclose(f_) != 0) io_error_ = true;
+        f_ = nullptr;
+    }
+}
+
+std::int64_t MonotonicClock::now_ns() noexcept {
+    timespec ts{};
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+std::int64_t MonotonicClock::wait_until(std::int64_t deadline_ns) noexcept {
+    timespec ts{};
+    ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
+    ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
+    // EINTR: a signal woke us early; sleep again to the same absolute deadline (a stop request
+    // is seen by the executive right after).
+    for (int i = 0; i < 1000; ++i) {
+        const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
+        if (rc != EINTR) break;
+    }
+    return now_ns();
+}
+
+}  // namespace ddmr::tools

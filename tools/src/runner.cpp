@@ -1,0 +1,163 @@
+#include "ddmr/tools/runner.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <sstream>
+#include <stdexcept>
+
+#include "ddmr/firmware/executive.hpp"
+#include "ddmr/sim/sim_drives.hpp"
+#include "ddmr/tools/io.hpp"
+
+namespace ddmr::tools {
+
+namespace {
+std::unique_ptr<fw::Trajectory> make_trajectory(const TrajectoryConfig& t) {
+    switch (t.type) {
+        case TrajectoryType::circle:
+            return std::make_unique<fw::CircleTrajectory>(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m,
+                                                          t.circle_speed_m_s, t.circle_phase_rad);
+        case TrajectoryType::eight:
+            return std::make_unique<fw::EightTrajectory>(t.eight_cx_m, t.eight_cy_m, t.eight_size_m, t.eight_period_s);
+        case TrajectoryType::line:
+            return std::make_unique<fw::LineTrajectory>(t.line_x0_m, t.line_y0_m, t.line_heading_rad, t.line_speed_m_s);
+        case TrajectoryType::waypoints:
+            return std::make_unique<fw::WaypointTrajectory>(load_waypoints_csv(t.waypoints_file),
+                                                            t.waypoints_peak_speed_m_s);
+    }
+    throw std::logic_error("unknown trajectory type");
+}
+}  // namespace
+
+RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
+    RunResult res;
+    // --- initialisation: every object the cycle touches, before the first cycle ---
+    const fw::Model model(cfg.model);
+    const std::unique_ptr<fw::Trajectory> traj = make_trajectory(cfg.trajectory);
+    const fw::KinematicController kin(cfg.kinematic_law, cfg.kinematic);
+    fw::DynamicController dyn(cfg.dynamic_law, model, cfg.dynamic, cfg.dt_s());
+    res.gamma2 = dyn.gamma2();
+    res.beta = dyn.beta();
+
+    std::unique_ptr<sim::SimRobot> robot;
+    std::unique_ptr<hal::WheelDrives> drives;
+    if (cfg.backend == "sim") {
+        robot = std::make_unique<sim::SimRobot>(cfg.plant, cfg.sensors);
+        drives = std::make_unique<sim::SimWheelDrives>(*robot);
+    } else {
+        if (!hooks.make_can_backend) throw std::runtime_error("backend 'can' is not built into this executable");
+        drives = hooks.make_can_backend(cfg);
+    }
+
+    auto ring = std::make_unique<fw::TelemetryRing>();
+    std::unique_ptr<TelemetryWriter> writer;
+    if (cfg.telemetry) {
+        std::filesystem::create_directories(cfg.out_dir);
+        res.telemetry_path = (std::filesystem::path(cfg.out_dir) / "telemetry.csv").string();
+        writer = std::make_unique<TelemetryWriter>(*ring, res.telemetry_path);
+        writer->start();
+    }
+    fw::TelemetryRing* ring_ptr = cfg.telemetry ? ring.get() : nullptr;
+
+    sim::LockStepClock lockstep(ring_ptr, 1);
+    MonotonicClock monotonic;
+    hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic) : static_cast<hal::Clock&>(lockstep);
+    fw::Cycle cycle(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, cfg.realtime ? &clock : nullptr);
+
+    const hal::StartResult sr = drives->start();
+    res.backend_message = sr.message;
+    if (!sr.ok) {
+        if (writer) writer->stop();
+        throw std::runtime_error(std::string("backend start-up failed: ") + sr.message);
+    }
+    const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
+    const auto n_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
+
+    // --- the loop: no allocation from here to the end of run_fixed_rate ---
+    const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+    if (cycle.begin(clock.now_ns())) {
+        res.exec = fw::run_fixed_rate(clock, cycle, period_ns, n_cycles, hooks.stop);
+    }
+    const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+    res.allocations_counted = hooks.allocations_this_thread != nullptr;
+    res.cycle_allocations = alloc1 - alloc0;
+
+    drives->stop();
+    if (writer) {
+        writer->stop();
+        res.telemetry_written = writer->written();
+        res.telemetry_io_error = writer->io_error();
+    }
+    res.metrics = cycle.metrics();
+    res.state = cycle.state();
+    res.fault = cycle.fault();
+    res.fault_wheel = cycle.fault_wheel();
+    res.fault_code = cycle.fault_code();
+    return res;
+}
+
+std::string format_summary(const AppConfig& cfg, const RunResult& r) {
+    const fw::RunMetrics& m = r.metrics;
+    char b[4096];
+    std::ostringstream o;
+    std::snprintf(b, sizeof b, "ddmr run: %s + %s on %s, backend %s, %.0f Hz, %s\n", to_string(cfg.dynamic_law),
+                  to_string(cfg.kinematic_law), to_string(cfg.trajectory.type), cfg.backend.c_str(), cfg.rate_hz,
+                  cfg.realtime ? "real time" : "lock-step (as fast as possible)");
+    o << b;
+    std::snprintf(b, sizeof b, "  cycles run              %llu (overruns %llu, skipped slots %llu)\n",
+                  static_cast<unsigned long long>(r.exec.cycles), static_cast<unsigned long long>(r.exec.overruns),
+                  static_cast<unsigned long long>(r.exec.skipped_slots));
+    o << b;
+    std::snprintf(b, sizeof b, "  state                   %s%s%s\n", fw::to_string(r.state),
+                  r.fault != fw::FaultReason::none ? ", fault " : "",
+                  r.fault != fw::FaultReason::none ? fw::to_string(r.fault) : "");
+    o << b;
+    if (r.fault != fw::FaultReason::none) {
+        std::snprintf(b, sizeof b, "  fault detail            wheel %d, code %u\n", r.fault_wheel, r.fault_code);
+        o << b;
+    }
+    std::snprintf(b, sizeof b, "  distance error (t>%.1fs) RMS %.6f m, max %.6f m\n", cfg.cycle.transient_s,
+                  m.rms_distance(), m.max_d);
+    o << b;
+    std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s\n", m.rms_ev(), m.rms_ew());
+    o << b;
+    std::snprintf(b, sizeof b, "  torque total variation  %.3f Nm/s (sum of both wheels)\n", m.tv_per_s());
+    o << b;
+    std::snprintf(b, sizeof b, "  peak torque             %.3f Nm\n", m.peak_torque_nm);
+    o << b;
+    std::snprintf(b, sizeof b, "  convergence (|e_v|<%.3g, |e_w|<%.3g) v %.3f s, omega %.3f s\n",
+                  cfg.cycle.converge_tol_v_m_s, cfg.cycle.converge_tol_w_rad_s, m.last_violation_v_s,
+                  m.last_violation_w_s);
+    o << b;
+    if (cfg.dynamic_law == fw::DynamicLaw::tsm) {
+        std::snprintf(b, sizeof b, "  TSM singularity guard   %llu cycles\n", static_cast<unsigned long long>(m.guard_hits));
+        o << b;
+    }
+    if (cfg.dynamic_law == fw::DynamicLaw::twotsm) {
+        std::snprintf(b, sizeof b, "  2TSM gains              gamma1 %.4f, gamma2 %.4f (Theorem 1), alpha %.4f, beta %.4f\n",
+                      cfg.dynamic.gamma1, r.gamma2, cfg.dynamic.alpha, r.beta);
+        o << b;
+    }
+    std::snprintf(b, sizeof b, "  saturated cycles        %llu\n", static_cast<unsigned long long>(m.saturated_cycles));
+    o << b;
+    if (cfg.realtime) {
+        std::snprintf(b, sizeof b, "  lateness                mean %.1f us, max %.1f us\n",
+                      m.cycles ? m.sum_lateness_s / static_cast<double>(m.cycles) * 1e6 : 0.0, m.max_lateness_s * 1e6);
+        o << b;
+    }
+    if (r.allocations_counted) {
+        std::snprintf(b, sizeof b, "  heap allocations        %llu during %llu cycles (counter built in)\n",
+                      static_cast<unsigned long long>(r.cycle_allocations), static_cast<unsigned long long>(m.cycles));
+        o << b;
+    }
+    if (!r.telemetry_path.empty()) {
+        std::snprintf(b, sizeof b, "  telemetry               %llu records -> %s (%llu dropped)%s\n",
+                      static_cast<unsigned long long>(r.telemetry_written), r.telemetry_path.c_str(),
+                      static_cast<unsigned long long>(m.telemetry_dropped), r.telemetry_io_error ? " WRITE ERROR" : "");
+        o << b;
+    }
+    return o.str();
+}
+
+}  // namespace ddmr::tools
