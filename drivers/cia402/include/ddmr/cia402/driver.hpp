@@ -124,27 +124,32 @@ private:
         bool booted = false;
     };
 
-    // start() helpers; each returns false after writing the failure into result_.
-    bool boot_nodes();
-    bool configure_node(int n);
-    bool configure_pdo(int n, bool tx, int i, const PdoMap& map);
-    bool enable_axis(int n, int wheel);
-    bool sdo_download(int n, std::uint16_t index, std::uint8_t sub, std::uint32_t value, std::uint8_t size);
-    bool sdo_upload(int n, std::uint16_t index, std::uint8_t sub, std::uint8_t size, std::uint32_t& value);
-    bool read_statusword(int n, int wheel, std::uint16_t& sw);
-    void send_startup(const can::CanFrame& f);
-    void pump_startup() noexcept;  // drain frames while waiting: SDO → client, boot-up/heartbeat/EMCY noted
+    // start()/stop() helpers; the bool ones return false after writing the failure into result_.
+    bool boot_nodes() noexcept;
+    bool configure_node(int n) noexcept;
+    bool configure_pdo(int n, bool tx, int pdo, const PdoMap& map) noexcept;
+    bool enable_axis(int n, int wheel) noexcept;
+    bool sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;
+    bool sdo_upload(int n, ObjectAddress a, std::uint8_t size, std::uint32_t& value, const char* what) noexcept;
+    bool write_controlword(int n, int wheel, std::uint16_t cw) noexcept;
+    bool read_statusword(int n, int wheel, std::uint16_t& sw) noexcept;
+    bool run_sdo(int n, const char* op, ObjectAddress a, const char* value_text, const char* what) noexcept;
+    void send_startup(const can::CanFrame& f) noexcept;
+    void pump_startup() noexcept;  // drain frames while waiting: SDO → client; boot-up and EMCY noted
     void idle() noexcept;
-    void fail(int n, const char* fmt, ...) noexcept;
-    ObjectAddress address(int wheel, std::uint16_t base, std::uint16_t shared_flag) const noexcept;
-    const char* node_label(int n) const noexcept;
+    std::int64_t now() const noexcept { return now_fn_ != nullptr ? now_fn_() : 0; }
+    void fail(int n, const char* fmt, ...) noexcept __attribute__((format(printf, 3, 4)));
+    int node_of_id(std::uint32_t node_id) const noexcept;
+    void reset_runtime() noexcept;
 
     // cycle helpers
-    void handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;
+    bool handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;  // true = accepted
+    void apply_tpdo(int n, std::int64_t now_ns, const TpdoValues& v) noexcept;
     void supervise(std::int64_t now_ns) noexcept;
     void latch_node_fault(int n, std::uint32_t cause) noexcept;
     std::int16_t torque_to_raw(int wheel, double torque_nm) const noexcept;
-    void send_rpdos(std::uint16_t controlword, const std::int16_t raw[kChannels]) noexcept;
+    void send_cycle(std::uint16_t controlword, const std::int16_t raw[kChannels]) noexcept;  // RPDOs (+ SYNC)
+    void send_nmt_stop() noexcept;
     bool any_fault() const noexcept;
 
     Cia402Config cfg_;
@@ -164,7 +169,9 @@ private:
 
     SdoClient sdo_;
     hal::StartResult result_{};
-    bool started_ = false;
+    bool layout_ok_ = false;
+    bool nmt_started_ = false;  // NMT start was sent by the last start()
+    bool started_ = false;      // start() succeeded and stop() has not run
     std::uint32_t rx_ignored_ = 0;
     std::uint32_t tx_dropped_ = 0;
 };

@@ -1,0 +1,15 @@
+# CANopen CiA 402 wheel drives: pure protocol codecs, SDO client, PDO layout, the driver.
+add_library(ddmr_cia402 STATIC
+  src/protocol.cpp
+  src/sdo_client.cpp
+  src/layout.cpp
+  src/config.cpp
+  src/bus_load.cpp
+  src/driver.cpp)
+target_include_directories(ddmr_cia402 PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ddmr_cia402 PUBLIC ddmr_can_frame ddmr_hal)
+
+# The `can.cia402:` YAML section parser (start-up only; source lives with the other tools).
+add_library(ddmr_cia402_config STATIC ${PROJECT_SOURCE_DIR}/tools/src/cia402_config.cpp)
+target_include_directories(ddmr_cia402_config PUBLIC ${PROJECT_SOURCE_DIR}/tools/include)
+target_link_libraries(ddmr_cia402_config PUBLIC ddmr_cia402 ddmr_yaml)

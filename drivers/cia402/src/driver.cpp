@@ -1,0 +1,646 @@
+// CiA 402 wheel drives over CANopen; see driver.hpp for the contract.
+#include "ddmr/cia402/driver.hpp"
+
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <cstring>
+
+namespace ddmr::cia402 {
+
+namespace {
+
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+constexpr std::int64_t kNsPerMs = 1'000'000;
+constexpr std::int64_t kIdleNs = 50'000;         // [ns] sleep between polls while waiting
+constexpr int kMaxStartupDrain = 256;            // frames drained per pump_startup() call
+constexpr int kMaxTransitions = 16;              // CiA 402 transitions tried per axis
+constexpr int kSendAttempts = 20;                // start-up: tries per frame on queue_full
+
+std::uint8_t bit(int w) noexcept { return static_cast<std::uint8_t>(1u << w); }
+
+const char* wheels_text(std::uint8_t mask) noexcept {
+    switch (mask) {
+        case 1: return "right wheel";
+        case 2: return "left wheel";
+        default: return "right and left wheels";
+    }
+}
+
+void format_value(char* buf, std::size_t cap, std::uint32_t value, std::uint8_t size) noexcept {
+    if (size >= 4) std::snprintf(buf, cap, "0x%08X", value);
+    else std::snprintf(buf, cap, "%u", value);
+}
+
+}  // namespace
+
+Cia402WheelDrives::Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, NowFn now_ns, SleepFn sleep_ns) noexcept
+    : cfg_(cfg), bus_(bus), now_fn_(now_ns), sleep_fn_(sleep_ns) {}
+
+// =============================================================================================
+// start-up helpers
+
+void Cia402WheelDrives::fail(int n, const char* fmt, ...) noexcept {
+    result_.ok = false;
+    std::size_t used = 0;
+    if (n >= 0 && n < layout_.node_count) {
+        const int k = std::snprintf(result_.message, sizeof result_.message, "node %u (%s): ", layout_.node[n].node_id,
+                                    wheels_text(layout_.node[n].wheel_mask));
+        used = k > 0 ? static_cast<std::size_t>(k) : 0;
+        if (used >= sizeof result_.message) used = sizeof result_.message - 1;
+    }
+    va_list ap;
+    va_start(ap, fmt);
+    std::vsnprintf(result_.message + used, sizeof result_.message - used, fmt, ap);
+    va_end(ap);
+}
+
+int Cia402WheelDrives::node_of_id(std::uint32_t node_id) const noexcept {
+    for (int i = 0; i < layout_.node_count; ++i)
+        if (layout_.node[i].node_id == node_id) return i;
+    return -1;
+}
+
+void Cia402WheelDrives::idle() noexcept {
+    if (sleep_fn_ != nullptr) sleep_fn_(kIdleNs);
+}
+
+void Cia402WheelDrives::send_startup(const can::CanFrame& f) noexcept {
+    for (int i = 0; i < kSendAttempts; ++i) {
+        if (bus_.send(f) == can::SendResult::ok) return;
+        idle();
+    }
+    ++tx_dropped_;  // the peer's silence will be reported by the step's timeout
+}
+
+void Cia402WheelDrives::pump_startup() noexcept {
+    can::CanFrame f;
+    for (int i = 0; i < kMaxStartupDrain; ++i) {
+        const can::RecvResult r = bus_.receive(f);
+        if (r == can::RecvResult::empty || r == can::RecvResult::error) return;
+        if (r != can::RecvResult::frame) continue;
+        if (sdo_.on_frame(f)) continue;
+        const Decoded<Heartbeat> hb = decode_heartbeat(f);
+        if (hb.ok()) {
+            const int n = node_of_id(hb.value.node);
+            if (n >= 0 && hb.value.state == NmtState::boot_up) node_state_[n].booted = true;
+            continue;
+        }
+        const Decoded<Emcy> em = decode_emcy(f);
+        if (em.ok()) {
+            const int n = node_of_id(em.value.node);
+            if (n >= 0) {
+                node_state_[n].startup_emcy_code = em.value.error_code;
+                node_state_[n].startup_emcy_register = em.value.error_register;
+            }
+        }
+        // TPDOs (profile torque sends them as soon as the node is operational) and anything
+        // else are dropped: the cycle starts from a clean state.
+    }
+}
+
+bool Cia402WheelDrives::run_sdo(int n, const char* op, ObjectAddress a, const char* value_text, const char* what) noexcept {
+    while (sdo_.busy()) {
+        pump_startup();
+        if (!sdo_.busy()) break;
+        can::CanFrame out;
+        if (sdo_.poll(now(), out)) {
+            send_startup(out);
+            continue;
+        }
+        idle();
+    }
+    if (sdo_.status() == SdoClient::Status::done) return true;
+    if (sdo_.status() == SdoClient::Status::aborted) {
+        fail(n, "SDO %s 0x%04X:%02X%s%s aborted: 0x%08X %s%s (%s)", op, a.index, a.sub, value_text[0] ? " = " : "",
+             value_text, sdo_.abort_code(), sdo_abort_name(sdo_.abort_code()),
+             sdo_.local_abort() ? ", response rejected by the driver" : "", what);
+    } else {
+        fail(n, "SDO %s 0x%04X:%02X%s%s timed out: no response to %d attempts of %u ms, sent abort 0x%08X (%s)", op,
+             a.index, a.sub, value_text[0] ? " = " : "", value_text, sdo_.attempts(), cfg_.sdo_timeout_ms,
+             abort_code::kTimeout, what);
+    }
+    return false;
+}
+
+bool Cia402WheelDrives::sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size,
+                                     const char* what) noexcept {
+    char vt[16];
+    format_value(vt, sizeof vt, value, size);
+    send_startup(sdo_.begin_download(layout_.node[n].node_id, a.index, a.sub, value, size, now()));
+    return run_sdo(n, "download", a, vt, what);
+}
+
+bool Cia402WheelDrives::sdo_upload(int n, ObjectAddress a, std::uint8_t size, std::uint32_t& value,
+                                   const char* what) noexcept {
+    send_startup(sdo_.begin_upload(layout_.node[n].node_id, a.index, a.sub, size, now()));
+    if (!run_sdo(n, "upload", a, "", what)) return false;
+    value = sdo_.value();
+    return true;
+}
+
+bool Cia402WheelDrives::write_controlword(int n, int wheel, std::uint16_t cw) noexcept {
+    return sdo_download(n, object_address(cfg_, wheel, object::kControlword, kSharedControlword), cw, 2, "controlword");
+}
+
+bool Cia402WheelDrives::read_statusword(int n, int wheel, std::uint16_t& sw) noexcept {
+    std::uint32_t v = 0;
+    if (!sdo_upload(n, object_address(cfg_, wheel, object::kStatusword, kSharedStatusword), 2, v, "statusword"))
+        return false;
+    sw = static_cast<std::uint16_t>(v);
+    return true;
+}
+
+bool Cia402WheelDrives::boot_nodes() noexcept {
+    pump_startup();  // drop anything queued before we began
+    for (int n = 0; n < layout_.node_count; ++n) node_state_[n].booted = false;
+    if (cfg_.startup_nmt == StartupNmt::reset_communication) {
+        for (int n = 0; n < layout_.node_count; ++n)
+            send_startup(encode_nmt(NmtCommand::reset_communication, layout_.node[n].node_id));
+        const std::int64_t deadline = now() + static_cast<std::int64_t>(cfg_.boot_timeout_ms) * kNsPerMs;
+        for (;;) {
+            pump_startup();
+            int missing = -1;
+            for (int n = 0; n < layout_.node_count && missing < 0; ++n)
+                if (!node_state_[n].booted) missing = n;
+            if (missing < 0) return true;
+            if (now() >= deadline) {
+                const std::uint8_t id = layout_.node[missing].node_id;
+                fail(missing, "boot-up: no boot-up message (0x%03X#00) within %u ms after NMT reset communication (000#82%02X)",
+                     heartbeat_id(id), cfg_.boot_timeout_ms, id);
+                return false;
+            }
+            idle();
+        }
+    }
+    for (int n = 0; n < layout_.node_count; ++n)
+        send_startup(encode_nmt(NmtCommand::enter_pre_operational, layout_.node[n].node_id));
+    for (int n = 0; n < layout_.node_count; ++n) {
+        std::uint32_t device_type = 0;
+        if (!sdo_upload(n, {object::kDeviceType, 0}, 0, device_type, "presence check: device type")) return false;
+    }
+    return true;
+}
+
+bool Cia402WheelDrives::configure_pdo(int n, bool tx, int pdo, const PdoMap& map) noexcept {
+    const std::uint8_t id = layout_.node[n].node_id;
+    const auto comm = static_cast<std::uint16_t>((tx ? object::kTpdoComm : object::kRpdoComm) + pdo);
+    const auto mapping = static_cast<std::uint16_t>((tx ? object::kTpdoMap : object::kRpdoMap) + pdo);
+    const std::uint32_t cob = tx ? tpdo_id(pdo, id) : rpdo_id(pdo, id);
+    const bool cst = cfg_.mode == OperationMode::cyclic_sync_torque;
+    const char* name = tx ? "TPDO" : "RPDO";
+    char what[48];
+    std::snprintf(what, sizeof what, "%s%d: disable", name, pdo + 1);
+    if (!sdo_download(n, {comm, kPdoCobIdSub}, kPdoDisabled | cob, 4, what)) return false;
+    std::snprintf(what, sizeof what, "%s%d: transmission type", name, pdo + 1);
+    if (!sdo_download(n, {comm, kPdoTransmissionTypeSub}, cst ? kTransmissionEverySync : kTransmissionEventProfile, 1, what))
+        return false;
+    if (tx && !cst && cfg_.tpdo_inhibit_100us != 0) {
+        std::snprintf(what, sizeof what, "%s%d: inhibit time", name, pdo + 1);
+        if (!sdo_download(n, {comm, kPdoInhibitTimeSub}, cfg_.tpdo_inhibit_100us, 2, what)) return false;
+    }
+    if (tx && !cst && cfg_.tpdo_event_timer_ms != 0) {
+        std::snprintf(what, sizeof what, "%s%d: event timer", name, pdo + 1);
+        if (!sdo_download(n, {comm, kPdoEventTimerSub}, cfg_.tpdo_event_timer_ms, 2, what)) return false;
+    }
+    std::snprintf(what, sizeof what, "%s%d: clear mapping", name, pdo + 1);
+    if (!sdo_download(n, {mapping, 0}, 0, 1, what)) return false;
+    for (int j = 0; j < map.count; ++j) {
+        std::snprintf(what, sizeof what, "%s%d: mapping entry %d", name, pdo + 1, j + 1);
+        if (!sdo_download(n, {mapping, static_cast<std::uint8_t>(j + 1)}, map.entry[j].encoded(), 4, what)) return false;
+    }
+    std::snprintf(what, sizeof what, "%s%d: mapping count", name, pdo + 1);
+    if (!sdo_download(n, {mapping, 0}, map.count, 1, what)) return false;
+    std::snprintf(what, sizeof what, "%s%d: enable", name, pdo + 1);
+    return sdo_download(n, {comm, kPdoCobIdSub}, cob, 4, what);
+}
+
+bool Cia402WheelDrives::configure_node(int n) noexcept {
+    const NodeLayout& nl = layout_.node[n];
+    const bool shared_mode = (cfg_.shared_objects & kSharedModeOfOperation) != 0;
+    bool done = false;
+    for (int w = 0; w < kChannels; ++w) {
+        if ((nl.wheel_mask & bit(w)) == 0 || (shared_mode && done)) continue;
+        if (!sdo_download(n, object_address(cfg_, w, object::kModesOfOperation, kSharedModeOfOperation),
+                          static_cast<std::uint8_t>(cfg_.mode), 1, "modes of operation"))
+            return false;
+        done = true;
+    }
+    for (int i = 0; i < nl.tpdo_count; ++i)
+        if (!configure_pdo(n, true, i, nl.tpdo[i])) return false;
+    if (cfg_.disable_unused_tpdos) {
+        for (int i = nl.tpdo_count; i < kMaxPdos; ++i) {
+            if (!sdo_download(n, {static_cast<std::uint16_t>(object::kTpdoComm + i), kPdoCobIdSub},
+                              kPdoDisabled | tpdo_id(i, nl.node_id), 4, "disable unused TPDO"))
+                return false;
+        }
+    }
+    for (int i = 0; i < nl.rpdo_count; ++i)
+        if (!configure_pdo(n, false, i, nl.rpdo[i])) return false;
+    if (!sdo_download(n, {object::kHeartbeatProducer, 0}, cfg_.heartbeat_producer_ms, 2, "heartbeat producer time"))
+        return false;
+    if (cfg_.torque_unit == TorqueUnit::per_mille_rated && !(cfg_.rated_torque_nm > 0.0)) {
+        const bool shared = (cfg_.shared_objects & kSharedRatedTorque) != 0;
+        double shared_value = 0.0;
+        bool read = false;
+        for (int w = 0; w < kChannels; ++w) {
+            if ((nl.wheel_mask & bit(w)) == 0) continue;
+            if (shared && read) {
+                rated_torque_nm_[w] = shared_value;
+                continue;
+            }
+            const ObjectAddress a = object_address(cfg_, w, object::kRatedTorque, kSharedRatedTorque);
+            std::uint32_t mnm = 0;
+            if (!sdo_upload(n, a, 4, mnm, "rated torque")) return false;
+            if (mnm == 0) {
+                fail(n, "rated torque 0x%04X:%02X reads 0 mNm: set rated_torque_nm in the configuration", a.index, a.sub);
+                return false;
+            }
+            rated_torque_nm_[w] = shared_value = mnm / 1000.0;
+            read = true;
+        }
+    }
+    for (int w = 0; w < kChannels; ++w) {
+        if ((nl.wheel_mask & bit(w)) == 0) continue;
+        if (!sdo_download(n, object_address(cfg_, w, object::kTargetTorque, 0), 0, 2, "target torque 0 before enabling"))
+            return false;
+    }
+    return true;
+}
+
+bool Cia402WheelDrives::enable_axis(int n, int wheel) noexcept {
+    std::uint16_t sw = 0;
+    if (!read_statusword(n, wheel, sw)) return false;
+    int resets = 0;
+    for (int t = 0; t < kMaxTransitions; ++t) {
+        const DriveState st = decode_statusword(sw);
+        std::uint16_t cw[2] = {0, 0};
+        int cw_count = 0;
+        switch (st) {
+            case DriveState::operation_enabled:
+                return true;
+            case DriveState::switch_on_disabled:
+                cw[cw_count++] = controlword::kShutdown;
+                break;
+            case DriveState::ready_to_switch_on:
+                cw[cw_count++] = controlword::kSwitchOn;
+                break;
+            case DriveState::switched_on:
+                cw[cw_count++] = controlword::kEnableOperation;
+                break;
+            case DriveState::quick_stop_active:
+                cw[cw_count++] = controlword::kDisableVoltage;
+                break;
+            case DriveState::fault:
+                if (resets >= cfg_.fault_reset_attempts) {
+                    const NodeState& ns = node_state_[n];
+                    fail(n, "fault reset: drive stays in Fault after %d reset(s) (statusword 0x%04X, last EMCY 0x%04X register 0x%02X)",
+                         resets, sw, ns.startup_emcy_code, ns.startup_emcy_register);
+                    return false;
+                }
+                ++resets;
+                cw[cw_count++] = controlword::kDisableVoltage;  // bit 7 low ...
+                cw[cw_count++] = controlword::kFaultReset;      // ... then its rising edge
+                break;
+            case DriveState::not_ready_to_switch_on:
+            case DriveState::fault_reaction_active:
+                break;  // the drive leaves these by itself
+            case DriveState::unknown:
+                fail(n, "enable: statusword 0x%04X is no CiA 402 state", sw);
+                return false;
+        }
+        for (int i = 0; i < cw_count; ++i)
+            if (!write_controlword(n, wheel, cw[i])) return false;
+        // Wait until the drive leaves `st` (bounded); the next iteration decides what follows.
+        const std::int64_t deadline = now() + static_cast<std::int64_t>(cfg_.state_timeout_ms) * kNsPerMs;
+        for (;;) {
+            if (!read_statusword(n, wheel, sw)) return false;
+            if (decode_statusword(sw) != st) break;
+            if (now() >= deadline) {
+                if (st == DriveState::fault) break;  // the loop head retries or gives up
+                if (cw_count > 0) {
+                    fail(n, "enable: statusword stayed 0x%04X (%s) for %u ms after controlword 0x%04X", sw,
+                         drive_state_name(st), cfg_.state_timeout_ms, cw[cw_count - 1]);
+                } else {
+                    fail(n, "enable: statusword stayed 0x%04X (%s) for %u ms", sw, drive_state_name(st),
+                         cfg_.state_timeout_ms);
+                }
+                return false;
+            }
+            const std::int64_t until = now() + static_cast<std::int64_t>(cfg_.state_poll_ms) * kNsPerMs;
+            while (now() < until) {
+                pump_startup();
+                idle();
+            }
+        }
+    }
+    fail(n, "enable: no Operation Enabled after %d transitions (statusword 0x%04X, %s)", kMaxTransitions, sw,
+         drive_state_name(decode_statusword(sw)));
+    return false;
+}
+
+void Cia402WheelDrives::reset_runtime() noexcept {
+    for (auto& w : wheel_) w = WheelState{};
+    for (auto& n : node_state_) {
+        n.baseline_set = false;
+        n.last_heartbeat_ns = 0;
+        n.tpdo_seen = false;
+        n.last_tpdo_ns = 0;
+    }
+}
+
+hal::StartResult Cia402WheelDrives::start() {
+    result_ = hal::StartResult{};
+    started_ = false;
+    nmt_started_ = false;
+    layout_ok_ = false;
+    for (auto& n : node_state_) n = NodeState{};
+    reset_runtime();
+
+    char why[200];
+    if (!validate_cia402_config(cfg_, why, sizeof why)) {
+        fail(-1, "cia402 configuration: %s", why);
+        return result_;
+    }
+    if (now_fn_ == nullptr) {
+        fail(-1, "cia402: no clock (now_ns hook is null)");
+        return result_;
+    }
+    layout_ok_ = build_layout(cfg_, layout_);  // validated above: cannot fail
+    sdo_.configure(static_cast<std::int64_t>(cfg_.sdo_timeout_ms) * kNsPerMs, cfg_.sdo_retries);
+
+    for (int w = 0; w < kChannels; ++w) rated_torque_nm_[w] = cfg_.rated_torque_nm;
+
+    if (!boot_nodes()) return result_;
+    for (int n = 0; n < layout_.node_count; ++n)
+        if (!configure_node(n)) return result_;
+    for (int n = 0; n < layout_.node_count; ++n) send_startup(encode_nmt(NmtCommand::start, layout_.node[n].node_id));
+    nmt_started_ = true;
+    for (int n = 0; n < layout_.node_count; ++n) {
+        const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;
+        bool walked = false;
+        for (int w = 0; w < kChannels; ++w) {
+            if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && walked)) continue;
+            if (!enable_axis(n, w)) return result_;
+            walked = true;
+        }
+    }
+
+    // Conversions (direction and gear ratio included), now that the rated torque is known.
+    for (int w = 0; w < kChannels; ++w) {
+        const double dir = cfg_.wheel[w].direction;
+        const double motor_rad_per_count = kTwoPi / cfg_.encoder_counts_per_rev;
+        rad_per_count_[w] = dir * motor_rad_per_count / cfg_.gear_ratio;
+        double motor_rad_s_per_unit = 0.0;
+        switch (cfg_.velocity_unit) {
+            case VelocityUnit::counts_per_s: motor_rad_s_per_unit = motor_rad_per_count; break;
+            case VelocityUnit::rpm_0_1: motor_rad_s_per_unit = 0.1 * kTwoPi / 60.0; break;
+            case VelocityUnit::custom: motor_rad_s_per_unit = cfg_.velocity_rev_s_per_unit * kTwoPi; break;
+        }
+        rad_s_per_velocity_unit_[w] = dir * motor_rad_s_per_unit / cfg_.gear_ratio;
+        const double motor_nm_per_unit = cfg_.torque_unit == TorqueUnit::current
+                                             ? cfg_.actual_current_a_per_unit * cfg_.torque_constant_nm_per_a
+                                             : rated_torque_nm_[w] / 1000.0;
+        nm_per_torque_unit_[w] = dir * motor_nm_per_unit * cfg_.gear_ratio;
+        const double target_motor_nm_per_unit = cfg_.torque_unit == TorqueUnit::current
+                                                    ? cfg_.target_current_a_per_unit * cfg_.torque_constant_nm_per_a
+                                                    : rated_torque_nm_[w] / 1000.0;
+        torque_unit_per_nm_[w] = dir / (target_motor_nm_per_unit * cfg_.gear_ratio);
+    }
+
+    pump_startup();  // stale heartbeats / TPDOs from the bring-up
+    reset_runtime();
+    started_ = true;
+    result_.ok = true;
+    std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, operation enabled",
+                  layout_.node_count, cfg_.mode == OperationMode::cyclic_sync_torque ? "cyclic synchronous torque" : "profile torque");
+    return result_;
+}
+
+// =============================================================================================
+// cycle
+
+void Cia402WheelDrives::latch_node_fault(int n, std::uint32_t cause) noexcept {
+    for (int w = 0; w < kChannels; ++w)
+        if ((layout_.node[n].wheel_mask & bit(w)) != 0) wheel_[w].fault_causes |= cause;
+}
+
+bool Cia402WheelDrives::any_fault() const noexcept {
+    return wheel_[0].fault_causes != 0 || wheel_[1].fault_causes != 0;
+}
+
+void Cia402WheelDrives::apply_tpdo(int n, std::int64_t now_ns, const TpdoValues& v) noexcept {
+    node_state_[n].tpdo_seen = true;
+    node_state_[n].last_tpdo_ns = now_ns;
+    for (int w = 0; w < kChannels; ++w) {
+        const std::uint8_t m = bit(w);
+        WheelState& ws = wheel_[w];
+        if ((v.has_position & m) != 0) {
+            const std::int32_t raw = v.position[w];
+            if (!ws.have_position) {
+                ws.position_counts = raw;
+            } else {
+                // int32 wrap-around: the modular difference is the true step.
+                const auto delta = static_cast<std::int32_t>(static_cast<std::uint32_t>(raw) -
+                                                             static_cast<std::uint32_t>(ws.last_position_raw));
+                ws.position_counts += delta;
+            }
+            ws.last_position_raw = raw;
+            ws.have_position = true;
+        }
+        if ((v.has_velocity & m) != 0) {
+            ws.velocity_raw = v.velocity[w];
+            ws.have_velocity = true;
+        }
+        if ((v.has_position & m) != 0 || (v.has_velocity & m) != 0) {
+            ws.sample_ns = now_ns;
+            ++ws.sequence;
+        }
+        if ((v.has_torque & m) != 0) {
+            ws.torque_raw = v.torque[w];
+            ws.have_torque = true;
+        }
+        if ((v.has_statusword & m) != 0) {
+            ws.statusword = v.statusword[w];
+            ws.have_statusword = true;
+            const DriveState st = decode_statusword(ws.statusword);
+            if (st == DriveState::fault || st == DriveState::fault_reaction_active) ws.fault_causes |= kFaultDriveFault;
+            else if (st != DriveState::operation_enabled) ws.fault_causes |= kFaultNotEnabled;
+        }
+    }
+}
+
+bool Cia402WheelDrives::handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept {
+    if (f.extended || f.rtr) return false;
+    for (int n = 0; n < layout_.node_count; ++n) {
+        const NodeLayout& nl = layout_.node[n];
+        for (int i = 0; i < nl.tpdo_count; ++i) {
+            if (f.id != tpdo_id(i, nl.node_id)) continue;
+            const Decoded<TpdoValues> d = decode_tpdo(f, f.id, nl.tpdo[i]);
+            if (!d.ok()) return false;
+            apply_tpdo(n, now_ns, d.value);
+            return true;
+        }
+        if (f.id == heartbeat_id(nl.node_id)) {
+            const Decoded<Heartbeat> d = decode_heartbeat(f);
+            if (!d.ok()) return false;
+            node_state_[n].last_heartbeat_ns = now_ns;
+            if (d.value.state != NmtState::operational) latch_node_fault(n, kFaultNmtState);
+            return true;
+        }
+        if (f.id == emcy_id(nl.node_id)) {
+            const Decoded<Emcy> d = decode_emcy(f);
+            if (!d.ok()) return false;
+            if (d.value.error_code != 0) {
+                latch_node_fault(n, kFaultEmcy);
+                for (int w = 0; w < kChannels; ++w) {
+                    if ((nl.wheel_mask & bit(w)) == 0) continue;
+                    wheel_[w].emcy_code = d.value.error_code;
+                    wheel_[w].emcy_register = d.value.error_register;
+                }
+            }
+            return true;
+        }
+    }
+    return false;
+}
+
+void Cia402WheelDrives::supervise(std::int64_t now_ns) noexcept {
+    for (int n = 0; n < layout_.node_count; ++n) {
+        const NodeState& ns = node_state_[n];
+        if (cfg_.heartbeat_timeout_ms != 0 &&
+            now_ns - ns.last_heartbeat_ns > static_cast<std::int64_t>(cfg_.heartbeat_timeout_ms) * kNsPerMs)
+            latch_node_fault(n, kFaultHeartbeatTimeout);
+        if (cfg_.feedback_timeout_ms != 0 &&
+            now_ns - ns.last_tpdo_ns > static_cast<std::int64_t>(cfg_.feedback_timeout_ms) * kNsPerMs)
+            latch_node_fault(n, kFaultFeedbackTimeout);
+    }
+}
+
+hal::LinkStatus Cia402WheelDrives::read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept {
+    hal::LinkStatus ls;
+    const can::LinkState link = bus_.link_state();
+    ls.bus_off = link == can::LinkState::bus_off;
+    ls.error_passive = link == can::LinkState::error_passive;
+    ls.ok = link != can::LinkState::bus_off && link != can::LinkState::down;
+    out = hal::DriveFeedback{};
+    if (!started_) {
+        ls.rx_ignored = rx_ignored_;
+        ls.tx_dropped = tx_dropped_;
+        return ls;
+    }
+    for (int n = 0; n < layout_.node_count; ++n) {
+        NodeState& ns = node_state_[n];
+        if (!ns.baseline_set) {
+            ns.baseline_set = true;
+            ns.last_heartbeat_ns = now_ns;
+            ns.last_tpdo_ns = now_ns;
+        }
+    }
+    can::CanFrame f;
+    for (int i = 0; i < kMaxRxPerRead; ++i) {
+        const can::RecvResult r = bus_.receive(f);
+        if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
+        if (r != can::RecvResult::frame) continue;  // error frames: counted by the bus
+        if (handle_frame(now_ns, f)) ++ls.rx_frames;
+        else ++rx_ignored_;
+    }
+    supervise(now_ns);
+
+    for (int w = 0; w < kChannels; ++w) {
+        const WheelState& ws = wheel_[w];
+        hal::WheelFeedback& fb = out.wheel[w];
+        fb.valid = ws.have_position && ws.have_velocity;
+        if (fb.valid) {
+            fb.angle_rad = static_cast<double>(ws.position_counts) * rad_per_count_[w];
+            fb.velocity_rad_s = ws.velocity_raw * rad_s_per_velocity_unit_[w];
+            fb.age_ns = now_ns - ws.sample_ns;
+        }
+        fb.torque_valid = ws.have_torque;
+        if (ws.have_torque) fb.torque_nm = ws.torque_raw * nm_per_torque_unit_[w];
+        fb.fault = ws.fault_causes != 0;
+        fb.status = ws.statusword;
+        fb.error = ws.fault_causes != 0 ? (ws.fault_causes << 24) | (static_cast<std::uint32_t>(ws.emcy_register) << 16) |
+                                              ws.emcy_code
+                                        : 0;
+        fb.sequence = ws.sequence;
+    }
+    ls.rx_ignored = rx_ignored_;
+    ls.tx_dropped = tx_dropped_;
+    return ls;
+}
+
+std::int16_t Cia402WheelDrives::torque_to_raw(int wheel, double torque_nm) const noexcept {
+    if (!std::isfinite(torque_nm)) return 0;
+    const double t = std::fmax(-cfg_.max_torque_nm, std::fmin(cfg_.max_torque_nm, torque_nm));
+    const double raw = std::nearbyint(t * torque_unit_per_nm_[wheel]);
+    if (!(raw < 32767.0)) return 32767;
+    if (!(raw > -32768.0)) return -32768;
+    return static_cast<std::int16_t>(raw);
+}
+
+void Cia402WheelDrives::send_cycle(std::uint16_t controlword, const std::int16_t raw[kChannels]) noexcept {
+    RpdoValues v;
+    for (int w = 0; w < kChannels; ++w) {
+        v.controlword[w] = controlword;
+        v.target_torque[w] = raw[w];
+    }
+    for (int n = 0; n < layout_.node_count; ++n) {
+        const NodeLayout& nl = layout_.node[n];
+        for (int i = 0; i < nl.rpdo_count; ++i)
+            if (bus_.send(encode_rpdo(rpdo_id(i, nl.node_id), nl.rpdo[i], v)) != can::SendResult::ok) ++tx_dropped_;
+    }
+    if (cfg_.mode == OperationMode::cyclic_sync_torque && bus_.send(encode_sync()) != can::SendResult::ok) ++tx_dropped_;
+}
+
+void Cia402WheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand& cmd) noexcept {
+    if (!started_) return;
+    std::int16_t raw[kChannels] = {0, 0};
+    const bool nan = !std::isfinite(cmd.torque_nm[0]) || !std::isfinite(cmd.torque_nm[1]);
+    if (!nan && !any_fault())
+        for (int w = 0; w < kChannels; ++w) raw[w] = torque_to_raw(w, cmd.torque_nm[w]);
+    send_cycle(controlword::kEnableOperation, raw);
+}
+
+void Cia402WheelDrives::send_nmt_stop() noexcept {
+    if (cfg_.stop_nmt == StopNmt::none) return;
+    const NmtCommand c = cfg_.stop_nmt == StopNmt::stopped ? NmtCommand::stop : NmtCommand::enter_pre_operational;
+    for (int n = 0; n < layout_.node_count; ++n) send_startup(encode_nmt(c, layout_.node[n].node_id));
+}
+
+void Cia402WheelDrives::stop() noexcept {
+    if (!layout_ok_) return;
+    std::uint16_t stop_cw = controlword::kQuickStop;
+    if (cfg_.stop_command == StopCommand::disable_operation) stop_cw = controlword::kDisableOperation;
+    if (cfg_.stop_command == StopCommand::disable_voltage) stop_cw = controlword::kDisableVoltage;
+    if (started_) {
+        const std::int16_t zero[kChannels] = {0, 0};
+        send_cycle(controlword::kEnableOperation, zero);  // torque 0 first
+        send_cycle(stop_cw, zero);
+    } else if (nmt_started_) {
+        // start() failed after NMT start: the PDOs may not be ours to trust; use SDO.
+        const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;
+        for (int n = 0; n < layout_.node_count; ++n) {
+            bool done = false;
+            for (int w = 0; w < kChannels; ++w) {
+                if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && done)) continue;
+                const hal::StartResult keep = result_;  // the start-up failure stays the reported one
+                (void)write_controlword(n, w, stop_cw);
+                result_ = keep;
+                done = true;
+            }
+        }
+    }
+    if (now_fn_ != nullptr) {
+        const std::int64_t until = now() + static_cast<std::int64_t>(cfg_.stop_settle_ms) * kNsPerMs;
+        while (now() < until) {
+            pump_startup();
+            idle();
+        }
+    }
+    send_nmt_stop();
+    started_ = false;
+    nmt_started_ = false;
+}
+
+}  // namespace ddmr::cia402
