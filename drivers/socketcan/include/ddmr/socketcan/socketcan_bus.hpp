@@ -1,0 +1,103 @@
+// ddmr/socketcan/socketcan_bus.hpp — can::CanBus on a raw Linux SocketCAN socket.
+//
+// One SocketCanBus owns one CAN_RAW socket bound to one interface (vcan0, can0, ...):
+//   - kernel receive filters (CAN_RAW_FILTER) for exactly the identifiers given, so the cycle
+//     never sees traffic it does not want (a filter list that is empty receives no data frame);
+//   - error frames enabled (CAN_RAW_ERR_FILTER = all classes) and decoded by
+//     apply_error_frame() into counters() and link_state(); receive() reports them as
+//     RecvResult::error_frame;
+//   - SO_RXQ_OVFL: the kernel's count of frames dropped because the socket queue was full is
+//     copied into counters().rx_overflow (a running total since the socket was opened);
+//   - SO_TIMESTAMPNS: every received frame carries the kernel's receive time, converted from
+//     CLOCK_REALTIME to CLOCK_MONOTONIC (the cycle's time base, hal::Clock) at receive();
+//   - non-blocking: send() and receive() never wait. send() reports ENOBUFS / EAGAIN (the
+//     interface's TX queue is full) as SendResult::queue_full and counts it.
+//
+// Cost: send() is one send(2); receive() is one recvmsg(2) with a fixed control buffer plus two
+// clock_gettime (vDSO) for the timestamp conversion. No allocation, no exception, no lock:
+// both may be called from the cycle. Not thread-safe (one owner thread).
+//
+// Construction is start-up only: it allocates and throws SocketCanError with a message naming
+// the interface and the errno text, e.g.
+//   "vcan0: no such CAN interface (No such device)"
+//   "vcan0: AF_CAN not supported by this kernel (Address family not supported by protocol); ..."
+// The link itself (bitrate, restart-ms) is configured apart, by CanLinkControl, before the
+// socket is opened.
+#pragma once
+
+#include <linux/can.h>
+#include <sys/socket.h>
+
+#include <cstdint>
+#include <span>
+#include <stdexcept>
+#include <string>
+
+#include "ddmr/can/bus.hpp"
+#include "ddmr/can/frame.hpp"
+
+namespace ddmr::socketcan {
+
+class SocketCanError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// An identifier in a receive-filter list: 11-bit by default; OR kExtendedId for a 29-bit one.
+inline constexpr std::uint32_t kExtendedId = 0x80000000u;  // == CAN_EFF_FLAG
+
+class SocketCanBus final : public can::CanBus {
+public:
+    // Opens a raw CAN socket on `interface` that receives data frames with exactly the
+    // identifiers in `rx_ids` (and all error frames). Throws SocketCanError.
+    SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids);
+    ~SocketCanBus() override;
+    SocketCanBus(const SocketCanBus&) = delete;
+    SocketCanBus& operator=(const SocketCanBus&) = delete;
+
+    can::SendResult send(const can::CanFrame& frame) noexcept override;
+    can::RecvResult receive(can::CanFrame& out) noexcept override;
+    can::LinkState link_state() const noexcept override { return state_; }
+    const can::BusCounters& counters() const noexcept override { return counters_; }
+
+    // The controller was restarted from outside (CanLinkControl::restart()): back to error_active.
+    void note_restarted() noexcept { state_ = can::LinkState::error_active; }
+    // Last TX / RX error counters reported with an error frame (CAN_ERR_CNT), 0 if never.
+    std::uint8_t tx_error_count() const noexcept { return tec_; }
+    std::uint8_t rx_error_count() const noexcept { return rec_; }
+    // For poll(2) by a caller that wants to wait for traffic outside the cycle.
+    int fd() const noexcept { return fd_; }
+    const std::string& interface() const noexcept { return interface_; }
+
+private:
+    std::string interface_;
+    int fd_ = -1;
+    can::LinkState state_ = can::LinkState::error_active;
+    can::BusCounters counters_{};
+    std::uint8_t tec_ = 0;
+    std::uint8_t rec_ = 0;
+};
+
+// ---- pure helpers at the socket edge (unit-tested without a kernel) ----
+
+// CanFrame → struct can_frame. False (and `out` untouched) for a frame the socket cannot send:
+// dlc > 8, an 11-bit frame with an id above 0x7FF, a 29-bit one above 0x1FFFFFFF.
+bool to_kernel_frame(const can::CanFrame& in, struct can_frame& out) noexcept;
+// struct can_frame (data or remote frame, not an error frame) → CanFrame; timestamp_ns = 0.
+can::CanFrame from_kernel_frame(const struct can_frame& in) noexcept;
+
+// What recvmsg's control messages carried.
+struct RxControl {
+    bool has_timestamp = false;
+    std::int64_t timestamp_realtime_ns = 0;  // SCM_TIMESTAMPNS [ns since the epoch]
+    bool has_overflow = false;
+    std::uint32_t overflow_total = 0;        // SO_RXQ_OVFL: frames dropped since socket open
+};
+// Walks the control messages of a received msghdr (SOL_SOCKET: SCM_TIMESTAMPNS, SO_RXQ_OVFL;
+// others ignored).
+RxControl parse_rx_control(const struct msghdr& msg) noexcept;
+
+// Size of the fixed control buffer receive() hands to recvmsg.
+inline constexpr std::size_t kRxControlBytes = CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+
+}  // namespace ddmr::socketcan

@@ -1,0 +1,237 @@
+#include "ddmr/socketcan/socketcan_bus.hpp"
+
+#include <fcntl.h>
+#include <linux/can/error.h>
+#include <linux/can/raw.h>
+#include <net/if.h>
+#include <net/if_arp.h>
+#include <sys/ioctl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <vector>
+
+#include "ddmr/socketcan/error_frame.hpp"
+
+namespace ddmr::socketcan {
+
+namespace {
+
+std::string errno_text(int e) { return std::string(std::strerror(e)); }
+
+std::string hex(std::uint32_t v) {
+    char b[16];
+    std::snprintf(b, sizeof b, "0x%X", v);
+    return b;
+}
+
+// Closes the fd if construction fails half way.
+struct FdGuard {
+    int fd;
+    ~FdGuard() {
+        if (fd >= 0) ::close(fd);
+    }
+    int release() {
+        const int f = fd;
+        fd = -1;
+        return f;
+    }
+};
+
+std::int64_t clock_ns(clockid_t id) noexcept {
+    timespec ts{};
+    ::clock_gettime(id, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+}
+
+}  // namespace
+
+bool to_kernel_frame(const can::CanFrame& in, struct can_frame& out) noexcept {
+    if (in.dlc > 8) return false;
+    if (in.extended ? in.id > CAN_EFF_MASK : in.id > CAN_SFF_MASK) return false;
+    struct can_frame k{};
+    k.can_id = in.id | (in.extended ? CAN_EFF_FLAG : 0u) | (in.rtr ? CAN_RTR_FLAG : 0u);
+    k.can_dlc = in.dlc;
+    if (!in.rtr) std::memcpy(k.data, in.data, in.dlc);
+    out = k;
+    return true;
+}
+
+can::CanFrame from_kernel_frame(const struct can_frame& in) noexcept {
+    can::CanFrame f;
+    f.extended = (in.can_id & CAN_EFF_FLAG) != 0;
+    f.rtr = (in.can_id & CAN_RTR_FLAG) != 0;
+    f.id = in.can_id & (f.extended ? CAN_EFF_MASK : CAN_SFF_MASK);
+    f.dlc = in.can_dlc > 8 ? 8 : in.can_dlc;
+    if (!f.rtr) std::memcpy(f.data, in.data, f.dlc);
+    return f;
+}
+
+RxControl parse_rx_control(const struct msghdr& msg) noexcept {
+    RxControl r;
+    // CMSG_NXTHDR takes a non-const msghdr in glibc; it does not modify it.
+    auto* m = const_cast<struct msghdr*>(&msg);
+    for (cmsghdr* c = CMSG_FIRSTHDR(m); c != nullptr; c = CMSG_NXTHDR(m, c)) {
+        if (c->cmsg_level != SOL_SOCKET) continue;
+        if (c->cmsg_type == SCM_TIMESTAMPNS && c->cmsg_len >= CMSG_LEN(sizeof(timespec))) {
+            timespec ts;
+            std::memcpy(&ts, CMSG_DATA(c), sizeof ts);
+            r.has_timestamp = true;
+            r.timestamp_realtime_ns = static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
+        } else if (c->cmsg_type == SO_RXQ_OVFL && c->cmsg_len >= CMSG_LEN(sizeof(std::uint32_t))) {
+            std::uint32_t n;
+            std::memcpy(&n, CMSG_DATA(c), sizeof n);
+            r.has_overflow = true;
+            r.overflow_total = n;
+        }
+    }
+    return r;
+}
+
+SocketCanBus::SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids) : interface_(interface) {
+    const std::string& n = interface_;
+    if (n.empty() || n.size() >= IFNAMSIZ)
+        throw SocketCanError("'" + n + "': invalid CAN interface name (1 to " + std::to_string(IFNAMSIZ - 1) +
+                             " characters)");
+
+    FdGuard g{::socket(PF_CAN, SOCK_RAW | SOCK_NONBLOCK | SOCK_CLOEXEC, CAN_RAW)};
+    if (g.fd < 0) {
+        const int e = errno;
+        if (e == EAFNOSUPPORT)
+            throw SocketCanError(n + ": AF_CAN not supported by this kernel (" + errno_text(e) +
+                                 "); load the can and can_raw modules, or run inside the User-Mode Linux test VM");
+        if (e == EPROTONOSUPPORT)
+            throw SocketCanError(n + ": CAN_RAW not supported by this kernel (" + errno_text(e) +
+                                 "); load the can_raw module");
+        throw SocketCanError(n + ": cannot create a CAN socket (" + errno_text(e) + ")");
+    }
+
+    ifreq ifr{};
+    std::memcpy(ifr.ifr_name, n.c_str(), n.size() + 1);
+    if (::ioctl(g.fd, SIOCGIFINDEX, &ifr) < 0) {
+        const int e = errno;
+        if (e == ENODEV) throw SocketCanError(n + ": no such CAN interface (" + errno_text(e) + ")");
+        throw SocketCanError(n + ": cannot look up the interface (" + errno_text(e) + ")");
+    }
+    const int ifindex = ifr.ifr_ifindex;
+
+    ifreq hw{};
+    std::memcpy(hw.ifr_name, n.c_str(), n.size() + 1);
+    if (::ioctl(g.fd, SIOCGIFHWADDR, &hw) == 0 && hw.ifr_hwaddr.sa_family != ARPHRD_CAN)
+        throw SocketCanError(n + ": not a CAN interface (link type " + std::to_string(hw.ifr_hwaddr.sa_family) + ")");
+
+    ifreq fl{};
+    std::memcpy(fl.ifr_name, n.c_str(), n.size() + 1);
+    if (::ioctl(g.fd, SIOCGIFFLAGS, &fl) == 0 && (fl.ifr_flags & IFF_UP) == 0)
+        throw SocketCanError(n + ": interface is down (ip link set " + n + " up)");
+
+    std::vector<can_filter> filters;
+    filters.reserve(rx_ids.size());
+    for (const std::uint32_t id : rx_ids) {
+        const bool ext = (id & kExtendedId) != 0;
+        const std::uint32_t raw = id & ~kExtendedId;
+        if (ext ? raw > CAN_EFF_MASK : raw > CAN_SFF_MASK)
+            throw SocketCanError(n + ": receive filter id " + hex(raw) + " out of range");
+        can_filter f{};
+        // Match the id, the frame format (EFF flag) and data frames only (RTR flag clear).
+        f.can_id = raw | (ext ? CAN_EFF_FLAG : 0u);
+        f.can_mask = (ext ? CAN_EFF_MASK : CAN_SFF_MASK) | CAN_EFF_FLAG | CAN_RTR_FLAG;
+        filters.push_back(f);
+    }
+    if (filters.size() > CAN_RAW_FILTER_MAX)
+        throw SocketCanError(n + ": too many receive filters (" + std::to_string(filters.size()) + ")");
+    if (::setsockopt(g.fd, SOL_CAN_RAW, CAN_RAW_FILTER, filters.empty() ? nullptr : filters.data(),
+                     static_cast<socklen_t>(filters.size() * sizeof(can_filter))) < 0)
+        throw SocketCanError(n + ": cannot set receive filters (" + errno_text(errno) + ")");
+
+    const can_err_mask_t err_mask = CAN_ERR_MASK;
+    if (::setsockopt(g.fd, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err_mask, sizeof err_mask) < 0)
+        throw SocketCanError(n + ": cannot enable error frames (" + errno_text(errno) + ")");
+
+    const int one = 1;
+    if (::setsockopt(g.fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0)
+        throw SocketCanError(n + ": cannot enable receive timestamps (" + errno_text(errno) + ")");
+    if (::setsockopt(g.fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) < 0)
+        throw SocketCanError(n + ": cannot enable the dropped-frame count (" + errno_text(errno) + ")");
+
+    sockaddr_can addr{};
+    addr.can_family = AF_CAN;
+    addr.can_ifindex = ifindex;
+    if (::bind(g.fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) < 0)
+        throw SocketCanError(n + ": cannot bind the CAN socket (" + errno_text(errno) + ")");
+
+    fd_ = g.release();
+}
+
+SocketCanBus::~SocketCanBus() {
+    if (fd_ >= 0) ::close(fd_);
+}
+
+can::SendResult SocketCanBus::send(const can::CanFrame& frame) noexcept {
+    struct can_frame k;
+    if (!to_kernel_frame(frame, k)) {
+        ++counters_.tx_errors;
+        return can::SendResult::error;
+    }
+    const ssize_t n = ::send(fd_, &k, sizeof k, MSG_DONTWAIT);
+    if (n == static_cast<ssize_t>(sizeof k)) {
+        ++counters_.tx_frames;
+        return can::SendResult::ok;
+    }
+    if (n < 0 && (errno == ENOBUFS || errno == EAGAIN || errno == EWOULDBLOCK)) {
+        ++counters_.tx_queue_full;
+        return can::SendResult::queue_full;
+    }
+    if (n < 0 && errno == ENETDOWN) state_ = can::LinkState::down;
+    ++counters_.tx_errors;
+    return can::SendResult::error;
+}
+
+can::RecvResult SocketCanBus::receive(can::CanFrame& out) noexcept {
+    struct can_frame k{};
+    iovec iov{&k, sizeof k};
+    alignas(cmsghdr) unsigned char control[kRxControlBytes];
+    msghdr msg{};
+    msg.msg_iov = &iov;
+    msg.msg_iovlen = 1;
+    msg.msg_control = control;
+    msg.msg_controllen = sizeof control;
+
+    ssize_t n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0 && errno == EINTR) n = ::recvmsg(fd_, &msg, MSG_DONTWAIT);
+    if (n < 0) {
+        if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) return can::RecvResult::empty;
+        if (errno == ENETDOWN) state_ = can::LinkState::down;
+        return can::RecvResult::error;
+    }
+    if (n != static_cast<ssize_t>(sizeof k)) return can::RecvResult::error;  // not a classical frame
+
+    const RxControl rc = parse_rx_control(msg);
+    if (rc.has_overflow) counters_.rx_overflow = rc.overflow_total;
+
+    if ((k.can_id & CAN_ERR_FLAG) != 0) {
+        const ErrorFrameInfo info = decode_error_frame(k);
+        count_error_frame(info, counters_);
+        state_ = next_link_state(state_, info);
+        if (info.counters_present) {
+            tec_ = info.tx_error_count;
+            rec_ = info.rx_error_count;
+        }
+        return can::RecvResult::error_frame;
+    }
+
+    out = from_kernel_frame(k);
+    if (rc.has_timestamp) {
+        // realtime → monotonic: shift by the current offset between the two clocks.
+        const std::int64_t offset = clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC);
+        out.timestamp_ns = rc.timestamp_realtime_ns - offset;
+    }
+    ++counters_.rx_frames;
+    if (state_ == can::LinkState::down) state_ = can::LinkState::error_active;
+    return can::RecvResult::frame;
+}
+
+}  // namespace ddmr::socketcan
