@@ -1,0 +1,92 @@
+// Odometry against the analytic arc; trajectory derivatives against finite differences.
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "ddmr/firmware/odometry.hpp"
+#include "ddmr/firmware/trajectory.hpp"
+
+using namespace ddmr::fw;
+
+TEST(Odometry, ConstantWheelSpeedArcEndsOnTheAnalyticCircle) {
+    const double R = 0.25, L = 1.0;
+    Odometry odo(R, L);
+    const Pose start{1.0, -2.0, 0.3};
+    odo.reset(start, 0.0, 0.0);
+    const double wr = 5.0, wl = 3.0;  // [rad/s]
+    const double v = R * (wr + wl) / 2.0, w = R * (wr - wl) / (2.0 * L);
+    const double dt = 1e-3;
+    const int n = 12345;
+    for (int k = 1; k <= n; ++k) odo.update(wr * k * dt, wl * k * dt, wr, wl);
+    const double T = n * dt;
+    const double x = start.x_m + v / w * (std::sin(start.theta_rad + w * T) - std::sin(start.theta_rad));
+    const double y = start.y_m - v / w * (std::cos(start.theta_rad + w * T) - std::cos(start.theta_rad));
+    EXPECT_NEAR(odo.pose().x_m, x, 1e-6);
+    EXPECT_NEAR(odo.pose().y_m, y, 1e-6);
+    EXPECT_NEAR(std::remainder(odo.pose().theta_rad - (start.theta_rad + w * T), 2 * M_PI), 0.0, 1e-9);
+    EXPECT_NEAR(odo.v_m_s(), v, 1e-12);
+    EXPECT_NEAR(odo.omega_rad_s(), w, 1e-12);
+}
+
+TEST(Odometry, StraightLineWithEqualWheels) {
+    Odometry odo(0.25, 1.0);
+    odo.reset(Pose{0, 0, M_PI / 2}, 10.0, 10.0);
+    odo.update(14.0, 14.0, 4.0, 4.0);  // 4 rad of wheel = 1 m
+    EXPECT_NEAR(odo.pose().x_m, 0.0, 1e-12);
+    EXPECT_NEAR(odo.pose().y_m, 1.0, 1e-12);
+}
+
+namespace {
+// Finite-difference check of every analytic quantity of a trajectory at time t.
+void expect_consistent(const Trajectory& tr, double t, const char* name) {
+    const double h = 1e-5;
+    const Reference a = tr.sample(t - h), b = tr.sample(t + h), r = tr.sample(t);
+    const double dx = (b.pose.x_m - a.pose.x_m) / (2 * h);
+    const double dy = (b.pose.y_m - a.pose.y_m) / (2 * h);
+    const double dth = std::remainder(b.pose.theta_rad - a.pose.theta_rad, 2 * M_PI) / (2 * h);
+    EXPECT_NEAR(dx, r.v_m_s * std::cos(r.pose.theta_rad), 1e-6) << name << " t=" << t;
+    EXPECT_NEAR(dy, r.v_m_s * std::sin(r.pose.theta_rad), 1e-6) << name << " t=" << t;
+    EXPECT_NEAR(dth, r.w_rad_s, 1e-6) << name << " t=" << t;
+    EXPECT_NEAR((b.v_m_s - a.v_m_s) / (2 * h), r.dv_m_s2, 1e-6) << name << " t=" << t;
+    EXPECT_NEAR((b.w_rad_s - a.w_rad_s) / (2 * h), r.dw_rad_s2, 1e-5) << name << " t=" << t;
+}
+}  // namespace
+
+TEST(Trajectory, CircleDerivativesAgreeWithFiniteDifferences) {
+    CircleTrajectory c(0.5, -1.0, 5.0, 1.0, 0.2);
+    for (double t : {0.1, 3.0, 17.3, 39.0}) expect_consistent(c, t, "circle");
+    const Reference r = c.sample(0.0);
+    EXPECT_NEAR(r.pose.x_m, 0.5 + 5.0 * std::cos(0.2), 1e-12);
+    EXPECT_NEAR(r.w_rad_s, 0.2, 1e-12);
+}
+
+TEST(Trajectory, FigureEightDerivativesAgreeWithFiniteDifferences) {
+    EightTrajectory e(0.0, 0.0, 5.0, 40.0);
+    for (double t : {0.1, 5.0, 10.0, 13.7, 20.0, 31.1}) expect_consistent(e, t, "eight");
+}
+
+TEST(Trajectory, LineDerivativesAgreeWithFiniteDifferences) {
+    LineTrajectory l(1.0, 2.0, 0.7, 0.8);
+    for (double t : {0.1, 2.0, 30.0}) expect_consistent(l, t, "line");
+}
+
+TEST(Trajectory, WaypointSplineDerivativesAgreeWithFiniteDifferences) {
+    WaypointTrajectory w({{0, 0}, {4, 0}, {6, 3}, {3, 6}, {0, 5}}, 1.0);
+    ASSERT_GT(w.duration_s(), 0.0);
+    for (double f : {0.05, 0.2, 0.33, 0.5, 0.71, 0.9}) expect_consistent(w, f * w.duration_s(), "waypoints");
+    // Passes through its waypoints at rest at both ends.
+    const Reference s = w.sample(0.0), e = w.sample(w.duration_s() + 1.0);
+    EXPECT_NEAR(s.pose.x_m, 0.0, 1e-12);
+    EXPECT_NEAR(e.pose.x_m, 0.0, 1e-9);
+    EXPECT_NEAR(e.pose.y_m, 5.0, 1e-9);
+    EXPECT_NEAR(s.v_m_s, 0.0, 1e-12);
+    EXPECT_TRUE(e.finished);
+    EXPECT_FALSE(w.sample(0.5 * w.duration_s()).finished);
+}
+
+TEST(Trajectory, WaypointRejectsRepeatedPoints) {
+    EXPECT_THROW(WaypointTrajectory({{0, 0}, {0, 0}}, 1.0), std::invalid_argument);
+    EXPECT_THROW(WaypointTrajectory({{0, 0}}, 1.0), std::invalid_argument);
+}

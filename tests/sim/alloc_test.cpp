@@ -1,0 +1,62 @@
+// The cycle's contract: after initialisation, zero heap allocations per cycle (counting
+// allocator over every malloc / operator new of this thread).
+#include <gtest/gtest.h>
+
+#include "alloc_counter.hpp"
+#include "ddmr/firmware/cycle.hpp"
+#include "ddmr/firmware/executive.hpp"
+#include "ddmr/sim/sim_drives.hpp"
+
+using namespace ddmr;
+
+namespace {
+void run_cycles(fw::DynamicLaw dlaw, fw::KinematicLaw klaw, const sim::SensorConfig& sensors) {
+    const fw::Model model(fw::RobotParams::paper());
+    const fw::CircleTrajectory traj(0, 0, 5, 1, 0);
+    const fw::KinematicController kin(klaw, {});
+    fw::DynamicController dyn(dlaw, model, {}, 1e-3);
+    sim::PlantConfig pc;
+    pc.initial_pose = {4.5, -0.5, 1.0};
+    sim::SimRobot robot(pc, sensors);
+    sim::SimWheelDrives drives(robot);
+    auto ring = std::make_unique<fw::TelemetryRing>();
+    sim::LockStepClock clock;
+    fw::CycleConfig cc;
+    cc.initial_pose = pc.initial_pose;
+    fw::Cycle cycle(cc, model, drives, traj, kin, dyn, ring.get(), &clock);
+    ASSERT_TRUE(drives.start().ok);
+    ASSERT_TRUE(cycle.begin(clock.now_ns()));
+    // warm-up: one cycle
+    cycle.step(clock.wait_until(1'000'000), 0);
+
+    const std::uint64_t before = test::allocations_this_thread();
+    // 10,000 cycles; the ring (32768) never fills, so nothing is dropped either.
+    const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, 1'000'000, 10000);
+    const std::uint64_t after = test::allocations_this_thread();
+    EXPECT_EQ(st.cycles, 10000u);
+    EXPECT_EQ(cycle.state(), fw::SupervisorState::run);
+    EXPECT_EQ(after - before, 0u) << "heap allocations during 10,000 cycles";
+}
+}  // namespace
+
+TEST(ZeroAllocation, CounterIsActive) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    const std::uint64_t before = test::allocations_this_thread();
+    void* volatile p = ::operator new(16);  // a call, not a new-expression: cannot be elided
+    ::operator delete(p);
+    EXPECT_EQ(test::allocations_this_thread() - before, 1u);
+}
+
+TEST(ZeroAllocation, FullLoopOnTheSimulatedRobotTwoTsmKanayama) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    run_cycles(fw::DynamicLaw::twotsm, fw::KinematicLaw::kanayama, {});
+}
+
+TEST(ZeroAllocation, EveryLawAndQuantisedDelayedEncoders) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    sim::SensorConfig s;
+    s.counts_per_rev = 4096;
+    s.feedback_delay_s = 0.002;
+    for (auto d : {fw::DynamicLaw::lsm, fw::DynamicLaw::tsm, fw::DynamicLaw::pi})
+        for (auto k : {fw::KinematicLaw::pursuit, fw::KinematicLaw::kanayama}) run_cycles(d, k, s);
+}

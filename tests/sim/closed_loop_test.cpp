@@ -1,0 +1,158 @@
+// Closed-loop scenarios on the simulated robot: the paper's claims as tests.
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+
+#include "ddmr/firmware/dynamic.hpp"
+#include "ddmr/sim/plant.hpp"
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/runner.hpp"
+
+using namespace ddmr;
+
+namespace {
+
+struct VelocityLoopTrace {
+    double max_step_nm = 0.0;          // largest |Δτ| over the run (after the first step)
+    double max_excess_nm = -1e9;       // max of |Δτ| − bound (must be ≤ 0 for 2TSM)
+    int big_jumps = 0;                 // steps with |Δτ| > 5 Nm
+    double max_ed_after = 0.0;         // max |ė| after t_settle
+    double first_time_small = -1.0;    // first time ‖ė‖∞ < tol and stays
+};
+
+// The inner loop alone: constant reference velocity, the paper's disturbance, ideal sensing.
+VelocityLoopTrace run_velocity_loop(fw::DynamicLaw law, double seconds, double t_settle, double tol) {
+    const double dt = 1e-3;
+    const fw::Model model(fw::RobotParams::paper());
+    fw::DynamicGains g;
+    fw::DynamicController c(law, model, g, dt);
+    sim::PlantConfig pc;  // disturbance on (N8)
+    sim::Plant plant(pc);
+    const fw::Vec2 qd_r(0.5, 0.1), qdd_r(0.0, 0.0);
+    const int no_sat[2] = {0, 0};
+    const double bound_un = (g.k + g.mu) * dt * model.C_inv_M.cwiseAbs().rowwise().sum().maxCoeff();
+    VelocityLoopTrace tr;
+    fw::Vec2 prev_tau(0, 0), prev_ueq(0, 0);
+    double last_big = 0.0;
+    const int n = static_cast<int>(seconds / dt);
+    for (int k = 0; k < n; ++k) {
+        const double t = k * dt;
+        const fw::Vec2 qd(plant.state().v, plant.state().w);
+        const fw::DynamicOutput o = c.update(qd, qd_r, qdd_r, no_sat);
+        if (k > 0) {
+            const double step = (o.tau - prev_tau).cwiseAbs().maxCoeff();
+            const double ueq_step = (o.u_eq - prev_ueq).cwiseAbs().maxCoeff();
+            tr.max_step_nm = std::max(tr.max_step_nm, step);
+            tr.max_excess_nm = std::max(tr.max_excess_nm, step - (bound_un + ueq_step));
+            if (step > 5.0) ++tr.big_jumps;
+        }
+        prev_tau = o.tau;
+        prev_ueq = o.u_eq;
+        if (o.ed.cwiseAbs().maxCoeff() >= tol) last_big = t;
+        if (t >= t_settle) tr.max_ed_after = std::max(tr.max_ed_after, o.ed.cwiseAbs().maxCoeff());
+        const double tau[2] = {o.tau[0], o.tau[1]};
+        for (int i = 0; i < 10; ++i) plant.substep(tau);
+    }
+    tr.first_time_small = last_big;
+    return tr;
+}
+
+tools::AppConfig paper_config() {
+    tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    c.telemetry = false;
+    return c;
+}
+
+std::string read_file(const std::string& p) {
+    std::ifstream f(p, std::ios::binary);
+    std::stringstream ss;
+    ss << f.rdbuf();
+    return ss.str();
+}
+
+}  // namespace
+
+TEST(TwoTsmVelocityLoop, DisturbedVelocityErrorsReachNearZeroInFiniteTime) {
+    const VelocityLoopTrace tr = run_velocity_loop(fw::DynamicLaw::twotsm, 10.0, 5.0, 1e-3);
+    // Errors from rest (0.5 m/s, 0.1 rad/s) are below 1 mm/s for good well before 5 s…
+    EXPECT_GT(tr.first_time_small, 0.0);
+    EXPECT_LT(tr.first_time_small, 5.0);
+    // …and stay near zero under the disturbance.
+    EXPECT_LT(tr.max_ed_after, 1e-3);
+}
+
+TEST(TwoTsmVelocityLoop, TorqueIsContinuous) {
+    const VelocityLoopTrace tr = run_velocity_loop(fw::DynamicLaw::twotsm, 10.0, 5.0, 1e-3);
+    // Each step's change is at most (k+μ)·dt·‖C⁻¹M‖∞ plus the change of u_eq.
+    EXPECT_LE(tr.max_excess_nm, 1e-9);
+    EXPECT_EQ(tr.big_jumps, 0);
+}
+
+TEST(LsmVelocityLoop, TorqueSwitches) {
+    const VelocityLoopTrace tr = run_velocity_loop(fw::DynamicLaw::lsm, 10.0, 5.0, 1e-3);
+    // The switching term flips between ±(k+μ)C⁻¹M: jumps of about 2·1.3·(81/8) ≈ 26 Nm.
+    EXPECT_GT(tr.max_step_nm, 20.0);
+    EXPECT_GT(tr.big_jumps, 1000);
+}
+
+TEST(PaperCircle, KanayamaWithTwoTsmTracksWithinFiveMillimetres) {
+    tools::AppConfig c = paper_config();
+    c.kinematic_law = fw::KinematicLaw::kanayama;
+    c.dynamic_law = fw::DynamicLaw::twotsm;
+    const tools::RunResult r = tools::run(c);
+    EXPECT_EQ(r.state, fw::SupervisorState::run);
+    EXPECT_EQ(r.exec.cycles, 40000u);
+    EXPECT_LE(r.metrics.rms_distance(), 0.005);
+    EXPECT_GT(r.metrics.samples_after_transient, 30000u);
+}
+
+TEST(PaperCircle, PursuitLawSettlesVrOverKvBehind) {
+    tools::AppConfig c = paper_config();
+    c.kinematic_law = fw::KinematicLaw::pursuit;
+    for (fw::DynamicLaw law : {fw::DynamicLaw::lsm, fw::DynamicLaw::tsm, fw::DynamicLaw::twotsm}) {
+        c.dynamic_law = law;
+        const tools::RunResult r = tools::run(c);
+        const double expected = c.trajectory.circle_speed_m_s / c.kinematic.K_v;
+        EXPECT_NEAR(r.metrics.rms_distance(), expected, 0.1 * expected) << tools::to_string(law);
+    }
+}
+
+TEST(Telemetry, EveryRecordTheCycleProducedIsOnDisk) {
+    tools::AppConfig c = paper_config();
+    c.telemetry = true;
+    c.duration_s = 5.0;
+    c.out_dir = (std::filesystem::temp_directory_path() / "ddmr_telemetry_complete").string();
+    std::filesystem::remove_all(c.out_dir);
+    const tools::RunResult r = tools::run(c);
+    ASSERT_EQ(r.exec.cycles, 5000u);
+    EXPECT_EQ(r.telemetry_written, r.exec.cycles);
+    EXPECT_EQ(r.metrics.telemetry_dropped, 0u);
+    const std::string text = read_file(r.telemetry_path);
+    const auto lines = std::count(text.begin(), text.end(), '\n');
+    EXPECT_EQ(lines, 5001);  // header + one row per cycle
+    // The last row is the last cycle.
+    const auto last = text.rfind('\n', text.size() - 2);
+    EXPECT_EQ(text.substr(last + 1, 5), "4999,");
+}
+
+TEST(Determinism, SameSeedAndConfigGiveByteIdenticalTelemetry) {
+    tools::AppConfig c = paper_config();
+    c.telemetry = true;
+    c.duration_s = 3.0;
+    const auto base = std::filesystem::temp_directory_path() / "ddmr_determinism";
+    std::filesystem::remove_all(base);
+    c.out_dir = (base / "a").string();
+    const auto ra = tools::run(c);
+    c.out_dir = (base / "b").string();
+    const auto rb = tools::run(c);
+    c.out_dir = (base / "c").string();
+    c.plant.seed = 2;
+    const auto rc = tools::run(c);
+    const std::string a = read_file(ra.telemetry_path), b = read_file(rb.telemetry_path), d = read_file(rc.telemetry_path);
+    ASSERT_GT(a.size(), 100000u);
+    EXPECT_TRUE(a == b) << "same seed, different bytes";
+    EXPECT_FALSE(a == d) << "another seed must change the noise";
+}

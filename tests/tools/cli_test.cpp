@@ -1,0 +1,125 @@
+// The `ddmr` executable: bad input of every kind → a clear message, exit code 2, nothing run.
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+namespace fs = std::filesystem;
+
+namespace {
+struct Result {
+    int code;
+    std::string out;
+};
+Result run(const std::string& args) {
+    const std::string cmd = std::string(DDMR_EXE) + " " + args + " 2>&1";
+    Result r{-1, ""};
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    std::size_t n;
+    while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+    const int st = pclose(p);
+    r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+    return r;
+}
+fs::path temp(const std::string& name) {
+    const fs::path p = fs::temp_directory_path() / ("ddmr_cli_" + name);
+    fs::remove_all(p);
+    return p;
+}
+void write(const fs::path& p, const std::string& text) {
+    std::ofstream(p) << text;
+}
+}  // namespace
+
+TEST(Cli, DefaultRunIsThePaperScenarioAndPrintsTheSummary) {
+    const fs::path out = temp("default");
+    const Result r = run("run --duration 6 --out " + out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("2tsm + kanayama on circle"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("distance error"), std::string::npos);
+    EXPECT_NE(r.out.find("torque total variation"), std::string::npos);
+    EXPECT_NE(r.out.find("heap allocations        0 during 6000 cycles"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::exists(out / "telemetry.csv"));
+    EXPECT_TRUE(fs::exists(out / "summary.txt"));
+}
+
+TEST(Cli, OverridesTakeEffect) {
+    const fs::path out = temp("override");
+    const Result r = run("run --controller lsm --kinematic pursuit --trajectory eight --duration 1 --seed 5 --out " +
+                         out.string());
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("lsm + pursuit on eight"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("cycles run              1000"), std::string::npos) << r.out;
+}
+
+TEST(Cli, WaypointCsvTrajectoryRuns) {
+    const fs::path dir = temp("csv");
+    fs::create_directories(dir);
+    write(dir / "path.csv", "x,y\n4.5,-0.5\n6,2\n4,5\n0,6\n");
+    const Result r = run("run --trajectory " + (dir / "path.csv").string() + " --duration 5 --out " + (dir / "o").string());
+    EXPECT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("on waypoints"), std::string::npos) << r.out;
+}
+
+TEST(Cli, HelpListsEveryOption) {
+    const Result r = run("--help");
+    EXPECT_EQ(r.code, 0);
+    for (const char* o : {"--config", "--controller", "--kinematic", "--trajectory", "--duration", "--realtime",
+                          "--seed", "--out", "--help"})
+        EXPECT_NE(r.out.find(o), std::string::npos) << o;
+}
+
+struct BadInput {
+    const char* name;
+    std::string args;  // {dir}: the case's temp folder; {out}: where --out goes (default: at the end)
+    std::string config;  // written to {dir}/c.yaml if not empty
+    std::string csv;     // written to {dir}/p.csv if not empty
+    const char* expect;
+};
+
+class CliRejects : public ::testing::TestWithParam<BadInput> {};
+
+TEST_P(CliRejects, WithExitCodeTwoAndNothingRun) {
+    const BadInput& c = GetParam();
+    const fs::path dir = temp(c.name);
+    fs::create_directories(dir);
+    if (!c.config.empty()) write(dir / "c.yaml", c.config);
+    if (!c.csv.empty()) write(dir / "p.csv", c.csv);
+    std::string args = c.args;
+    for (std::size_t p; (p = args.find("{dir}")) != std::string::npos;) args.replace(p, 5, dir.string());
+    const std::string out = "--out " + (dir / "out").string();
+    if (const std::size_t p = args.find("{out}"); p != std::string::npos) args.replace(p, 5, out);
+    else args += " " + out;
+    const Result r = run(args);
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_NE(r.out.find(c.expect), std::string::npos) << r.out;
+    EXPECT_FALSE(fs::exists(dir / "out")) << "output written although the input was bad";
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Table, CliRejects,
+    ::testing::Values(
+        BadInput{"nocmd", "{out}", "", "", "unknown command '--out'"},
+        BadInput{"verb", "fly", "", "", "unknown command 'fly'"},
+        BadInput{"option", "run --speed 3", "", "", "unknown option '--speed'"},
+        BadInput{"controller", "run --controller pid", "", "", "--controller 'pid': must be one of lsm, tsm, 2tsm, pi"},
+        BadInput{"kinematic", "run --kinematic stanley", "", "", "--kinematic 'stanley'"},
+        BadInput{"duration", "run --duration -1", "", "", "--duration -1: must be in (0, 86400]"},
+        BadInput{"duration_nan", "run --duration abc", "", "", "--duration 'abc': not a number"},
+        BadInput{"seed", "run --seed -2", "", "", "--seed -2: must be >= 0"},
+        BadInput{"missing_value", "run {out} --seed", "", "", "--seed: missing value"},
+        BadInput{"traj", "run --trajectory spiral", "", "", "--trajectory 'spiral'"},
+        BadInput{"config_missing", "run --config {dir}/none.yaml", "", "", "none.yaml: cannot open"},
+        BadInput{"unknown_key", "run --config {dir}/c.yaml", "robot: {m_c_kg: 70, colour: red}\n", "",
+                 "robot.colour: unknown key"},
+        BadInput{"neg_mass", "run --config {dir}/c.yaml", "robot: {m_c_kg: -70}\n", "", "robot.m_c_kg = -70: must be > 0"},
+        BadInput{"dt", "run --config {dir}/c.yaml", "loop: {rate_hz: 0}\n", "", "loop.rate_hz = 0"},
+        BadInput{"alpha", "run --config {dir}/c.yaml", "dynamic: {alpha: 1.5}\n", "", "dynamic.alpha = 1.5: must be in (0, 1)"},
+        BadInput{"csv_missing", "run --trajectory {dir}/none.csv", "", "", "none.csv: cannot open the waypoint file"},
+        BadInput{"csv_row", "run --trajectory {dir}/p.csv", "", "0,0\n1,1\n2,x\n", "p.csv: row 3: not two numbers"}));

@@ -1,0 +1,117 @@
+// Configuration: every key validated, the error names key, value and allowed range.
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/yaml_reader.hpp"
+
+using namespace ddmr;
+
+namespace {
+std::string error_of(const std::string& yaml) {
+    try {
+        tools::parse_app_config(YAML::Load(yaml), "test.yaml");
+    } catch (const tools::ConfigError& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST(Config, ShippedPaperScenarioLoadsWithN8Choices) {
+    const tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    EXPECT_DOUBLE_EQ(c.rate_hz, 1000.0);
+    EXPECT_DOUBLE_EQ(c.duration_s, 40.0);
+    EXPECT_EQ(c.dynamic_law, fw::DynamicLaw::twotsm);
+    EXPECT_EQ(c.kinematic_law, fw::KinematicLaw::kanayama);
+    EXPECT_EQ(c.backend, "sim");
+    EXPECT_FALSE(c.realtime);
+    EXPECT_NEAR(c.model.A(), 81.0, 1e-12);
+    EXPECT_NEAR(c.model.B(), 12.7, 1e-12);
+    EXPECT_DOUBLE_EQ(c.plant.disturbance.frequency_rad_s, 10.0);
+    EXPECT_DOUBLE_EQ(c.plant.disturbance.noise, 0.1);
+}
+
+TEST(Config, EmptyDocumentGivesTheDefaults) {
+    const tools::AppConfig c = tools::parse_app_config(YAML::Load(""), "empty.yaml");
+    EXPECT_NEAR(c.model.A(), 81.0, 1e-12);
+    EXPECT_DOUBLE_EQ(c.cycle.dt_s, 1e-3);
+}
+
+TEST(Config, TrueRobotDefaultsToTheModelAndCanDiffer) {
+    const tools::AppConfig c =
+        tools::parse_app_config(YAML::Load("robot: {m_c_kg: 60}\nsim: {true_robot: {d_m: 0.2}}"), "t.yaml");
+    EXPECT_DOUBLE_EQ(c.model.m_c_kg, 60.0);
+    EXPECT_DOUBLE_EQ(c.plant.true_params.m_c_kg, 60.0);
+    EXPECT_DOUBLE_EQ(c.plant.true_params.d_m, 0.2);
+    EXPECT_DOUBLE_EQ(c.model.d_m, 0.15);
+}
+
+struct BadCase {
+    const char* yaml;
+    const char* expect;  // substring of the message
+};
+
+class ConfigRejects : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(ConfigRejects, WithAMessageNamingKeyValueAndRange) {
+    const std::string msg = error_of(GetParam().yaml);
+    ASSERT_FALSE(msg.empty()) << "accepted: " << GetParam().yaml;
+    EXPECT_NE(msg.find(GetParam().expect), std::string::npos) << "message: " << msg;
+    EXPECT_NE(msg.find("test.yaml"), std::string::npos) << "message: " << msg;
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Table, ConfigRejects,
+    ::testing::Values(
+        BadCase{"colour: red", "colour: unknown key"},
+        BadCase{"robot: {m_c: 70}", "robot.m_c: unknown key"},
+        BadCase{"robot: {m_c_kg: -70}", "robot.m_c_kg = -70: must be > 0"},
+        BadCase{"robot: {m_c_kg: heavy}", "robot.m_c_kg = 'heavy': not a number"},
+        BadCase{"robot: {m_c_kg: 90, mass_kg: 80}", "robot.m_c_kg"},
+        BadCase{"loop: {rate_hz: 0}", "loop.rate_hz = 0: must be in [1, 20000]"},
+        BadCase{"loop: {rate_hz: -1000}", "loop.rate_hz = -1000"},
+        BadCase{"loop: {duration_s: 0}", "loop.duration_s = 0: must be in (0, 86400]"},
+        BadCase{"loop: {realtime: maybe}", "loop.realtime = 'maybe': must be true or false"},
+        BadCase{"dynamic: {alpha: 1.0}", "dynamic.alpha = 1.0: must be in (0, 1)"},
+        BadCase{"dynamic: {alpha: 0}", "dynamic.alpha = 0: must be in (0, 1)"},
+        BadCase{"dynamic: {controller: smc}", "dynamic.controller = 'smc': must be one of lsm, tsm, 2tsm, pi"},
+        BadCase{"dynamic: {mu: 0}", "dynamic.mu = 0: must be > 0"},
+        BadCase{"kinematic: {law: pid}", "kinematic.law = 'pid'"},
+        BadCase{"trajectory: {type: spiral}", "trajectory.type = 'spiral'"},
+        BadCase{"trajectory: {type: waypoints}", "trajectory.waypoints.file: missing"},
+        BadCase{"trajectory: {circle: {radius_m: 0}}", "trajectory.circle.radius_m = 0: must be > 0"},
+        BadCase{"backend: serial", "backend = 'serial': must be one of sim, can"},
+        BadCase{"sim: {seed: -3}", "sim.seed = -3: must be an integer"},
+        BadCase{"sim: {seed: 1.5}", "sim.seed = '1.5': must be an integer"},
+        BadCase{"sim: {substep_s: 0.002}", "sim.substep_s = 0.002"},
+        BadCase{"sim: {encoder: {counts_per_rev: -1}}", "sim.encoder.counts_per_rev = -1"},
+        BadCase{"sim: {payload: {mass_factor: 0}}", "sim.payload.mass_factor = 0"},
+        BadCase{"sim: {true_robot: {wheel_radius_m: 0}}", "sim.true_robot.wheel_radius_m = 0: must be > 0"},
+        BadCase{"initial_pose: [1, 2]", "initial_pose: must be a mapping"},
+        BadCase{"limits: {torque_nm: .nan}", "limits.torque_nm"},
+        BadCase{"robot: 5", "robot: must be a mapping"}),
+    [](const ::testing::TestParamInfo<BadCase>& i) { return "case" + std::to_string(i.index); });
+
+TEST(Config, MissingFileIsNamed) {
+    try {
+        tools::load_app_config("/nonexistent/x.yaml");
+        FAIL() << "no error";
+    } catch (const tools::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: cannot open"), std::string::npos);
+    }
+}
+
+TEST(Config, InvalidYamlNamesTheLine) {
+    const std::string path = ::testing::TempDir() + "bad.yaml";
+    FILE* f = std::fopen(path.c_str(), "w");
+    std::fputs("loop:\n  rate_hz: [1, 2\n", f);
+    std::fclose(f);
+    try {
+        tools::load_app_config(path);
+        FAIL() << "no error";
+    } catch (const tools::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("not valid YAML: line"), std::string::npos) << e.what();
+    }
+}
