@@ -184,8 +184,9 @@ void OdriveWheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand&
     if (!zero) {
         for (int i = 0; i < 2; ++i) {
             const OdriveAxisConfig& c = cfg_.axis[i];
-            const float m = static_cast<float>(cmd.torque_nm[i] * c.direction / c.gear_ratio);
+            float m = static_cast<float>(cmd.torque_nm[i] * c.direction / c.gear_ratio);
             if (!std::isfinite(cmd.torque_nm[i]) || !std::isfinite(m)) zero = true;
+            if (m == 0.0f) m = 0.0f;  // -0 (a mirrored zero) goes out as +0: 00 00 00 00
             motor_nm[i] = m;
         }
     }
