@@ -1,6 +1,7 @@
 #include "ddmr/tools/app_config.hpp"
 
 #include <cmath>
+#include <filesystem>
 
 #include "ddmr/tools/yaml_reader.hpp"
 
@@ -226,6 +227,34 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
     return c;
 }
 
-AppConfig load_app_config(const std::string& file) { return parse_app_config(load_yaml_file(file), file); }
+namespace {
+// `base: other.yaml` (relative to the including file): the other file's keys, overridden by
+// this file's, mapping by mapping. Bounded depth; a cycle is an error.
+YAML::Node merge(const YAML::Node& base, const YAML::Node& over) {
+    if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
+    YAML::Node out = YAML::Clone(base);
+    for (auto it = over.begin(); it != over.end(); ++it) {
+        const std::string k = it->first.Scalar();
+        out[k] = out[k].IsDefined() ? merge(out[k], it->second) : YAML::Clone(it->second);
+    }
+    return out;
+}
+
+YAML::Node load_with_base(const std::string& file, int depth) {
+    YAML::Node root = load_yaml_file(file);
+    if (!root.IsMap() || !root["base"].IsDefined()) return root;
+    const YAML::Node b = root["base"];
+    if (!b.IsScalar() || b.Scalar().empty()) throw ConfigError(file + ": base: must be the path of a YAML file");
+    if (depth >= 4) throw ConfigError(file + ": base = '" + b.Scalar() + "': too many nested base files (at most 4)");
+    std::filesystem::path bp(b.Scalar());
+    if (bp.is_relative()) bp = std::filesystem::path(file).parent_path() / bp;
+    const YAML::Node base = load_with_base(bp.string(), depth + 1);
+    YAML::Node own = YAML::Clone(root);
+    own.remove("base");
+    return merge(base, own);
+}
+}  // namespace
+
+AppConfig load_app_config(const std::string& file) { return parse_app_config(load_with_base(file, 0), file); }
 
 }  // namespace ddmr::tools

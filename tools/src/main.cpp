@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     try {
         cfg = ddmr::tools::load_app_config(cmd.config_file);
         ddmr::tools::apply_overrides(cmd, cfg);
+        ddmr::tools::validate_backend_config(cfg);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 2;

@@ -63,6 +63,8 @@ struct AppConfig {
 // Parse a YAML document (already loaded) into an AppConfig. `file` names it in errors.
 // Throws ConfigError (message: file, key path, value, allowed range).
 AppConfig parse_app_config(const YAML::Node& root, const std::string& file);
+// A file may start from another: `base: paper.yaml` (path relative to the file) takes every key
+// of the base file and overrides it with this file's, mapping by mapping.
 AppConfig load_app_config(const std::string& file);
 
 const char* to_string(fw::DynamicLaw law);

@@ -33,6 +33,9 @@ CliCommand parse_cli(const std::vector<std::string>& args, const std::string& de
 std::string usage_text();
 // Throws ConfigError/UsageError naming the option for a value the config cannot take.
 void apply_overrides(const CliCommand& cmd, AppConfig& cfg);
+// Validates the backend's own configuration section (CAN: every key, and the bus budget at the
+// loop rate) before anything is opened. Throws ConfigError.
+void validate_backend_config(const AppConfig& cfg);
 // Registers the backends this executable has (CAN drivers) in `hooks`.
 void install_backends(RunHooks& hooks);
 
