@@ -1,0 +1,45 @@
+# CiA 402 (CANopen) wheel drives on the virtual bus vcan0: one node per wheel (node 1 = right,
+# node 2 = left, mirror-mounted), cyclic synchronous torque (mode 10) with the SYNC produced by
+# the firmware every cycle, at the 1 kHz loop of config/paper.yaml (loop.rate_hz: 1000).
+# Only the backend and can: keys are here; the project lead merges the loop/robot/controller
+# sections. Every cia402 key is documented in docs/cia402.md.
+#
+# Bus load (cia402_bus_load_bits_per_s, worst-case stuffed frames, can-protocols.md §3):
+#   per cycle 2 RPDOs of 4 B (2 × 95 bits) + SYNC (55) + per node TPDO 8 B (135) + TPDO 4 B (95)
+#   = 705 bits; heartbeats 2 × 65 bits × 10/s = 1,300 bit/s
+#   → 706,300 bit/s at 1 kHz = 70.6 % of 1 Mbit/s.
+# vcan has no bitrate, but the backend checks the budget as if it were a 1 Mbit/s bus (what the
+# same drives would need on a real one), so max_bus_load is raised to 0.75 here. Without torque
+# feedback (torque_feedback: false) it is 666,300 bit/s = 66.6 %.
+backend: can
+
+can:
+  interface: vcan0
+  protocol: cia402
+  bitrate_bit_s: 1000000
+  virtual: true
+  max_bus_load: 0.75
+  cia402:
+    mode: cyclic_synchronous_torque
+    wheels:
+      right: {node: 1, channel: 0, direction: 1}
+      left:  {node: 2, channel: 0, direction: -1}
+    addressing: offset_0x800
+    encoder_counts_per_rev: 65536      # [counts / motor turn] 0x6064
+    gear_ratio: 1.0                    # direct drive, as the simulated robot
+    velocity_unit: counts_per_s        # 0x606C
+    torque_unit: per_mille_rated       # 0x6071 / 0x6077 in ‰ of 0x6076
+    rated_torque_nm: 50.0              # [Nm] so that the controller's ±100 Nm is ±2000 ‰
+    max_torque_nm: 100.0               # [Nm] at the wheel (limits.torque_nm of paper.yaml)
+    torque_feedback: true
+    heartbeat_producer_ms: 100
+    heartbeat_timeout_ms: 300
+    feedback_timeout_ms: 0             # the cycle's supervisor watches feedback age
+    boot_timeout_ms: 2000
+    sdo_timeout_ms: 100
+    sdo_retries: 2
+    state_timeout_ms: 500
+    fault_reset_attempts: 1
+    startup_nmt: reset_communication
+    stop_command: quick_stop
+    stop_nmt: pre_operational

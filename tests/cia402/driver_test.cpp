@@ -1,0 +1,717 @@
+// Cia402WheelDrives on a FakeBus with scripted CiA 402 slaves: every frame of start-up, cycle
+// and stop byte for byte; decoding of hand-written feedback frames; the failure branches.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ddmr/cia402/driver.hpp"
+#include "test_support.hpp"
+
+namespace ddmr::cia402 {
+namespace {
+
+using test::FakeNet;
+using test::FakeSlave;
+using test::frame;
+using test::sent;
+using test::str;
+using V = std::vector<std::string>;
+
+constexpr double kPi = 3.14159265358979323846;
+constexpr std::int64_t kMs = 1'000'000;
+
+// Index of `needle` as a contiguous run inside `hay`, or -1.
+long find_run(const V& hay, const V& needle) {
+    if (needle.size() > hay.size()) return -1;
+    for (std::size_t i = 0; i + needle.size() <= hay.size(); ++i) {
+        bool ok = true;
+        for (std::size_t j = 0; j < needle.size() && ok; ++j) ok = hay[i + j] == needle[j];
+        if (ok) return static_cast<long>(i);
+    }
+    return -1;
+}
+
+// Two nodes (1 = right, 2 = left, mirrored), CST, rated torque 2 Nm configured.
+class TwoNodes : public ::testing::Test {
+protected:
+    void SetUp() override {
+        test::g_now_ns = 0;
+        cfg.wheel[0] = {1, 0, +1};
+        cfg.wheel[1] = {2, 0, -1};
+        cfg.rated_torque_nm = 2.0;
+        cfg.max_torque_nm = 1.5;
+        s1.add_axis({0x6040, 0}, {0x6041, 0});
+        s2.add_axis({0x6040, 0}, {0x6041, 0});
+        net.slave[0] = &s1;
+        net.slave[1] = &s2;
+        net.attach(bus);
+    }
+    hal::StartResult start() {
+        drv = std::make_unique<Cia402WheelDrives>(cfg, bus, &test::fake_now, &test::fake_sleep);
+        return drv->start();
+    }
+    void started() {
+        const hal::StartResult r = start();
+        ASSERT_TRUE(r.ok) << r.message;
+        bus.clear_sent();
+    }
+    hal::LinkStatus read(std::int64_t t) { return drv->read(t, fb); }
+    void write(std::int64_t t, double right, double left) {
+        hal::TorqueCommand c;
+        c.torque_nm[0] = right;
+        c.torque_nm[1] = left;
+        drv->write(t, c);
+    }
+
+    can::FakeBus bus;
+    FakeSlave s1{1};
+    FakeSlave s2{2};
+    FakeNet net;
+    Cia402Config cfg;
+    std::unique_ptr<Cia402WheelDrives> drv;
+    hal::DriveFeedback fb;
+};
+
+const V kNode1Config = {
+    "601#2F6060000A000000",  // 0x6060 modes of operation = 10 (CST)
+    // TPDO1: position actual + velocity actual, every SYNC
+    "601#2300180181010080", "601#2F00180201000000", "601#2F001A0000000000", "601#23001A0120006460",
+    "601#23001A0220006C60", "601#2F001A0002000000", "601#2300180181010000",
+    // TPDO2: statusword + torque actual, every SYNC
+    "601#2301180181020080", "601#2F01180201000000", "601#2F011A0000000000", "601#23011A0110004160",
+    "601#23011A0210007760", "601#2F011A0002000000", "601#2301180181020000",
+    // TPDO3, TPDO4 disabled
+    "601#2302180181030080", "601#2303180181040080",
+    // RPDO1: controlword + target torque, applied at SYNC
+    "601#2300140101020080", "601#2F00140201000000", "601#2F00160000000000", "601#2300160110004060",
+    "601#2300160210007160", "601#2F00160002000000", "601#2300140101020000",
+    "601#2B17100064000000",  // heartbeat producer 100 ms
+    "601#2B71600000000000",  // target torque 0
+};
+const V kNode2Config = {
+    "602#2F6060000A000000",
+    "602#2300180182010080", "602#2F00180201000000", "602#2F001A0000000000", "602#23001A0120006460",
+    "602#23001A0220006C60", "602#2F001A0002000000", "602#2300180182010000",
+    "602#2301180182020080", "602#2F01180201000000", "602#2F011A0000000000", "602#23011A0110004160",
+    "602#23011A0210007760", "602#2F011A0002000000", "602#2301180182020000",
+    "602#2302180182030080", "602#2303180182040080",
+    "602#2300140102020080", "602#2F00140201000000", "602#2F00160000000000", "602#2300160110004060",
+    "602#2300160210007160", "602#2F00160002000000", "602#2300140102020000",
+    "602#2B17100064000000",
+    "602#2B71600000000000",
+};
+const V kNode1Enable = {
+    "601#4041600000000000",  // statusword? → 0x0250 switch on disabled
+    "601#2B40600006000000",  // shutdown
+    "601#4041600000000000",  // → 0x0231 ready to switch on
+    "601#2B40600007000000",  // switch on
+    "601#4041600000000000",  // → 0x0233 switched on
+    "601#2B4060000F000000",  // enable operation
+    "601#4041600000000000",  // → 0x0237 operation enabled
+};
+const V kNode2Enable = {
+    "602#4041600000000000", "602#2B40600006000000", "602#4041600000000000", "602#2B40600007000000",
+    "602#4041600000000000", "602#2B4060000F000000", "602#4041600000000000",
+};
+
+V concat(std::initializer_list<V> parts) {
+    V out;
+    for (const V& p : parts) out.insert(out.end(), p.begin(), p.end());
+    return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+TEST_F(TwoNodes, StartUpSendsExactlyTheseFrames) {
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V expected = concat({{"000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
+                               kNode1Enable, kNode2Enable});
+    EXPECT_EQ(sent(bus), expected);
+    EXPECT_EQ(s1.nmt(), NmtState::operational);
+    EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
+    EXPECT_EQ(s2.axis(0).state, DriveState::operation_enabled);
+    EXPECT_TRUE(drv->started());
+}
+
+TEST_F(TwoNodes, CycleSendsRpdosThenSyncAndDecodesTheTpdosItTriggers) {
+    s1.set(0x6064, 0, 4096, 4);     // one motor turn
+    s1.set(0x606C, 0, 2048, 4);     // half a turn per second
+    s1.set(0x6077, 0, 500, 2);      // 500 ‰ of 2 Nm
+    s2.set(0x6064, 0, 0xFFFFF800, 4);  // -2048
+    s2.set(0x606C, 0, 1024, 4);
+    s2.set(0x6077, 0, 0xFF06, 2);   // -250 ‰
+    started();
+    read(0);
+    EXPECT_FALSE(fb.wheel[0].valid);
+    write(0, 1.0, 1.0);
+    // right: +1 Nm = 500 ‰ (0x01F4); left is mirrored: -500 ‰ (0xFE0C); then SYNC.
+    EXPECT_EQ(sent(bus), (V{"201#0F00F401", "202#0F000CFE", "080#"}));
+    EXPECT_EQ(s1.get(0x6071, 0), 500u);
+    EXPECT_EQ(s2.get(0x6071, 0), 0xFE0Cu);
+    const hal::LinkStatus ls = read(1 * kMs);
+    EXPECT_EQ(ls.rx_frames, 4u);
+    EXPECT_EQ(ls.rx_ignored, 0u);
+    ASSERT_TRUE(fb.wheel[0].valid);
+    EXPECT_NEAR(fb.wheel[0].angle_rad, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[0].velocity_rad_s, kPi, 1e-12);
+    ASSERT_TRUE(fb.wheel[0].torque_valid);
+    EXPECT_NEAR(fb.wheel[0].torque_nm, 1.0, 1e-12);
+    EXPECT_EQ(fb.wheel[0].status, 0x0237u);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    EXPECT_EQ(fb.wheel[0].age_ns, 0);
+    EXPECT_EQ(fb.wheel[0].sequence, 1u);
+    ASSERT_TRUE(fb.wheel[1].valid);
+    EXPECT_NEAR(fb.wheel[1].angle_rad, kPi, 1e-12);          // -2048 counts, mirrored
+    EXPECT_NEAR(fb.wheel[1].velocity_rad_s, -kPi / 2, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].torque_nm, 0.5, 1e-12);
+    read(2 * kMs);
+    EXPECT_EQ(fb.wheel[0].age_ns, 1 * kMs);
+}
+
+TEST_F(TwoNodes, DecodesHandWrittenFeedbackFrames) {
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("181#0010000000080000"));  // pos 4096, vel 2048 counts/s
+    bus.inject(frame("281#3706F401"));          // statusword 0x0637, torque 500 ‰
+    bus.inject(frame("182#00E0FFFF00FCFFFF"));  // pos -8192, vel -1024
+    bus.inject(frame("282#27000CFE"));          // statusword 0x0027, torque -500 ‰
+    bus.inject(frame("701#05"));
+    bus.inject(frame("702#05"));
+    const hal::LinkStatus ls = read(1 * kMs);
+    EXPECT_EQ(ls.rx_frames, 6u);
+    EXPECT_EQ(ls.rx_ignored, 0u);
+    EXPECT_NEAR(fb.wheel[0].angle_rad, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[0].velocity_rad_s, kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[0].torque_nm, 1.0, 1e-12);
+    EXPECT_EQ(fb.wheel[0].status, 0x0637u);
+    EXPECT_NEAR(fb.wheel[1].angle_rad, 4 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].velocity_rad_s, kPi / 2, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].torque_nm, 1.0, 1e-12);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    EXPECT_FALSE(fb.wheel[1].fault);
+}
+
+TEST_F(TwoNodes, PositionUnwrapsAcrossInt32WrapAround) {
+    started();
+    net.enabled = false;
+    bus.inject(frame("181#F0FFFF7F00000000"));  // 0x7FFFFFF0
+    read(0);
+    const double a0 = fb.wheel[0].angle_rad;
+    EXPECT_NEAR(a0, 2147483632.0 * 2 * kPi / 4096, 1e-6);
+    bus.inject(frame("181#1000008000000000"));  // 0x80000010: +32 counts, not -2^32 + 32
+    read(1 * kMs);
+    EXPECT_NEAR(fb.wheel[0].angle_rad - a0, 32.0 * 2 * kPi / 4096, 1e-9);
+    bus.inject(frame("181#F0FFFF7F00000000"));  // and back: -32
+    read(2 * kMs);
+    EXPECT_NEAR(fb.wheel[0].angle_rad, a0, 1e-9);
+    // Many wraps forward: 3 steps of 0x60000000 counts each pass 2^31 twice.
+    std::int64_t expected = 2147483632;
+    std::uint32_t raw = 0x7FFFFFF0u;
+    for (int i = 0; i < 3; ++i) {
+        raw += 0x60000000u;
+        expected += 0x60000000;
+        CanFrame f = frame("181#0000000000000000");
+        can::put_u32(f.data, 0, raw);
+        bus.inject(f);
+        read((3 + i) * kMs);
+    }
+    EXPECT_NEAR(fb.wheel[0].angle_rad, static_cast<double>(expected) * 2 * kPi / 4096, 1e-3);
+}
+
+TEST_F(TwoNodes, BadFramesAreCountedAndNeverUsed) {
+    started();
+    net.enabled = false;
+    bus.inject(frame("181#0010000000080000"));
+    bus.inject(frame("281#3706F401"));
+    read(0);
+    const hal::WheelFeedback before = fb.wheel[0];
+    const V bad = {
+        "181#00100000000800",         // TPDO1 with DLC 7
+        "281#3706F40100",             // TPDO2 with DLC 5
+        "281#0100FF7F",               // statusword 0x0001: no CiA 402 state
+        "183#0010000000080000",       // a node we do not drive
+        "701#12",                     // heartbeat state 0x12 does not exist
+        "081#1023",                   // EMCY with DLC 2
+        "181#R",                      // remote frame
+        "00000181#0000000100000001",  // extended identifier
+        "581#6060600000000000",       // a late SDO response
+    };
+    for (const auto& s : bad) bus.inject(frame(s));
+    const hal::LinkStatus ls = read(1 * kMs);
+    EXPECT_EQ(ls.rx_frames, 0u);
+    EXPECT_EQ(ls.rx_ignored, bad.size());
+    EXPECT_EQ(drv->rx_ignored(), bad.size());
+    EXPECT_DOUBLE_EQ(fb.wheel[0].angle_rad, before.angle_rad);
+    EXPECT_DOUBLE_EQ(fb.wheel[0].torque_nm, before.torque_nm);
+    EXPECT_EQ(fb.wheel[0].status, before.status);
+    EXPECT_EQ(fb.wheel[0].sequence, before.sequence);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    EXPECT_FALSE(fb.wheel[1].fault);
+    bus.clear_sent();
+    write(1 * kMs, 0.5, 0.0);  // still commanding: bad frames are no fault
+    EXPECT_EQ(sent(bus), (V{"201#0F00FA00", "202#0F000000", "080#"}));
+}
+
+TEST_F(TwoNodes, EmcyLatchesFaultWithItsCodeAndZeroesBothTorques) {
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("081#0000000000000000"));  // "no error": not a fault
+    read(1 * kMs);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    bus.inject(frame("081#1023030000000000"));  // 0x2310 current, register 0x03
+    read(2 * kMs);
+    EXPECT_TRUE(fb.wheel[0].fault);
+    EXPECT_EQ(fb.wheel[0].error, 0x01032310u);
+    EXPECT_EQ(drv->fault_causes(0), kFaultEmcy);
+    EXPECT_FALSE(fb.wheel[1].fault);
+    bus.clear_sent();
+    write(2 * kMs, 1.0, 1.0);
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#"}));
+    bus.inject(frame("081#0000000000000000"));  // latched until the next start()
+    read(3 * kMs);
+    EXPECT_TRUE(fb.wheel[0].fault);
+}
+
+TEST_F(TwoNodes, HeartbeatTimeoutIsAFault) {
+    started();
+    net.enabled = false;
+    read(0);  // supervision starts here
+    bus.inject(frame("701#05"));
+    bus.inject(frame("702#05"));
+    read(100 * kMs);
+    read(400 * kMs);  // 300 ms since the last: not yet
+    EXPECT_FALSE(fb.wheel[0].fault);
+    bus.inject(frame("702#05"));
+    read(401 * kMs);
+    EXPECT_TRUE(fb.wheel[0].fault);
+    EXPECT_EQ(fb.wheel[0].error >> 24, kFaultHeartbeatTimeout);
+    EXPECT_FALSE(fb.wheel[1].fault);
+    bus.clear_sent();
+    write(401 * kMs, 1.0, 1.0);
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#"}));
+}
+
+TEST_F(TwoNodes, HeartbeatStateOtherThanOperationalIsAFault) {
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("702#7F"));
+    read(1 * kMs);
+    EXPECT_TRUE(fb.wheel[1].fault);
+    EXPECT_EQ(drv->fault_causes(1), kFaultNmtState);
+    EXPECT_FALSE(fb.wheel[0].fault);
+}
+
+TEST_F(TwoNodes, StatuswordLeavingOperationEnabledIsAFault) {
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("281#18020000"));  // Fault
+    bus.inject(frame("282#50020000"));  // switch on disabled
+    read(1 * kMs);
+    EXPECT_EQ(drv->fault_causes(0), kFaultDriveFault);
+    EXPECT_EQ(drv->fault_causes(1), kFaultNotEnabled);
+    EXPECT_EQ(fb.wheel[0].status, 0x0218u);
+}
+
+TEST_F(TwoNodes, FeedbackTimeoutWhenConfigured) {
+    cfg.feedback_timeout_ms = 20;
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("181#0010000000080000"));
+    bus.inject(frame("182#0010000000080000"));
+    read(10 * kMs);
+    bus.inject(frame("182#0010000000080000"));
+    read(31 * kMs);
+    EXPECT_EQ(drv->fault_causes(0), kFaultFeedbackTimeout);
+    EXPECT_EQ(drv->fault_causes(1), 0u);
+}
+
+TEST_F(TwoNodes, TorqueIsClampedAndNanCommandsZero) {
+    started();
+    net.enabled = false;
+    write(0, 100.0, -100.0);  // clamp to ±1.5 Nm = 750 ‰ (0x02EE); left mirrored
+    write(0, -0.001, 0.0005);  // -0.5 ‰ and -0.25 ‰ round to 0
+    write(0, std::nan(""), 1.0);
+    write(0, 1.0, INFINITY);
+    EXPECT_EQ(sent(bus), (V{"201#0F00EE02", "202#0F00EE02", "080#",
+                            "201#0F000000", "202#0F000000", "080#",
+                            "201#0F000000", "202#0F000000", "080#",
+                            "201#0F000000", "202#0F000000", "080#"}));
+}
+
+TEST_F(TwoNodes, CurrentUnitsClampToInt16) {
+    cfg.torque_unit = TorqueUnit::current;
+    cfg.torque_constant_nm_per_a = 0.001;  // 1 mNm/A: 100 Nm would be 10^8 mA
+    cfg.max_torque_nm = 100.0;
+    cfg.rated_torque_nm = 0.0;
+    started();
+    net.enabled = false;
+    write(0, 100.0, 0.002);  // right saturates at 0x7FFF; left 0.002 Nm = 2 A = 2000 mA, mirrored: -2000
+    EXPECT_EQ(sent(bus), (V{"201#0F00FF7F", "202#0F0030F8", "080#"}));
+}
+
+TEST_F(TwoNodes, TransmitFailuresAreCounted) {
+    started();
+    net.enabled = false;
+    bus.fail_next_sends(2);
+    write(0, 0.0, 0.0);
+    const hal::LinkStatus ls = read(0);
+    EXPECT_EQ(ls.tx_dropped, 2u);
+}
+
+TEST_F(TwoNodes, LinkStateIsReported) {
+    started();
+    bus.set_link_state(can::LinkState::bus_off);
+    hal::LinkStatus ls = read(0);
+    EXPECT_FALSE(ls.ok);
+    EXPECT_TRUE(ls.bus_off);
+    bus.set_link_state(can::LinkState::error_passive);
+    ls = read(0);
+    EXPECT_TRUE(ls.ok);
+    EXPECT_TRUE(ls.error_passive);
+}
+
+TEST_F(TwoNodes, StopSendsZeroTorqueThenQuickStopThenPreOperational) {
+    started();
+    drv->stop();
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#02000000", "202#02000000", "080#",
+                            "000#8001", "000#8002"}));
+    EXPECT_EQ(s1.axis(0).state, DriveState::quick_stop_active);
+    EXPECT_EQ(s1.nmt(), NmtState::pre_operational);
+    EXPECT_FALSE(drv->started());
+    bus.clear_sent();
+    write(0, 1.0, 1.0);  // after stop() nothing is sent
+    EXPECT_EQ(bus.sent_count(), 0u);
+}
+
+TEST_F(TwoNodes, StopWithDisableOperationAndNmtStop) {
+    cfg.stop_command = StopCommand::disable_operation;
+    cfg.stop_nmt = StopNmt::stopped;
+    started();
+    drv->stop();
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#07000000", "202#07000000", "080#",
+                            "000#0201", "000#0202"}));
+    EXPECT_EQ(s2.axis(0).state, DriveState::switched_on);
+    EXPECT_EQ(s2.nmt(), NmtState::stopped);
+}
+
+TEST_F(TwoNodes, RestartAfterStop) {
+    started();
+    drv->stop();
+    const hal::StartResult r = drv->start();
+    EXPECT_TRUE(r.ok) << r.message;
+}
+
+// --- start-up failure branches ---------------------------------------------------------------
+TEST_F(TwoNodes, NoBootUpTimesOutNamingNodeAndStep) {
+    s2.boots = false;
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 2 (left wheel): boot-up: no boot-up message (0x702#00) within 2000 ms after NMT reset "
+                 "communication (000#8202)");
+    EXPECT_EQ(sent(bus), (V{"000#8201", "000#8202"}));  // nothing else was attempted
+}
+
+TEST_F(TwoNodes, SdoAbortNamesNodeObjectAndCode) {
+    s2.abort_on(0x6060, 0, 0x06090030);
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 2 (left wheel): SDO download 0x6060:00 = 10 aborted: 0x06090030 value range of parameter "
+                 "exceeded (modes of operation)");
+    EXPECT_EQ(sent(bus).back(), "602#2F6060000A000000");  // no retry after an abort
+}
+
+TEST_F(TwoNodes, SdoTimeoutRetriesThenAbortsAndFails) {
+    s1.answers_sdo = false;
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): SDO download 0x6060:00 = 10 timed out: no response to 3 attempts of 100 ms, "
+                 "sent abort 0x05040000 (modes of operation)");
+    EXPECT_EQ(sent(bus), (V{"000#8201", "000#8202", "601#2F6060000A000000", "601#2F6060000A000000",
+                            "601#2F6060000A000000", "601#8060600000000405"}));
+}
+
+TEST_F(TwoNodes, PdoMappingAbortNamesTheEntry) {
+    s1.abort_on(0x1A01, 2, 0x06040041);
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): SDO download 0x1A01:02 = 0x60770010 aborted: 0x06040041 object cannot be "
+                 "mapped to the PDO (TPDO2: mapping entry 2)");
+}
+
+TEST_F(TwoNodes, DriveInFaultIsResetThenEnabled) {
+    s1.axis(0).state = DriveState::fault;
+    s1.emcy_on_boot = true;  // as a drive reports its fault after boot-up
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V walk = {
+        "601#4041600000000000",  // → 0x0218 fault
+        "601#2B40600000000000",  // bit 7 low
+        "601#2B40600080000000",  // fault reset: rising edge of bit 7
+        "601#4041600000000000",  // → switch on disabled
+        "601#2B40600006000000",  // then 0x0006
+        "601#4041600000000000", "601#2B40600007000000", "601#4041600000000000", "601#2B4060000F000000",
+        "601#4041600000000000",
+    };
+    EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, walk, kNode2Enable})), 0);
+    EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
+    // The EMCY of the bring-up is history, not a fault of the cycle.
+    net.enabled = false;
+    read(0);
+    EXPECT_FALSE(fb.wheel[0].fault);
+}
+
+TEST_F(TwoNodes, DriveThatStaysInFaultFails) {
+    s1.axis(0).state = DriveState::fault;
+    s1.axis(0).stuck_in_fault = true;
+    s1.emcy_on_boot = true;
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): fault reset: drive stays in Fault after 1 reset(s) (statusword 0x0218, last "
+                 "EMCY 0x2310 register 0x03)");
+    EXPECT_LE(test::g_now_ns, 10'000 * kMs);  // bounded
+}
+
+TEST_F(TwoNodes, DriveThatIgnoresTheControlwordTimesOut) {
+    s1.axis(0).cw = {0x6040, 9};  // the slave listens elsewhere: our 0x0006 changes nothing
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): enable: statusword stayed 0x0250 (switch on disabled) for 500 ms after "
+                 "controlword 0x0006");
+}
+
+TEST_F(TwoNodes, FailedStartThenStopStillDisablesOverSdo) {
+    s2.abort_on(0x6041, 0, 0x08000000);  // node 2 cannot report its state
+    const hal::StartResult r = start();
+    ASSERT_FALSE(r.ok);
+    bus.clear_sent();
+    drv->stop();
+    EXPECT_EQ(sent(bus), (V{"601#2B40600002000000", "602#2B40600002000000", "000#8001", "000#8002"}));
+    EXPECT_EQ(s1.axis(0).state, DriveState::quick_stop_active);
+}
+
+TEST_F(TwoNodes, RatedTorqueIsReadWhenNotConfigured) {
+    cfg.rated_torque_nm = 0.0;
+    s1.set(0x6076, 0, 2000, 4);  // 2000 mNm
+    s2.set(0x6076, 0, 1500, 4);
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_GE(find_run(sent(bus), {"601#2B17100064000000", "601#4076600000000000", "601#2B71600000000000"}), 0);
+    EXPECT_DOUBLE_EQ(drv->rated_torque_nm(0), 2.0);
+    EXPECT_DOUBLE_EQ(drv->rated_torque_nm(1), 1.5);
+    bus.clear_sent();
+    net.enabled = false;
+    write(0, 0.75, 0.75);  // 375 ‰ of 2 Nm; left: -500 ‰ of 1.5 Nm
+    EXPECT_EQ(sent(bus), (V{"201#0F007701", "202#0F000CFE", "080#"}));
+}
+
+TEST_F(TwoNodes, RatedTorqueMissingOnTheDriveFails) {
+    cfg.rated_torque_nm = 0.0;
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): SDO upload 0x6076:00 aborted: 0x06020000 object does not exist in the object "
+                 "dictionary (rated torque)");
+}
+
+TEST_F(TwoNodes, RatedTorqueZeroOnTheDriveFails) {
+    cfg.rated_torque_nm = 0.0;
+    s1.set(0x6076, 0, 0, 4);
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): rated torque 0x6076:00 reads 0 mNm: set rated_torque_nm in the configuration");
+}
+
+TEST_F(TwoNodes, PreOperationalStartUpChecksPresenceOverSdo) {
+    cfg.startup_nmt = StartupNmt::pre_operational;
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V s = sent(bus);
+    ASSERT_GE(s.size(), 4u);
+    EXPECT_EQ((V{s[0], s[1], s[2], s[3]}),
+              (V{"000#8001", "000#8002", "601#4000100000000000", "602#4000100000000000"}));
+}
+
+TEST_F(TwoNodes, InvalidConfigurationFailsBeforeAnyFrame) {
+    cfg.wheel[1] = cfg.wheel[0];
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "cia402 configuration: wheels: right and left are both node 1 channel 0: a dual-channel node needs "
+                 "channels 0 and 1");
+    EXPECT_EQ(bus.sent_count(), 0u);
+}
+
+// --- one dual-channel node -------------------------------------------------------------------
+// ZLAC8015D style: sub-index per channel (:01 left, :02 right), one controlword/statusword/mode
+// for both, profile torque with event-driven PDOs, current in mA / 0.1 A, velocity in 0.1 rpm.
+class ZlacNode : public ::testing::Test {
+protected:
+    void SetUp() override {
+        test::g_now_ns = 0;
+        cfg.wheel[0] = {1, 1, +1};
+        cfg.wheel[1] = {1, 0, -1};
+        cfg.addressing = Addressing::subindex;
+        cfg.shared_objects = kSharedControlword | kSharedStatusword | kSharedModeOfOperation;
+        cfg.mode = OperationMode::profile_torque;
+        cfg.tpdo_inhibit_100us = 20;
+        cfg.tpdo_event_timer_ms = 10;
+        cfg.torque_unit = TorqueUnit::current;
+        cfg.torque_constant_nm_per_a = 0.5;
+        cfg.target_current_a_per_unit = 0.001;
+        cfg.actual_current_a_per_unit = 0.1;
+        cfg.velocity_unit = VelocityUnit::rpm_0_1;
+        cfg.max_torque_nm = 5.0;
+        slave.add_axis({0x6040, 0}, {0x6041, 0});
+        net.slave[0] = &slave;
+        net.attach(bus);
+    }
+    can::FakeBus bus;
+    FakeSlave slave{1};
+    FakeNet net;
+    Cia402Config cfg;
+    hal::DriveFeedback fb;
+};
+
+TEST_F(ZlacNode, StartUpFrames) {
+    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    const hal::StartResult r = drv.start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V expected = {
+        "000#8201",
+        "601#2F60600004000000",  // profile torque, once for the node
+        // TPDO1: right position/velocity (:02), event-driven, inhibit 2 ms, event timer 10 ms
+        "601#2300180181010080", "601#2F001802FF000000", "601#2B00180314000000", "601#2B0018050A000000",
+        "601#2F001A0000000000", "601#23001A0120026460", "601#23001A0220026C60", "601#2F001A0002000000",
+        "601#2300180181010000",
+        // TPDO2: left position/velocity (:01)
+        "601#2301180181020080", "601#2F011802FF000000", "601#2B01180314000000", "601#2B0118050A000000",
+        "601#2F011A0000000000", "601#23011A0120016460", "601#23011A0220016C60", "601#2F011A0002000000",
+        "601#2301180181020000",
+        // TPDO3: statusword (shared), torque actual right, left
+        "601#2302180181030080", "601#2F021802FF000000", "601#2B02180314000000", "601#2B0218050A000000",
+        "601#2F021A0000000000", "601#23021A0110004160", "601#23021A0210027760", "601#23021A0310017760",
+        "601#2F021A0003000000", "601#2302180181030000",
+        "601#2303180181040080",
+        // RPDO1: controlword (shared), target torque right, left; event
+        "601#2300140101020080", "601#2F001402FF000000", "601#2F00160000000000", "601#2300160110004060",
+        "601#2300160210027160", "601#2300160310017160", "601#2F00160003000000", "601#2300140101020000",
+        "601#2B17100064000000",
+        "601#2B71600200000000", "601#2B71600100000000",  // target torque 0, right then left
+        "000#0101",
+        "601#4041600000000000", "601#2B40600006000000", "601#4041600000000000", "601#2B40600007000000",
+        "601#4041600000000000", "601#2B4060000F000000", "601#4041600000000000",
+    };
+    EXPECT_EQ(sent(bus), expected);
+}
+
+TEST_F(ZlacNode, CycleHasNoSyncAndUsesCurrentUnits) {
+    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    ASSERT_TRUE(drv.start().ok);
+    bus.clear_sent();
+    net.enabled = false;
+    hal::TorqueCommand c;
+    c.torque_nm[0] = 1.0;  // 2 A = 2000 mA (0x07D0)
+    c.torque_nm[1] = 1.0;  // mirrored: -2000 mA (0xF830)
+    drv.write(0, c);
+    EXPECT_EQ(sent(bus), (V{"201#0F00D00730F8"}));
+    drv.read(0, fb);
+    bus.inject(frame("181#00100000580200"));    // DLC 7: ignored
+    bus.inject(frame("181#0010000058020000"));  // right: 4096 counts, 600 × 0.1 rpm = 60 rpm
+    bus.inject(frame("281#00F0FFFFA8FDFFFF"));  // left: -4096 counts, -600 → mirrored +
+    bus.inject(frame("381#37021400ECFF"));      // statusword 0x0237, right 20 × 0.1 A, left -20
+    const hal::LinkStatus ls = drv.read(1 * kMs, fb);
+    EXPECT_EQ(ls.rx_frames, 3u);
+    EXPECT_EQ(ls.rx_ignored, 1u);  // the malformed first one
+    EXPECT_NEAR(fb.wheel[0].angle_rad, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[0].velocity_rad_s, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[0].torque_nm, 1.0, 1e-12);  // 2 A × 0.5 Nm/A
+    EXPECT_NEAR(fb.wheel[1].angle_rad, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].velocity_rad_s, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].torque_nm, 1.0, 1e-12);
+    EXPECT_EQ(fb.wheel[0].status, 0x0237u);
+    EXPECT_EQ(fb.wheel[1].status, 0x0237u);
+    // One node, both wheels: an EMCY faults both.
+    bus.inject(frame("081#0032010000000000"));
+    drv.read(2 * kMs, fb);
+    EXPECT_TRUE(fb.wheel[0].fault);
+    EXPECT_TRUE(fb.wheel[1].fault);
+    EXPECT_EQ(fb.wheel[1].error, 0x01013200u);
+}
+
+TEST_F(ZlacNode, StopWithoutSync) {
+    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    ASSERT_TRUE(drv.start().ok);
+    bus.clear_sent();
+    drv.stop();
+    EXPECT_EQ(sent(bus), (V{"201#0F0000000000", "201#020000000000", "000#8001"}));
+}
+
+// Offset style (base + k·0x800), nothing shared, CST: two axes on node 5.
+TEST(DualChannelOffset, StartUpAddressesBothAxesAndCycles) {
+    test::g_now_ns = 0;
+    can::FakeBus bus;
+    FakeSlave slave{5};
+    slave.add_axis({0x6040, 0}, {0x6041, 0});
+    slave.add_axis({0x6840, 0}, {0x6841, 0});
+    FakeNet net;
+    net.slave[0] = &slave;
+    net.attach(bus);
+    Cia402Config cfg;
+    cfg.wheel[0] = {5, 0, +1};
+    cfg.wheel[1] = {5, 1, -1};
+    cfg.rated_torque_nm = 2.0;
+    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    const hal::StartResult r = drv.start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V s = sent(bus);
+    EXPECT_EQ(s[0], "000#8205");
+    EXPECT_EQ(s[1], "605#2F6060000A000000");
+    EXPECT_EQ(s[2], "605#2F6068000A000000");
+    EXPECT_GE(find_run(s, {"605#2300160110004060", "605#2300160210007160", "605#2300160310004068",
+                           "605#2300160410007168", "605#2F00160004000000"}),
+              0);
+    EXPECT_GE(find_run(s, {"605#23021A0110004160", "605#23021A0210007760", "605#23021A0310004168",
+                           "605#23021A0410007768", "605#2F021A0004000000"}),
+              0);
+    EXPECT_GE(find_run(s, {"605#2B71600000000000", "605#2B71680000000000", "000#0105"}), 0);
+    const V axis1 = {"605#4041680000000000", "605#2B40680006000000", "605#4041680000000000", "605#2B40680007000000",
+                     "605#4041680000000000", "605#2B4068000F000000", "605#4041680000000000"};
+    EXPECT_GE(find_run(s, axis1), 0);
+    EXPECT_EQ(s.back(), "605#4041680000000000");
+    EXPECT_EQ(slave.axis(0).state, DriveState::operation_enabled);
+    EXPECT_EQ(slave.axis(1).state, DriveState::operation_enabled);
+
+    slave.set(0x6064, 0, 4096, 4);
+    slave.set(0x6864, 0, 8192, 4);
+    bus.clear_sent();
+    hal::DriveFeedback fb;
+    drv.read(0, fb);
+    hal::TorqueCommand c;
+    c.torque_nm[0] = 1.0;
+    c.torque_nm[1] = 1.0;
+    drv.write(0, c);
+    EXPECT_EQ(sent(bus), (V{"205#0F00F4010F000CFE", "080#"}));
+    const hal::LinkStatus ls = drv.read(1 * kMs, fb);
+    EXPECT_EQ(ls.rx_frames, 3u);
+    EXPECT_NEAR(fb.wheel[0].angle_rad, 2 * kPi, 1e-12);
+    EXPECT_NEAR(fb.wheel[1].angle_rad, -4 * kPi, 1e-12);
+    EXPECT_EQ(fb.wheel[1].status, 0x0237u);
+}
+
+}  // namespace
+}  // namespace ddmr::cia402
