@@ -108,7 +108,7 @@ struct Cia402Config {
     // --- timing and supervision ---
     std::uint16_t heartbeat_producer_ms = 100;  // [ms] written to 0x1017; 0 = heartbeat off
     std::uint32_t heartbeat_timeout_ms = 300;   // [ms] no heartbeat for this long → fault (0 = off)
-    std::uint32_t feedback_timeout_ms = 0;      // [ms] no TPDO for this long after the first → fault (0 = off)
+    std::uint32_t feedback_timeout_ms = 0;      // [ms] no TPDO for this long (from the first read() after start()) → fault (0 = off)
     std::uint32_t boot_timeout_ms = 2000;       // [ms] wait for boot-up (or presence) per start()
     std::uint32_t sdo_timeout_ms = 100;         // [ms] per SDO attempt
     std::uint8_t sdo_retries = 2;               // extra attempts after an SDO timeout (not after an abort)
