@@ -1,0 +1,34 @@
+# CAN backend: two ODrive axes (CAN Simple) on the virtual bus vcan0, for a 1 kHz loop.
+# The drives are the simulated ODrives (sim-node) on vcan0, or anything speaking CAN Simple there.
+# Right wheel = node 0, left wheel = node 1, mounted mirrored (direction -1).
+# Only `backend` and `can` are defined here; the robot / controller / loop sections are merged
+# in by the lead (the bus budget below assumes loop.rate_hz = 1000). Keys: docs/can.md.
+#
+# Bus budget at 1 kHz (worst-case stuffed frames, can-protocols.md §3):
+#   host → drives  2 × Set_Input_Torque (95 bit) × 1000 Hz             = 190,000 bit/s
+#   drives → host  2 × encoder estimates (135 bit) × 1000 Hz           = 270,000 bit/s
+#                  2 × heartbeat (135 bit) × 100 Hz                    =  27,000 bit/s
+#   total 487,000 bit/s = 48.7 % of the nominal 1 Mbit/s (allowed: 70 %)
+backend: can
+can:
+  interface: vcan0
+  protocol: odrive
+  virtual: true              # no bitrate / restart-ms to set on vcan
+  bitrate_bit_s: 1000000     # nominal, for the bus budget
+  restart_ms: 100
+  max_bus_load: 0.7
+  start_timeout_s: 2.0       # closed loop + first encoder estimate, per start()
+  feedback_timeout_s: 0.02   # no encoder estimate for 20 ms while running → fault
+  wheels:
+    right: {node_id: 0, direction: 1, gear_ratio: 1.0}
+    left:  {node_id: 1, direction: -1, gear_ratio: 1.0}
+  odrive:
+    firmware: "0.5"
+    heartbeat_rate_hz: 100   # the drives' cyclic heartbeat (axis.config.can.heartbeat_rate_ms = 10)
+    encoder_rate_hz: 1000    # the drives' cyclic encoder estimates (encoder_rate_ms = 1)
+    torques_rate_hz: 0
+    iq_rate_hz: 0
+    heartbeat_timeout_s: 0.05
+    max_rx_frames_per_read: 32
+    clear_errors_on_start: true
+    estop_on_fault: true

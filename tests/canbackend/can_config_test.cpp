@@ -1,0 +1,198 @@
+// The `can:` YAML section: the shipped files load, and every error names the key and the rule.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+#include "ddmr/tools/can_config.hpp"
+
+using ddmr::drivers::CanBackendConfig;
+using ddmr::drivers::CanProtocol;
+using ddmr::tools::ConfigError;
+using ddmr::tools::YamlMap;
+
+namespace {
+
+CanBackendConfig parse(const std::string& text) {
+    const YAML::Node root = YAML::Load(text);
+    YamlMap m(root["can"], "test.yaml", "can");
+    return ddmr::tools::parse_can_config(m);
+}
+
+CanBackendConfig parse_file(const std::string& rel) {
+    const std::string file = std::string(DDMR_SOURCE_DIR) + "/" + rel;
+    const YAML::Node root = ddmr::tools::load_yaml_file(file);
+    EXPECT_EQ(root["backend"].as<std::string>(), "can");
+    YamlMap m(root["can"], file, "can");
+    return ddmr::tools::parse_can_config(m);
+}
+
+// A valid odrive section; `extra` lines are appended inside `can:` (2-space indent).
+std::string odrive_yaml(const std::string& extra = "", const std::string& wheels = "") {
+    return "can:\n"
+           "  interface: vcan0\n"
+           "  protocol: odrive\n"
+           "  virtual: true\n" +
+           extra +
+           (wheels.empty() ? "  wheels:\n"
+                             "    right: {node_id: 0, direction: 1, gear_ratio: 1.0}\n"
+                             "    left: {node_id: 1, direction: -1, gear_ratio: 1.0}\n"
+                           : wheels);
+}
+
+std::string error_of(const std::string& text) {
+    try {
+        parse(text);
+    } catch (const ConfigError& e) {
+        return e.what();
+    }
+    return "(no error)";
+}
+
+}  // namespace
+
+TEST(CanConfig, ShippedVcanFileLoads) {
+    const CanBackendConfig c = parse_file("config/odrive-vcan.yaml");
+    EXPECT_EQ(c.interface, "vcan0");
+    EXPECT_EQ(c.protocol, CanProtocol::odrive);
+    EXPECT_TRUE(c.is_virtual);
+    EXPECT_EQ(c.bitrate_bit_s, 1'000'000u);
+    EXPECT_EQ(c.wheel[0].node_id, 0);
+    EXPECT_EQ(c.wheel[0].direction, 1);
+    EXPECT_EQ(c.wheel[1].node_id, 1);
+    EXPECT_EQ(c.wheel[1].direction, -1);
+    EXPECT_DOUBLE_EQ(c.odrive.encoder_rate_hz, 1000.0);
+    EXPECT_DOUBLE_EQ(c.odrive.heartbeat_rate_hz, 100.0);
+    EXPECT_EQ(c.odrive.firmware, ddmr::odrive::Firmware::v0_5);
+}
+
+TEST(CanConfig, ShippedCan0FileLoads) {
+    const CanBackendConfig c = parse_file("config/odrive-can0.yaml");
+    EXPECT_EQ(c.interface, "can0");
+    EXPECT_FALSE(c.is_virtual);
+    EXPECT_EQ(c.bitrate_bit_s, 1'000'000u);
+    EXPECT_EQ(c.restart_ms, 100u);
+    EXPECT_DOUBLE_EQ(c.max_bus_load, 0.7);
+}
+
+TEST(CanConfig, DefaultsFillWhatIsNotGiven) {
+    const CanBackendConfig c = parse(odrive_yaml());
+    EXPECT_EQ(c.bitrate_bit_s, 1'000'000u);
+    EXPECT_DOUBLE_EQ(c.max_bus_load, 0.7);
+    EXPECT_DOUBLE_EQ(c.odrive.heartbeat_rate_hz, 10.0);
+    EXPECT_TRUE(c.odrive.estop_on_fault);
+}
+
+TEST(CanConfig, UnknownKeyIsRejected) {
+    EXPECT_EQ(error_of(odrive_yaml("  bogus: 1\n")), "test.yaml: can.bogus: unknown key");
+}
+
+TEST(CanConfig, UnknownKeyInAWheelIsRejected) {
+    const std::string w = "  wheels:\n    right: {node_id: 0, gear: 2}\n    left: {node_id: 1}\n";
+    EXPECT_EQ(error_of(odrive_yaml("", w)), "test.yaml: can.wheels.right.gear: unknown key");
+}
+
+TEST(CanConfig, UnknownKeyInTheOdriveSectionIsRejected) {
+    EXPECT_EQ(error_of(odrive_yaml("  odrive: {encoder_rate_ms: 1}\n")), "test.yaml: can.odrive.encoder_rate_ms: unknown key");
+}
+
+TEST(CanConfig, BusLoadShareOutOfRange) {
+    EXPECT_EQ(error_of(odrive_yaml("  max_bus_load: 1.5\n")), "test.yaml: can.max_bus_load = 1.5: must be in (0, 1]");
+    EXPECT_EQ(error_of(odrive_yaml("  max_bus_load: 0\n")), "test.yaml: can.max_bus_load = 0: must be in (0, 1]");
+}
+
+TEST(CanConfig, BitrateOutOfRange) {
+    EXPECT_EQ(error_of(odrive_yaml("  bitrate_bit_s: 2000000\n")),
+              "test.yaml: can.bitrate_bit_s = 2000000: must be an integer in [10000, 1000000]");
+}
+
+TEST(CanConfig, BadProtocol) {
+    const std::string y = "can:\n  interface: can0\n  protocol: canopen\n";
+    EXPECT_EQ(error_of(y), "test.yaml: can.protocol = 'canopen': must be one of odrive, cia402");
+}
+
+TEST(CanConfig, MissingProtocolAndInterface) {
+    EXPECT_EQ(error_of("can:\n  interface: can0\n"),
+              "test.yaml: can.protocol: missing (one of odrive, cia402 is required)");
+    EXPECT_NE(error_of("can:\n  protocol: odrive\n").find("test.yaml: can.interface: missing"), std::string::npos);
+}
+
+TEST(CanConfig, InterfaceNameTooLong) {
+    EXPECT_NE(error_of("can:\n  interface: a_name_far_too_long0\n  protocol: odrive\n")
+                  .find("can.interface = 'a_name_far_too_long0': must be an interface name of 1 to 15 characters"),
+              std::string::npos);
+}
+
+TEST(CanConfig, WheelValuesAreChecked) {
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 64}\n    left: {node_id: 1}\n")),
+              "test.yaml: can.wheels.right.node_id = 64: must be an integer in [0, 63]");
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 0}\n    left: {node_id: 1, direction: 0}\n")),
+              "test.yaml: can.wheels.left.direction = 0: must be 1 or -1");
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 0, gear_ratio: -2}\n    left: {node_id: 1}\n")),
+              "test.yaml: can.wheels.right.gear_ratio = -2: must be > 0");
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 3}\n    left: {node_id: 3}\n")),
+              "test.yaml: can.wheels.left.node_id = 3: must differ from wheels.right.node_id");
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 0}\n")), "test.yaml: can.wheels.left: missing");
+    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {direction: 1}\n    left: {node_id: 1}\n")),
+              "test.yaml: can.wheels.right.node_id: missing (an integer in [0, 63] is required)");
+}
+
+TEST(CanConfig, WheelsAreRequiredForOdrive) {
+    EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: odrive\n"),
+              "test.yaml: can.wheels: missing (wheels.right and wheels.left with node_id are required)");
+}
+
+TEST(CanConfig, BadFirmwareAndBadBoolean) {
+    EXPECT_EQ(error_of(odrive_yaml("  odrive: {firmware: '0.4'}\n")),
+              "test.yaml: can.odrive.firmware = '0.4': must be one of 0.5, 0.6");
+    EXPECT_EQ(error_of("can:\n  interface: vcan0\n  protocol: odrive\n  virtual: yes\n"),
+              "test.yaml: can.virtual = 'yes': must be true or false");
+}
+
+TEST(CanConfig, TimeoutsMustCoverTheDrivesPeriods) {
+    EXPECT_NE(error_of(odrive_yaml("  odrive: {heartbeat_rate_hz: 10, heartbeat_timeout_s: 0.05}\n"))
+                  .find("test.yaml: can.odrive.heartbeat_timeout_s = 0.050000: must be longer than one heartbeat period"),
+              std::string::npos);
+    EXPECT_NE(error_of(odrive_yaml("  feedback_timeout_s: 0.01\n  odrive: {encoder_rate_hz: 50}\n"))
+                  .find("test.yaml: can.feedback_timeout_s = 0.010000: must be longer than one encoder period"),
+              std::string::npos);
+    EXPECT_EQ(error_of(odrive_yaml("  start_timeout_s: 0\n")), "test.yaml: can.start_timeout_s = 0: must be in (0, 60]");
+}
+
+TEST(CanConfig, SectionsOfTheOtherProtocolAreRejected) {
+    EXPECT_EQ(error_of(odrive_yaml("  cia402: {mode: profile_torque}\n")),
+              "test.yaml: can.cia402: only used with protocol cia402 (protocol is odrive)");
+    EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n  wheels: {}\n"),
+              "test.yaml: can.wheels: not used with protocol cia402 (set it in can.cia402)");
+    EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n  odrive: {}\n"),
+              "test.yaml: can.odrive: not used with protocol cia402 (set it in can.cia402)");
+}
+
+TEST(CanConfig, Cia402SectionGoesToTheCia402Parser) {
+#if defined(DDMR_TEST_CIA402_BUILT)
+    const CanBackendConfig c = parse(
+        "can:\n  interface: can0\n  protocol: cia402\n  bitrate_bit_s: 500000\n"
+        "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4, direction: -1}}\n"
+        "    gear_ratio: 8.0\n    rated_torque_nm: 2.0\n    max_torque_nm: 10.0\n");
+    EXPECT_EQ(c.protocol, CanProtocol::cia402);
+    EXPECT_EQ(c.bitrate_bit_s, 500'000u);
+    EXPECT_EQ(c.cia402.wheel[0].node_id, 3);
+    EXPECT_EQ(c.cia402.wheel[1].node_id, 4);
+    // the values in effect are mirrored into the generic per-wheel fields, for reporting
+    EXPECT_EQ(c.wheel[0].node_id, 3);
+    EXPECT_EQ(c.wheel[1].node_id, 4);
+    EXPECT_EQ(c.wheel[1].direction, -1);
+    EXPECT_DOUBLE_EQ(c.wheel[0].gear_ratio, 8.0);
+    EXPECT_DOUBLE_EQ(c.wheel[1].rated_torque_nm, 2.0);
+    // its own errors come through with the full key path
+    EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n"
+                       "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4}}\n    max_torque_nm: 10.0\n"
+                       "    rated_torque_nm: 2.0\n    bogus_key: 1\n"),
+              "test.yaml: can.cia402.bogus_key: unknown key");
+    EXPECT_NE(error_of("can:\n  interface: can0\n  protocol: cia402\n").find("test.yaml: can.cia402.wheels: missing"),
+              std::string::npos);
+#else
+    EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n"),
+              "test.yaml: can.protocol = 'cia402': the CiA 402 driver is not built into this executable");
+#endif
+}
