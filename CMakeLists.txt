@@ -38,6 +38,7 @@ add_subdirectory(hal)
 add_subdirectory(firmware)
 add_subdirectory(sim)
 add_subdirectory(drivers)
+add_subdirectory(sim/can)  # simulated CAN drives: needs the protocol libraries
 add_subdirectory(tools)
 
 if(DDMR_BUILD_TESTS)

@@ -41,7 +41,8 @@ void Plant::substep(const double tau_nm[2]) noexcept {
         applied_[i] = std::clamp(u, -cfg_.torque_max_nm, cfg_.torque_max_nm);
     }
     const fw::Vec2 tau(applied_[0], applied_[1]);
-    if (cfg_.disturbance.enabled) {
+    rho_[0] = rho_[1] = 0.0;
+    if (cfg_.disturbance.enabled && disturbance_active_) {
         const double base = cfg_.disturbance.amplitude * std::sin(cfg_.disturbance.frequency_rad_s * t_);
         rho_[0] = base + cfg_.disturbance.noise * uniform();
         rho_[1] = base + cfg_.disturbance.noise * uniform();

@@ -1,5 +1,5 @@
 // ddmr — the firmware executable: `ddmr run` runs the cascade on the simulated robot or on CAN
-// drives. Exit codes: 0 done, 1 the run faulted or a backend failed to start, 2 bad input
+// drives; `ddmr sim-node` is the simulated robot behind emulated CAN drives (HIL). Exit codes: 0 done, 1 the run faulted or a backend failed to start, 2 bad input
 // (command line, configuration, CSV) — and on 2 nothing has run.
 #include <csignal>
 #include <cstdio>
@@ -13,6 +13,7 @@
 #include "ddmr/tools/cli.hpp"
 #include "ddmr/tools/io.hpp"
 #include "ddmr/tools/runner.hpp"
+#include "ddmr/tools/sim_node_cli.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
 #ifdef DDMR_WITH_ALLOC_COUNTER
@@ -30,9 +31,23 @@ extern "C" void on_signal(int) {
 
 int main(int argc, char** argv) {
     std::vector<std::string> args(argv + 1, argv + argc);
+    if (!args.empty() && args[0] == "sim-node") {
+        ddmr::tools::SimNodeOptions opt;
+        try {
+            opt = ddmr::tools::parse_sim_node_cli({args.begin() + 1, args.end()}, DDMR_CONFIG_DIR "/odrive-vcan.yaml");
+        } catch (const ddmr::tools::UsageError& e) {
+            std::fprintf(stderr, "ddmr sim-node: %s\n(see 'ddmr sim-node --help')\n", e.what());
+            return 2;
+        }
+        if (opt.help) {
+            std::fputs(ddmr::tools::sim_node_usage().c_str(), stdout);
+            return 0;
+        }
+        return ddmr::tools::run_sim_node(opt);
+    }
     ddmr::tools::CliCommand cmd;
     try {
-        cmd = ddmr::tools::parse_cli(args, DDMR_DEFAULT_CONFIG);
+        cmd = ddmr::tools::parse_cli(args, DDMR_CONFIG_DIR "/paper.yaml");
     } catch (const ddmr::tools::UsageError& e) {
         std::fprintf(stderr, "ddmr: %s\n(see 'ddmr --help')\n", e.what());
         return 2;

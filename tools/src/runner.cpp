@@ -76,7 +76,8 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
 
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
     const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
-    if (cycle.begin(clock.now_ns())) {
+    res.t0_clock_ns = clock.now_ns();
+    if (cycle.begin(res.t0_clock_ns)) {
         res.exec = fw::run_fixed_rate(clock, cycle, period_ns, n_cycles, hooks.stop);
     }
     const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
@@ -149,6 +150,11 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
     if (r.allocations_counted) {
         std::snprintf(b, sizeof b, "  heap allocations        %llu during %llu cycles (counter built in)\n",
                       static_cast<unsigned long long>(r.cycle_allocations), static_cast<unsigned long long>(m.cycles));
+        o << b;
+    }
+    if (cfg.realtime) {
+        // For comparing telemetry (t = 0 at the first cycle) with other processes' logs.
+        std::snprintf(b, sizeof b, "  t0 CLOCK_MONOTONIC      %lld ns\n", static_cast<long long>(r.t0_clock_ns));
         o << b;
     }
     if (!r.telemetry_path.empty()) {

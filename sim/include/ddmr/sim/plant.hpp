@@ -56,6 +56,9 @@ public:
     const fw::Model& true_model() const noexcept { return payload_on_ ? loaded_ : model_; }
     double applied_torque(int wheel) const noexcept { return applied_[wheel]; }
     const double* last_disturbance() const noexcept { return rho_; }
+    // The disturbance acts on a robot being driven; a robot whose drives are all disabled
+    // stands still (sim-node: before the firmware enables the drives).
+    void set_disturbance_active(bool on) noexcept { disturbance_active_ = on; }
 
 private:
     double uniform() noexcept;  // in [−1, 1)
@@ -63,6 +66,7 @@ private:
     fw::Model model_;
     fw::Model loaded_;
     bool payload_on_ = false;
+    bool disturbance_active_ = true;
     PlantState x_{};
     double t_ = 0.0;
     std::uint64_t n_ = 0;

@@ -47,6 +47,8 @@ public:
     WheelSample sample(int wheel) const noexcept;
 
     const Plant& plant() const noexcept { return plant_; }
+    void set_disturbance_active(bool on) noexcept { plant_.set_disturbance_active(on); }
+    double torque_command(int wheel) const noexcept { return tau_[wheel]; }
     double time_s() const noexcept { return plant_.time_s(); }
 
 private:

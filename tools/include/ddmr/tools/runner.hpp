@@ -33,6 +33,7 @@ struct RunResult {
     double beta = 0.0;
     std::string backend_message;
     std::string telemetry_path;
+    std::int64_t t0_clock_ns = 0;  // clock reading at the first cycle (real time: CLOCK_MONOTONIC)
 };
 
 struct RunHooks {

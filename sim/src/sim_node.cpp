@@ -1,0 +1,84 @@
+#include "ddmr/sim/sim_node.hpp"
+
+#include <cstring>
+
+namespace ddmr::sim {
+
+SimNode::SimNode(SimRobot& robot, DriveEmulator& emulator, can::CanBus& bus, const FaultSwitches& faults)
+    : robot_(robot), emu_(emulator), bus_(bus), f_(faults), rng_(faults.seed * 0x9E3779B97F4A7C15ull + 1) {}
+
+double SimNode::uniform01() noexcept {
+    std::uint64_t z = (rng_ += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    z ^= z >> 31;
+    return static_cast<double>(z >> 11) * (1.0 / 9007199254740992.0);
+}
+
+bool SimNode::is_feedback(const can::CanFrame& f, const char* protocol) noexcept {
+    if (std::strcmp(protocol, "odrive") == 0) return (f.id & 0x1F) == 0x09;  // Get_Encoder_Estimates
+    // CANopen TPDO1..4: 0x180..0x4FF + node
+    const std::uint32_t fn = f.id & 0x780;
+    return fn == 0x180 || fn == 0x280 || fn == 0x380 || fn == 0x480;
+}
+
+void SimNode::emit(const can::CanFrame& f, double t_s) noexcept {
+    if (!c_.answering) return;
+    if (f_.drop_share > 0.0 && (!f_.drop_feedback_only || is_feedback(f, emu_.protocol()))) {
+        if (uniform01() < f_.drop_share) {
+            ++c_.tx_dropped;
+            return;
+        }
+    }
+    if (f_.delay_s > 0.0) {
+        if (d_tail_ - d_head_ >= kDelayCapacity) {
+            ++c_.tx_delay_overflow;
+            return;
+        }
+        delayed_[d_tail_ % kDelayCapacity] = Delayed{t_s + f_.delay_s, f};
+        ++d_tail_;
+        return;
+    }
+    if (bus_.send(f) == can::SendResult::ok) ++c_.tx_frames;
+    else ++c_.tx_failed;
+}
+
+void SimNode::flush_delayed(double t_s) noexcept {
+    while (d_head_ != d_tail_) {  // bounded by kDelayCapacity
+        const Delayed& d = delayed_[d_head_ % kDelayCapacity];
+        if (d.due_s > t_s) break;
+        if (c_.answering) {
+            if (bus_.send(d.frame) == can::SendResult::ok) ++c_.tx_frames;
+            else ++c_.tx_failed;
+        }
+        ++d_head_;
+    }
+}
+
+void SimNode::step(double t_s) noexcept {
+    ++c_.steps;
+    if (f_.stop_answering_at_s >= 0.0 && t_s >= f_.stop_answering_at_s) c_.answering = false;
+    out_.clear();
+    can::CanFrame f;
+    for (int i = 0; i < kMaxRxPerStep; ++i) {
+        const can::RecvResult r = bus_.receive(f);
+        if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
+        if (r != can::RecvResult::frame) continue;
+        ++c_.rx_frames;
+        if (c_.answering) emu_.on_frame(f, t_s, out_);
+    }
+    if (!c_.drive_error_injected && f_.drive_error_at_s >= 0.0 && t_s >= f_.drive_error_at_s) {
+        c_.drive_error_injected = true;
+        emu_.inject_drive_error(f_.drive_error_wheel, t_s, out_);
+    }
+    const EmulatorStatus& st = emu_.status();
+    robot_.set_disturbance_active(st.torque_enabled[0] || st.torque_enabled[1]);
+    robot_.advance_to(t_s);
+    emu_.tick(t_s, robot_, out_);
+    for (int i = 0; i < out_.n; ++i) emit(out_.frames[static_cast<std::size_t>(i)], t_s);
+    c_.emulator_overflow += out_.overflow;
+    out_.overflow = 0;
+    flush_delayed(t_s);
+}
+
+}  // namespace ddmr::sim

@@ -1,0 +1,205 @@
+// `ddmr sim-node`: the simulated robot behind emulated wheel drives on a CAN interface, in real
+// time from its own clock (CLOCK_MONOTONIC, absolute sleeps), logging the plant's true state.
+#include <atomic>
+#include <cerrno>
+#include <charconv>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <memory>
+
+#include "ddmr/sim/can_emulators.hpp"
+#include "ddmr/sim/sim_node.hpp"
+#include "ddmr/socketcan/socketcan_bus.hpp"
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/can_config.hpp"
+#include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/io.hpp"
+#include "ddmr/tools/sim_node_cli.hpp"
+#include "ddmr/tools/yaml_reader.hpp"
+
+namespace ddmr::tools {
+
+namespace {
+std::atomic<bool> g_node_stop{false};
+extern "C" void on_node_signal(int) { g_node_stop.store(true); }
+
+double number_arg(const std::string& opt, const std::string& v, double lo, double hi) {
+    double d = 0.0;
+    auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
+        throw UsageError(opt + " '" + v + "': not a number");
+    if (d < lo || d > hi)
+        throw UsageError(opt + " " + v + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return d;
+}
+}  // namespace
+
+std::string sim_node_usage() {
+    return "usage: ddmr sim-node [options]\n"
+           "\n"
+           "The simulated robot (same plant, disturbance, encoders and true parameters as `ddmr run`)\n"
+           "behind emulated wheel drives on a CAN interface, advancing in real time.\n"
+           "\n"
+           "  --config FILE            configuration with a can: section (default config/odrive-vcan.yaml)\n"
+           "  --protocol NAME          odrive | cia402 (overrides can.protocol)\n"
+           "  --interface IF           CAN interface (overrides can.interface)\n"
+           "  --rate HZ                plant/drive tick rate (default 2 x loop.rate_hz)\n"
+           "  --duration S             stop after S seconds (default: until SIGINT/SIGTERM)\n"
+           "  --out DIR                where sim_state.csv (true state) goes (default ./out)\n"
+           "  --log-every N            one true-state row every N ticks (default 1)\n"
+           "fault switches:\n"
+           "  --drop-share P           drop a share P in [0,1] of the drives' feedback frames\n"
+           "  --drop-any               --drop-share applies to every frame, not only feedback\n"
+           "  --delay-ms D             delay every frame the drives send by D ms\n"
+           "  --stop-answering-at S    from S seconds on, receive and send nothing\n"
+           "  --drive-error-at S[:right|left]  the drive reports an error from S seconds on\n"
+           "  --die-at S               kill the process (SIGKILL) at S seconds: the drives go silent\n"
+           "  --seed N                 seed of the drop decisions (the plant's seed is sim.seed)\n";
+}
+
+SimNodeOptions parse_sim_node_cli(const std::vector<std::string>& args, const std::string& default_config) {
+    SimNodeOptions o;
+    o.config_file = default_config;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + ": missing value");
+            return args[++i];
+        };
+        if (a == "--help" || a == "-h") o.help = true;
+        else if (a == "--config") o.config_file = value();
+        else if (a == "--protocol") {
+            o.protocol = value();
+            if (*o.protocol != "odrive" && *o.protocol != "cia402")
+                throw UsageError("--protocol '" + *o.protocol + "': must be odrive or cia402");
+        } else if (a == "--interface") {
+            o.interface = value();
+            if (o.interface->empty() || o.interface->size() > 15)
+                throw UsageError("--interface '" + *o.interface + "': must be 1 to 15 characters");
+        } else if (a == "--rate") o.rate_hz = number_arg(a, value(), 1.0, 50000.0);
+        else if (a == "--duration") o.duration_s = number_arg(a, value(), 0.001, 86400.0);
+        else if (a == "--out") o.out_dir = value();
+        else if (a == "--log-every") o.log_every = static_cast<int>(number_arg(a, value(), 1, 1e6));
+        else if (a == "--drop-share") o.faults.drop_share = number_arg(a, value(), 0.0, 1.0);
+        else if (a == "--drop-any") o.faults.drop_feedback_only = false;
+        else if (a == "--delay-ms") o.faults.delay_s = number_arg(a, value(), 0.0, 1000.0) * 1e-3;
+        else if (a == "--stop-answering-at") o.faults.stop_answering_at_s = number_arg(a, value(), 0.0, 86400.0);
+        else if (a == "--drive-error-at") {
+            std::string v = value();
+            int wheel = 0;
+            if (const auto c = v.find(':'); c != std::string::npos) {
+                const std::string w = v.substr(c + 1);
+                if (w == "right") wheel = 0;
+                else if (w == "left") wheel = 1;
+                else throw UsageError("--drive-error-at '" + v + "': the wheel must be right or left");
+                v = v.substr(0, c);
+            }
+            o.faults.drive_error_at_s = number_arg(a, v, 0.0, 86400.0);
+            o.faults.drive_error_wheel = wheel;
+        } else if (a == "--die-at") o.die_at_s = number_arg(a, value(), 0.0, 86400.0);
+        else if (a == "--seed") o.faults.seed = static_cast<std::uint64_t>(number_arg(a, value(), 0, 9e15));
+        else throw UsageError("unknown option '" + a + "' for sim-node");
+    }
+    return o;
+}
+
+int run_sim_node(const SimNodeOptions& opt) {
+    AppConfig cfg;
+    drivers::CanBackendConfig can_cfg;
+    try {
+        cfg = load_app_config(opt.config_file);
+        if (!cfg.can.IsDefined() || cfg.can.IsNull()) throw ConfigError(opt.config_file + ": can: missing");
+        YamlMap section(cfg.can, cfg.source, "can");
+        can_cfg = parse_can_config(section);
+        if (opt.protocol) can_cfg.protocol = *opt.protocol == "odrive" ? drivers::CanProtocol::odrive : drivers::CanProtocol::cia402;
+        if (opt.interface) can_cfg.interface = *opt.interface;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "ddmr sim-node: %s\n", e.what());
+        return 2;
+    }
+    const double rate = opt.rate_hz > 0.0 ? opt.rate_hz : 2.0 * cfg.rate_hz;
+    std::unique_ptr<sim::SimRobot> robot;
+    std::unique_ptr<sim::DriveEmulator> emu;
+    try {
+        robot = std::make_unique<sim::SimRobot>(cfg.plant, cfg.sensors);
+        emu = sim::make_drive_emulator(can_cfg);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "ddmr sim-node: %s\n", e.what());
+        return 2;
+    }
+    std::unique_ptr<socketcan::SocketCanBus> bus;
+    try {
+        const std::vector<std::uint32_t> ids = emu->rx_ids();
+        bus = std::make_unique<socketcan::SocketCanBus>(can_cfg.interface, ids);
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "ddmr sim-node: %s\n", e.what());
+        return 1;
+    }
+    std::filesystem::create_directories(opt.out_dir);
+    const std::string log_path = (std::filesystem::path(opt.out_dir) / "sim_state.csv").string();
+    std::FILE* log = std::fopen(log_path.c_str(), "w");
+    if (log == nullptr) {
+        std::fprintf(stderr, "ddmr sim-node: %s: %s\n", log_path.c_str(), std::strerror(errno));
+        return 1;
+    }
+    static char logbuf[1 << 20];
+    std::setvbuf(log, logbuf, _IOFBF, sizeof logbuf);
+    std::fputs("t_mono_ns,t[s],x[m],y[m],theta[rad],v[m/s],omega[rad/s],phi_r[rad],phi_l[rad],"
+               "tau_r[Nm],tau_l[Nm],state_r,state_l,error_r,error_l,enabled_r,enabled_l\n",
+               log);
+
+    sim::SimNode node(*robot, *emu, *bus, opt.faults);
+    std::signal(SIGINT, on_node_signal);
+    std::signal(SIGTERM, on_node_signal);
+    MonotonicClock clock;
+    const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / rate));
+    const std::int64_t t0 = clock.now_ns();
+    std::printf("sim-node: ready on %s (%s), %.0f Hz, true state -> %s\n", can_cfg.interface.c_str(), emu->protocol(),
+                rate, log_path.c_str());
+    std::fflush(stdout);
+    std::uint64_t k = 0;
+    std::uint64_t overruns = 0;
+    while (!g_node_stop.load()) {
+        const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
+        const std::int64_t now = clock.wait_until(deadline);
+        if (now - deadline >= period_ns) {  // re-phase, never burst
+            const std::int64_t missed = (now - deadline) / period_ns;
+            k += static_cast<std::uint64_t>(missed);
+            overruns += 1;
+        }
+        const double t = static_cast<double>(now - t0) * 1e-9;
+        if (opt.duration_s > 0.0 && t >= opt.duration_s) break;
+        if (opt.die_at_s >= 0.0 && t >= opt.die_at_s) {
+            std::fflush(log);
+            std::printf("sim-node: dying at %.3f s (--die-at)\n", t);
+            std::fflush(stdout);
+            std::raise(SIGKILL);
+        }
+        node.step(t);
+        if (k % static_cast<std::uint64_t>(opt.log_every) == 0) {
+            const sim::PlantState& s = robot->plant().state();
+            const sim::EmulatorStatus& st = emu->status();
+            std::fprintf(log, "%lld,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%u,%d,%d\n",
+                         static_cast<long long>(now), t, s.x, s.y, s.theta, s.v, s.w, s.phi_r, s.phi_l,
+                         robot->plant().applied_torque(0), robot->plant().applied_torque(1), st.state[0], st.state[1],
+                         st.error[0], st.error[1], st.torque_enabled[0] ? 1 : 0, st.torque_enabled[1] ? 1 : 0);
+        }
+        ++k;
+    }
+    std::fclose(log);
+    const sim::SimNodeCounters& c = node.counters();
+    const sim::EmulatorStatus& st = emu->status();
+    std::printf("sim-node: %llu steps (%llu overruns), rx %llu, tx %llu, dropped %llu, tx failed %llu, "
+                "ignored %llu, refused torque %llu\n",
+                static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(overruns),
+                static_cast<unsigned long long>(c.rx_frames), static_cast<unsigned long long>(c.tx_frames),
+                static_cast<unsigned long long>(c.tx_dropped), static_cast<unsigned long long>(c.tx_failed),
+                static_cast<unsigned long long>(st.rx_ignored), static_cast<unsigned long long>(st.refused_torque));
+    return 0;
+}
+
+}  // namespace ddmr::tools
