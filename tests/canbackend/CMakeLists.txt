@@ -5,3 +5,8 @@ if(TARGET ddmr_cia402 AND TARGET ddmr_cia402_config)
   target_compile_definitions(canbackend_test PRIVATE DDMR_TEST_CIA402_BUILT=1)
 endif()
 gtest_discover_tests(canbackend_test)
+
+# Needs a real CAN stack (vcan): skips itself without one; run under tests/hil/can-run.
+add_executable(canbackend_vcan_test vcan_backend_test.cpp)
+target_link_libraries(canbackend_vcan_test PRIVATE ddmr_can_backend Threads::Threads GTest::gtest_main)
+gtest_discover_tests(canbackend_vcan_test)

@@ -7,7 +7,9 @@
 //     apply_error_frame() into counters() and link_state(); receive() reports them as
 //     RecvResult::error_frame;
 //   - SO_RXQ_OVFL: the kernel's count of frames dropped because the socket queue was full is
-//     copied into counters().rx_overflow (a running total since the socket was opened);
+//     copied into counters().rx_overflow (a running total since the socket was opened). Each
+//     frame carries the count as it was when that frame was queued, so drops become visible
+//     with the next frame received after them (checked over vcan in tests/socketcan/vcan_test);
 //   - SO_TIMESTAMPNS: every received frame carries the kernel's receive time, converted from
 //     CLOCK_REALTIME to CLOCK_MONOTONIC (the cycle's time base, hal::Clock) at receive();
 //   - non-blocking: send() and receive() never wait. send() reports ENOBUFS / EAGAIN (the
