@@ -27,10 +27,13 @@ namespace ddmr::test {
 std::uint64_t allocations_this_thread() noexcept { return t_count; }
 std::uint64_t allocations_total() noexcept { return g_total.load(std::memory_order_relaxed); }
 bool alloc_counter_active() noexcept {
-    // Probe: one malloc must move the counter.
+    // Probe: one malloc must move the counter. Called through volatile pointers so the
+    // compiler cannot elide the pair (it may, for a plain malloc/free, at -O2).
+    void* (*volatile do_malloc)(std::size_t) = &std::malloc;
+    void (*volatile do_free)(void*) = &std::free;
     const std::uint64_t before = t_count;
-    void* volatile p = std::malloc(16);
-    std::free(p);
+    void* p = do_malloc(16);
+    do_free(p);
     const bool moved = t_count != before;
     t_count = before;
     g_total.fetch_sub(moved ? 1 : 0, std::memory_order_relaxed);
