@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <thread>
 
+#include "alloc_counter.hpp"
 #include "ddmr/drivers/can_backend.hpp"
 #include "ddmr/odrive/odrive_wheel_drives.hpp"
 #include "ddmr/odrive/protocol.hpp"
@@ -100,8 +101,10 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
     c.wheel[0] = {0, +1, 2.0, 0, 0, 0};
     c.wheel[1] = {1, -1, 2.0, 0, 0, 0};
     c.odrive.heartbeat_rate_hz = 100.0;
-    c.odrive.heartbeat_timeout_s = 0.5;   // UML timing is noisy: this checks function, not timing
-    c.feedback_timeout_s = 0.25;
+    // Function, not timing: inside UML on a busy host the whole guest stalls for hundreds of ms
+    // at times (then a 20 ms feedback timeout fires, correctly). Timeouts here are generous.
+    c.odrive.heartbeat_timeout_s = 3.0;
+    c.feedback_timeout_s = 2.0;
     c.start_timeout_s = 2.0;
 
     PeerDrives peer;
@@ -125,6 +128,8 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
     cmd.torque_nm[hal::kRight] = 1.0;  // motor +0.5 Nm
     cmd.torque_nm[hal::kLeft] = 1.0;   // mirrored motor -0.5 Nm
     std::uint32_t accepted = 0;
+    ASSERT_TRUE(test::alloc_counter_active());
+    const std::uint64_t allocs_before = test::allocations_this_thread();
     for (int i = 0; i < 300; ++i) {
         next += 1'000'000;
         const std::int64_t now = clk.wait_until(next);
@@ -132,6 +137,8 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
         accepted += ls.rx_frames;
         drives->write(now, cmd);
     }
+    // the real socket path (recvmsg with its control buffer, send) allocates nothing either
+    EXPECT_EQ(test::allocations_this_thread() - allocs_before, 0u);
     EXPECT_TRUE(ls.ok);
     EXPECT_EQ(ls.rx_ignored, 0u);  // the kernel filters let only the drives' messages through
     EXPECT_GT(accepted, 100u);
@@ -142,7 +149,7 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
         EXPECT_TRUE(fb.wheel[w].valid) << w;
         EXPECT_FALSE(fb.wheel[w].fault) << w << " status " << fb.wheel[w].status;
         EXPECT_EQ(fb.wheel[w].status, 8u);
-        EXPECT_LT(fb.wheel[w].age_ns, 250'000'000) << w;
+        EXPECT_LT(fb.wheel[w].age_ns, 2'000'000'000) << w;
     }
     EXPECT_GT(peer.torque_frames.load(), 100);
     EXPECT_FLOAT_EQ(peer.last_torque_nm[0].load(), 0.5f);

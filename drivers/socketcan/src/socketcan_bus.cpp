@@ -225,9 +225,13 @@ can::RecvResult SocketCanBus::receive(can::CanFrame& out) noexcept {
 
     out = from_kernel_frame(k);
     if (rc.has_timestamp) {
-        // realtime → monotonic: shift by the current offset between the two clocks.
-        const std::int64_t offset = clock_ns(CLOCK_REALTIME) - clock_ns(CLOCK_MONOTONIC);
-        out.timestamp_ns = rc.timestamp_realtime_ns - offset;
+        // realtime → monotonic: shift by the current offset between the two clocks. The frame
+        // was received before now: a stamp that comes out later (the realtime clock was slewed
+        // or stepped since) is clamped to now.
+        const std::int64_t mono_now = clock_ns(CLOCK_MONOTONIC);
+        const std::int64_t offset = clock_ns(CLOCK_REALTIME) - mono_now;
+        const std::int64_t stamp = rc.timestamp_realtime_ns - offset;
+        out.timestamp_ns = stamp < mono_now ? stamp : mono_now;
     }
     ++counters_.rx_frames;
     if (state_ == can::LinkState::down) state_ = can::LinkState::error_active;

@@ -11,7 +11,10 @@
 //     frame carries the count as it was when that frame was queued, so drops become visible
 //     with the next frame received after them (checked over vcan in tests/socketcan/vcan_test);
 //   - SO_TIMESTAMPNS: every received frame carries the kernel's receive time, converted from
-//     CLOCK_REALTIME to CLOCK_MONOTONIC (the cycle's time base, hal::Clock) at receive();
+//     CLOCK_REALTIME to CLOCK_MONOTONIC (the cycle's time base, hal::Clock) at receive() with the
+//     offset between the two clocks at that moment, and never later than that moment. Error: how
+//     far the realtime clock moved against the monotonic one while the frame was queued (µs under
+//     NTP slewing; measured up to ~6 ms inside User-Mode Linux; a realtime step shows in full);
 //   - non-blocking: send() and receive() never wait. send() reports ENOBUFS / EAGAIN (the
 //     interface's TX queue is full) as SendResult::queue_full and counts it.
 //
