@@ -1,14 +1,22 @@
-# CAN backend: two ODrive axes (CAN Simple) on the virtual bus vcan0, for a 1 kHz loop.
-# The drives are the simulated ODrives (sim-node) on vcan0, or anything speaking CAN Simple there.
-# Right wheel = node 0, left wheel = node 1, mounted mirrored (direction -1).
-# Only `backend` and `can` are defined here; the robot / controller / loop sections are merged
-# in by the lead (the bus budget below assumes loop.rate_hz = 1000). Keys: docs/can.md.
+# The paper scenario (config/paper.yaml: robot, circle, Kanayama + 2TSM, 1 kHz loop, plant) over
+# two ODrive axes (CAN Simple) on the virtual bus vcan0: the HIL scenario.
+# The drives are the simulated ODrives (`ddmr sim-node --config config/odrive-vcan.yaml`, same
+# file: same plant, same node ids / directions / rates) on vcan0, or anything speaking CAN Simple
+# there. Right wheel = node 0, left wheel = node 1, mounted mirrored (direction -1).
+# Everything of paper.yaml applies except what is set below: backend can, real-time loop (the
+# drives run on their own clock, so a lock-step cycle would outrun them) and the can: section.
+# Keys: docs/can.md.
 #
 # Bus budget at 1 kHz (worst-case stuffed frames, can-protocols.md §3):
 #   host → drives  2 × Set_Input_Torque (95 bit) × 1000 Hz             = 190,000 bit/s
 #   drives → host  2 × encoder estimates (135 bit) × 1000 Hz           = 270,000 bit/s
 #                  2 × heartbeat (135 bit) × 100 Hz                    =  27,000 bit/s
 #   total 487,000 bit/s = 48.7 % of the nominal 1 Mbit/s (allowed: 70 %)
+base: paper.yaml
+
+loop:
+  realtime: true           # the sim-node (or the drives) keep real time
+
 backend: can
 can:
   interface: vcan0
