@@ -50,7 +50,7 @@ protected:
         net.attach(bus);
     }
     hal::StartResult start() {
-        drv = std::make_unique<Cia402WheelDrives>(cfg, bus, &test::fake_now, &test::fake_sleep);
+        drv = std::make_unique<Cia402WheelDrives>(cfg, bus, test::g_clock);
         return drv->start();
     }
     void started() {
@@ -588,7 +588,7 @@ protected:
 };
 
 TEST_F(ZlacNode, StartUpFrames) {
-    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
     const hal::StartResult r = drv.start();
     ASSERT_TRUE(r.ok) << r.message;
     const V expected = {
@@ -620,7 +620,7 @@ TEST_F(ZlacNode, StartUpFrames) {
 }
 
 TEST_F(ZlacNode, CycleHasNoSyncAndUsesCurrentUnits) {
-    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
     ASSERT_TRUE(drv.start().ok);
     bus.clear_sent();
     net.enabled = false;
@@ -654,7 +654,7 @@ TEST_F(ZlacNode, CycleHasNoSyncAndUsesCurrentUnits) {
 }
 
 TEST_F(ZlacNode, StopWithoutSync) {
-    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
     ASSERT_TRUE(drv.start().ok);
     bus.clear_sent();
     drv.stop();
@@ -675,7 +675,7 @@ TEST(DualChannelOffset, StartUpAddressesBothAxesAndCycles) {
     cfg.wheel[0] = {5, 0, +1};
     cfg.wheel[1] = {5, 1, -1};
     cfg.rated_torque_nm = 2.0;
-    Cia402WheelDrives drv(cfg, bus, &test::fake_now, &test::fake_sleep);
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
     const hal::StartResult r = drv.start();
     ASSERT_TRUE(r.ok) << r.message;
     const V s = sent(bus);

@@ -21,6 +21,7 @@
 
 #include "ddmr/can/fake_bus.hpp"
 #include "ddmr/cia402/protocol.hpp"
+#include "ddmr/hal/clock.hpp"
 
 namespace ddmr::cia402::test {
 
@@ -57,10 +58,17 @@ inline std::vector<std::string> sent(const FakeBus& bus, std::size_t from = 0) {
     return v;
 }
 
-// Fake clock: every reading advances 1 µs, every sleep advances by the requested time.
+// Fake clock: every reading advances 1 µs, a wait jumps to its deadline.
 inline std::int64_t g_now_ns = 0;
-inline std::int64_t fake_now() { return g_now_ns += 1000; }
-inline void fake_sleep(std::int64_t ns) { g_now_ns += ns; }
+class FakeClock final : public hal::Clock {
+public:
+    std::int64_t now_ns() noexcept override { return g_now_ns += 1000; }
+    std::int64_t wait_until(std::int64_t deadline_ns) noexcept override {
+        if (deadline_ns > g_now_ns) g_now_ns = deadline_ns;
+        return g_now_ns;
+    }
+};
+inline FakeClock g_clock;
 
 // Statuswords the slave reports (each matches exactly one can-protocols.md pattern).
 inline constexpr std::uint16_t kSwNotReady = 0x0200;

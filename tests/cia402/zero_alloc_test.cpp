@@ -28,7 +28,7 @@ TEST(Cia402Cycle, TenThousandCyclesAllocateNothing) {
     cfg.wheel[1] = {2, 0, -1};
     cfg.rated_torque_nm = 2.0;
     cfg.feedback_timeout_ms = 50;
-    Cia402WheelDrives drv(cfg, *bus, &test::fake_now, &test::fake_sleep);
+    Cia402WheelDrives drv(cfg, *bus, test::g_clock);
     ASSERT_TRUE(drv.start().ok);
     net.enabled = false;  // the slave's object dictionary (std::map) stays out of the loop
 

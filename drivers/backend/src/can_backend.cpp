@@ -199,7 +199,7 @@ std::unique_ptr<hal::WheelDrives> make_can_wheel_drives(const CanBackendConfig& 
         parts->driver = std::make_unique<odrive::OdriveWheelDrives>(ocfg, *parts->bus, parts->clock);
     } else {
 #if DDMR_CAN_BACKEND_CIA402
-        parts->driver = std::make_unique<cia402::Cia402WheelDrives>(c.cia402, *parts->bus, &monotonic_now, &monotonic_sleep);
+        parts->driver = std::make_unique<cia402::Cia402WheelDrives>(c.cia402, *parts->bus, parts->clock);
 #else
         throw CanBackendError(c.interface + ": protocol cia402 is not built into this executable");
 #endif

@@ -34,8 +34,8 @@ void format_value(char* buf, std::size_t cap, std::uint32_t value, std::uint8_t 
 
 }  // namespace
 
-Cia402WheelDrives::Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, NowFn now_ns, SleepFn sleep_ns) noexcept
-    : cfg_(cfg), bus_(bus), now_fn_(now_ns), sleep_fn_(sleep_ns) {}
+Cia402WheelDrives::Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, hal::Clock& clock) noexcept
+    : cfg_(cfg), bus_(bus), clock_(clock) {}
 
 // =============================================================================================
 // start-up helpers
@@ -61,9 +61,7 @@ int Cia402WheelDrives::node_of_id(std::uint32_t node_id) const noexcept {
     return -1;
 }
 
-void Cia402WheelDrives::idle() noexcept {
-    if (sleep_fn_ != nullptr) sleep_fn_(kIdleNs);
-}
+void Cia402WheelDrives::idle() noexcept { clock_.wait_until(clock_.now_ns() + kIdleNs); }
 
 void Cia402WheelDrives::send_startup(const can::CanFrame& f) noexcept {
     for (int i = 0; i < kSendAttempts; ++i) {
@@ -362,10 +360,6 @@ hal::StartResult Cia402WheelDrives::start() {
         fail(-1, "cia402 configuration: %s", why);
         return result_;
     }
-    if (now_fn_ == nullptr) {
-        fail(-1, "cia402: no clock (now_ns hook is null)");
-        return result_;
-    }
     layout_ok_ = build_layout(cfg_, layout_);  // validated above: cannot fail
     sdo_.configure(static_cast<std::int64_t>(cfg_.sdo_timeout_ms) * kNsPerMs, cfg_.sdo_retries);
 
@@ -631,12 +625,10 @@ void Cia402WheelDrives::stop() noexcept {
             }
         }
     }
-    if (now_fn_ != nullptr) {
-        const std::int64_t until = now() + static_cast<std::int64_t>(cfg_.stop_settle_ms) * kNsPerMs;
-        while (now() < until) {
-            pump_startup();
-            idle();
-        }
+    const std::int64_t until = now() + static_cast<std::int64_t>(cfg_.stop_settle_ms) * kNsPerMs;
+    while (now() < until) {
+        pump_startup();
+        idle();
     }
     send_nmt_stop();
     started_ = false;

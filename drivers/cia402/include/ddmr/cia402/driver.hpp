@@ -35,11 +35,10 @@
 //     operation 0x0007 / disable voltage 0x0000), stop_settle_ms, then NMT pre-operational or
 //     stop (or nothing) per node.
 //
-// Clock hook: `now_ns` returns monotonic time [ns]; it is used only by start() and stop() to
-// bound their waits (read()/write() use the cycle's now_ns argument). `sleep_ns` (optional)
-// is called by start()/stop() while waiting for a frame, to give the CPU away (e.g. a
-// clock_nanosleep wrapper; a test passes one that advances its fake clock). Without it, the
-// waits busy-poll the bus. Both are plain function pointers so the driver holds no std::function.
+// Clock: start() and stop() read `clock.now_ns()` to bound their waits and call
+// `clock.wait_until(now + ~50 µs)` whenever they wait for a frame (a real-time clock sleeps; a
+// co-simulation clock steps the simulated drives meanwhile; a test clock advances its fake
+// time). read()/write() never touch the clock: they use the cycle's now_ns argument.
 //
 // Feedback fields (hal::WheelFeedback): status = the wheel's last statusword; error =
 //   (fault cause bits << 24) | (EMCY error register << 16) | EMCY error code, 0 = no fault;
@@ -54,6 +53,7 @@
 #include "ddmr/cia402/layout.hpp"
 #include "ddmr/cia402/protocol.hpp"
 #include "ddmr/cia402/sdo_client.hpp"
+#include "ddmr/hal/clock.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 
 namespace ddmr::cia402 {
@@ -79,11 +79,8 @@ class Cia402WheelDrives final : public hal::WheelDrives {
 public:
     static constexpr int kMaxRxPerRead = 64;  // frames drained per read() at most
 
-    using NowFn = std::int64_t (*)();
-    using SleepFn = void (*)(std::int64_t ns);
-
-    // No I/O. `cfg` is copied and validated in start(). `bus` must outlive the driver.
-    Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, NowFn now_ns, SleepFn sleep_ns = nullptr) noexcept;
+    // No I/O. `cfg` is copied and validated in start(). `bus` and `clock` must outlive the driver.
+    Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, hal::Clock& clock) noexcept;
 
     hal::StartResult start() override;
     hal::LinkStatus read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept override;
@@ -137,7 +134,7 @@ private:
     void send_startup(const can::CanFrame& f) noexcept;
     void pump_startup() noexcept;  // drain frames while waiting: SDO → client; boot-up and EMCY noted
     void idle() noexcept;
-    std::int64_t now() const noexcept { return now_fn_ != nullptr ? now_fn_() : 0; }
+    std::int64_t now() noexcept { return clock_.now_ns(); }
     void fail(int n, const char* fmt, ...) noexcept __attribute__((format(printf, 3, 4)));
     int node_of_id(std::uint32_t node_id) const noexcept;
     void reset_runtime() noexcept;
@@ -154,8 +151,7 @@ private:
 
     Cia402Config cfg_;
     can::CanBus& bus_;
-    NowFn now_fn_;
-    SleepFn sleep_fn_;
+    hal::Clock& clock_;
 
     Layout layout_{};
     NodeState node_state_[kMaxNodes]{};
