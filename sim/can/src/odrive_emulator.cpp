@@ -371,6 +371,9 @@ void OdriveEmulator::tick(double t_s, SimRobot& robot, FrameOut& out) noexcept {
         const double to_motor_turns = a.gear_ratio * a.direction / kTwoPi;
         a.pos_turns = static_cast<float>(s.angle_rad * to_motor_turns);
         a.vel_turns_s = static_cast<float>(s.velocity_rad_s * to_motor_turns);
+        // A motor at rest reads +0 on a real drive (its own estimate, no mounting sign): never −0.
+        if (a.pos_turns == 0.0f) a.pos_turns = 0.0f;
+        if (a.vel_turns_s == 0.0f) a.vel_turns_s = 0.0f;
         a.measured_motor_nm = s.torque_nm / (a.gear_ratio * a.direction);
         if (a.measured_motor_nm == 0.0) a.measured_motor_nm = 0.0;
 
