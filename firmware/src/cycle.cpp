@@ -213,7 +213,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.tau_r = cmd_.torque_nm[0];
     r.tau_l = cmd_.torque_nm[1];
     if (clock_ != nullptr) r.compute_time = static_cast<double>(clock_->now_ns() - now_ns) * 1e-9;
-    if (ring_ != nullptr && !ring_->push(r)) ++m.telemetry_dropped;
+    if (ring_ != nullptr && k_ % cfg_.telemetry_every == 0 && !ring_->push(r)) ++m.telemetry_dropped;
     ++k_;
     return state_;
 }

@@ -43,7 +43,9 @@ DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const 
     qdd_est_ = accel_a_ * qdd_est_ + (1.0 - accel_a_) * diff;
 
     const Vec2 ed = qd - qd_r;
-    e_ += ed * dt_;
+    // PI anti-windup: while a wheel is clamped the integral holds (conditional integration).
+    const bool hold = law_ == DynamicLaw::pi && (saturated[0] != 0 || saturated[1] != 0);
+    if (!hold) e_ += ed * dt_;
     const Vec2 edd = qdd_est_ - qdd_r;
     o.e = e_;
     o.ed = ed;

@@ -84,6 +84,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         c.out_dir = out.string("dir", c.out_dir);
         if (c.out_dir.empty()) out.fail("dir", ": must not be empty");
         c.telemetry = out.boolean("telemetry", c.telemetry);
+        c.cycle.telemetry_every = static_cast<std::uint32_t>(out.integer("telemetry_every", 1, 1, 1000000));
         out.finish();
     }
     {

@@ -11,6 +11,7 @@
 
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/compare.hpp"
 #include "ddmr/tools/io.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
@@ -44,6 +45,21 @@ int main(int argc, char** argv) {
             return 0;
         }
         return ddmr::tools::run_sim_node(opt);
+    }
+    if (!args.empty() && args[0] == "compare") {
+        ddmr::tools::CompareOptions opt;
+        try {
+            opt = ddmr::tools::parse_compare_cli({args.begin() + 1, args.end()}, DDMR_CONFIG_DIR "/paper.yaml",
+                                                 DDMR_TOOLS_DIR "/plot_compare.py");
+        } catch (const ddmr::tools::UsageError& e) {
+            std::fprintf(stderr, "ddmr compare: %s\n(see 'ddmr compare --help')\n", e.what());
+            return 2;
+        }
+        if (opt.help) {
+            std::fputs(ddmr::tools::compare_usage().c_str(), stdout);
+            return 0;
+        }
+        return ddmr::tools::run_compare(opt);
     }
     ddmr::tools::CliCommand cmd;
     try {

@@ -47,6 +47,7 @@ struct CycleConfig {
     double converge_tol_v_m_s = 0.01;      // convergence tolerance on |v_e|
     double converge_tol_w_rad_s = 0.01;    // on |ω_e|
     bool stop_at_trajectory_end = true;
+    std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };
 
 // Run metrics, accumulated inside the cycle (allocation-free), so the summary never depends on

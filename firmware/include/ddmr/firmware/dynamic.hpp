@@ -12,7 +12,8 @@
 //          so τ = u_eq + u_n is continuous. Anti-windup: u_n of a wheel whose torque was clamped
 //          last cycle is not integrated further into the clamp, and |u_n| ≤ un_limit.
 //  - PI (baseline, not in the paper): a = −K_p ė − K_i e, the per-channel PI velocity loop with
-//          the same model feed-forward, for comparison.
+//          the same model feed-forward, for comparison. Anti-windup: e holds while a wheel is
+//          clamped (conditional integration), as any production PI loop does.
 // q̈ is not measured: it is estimated from successive velocity samples, a first-order low-pass
 // of the backward difference: q̈ₖ = a q̈ₖ₋₁ + (1−a)(q̇ₖ − q̇ₖ₋₁)/dt, a = exp(−2π f_c dt) (N5).
 // update() is O(1), allocation-free, noexcept.

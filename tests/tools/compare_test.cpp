@@ -1,0 +1,128 @@
+// The paper's claims, from the metrics of `ddmr compare`'s cases (paper circle, 40 s).
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+
+#include "ddmr/tools/compare.hpp"
+
+using namespace ddmr;
+namespace fs = std::filesystem;
+
+namespace {
+const std::vector<tools::CaseResult>& study() {
+    static const std::vector<tools::CaseResult> r = [] {
+        tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+        std::vector<tools::CaseSpec> cases;
+        for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+            if (c.scenario != "circle" && c.scenario != "payload") continue;
+            c.config.telemetry = false;
+            cases.push_back(c);
+        }
+        return tools::run_cases(cases, 2, "compare-test");
+    }();
+    return r;
+}
+const fw::RunMetrics& metrics(const std::string& scenario, fw::KinematicLaw k, fw::DynamicLaw d) {
+    for (const tools::CaseResult& r : study())
+        if (r.spec.scenario == scenario && r.spec.kinematic == k && r.spec.dynamic == d) {
+            EXPECT_TRUE(r.error.empty()) << r.error;
+            return r.run.metrics;
+        }
+    ADD_FAILURE() << "case missing";
+    static fw::RunMetrics none;
+    return none;
+}
+using K = fw::KinematicLaw;
+using D = fw::DynamicLaw;
+}  // namespace
+
+TEST(PaperClaim, TwoTsmTorqueVariationIsBelowAHundredthOfLsm) {
+    for (K k : {K::pursuit, K::kanayama}) {
+        const double tv2 = metrics("circle", k, D::twotsm).tv_per_s(), tvl = metrics("circle", k, D::lsm).tv_per_s();
+        EXPECT_LT(tv2, tvl / 100.0) << tools::to_string(k) << ": 2TSM " << tv2 << " Nm/s, LSM " << tvl;
+        EXPECT_GT(tvl, 1e4);  // LSM chatters: the comparison is not against a quiet baseline
+    }
+}
+
+TEST(PaperClaim, TwoTsmOmegaErrorIsNoLargerThanLsmAndTsm) {
+    for (K k : {K::pursuit, K::kanayama}) {
+        const double w2 = metrics("circle", k, D::twotsm).rms_ew();
+        EXPECT_LE(w2, metrics("circle", k, D::lsm).rms_ew()) << tools::to_string(k);
+        EXPECT_LE(w2, metrics("circle", k, D::tsm).rms_ew()) << tools::to_string(k);
+    }
+}
+
+TEST(PaperClaim, KanayamaWithTwoTsmTracksWithinFiveMillimetres) {
+    EXPECT_LE(metrics("circle", K::kanayama, D::twotsm).rms_distance(), 0.005);
+}
+
+TEST(PaperClaim, PayloadKeepsTwoTsmWithinTwiceNominal) {
+    const double nominal = metrics("circle", K::kanayama, D::twotsm).rms_distance();
+    const double loaded = metrics("payload", K::kanayama, D::twotsm).rms_distance();
+    EXPECT_LE(loaded, 2.0 * nominal);
+    // The payload really changed the plant: the velocity errors moved.
+    EXPECT_NE(metrics("payload", K::kanayama, D::twotsm).max_ew, metrics("circle", K::kanayama, D::twotsm).max_ew);
+}
+
+TEST(PaperClaim, TsmSingularityGuardIsCountedAndPursuitTrailsByVrOverKv) {
+    EXPECT_GT(metrics("circle", K::kanayama, D::tsm).guard_hits, 0u);
+    EXPECT_EQ(metrics("circle", K::kanayama, D::twotsm).guard_hits, 0u);
+    for (D d : {D::lsm, D::tsm, D::twotsm}) EXPECT_NEAR(metrics("circle", K::pursuit, d).rms_distance(), 0.5, 0.05);
+}
+
+TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
+    const std::string csv = tools::metrics_csv(study());
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(study().size()) + 1);
+    EXPECT_NE(csv.find("rms_distance_m,max_distance_m,rms_ev_m_s"), std::string::npos);
+    EXPECT_NE(csv.find("circle-kanayama-2tsm,circle,kanayama,2tsm,run,"), std::string::npos);
+    const std::string md = tools::metrics_markdown(study());
+    EXPECT_NE(md.find("### Scenario: circle"), std::string::npos);
+    EXPECT_NE(md.find("| kanayama | 2TSM |"), std::string::npos);
+}
+
+namespace {
+bool debian_matplotlib() {
+    return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
+}
+}  // namespace
+
+TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
+    if (!debian_matplotlib()) GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3 (tools/setup installs python3-matplotlib): the figure script was NOT tested";
+    const fs::path d = fs::temp_directory_path() / "ddmr_plot_test";
+    fs::remove_all(d);
+    // A small study written by the real code: 2 s cases on the circle.
+    tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    base.duration_s = 2.0;
+    std::vector<tools::CaseSpec> cases;
+    for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+        c.config.out_dir = (d / "cases" / c.name).string();
+        c.config.cycle.telemetry_every = 10;
+        cases.push_back(c);
+    }
+    const auto rs = tools::run_cases(cases, 2, "plot-test");
+    std::ofstream(d / "metrics.csv") << tools::metrics_csv(rs);
+    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/tools/plot_compare.py " + d.string() + " 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    int pngs = 0;
+    for (const auto& e : fs::directory_iterator(d / "figures")) {
+        EXPECT_GT(fs::file_size(e.path()), 1000u) << e.path();
+        ++pngs;
+    }
+    EXPECT_EQ(pngs, 14);  // Figs. 5–9 × 2 laws + 4 overviews
+}
+
+TEST(FigureScript, BadInputIsNamedWithExitCodeTwo) {
+    if (!debian_matplotlib()) GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3: the figure script was NOT tested";
+    const fs::path d = fs::temp_directory_path() / "ddmr_plot_bad";
+    fs::remove_all(d);
+    fs::create_directories(d);
+    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/tools/plot_compare.py " + d.string() + " >/dev/null 2>&1";
+    const int rc = std::system(cmd.c_str());
+    EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2);
+}

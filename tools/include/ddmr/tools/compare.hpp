@@ -1,0 +1,58 @@
+// ddmr/tools/compare.hpp — `ddmr compare`: the paper's study (Section 5) and beyond, in simulation.
+//
+// Every combination of dynamic controller {LSM, TSM, 2TSM, PI} × kinematic law {pursuit,
+// Kanayama} × scenario {paper circle, figure-eight, payload +50 % from mid-run (model unchanged),
+// 4096-count encoders with 2 ms feedback delay} is run in parallel on the machine's cores. The
+// PI baseline is tuned first by a documented sweep (double pole p: K_p = 2p, K_i = p²; the p
+// with the lowest RMS distance error on the quantised-encoder circle with Kanayama wins).
+// Output in DIR: metrics.csv, metrics.md, pi_tuning.csv, results.md, cases/<case>/telemetry.csv
+// (paper-circle cases at full rate; others decimated), and figures via tools/plot_compare.py.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/runner.hpp"
+
+namespace ddmr::tools {
+
+struct CompareOptions {
+    std::string config_file;   // base scenario (config/paper.yaml)
+    std::string out_dir = "out/compare";
+    double duration_s = 0.0;   // 0: the config's
+    int jobs = 0;              // 0: hardware threads
+    bool figures = true;
+    std::string plot_script;   // path of plot_compare.py
+    bool help = false;
+};
+
+struct CaseSpec {
+    std::string name;          // e.g. "circle-kanayama-2tsm"
+    std::string scenario;      // circle | eight | payload | encoder
+    fw::DynamicLaw dynamic;
+    fw::KinematicLaw kinematic;
+    AppConfig config;
+};
+
+struct CaseResult {
+    CaseSpec spec;
+    RunResult run;
+    std::string error;         // non-empty if the case could not run
+};
+
+// The scenarios applied to a base configuration.
+AppConfig scenario_config(const AppConfig& base, const std::string& scenario);
+std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p);
+// Runs cases on `jobs` threads, printing "cases done / total" to stderr.
+std::vector<CaseResult> run_cases(const std::vector<CaseSpec>& cases, int jobs, const char* what);
+
+std::string metrics_csv(const std::vector<CaseResult>& r);
+std::string metrics_markdown(const std::vector<CaseResult>& r);
+
+CompareOptions parse_compare_cli(const std::vector<std::string>& args, const std::string& default_config,
+                                 const std::string& default_plot_script);
+std::string compare_usage();
+int run_compare(const CompareOptions& opt);
+
+}  // namespace ddmr::tools
