@@ -13,6 +13,7 @@ const char* to_string(FaultReason r) noexcept {
         case FaultReason::drive_fault: return "drive_fault";
         case FaultReason::link_down: return "link_down";
         case FaultReason::non_finite: return "non_finite";
+        case FaultReason::overrun_budget: return "overrun_budget";
     }
     return "unknown";
 }

@@ -33,6 +33,7 @@ enum class FaultReason : std::uint32_t {
     drive_fault = 3,        // a drive reports an error
     link_down = 4,          // bus-off / link not usable
     non_finite = 5,         // NaN or Inf in the cycle's state
+    overrun_budget = 6,     // the executive missed more periods than allowed
 };
 const char* to_string(FaultReason r) noexcept;
 const char* to_string(SupervisorState s) noexcept;
@@ -90,6 +91,9 @@ public:
 
     // Skip `n` periods of the schedule (overrun re-phasing): the reference time moves on.
     void skip(std::uint64_t n) noexcept { k_ += n; }
+    // The executive's overrun budget is spent: latch the fault (code = overruns so far). From the
+    // next step on the cycle writes zero torque.
+    void trip_overrun_budget(std::uint32_t overruns) noexcept { trip(FaultReason::overrun_budget, -1, overruns); }
 
     const RunMetrics& metrics() const noexcept { return m_; }
     SupervisorState state() const noexcept { return state_; }
