@@ -2,6 +2,7 @@
 // and stop byte for byte; decoding of hand-written feedback frames; the failure branches.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -128,7 +129,8 @@ TEST_F(TwoNodes, StartUpSendsExactlyTheseFrames) {
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
     const V expected = concat({{"000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
-                               kNode1Enable, kNode2Enable});
+                               kNode1Enable, kNode2Enable,
+                               {"201#0F000000", "202#0F000000", "080#"}});  // first feedback: torque 0 + SYNC
     EXPECT_EQ(sent(bus), expected);
     EXPECT_EQ(s1.nmt(), NmtState::operational);
     EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
@@ -145,7 +147,9 @@ TEST_F(TwoNodes, CycleSendsRpdosThenSyncAndDecodesTheTpdosItTriggers) {
     s2.set(0x6077, 0, 0xFF06, 2);   // -250 ‰
     started();
     read(0);
-    EXPECT_FALSE(fb.wheel[0].valid);
+    EXPECT_TRUE(fb.wheel[0].valid);  // start() waited for the first TPDOs
+    EXPECT_TRUE(fb.wheel[1].valid);
+    EXPECT_EQ(fb.wheel[0].sequence, 1u);
     write(0, 1.0, 1.0);
     // right: +1 Nm = 500 ‰ (0x01F4); left is mirrored: -500 ‰ (0xFE0C); then SYNC.
     EXPECT_EQ(sent(bus), (V{"201#0F00F401", "202#0F000CFE", "080#"}));
@@ -162,7 +166,7 @@ TEST_F(TwoNodes, CycleSendsRpdosThenSyncAndDecodesTheTpdosItTriggers) {
     EXPECT_EQ(fb.wheel[0].status, 0x0237u);
     EXPECT_FALSE(fb.wheel[0].fault);
     EXPECT_EQ(fb.wheel[0].age_ns, 0);
-    EXPECT_EQ(fb.wheel[0].sequence, 1u);
+    EXPECT_EQ(fb.wheel[0].sequence, 2u);
     ASSERT_TRUE(fb.wheel[1].valid);
     EXPECT_NEAR(fb.wheel[1].angle_rad, kPi, 1e-12);          // -2048 counts, mirrored
     EXPECT_NEAR(fb.wheel[1].velocity_rad_s, -kPi / 2, 1e-12);
@@ -546,6 +550,16 @@ TEST_F(TwoNodes, PreOperationalStartUpChecksPresenceOverSdo) {
               (V{"000#8001", "000#8002", "601#4000100000000000", "602#4000100000000000"}));
 }
 
+TEST_F(TwoNodes, FaultWhileWaitingForTheFirstFeedbackFailsStart) {
+    s1.fault_on_sync = true;
+    const hal::StartResult r = start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right wheel): first feedback: the drive reported a fault (causes 0x08, statusword 0x0218, "
+                 "EMCY 0x0000 register 0x00)");
+    EXPECT_FALSE(drv->started());
+}
+
 TEST_F(TwoNodes, InvalidConfigurationFailsBeforeAnyFrame) {
     cfg.wheel[1] = cfg.wheel[0];
     const hal::StartResult r = start();
@@ -615,8 +629,24 @@ TEST_F(ZlacNode, StartUpFrames) {
         "000#0101",
         "601#4041600000000000", "601#2B40600006000000", "601#4041600000000000", "601#2B40600007000000",
         "601#4041600000000000", "601#2B4060000F000000", "601#4041600000000000",
+        "201#0F0000000000",  // first feedback: torque 0, no SYNC; the event-driven TPDOs answer
     };
     EXPECT_EQ(sent(bus), expected);
+}
+
+TEST_F(ZlacNode, NoFirstFeedbackFailsStartNamingTheWheel) {
+    slave.event_tpdos_on_rpdo = false;  // a drive whose event-driven TPDOs never come
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
+    const hal::StartResult r = drv.start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_STREQ(r.message,
+                 "node 1 (right and left wheels): first feedback: no TPDO with the right wheel's position and velocity "
+                 "within 500 ms after operation enabled (profile torque: event-driven TPDOs come on change or at the "
+                 "event timer; set tpdo_event_timer_ms)");
+    // The torque-0 RPDO was repeated every state_poll_ms meanwhile, nothing else was sent.
+    const V s = sent(bus);
+    EXPECT_EQ(s.back(), "201#0F0000000000");
+    EXPECT_GT(std::count(s.begin(), s.end(), "201#0F0000000000"), 100);
 }
 
 TEST_F(ZlacNode, CycleHasNoSyncAndUsesCurrentUnits) {
@@ -692,7 +722,9 @@ TEST(DualChannelOffset, StartUpAddressesBothAxesAndCycles) {
     const V axis1 = {"605#4041680000000000", "605#2B40680006000000", "605#4041680000000000", "605#2B40680007000000",
                      "605#4041680000000000", "605#2B4068000F000000", "605#4041680000000000"};
     EXPECT_GE(find_run(s, axis1), 0);
-    EXPECT_EQ(s.back(), "605#4041680000000000");
+    ASSERT_GE(s.size(), 3u);
+    EXPECT_EQ((V{s[s.size() - 3], s[s.size() - 2], s.back()}),
+              (V{"605#4041680000000000", "205#0F0000000F000000", "080#"}));  // then first feedback
     EXPECT_EQ(slave.axis(0).state, DriveState::operation_enabled);
     EXPECT_EQ(slave.axis(1).state, DriveState::operation_enabled);
 

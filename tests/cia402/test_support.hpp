@@ -7,7 +7,8 @@
 //
 // FakeSlave: one CANopen node with an object dictionary (std::map; tests only), NMT state,
 // up to two CiA 402 axes (each a controlword/statusword address pair and a state), SDO server,
-// PDO producer (on SYNC, from the mapping the driver wrote) and consumer (RPDO → objects).
+// PDO producer (on SYNC, from the mapping the driver wrote; event-driven ones after each RPDO)
+// and consumer (RPDO → objects).
 // Knobs script the failure branches: no boot-up, silent SDO, an abort for one object, start in
 // Fault, stay in Fault, EMCY at boot.
 #pragma once
@@ -115,6 +116,8 @@ public:
     bool boots = true;          // boot-up after NMT reset communication
     bool answers_sdo = true;    // false: SDO requests go unanswered
     bool emcy_on_boot = false;  // send EMCY `boot_emcy` after boot-up
+    bool event_tpdos_on_rpdo = true;  // every RPDO makes the event-driven TPDOs go out (their data "changed")
+    bool fault_on_sync = false;       // the first axis goes to Fault when a SYNC comes
     std::uint16_t boot_emcy = 0x2310;
     std::uint8_t boot_emcy_register = 0x03;
     bool abort_active = false;
@@ -151,9 +154,12 @@ public:
             ++sdo_requests;
             if (answers_sdo && nmt_ != NmtState::stopped) on_sdo(bus, f);
         } else if (f.id == 0x080 && f.dlc == 0) {
-            if (nmt_ == NmtState::operational) emit_sync_tpdos(bus);
+            if (nmt_ == NmtState::operational) {
+                if (fault_on_sync && axis_count_ > 0) axes_[0].state = DriveState::fault;
+                emit_sync_tpdos(bus);
+            }
         } else if (nmt_ == NmtState::operational) {
-            on_rpdo(f);
+            if (on_rpdo(f) && event_tpdos_on_rpdo) emit_tpdos_of_type(bus, false);
         }
     }
 
@@ -283,13 +289,15 @@ public:
     }
 
 private:
-    void on_rpdo(const CanFrame& f) {
+    bool on_rpdo(const CanFrame& f) {
+        bool any = false;
         for (int i = 0; i < 4; ++i) {
             const auto comm = static_cast<std::uint16_t>(0x1400 + i);
             if (!has(comm, 1)) continue;
             const std::uint32_t cob = get(comm, 1);
             if ((cob & 0x80000000u) != 0 || (cob & 0x7FF) != f.id) continue;
             ++rpdos_received;
+            any = true;
             const std::uint32_t count = get(static_cast<std::uint16_t>(0x1600 + i), 0);
             int byte = 0;
             for (std::uint32_t j = 1; j <= count; ++j) {
@@ -305,6 +313,7 @@ private:
                 else od_[key(index, sub)] = Entry{v, static_cast<std::uint8_t>(bytes)};
             }
         }
+        return any;
     }
 
     std::uint8_t id_;

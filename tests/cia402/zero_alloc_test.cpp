@@ -64,7 +64,7 @@ TEST(Cia402Cycle, TenThousandCyclesAllocateNothing) {
     }
     const std::uint64_t after = ddmr::test::allocations_this_thread();
     EXPECT_EQ(after - before, 0u);
-    EXPECT_EQ(seq, 10'000u);
+    EXPECT_EQ(seq, 10'001u);  // start()'s first feedback + one per cycle
     EXPECT_TRUE(fb.wheel[1].fault);  // the EMCY arrived
     EXPECT_FALSE(fb.wheel[0].fault);
     EXPECT_EQ(drv.rx_ignored(), 100u);

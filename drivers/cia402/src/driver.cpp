@@ -337,6 +337,53 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel) noexcept {
     return false;
 }
 
+bool Cia402WheelDrives::await_first_feedback() noexcept {
+    // The cycle's first read() must find every wheel's position and velocity: command torque 0
+    // with Operation Enabled (RPDO; in CST also the SYNC that makes the drives sample and send)
+    // every state_poll_ms until every wheel has reported, bounded by state_timeout_ms.
+    const std::int16_t zero[kChannels] = {0, 0};
+    const std::int64_t start_ns = now();
+    const std::int64_t deadline = start_ns + static_cast<std::int64_t>(cfg_.state_timeout_ms) * kNsPerMs;
+    const std::int64_t resend_ns = static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
+    std::int64_t next_send = start_ns;
+    for (;;) {
+        const std::int64_t t = now();
+        if (t >= next_send) {
+            send_cycle(controlword::kEnableOperation, zero);
+            next_send = t + resend_ns;
+        }
+        can::CanFrame f;
+        for (int i = 0; i < kMaxStartupDrain; ++i) {
+            const can::RecvResult r = bus_.receive(f);
+            if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
+            if (r != can::RecvResult::frame) continue;
+            if (!handle_frame(t, f)) ++rx_ignored_;
+        }
+        int missing = -1;
+        for (int w = 0; w < kChannels && missing < 0; ++w)
+            if (!(wheel_[w].have_position && wheel_[w].have_velocity)) missing = w;
+        for (int w = 0; w < kChannels; ++w) {
+            const WheelState& ws = wheel_[w];
+            if (ws.fault_causes == 0) continue;
+            fail(layout_.node_of_wheel[w],
+                 "first feedback: the drive reported a fault (causes 0x%02X, statusword 0x%04X, EMCY 0x%04X register 0x%02X)",
+                 ws.fault_causes, ws.statusword, ws.emcy_code, ws.emcy_register);
+            return false;
+        }
+        if (missing < 0) return true;
+        if (now() >= deadline) {
+            const bool cst = cfg_.mode == OperationMode::cyclic_sync_torque;
+            fail(layout_.node_of_wheel[missing],
+                 "first feedback: no TPDO with the %s wheel's position and velocity within %u ms after operation enabled%s",
+                 missing == 0 ? "right" : "left", cfg_.state_timeout_ms,
+                 cst ? " (RPDO + SYNC sent)"
+                     : " (profile torque: event-driven TPDOs come on change or at the event timer; set tpdo_event_timer_ms)");
+            return false;
+        }
+        idle();
+    }
+}
+
 void Cia402WheelDrives::reset_runtime() noexcept {
     for (auto& w : wheel_) w = WheelState{};
     for (auto& n : node_state_) {
@@ -404,6 +451,7 @@ hal::StartResult Cia402WheelDrives::start() {
 
     pump_startup();  // stale heartbeats / TPDOs from the bring-up
     reset_runtime();
+    if (!await_first_feedback()) return result_;
     started_ = true;
     result_.ok = true;
     std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, operation enabled",

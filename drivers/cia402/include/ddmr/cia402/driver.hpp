@@ -18,6 +18,10 @@
 //      0x0007 → enable operation 0x000F, until Operation Enabled; a drive found in Fault gets
 //      0x0000, a rising edge 0x0080, and then the normal walk; a drive that stays in Fault
 //      fails start().
+//   5. First feedback: RPDO with controlword 0x000F and torque 0 (in CST followed by a SYNC),
+//      repeated every state_poll_ms, until every wheel's position and velocity have arrived
+//      (bounded by state_timeout_ms), so that the cycle's first read() has valid feedback;
+//      a fault reported meanwhile (EMCY, statusword, heartbeat) fails start().
 //   A failure message names the node, the wheel(s), the step and the abort code, e.g.
 //     node 2 (left wheel): SDO download 0x6060:00 = 10 aborted: 0x06090030 value range of parameter exceeded
 //
@@ -126,6 +130,7 @@ private:
     bool configure_node(int n) noexcept;
     bool configure_pdo(int n, bool tx, int pdo, const PdoMap& map) noexcept;
     bool enable_axis(int n, int wheel) noexcept;
+    bool await_first_feedback() noexcept;
     bool sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;
     bool sdo_upload(int n, ObjectAddress a, std::uint8_t size, std::uint32_t& value, const char* what) noexcept;
     bool write_controlword(int n, int wheel, std::uint16_t cw) noexcept;
