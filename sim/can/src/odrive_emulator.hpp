@@ -55,6 +55,12 @@
 //   - inject_drive_error(): 0.5 axis error MOTOR_FAILED (0x40) with motor error DRV_FAULT (0x8)
 //     (heartbeat byte 5 = motor-error flag); 0.6 active error DRV_FAULT (0x20) and disarm reason
 //     DRV_FAULT. The axis drops to IDLE and applies no torque; the fault stays (see above).
+//   - status(): state = axis state, error = axis error (0.6: active errors), torque_enabled = closed
+//     loop in torque control without error (the commanded torque reaches the robot),
+//     commanded_torque_nm = the wheel torque set on the SimRobot at the last tick.
+//   - rx_ids(): per node the 7 host → drive commands, then the 6 pollable ids. Over SocketCAN the
+//     sim-node's kernel filters pass data frames only (drivers/socketcan), so there remote polls
+//     never arrive; 0.5's DLC-0 data-frame polls do. In-process (LoopbackBus) both work.
 //
 // on_frame / tick / inject_drive_error: noexcept, allocation-free, O(1).
 #pragma once
