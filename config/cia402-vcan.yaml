@@ -1,8 +1,12 @@
-# CiA 402 (CANopen) wheel drives on the virtual bus vcan0: one node per wheel (node 1 = right,
-# node 2 = left, mirror-mounted), cyclic synchronous torque (mode 10) with the SYNC produced by
-# the firmware every cycle, at the 1 kHz loop of config/paper.yaml (loop.rate_hz: 1000).
-# Only the backend and can: keys are here; the project lead merges the loop/robot/controller
-# sections. Every cia402 key is documented in docs/cia402.md.
+# The paper scenario (config/paper.yaml: robot, circle, Kanayama + 2TSM, 1 kHz loop, plant) over
+# CiA 402 (CANopen) wheel drives on the virtual bus vcan0: the CANopen HIL scenario.
+# The drives are the simulated CiA 402 drives (`ddmr sim-node --config config/cia402-vcan.yaml`,
+# same file: same plant, node ids, directions, units) on vcan0, or real CANopen drives there.
+# One node per wheel (node 1 = right, node 2 = left, mirror-mounted), cyclic synchronous torque
+# (mode 10) with the SYNC produced by the firmware every cycle at the 1 kHz loop of paper.yaml.
+# Everything of paper.yaml applies except what is set below: backend can, real-time loop (the
+# drives run on their own clock, so a lock-step cycle would outrun them) and the can: section.
+# Every cia402 key is documented in docs/cia402.md.
 #
 # Bus load (cia402_bus_load_bits_per_s, worst-case stuffed frames, can-protocols.md §3):
 #   per cycle 2 RPDOs of 4 B (2 × 95 bits) + SYNC (55) + per node TPDO 8 B (135) + TPDO 4 B (95)
@@ -11,6 +15,11 @@
 # vcan has no bitrate, but the backend checks the budget as if it were a 1 Mbit/s bus (what the
 # same drives would need on a real one), so max_bus_load is raised to 0.75 here. Without torque
 # feedback (torque_feedback: false) it is 666,300 bit/s = 66.6 %.
+base: paper.yaml
+
+loop:
+  realtime: true           # the sim-node (or the drives) keep real time
+
 backend: can
 
 can:
