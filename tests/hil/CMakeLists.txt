@@ -1,0 +1,63 @@
+# Hardware-in-the-loop over a real Linux CAN stack (docs/hil.md). Every test runs through
+# tests/hil/can-run: natively where the kernel has vcan, otherwise inside User-Mode Linux
+# (these build machines). ctest label 'hil'; tools/ddmr-test runs them in the normal build
+# and leaves them out of the sanitizer build (-LE hil).
+#
+# They are RUN_SERIAL: the real-time loop's rate is one of the things checked, so no other
+# test may load the 2 cores meanwhile. Whole stage (measured): see docs/hil.md.
+# Logs: ${CMAKE_BINARY_DIR}/hil-logs/<test>/ (can-run.log = the report; on failure also the
+# candump log, telemetry.csv, sim_state.csv and the processes' output of the failing run).
+
+# Inside User-Mode Linux every system call of the guest goes through ptrace (about 50 us on
+# an idle build machine): firmware + sim-node + candump need ~27 per loop cycle, more than the
+# guest's single CPU can do at the paper's 1 kHz. There the same scenario runs at this rate
+# (hil-run --uml-rate-hz; printed in the report); natively it runs at the configured rate.
+set(DDMR_HIL_UML_RATE_HZ 250 CACHE STRING "loop rate of the HIL runs inside User-Mode Linux (0 = as configured)")
+# The simulated drives stand for separate hardware: SCHED_FIFO above the firmware (which is
+# real-time as on the robot); candump/cangen/cansend keep normal priority.
+set(_hil_opts --uml-rate-hz ${DDMR_HIL_UML_RATE_HZ} --rt-sim 80 --rt-fw 70)
+
+set(_hil ${CMAKE_CURRENT_SOURCE_DIR})
+set(_logs ${CMAKE_BINARY_DIR}/hil-logs)
+set(_ddmr $<TARGET_FILE:ddmr>)
+
+# hil_test(NAME TIMEOUT_S CMD...): CMD inside can-run with a hard timeout, output in the log.
+function(hil_test name timeout)
+  math(EXPR _ctest_timeout "${timeout} + 30")
+  add_test(NAME ${name}
+           COMMAND ${_hil}/can-run --timeout ${timeout} --log ${_logs}/${name}/can-run.log -- ${ARGN}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(${name} PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT ${_ctest_timeout})
+  # can-run writes the log file before anything runs: the folder must exist
+  file(MAKE_DIRECTORY ${_logs}/${name})
+endfunction()
+
+foreach(p odrive cia402)
+  # (a)-(d): start-up sequence, tracking vs in-process, identifiers / torque rate / bus load,
+  # odometry vs true state. One 20 s run (~35 s with boot and checks).
+  hil_test(hil-${p} 150
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test nominal ${_hil_opts} --out ${_logs}/hil-${p})
+  # cansend as the third node: wrong DLC + unknown ids ignored (20 s run), then an ODrive
+  # Estop / a CANopen EMCY -> fault and zero torque (run ends at the fault, ~10 s).
+  hil_test(hil-${p}-cansend 210
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cansend ${_hil_opts} --out ${_logs}/hil-${p}-cansend)
+  # cangen flood of a foreign id (-g 1): loop rate and tracking kept. One 20 s run.
+  hil_test(hil-${p}-cangen 150
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cangen ${_hil_opts} --out ${_logs}/hil-${p}-cangen)
+endforeach()
+
+# The runner itself (native / UML paths, exit status, quoting, env, timeouts, setup failures).
+add_test(NAME hil-can-run-selftest COMMAND ${_hil}/can-run-selftest WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil-can-run-selftest PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 300)
+
+# The vcan GoogleTest suites of the drivers skip themselves without a CAN stack; here they run
+# on one (one guest boot for both).
+set(_vcan_gtests)
+foreach(t socketcan_vcan_test canbackend_vcan_test)
+  if(TARGET ${t})
+    list(APPEND _vcan_gtests $<TARGET_FILE:${t}>)
+  endif()
+endforeach()
+if(_vcan_gtests)
+  hil_test(hil-vcan-gtests 240 ${_hil}/run-all ${_vcan_gtests})
+endif()
