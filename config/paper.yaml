@@ -52,8 +52,13 @@ dynamic:
 limits:
   torque_nm: 100
 
-supervisor:
-  feedback_timeout_s: 0.01
+supervisor:                    # docs/safety.md: every trip and its default
+  feedback_timeout_cycles: 10    # feedback older than 10 cycles (10 ms) trips
+  trip_on_error_passive: true    # CAN error-passive trips (bus-off always does)
+  saturation_time_s: 2.0         # torque demand beyond limits.torque_nm for longer trips
+  max_wheel_speed_rad_s: 40      # runaway: 10 m/s at the wheel rim
+  max_tracking_error_m: 1.0      # runaway: distance to the reference after metrics.transient_s
+  stop_ramp_s: 0.5               # controlled stop (SIGINT/SIGTERM, trajectory end): torque ramp to 0
 
 metrics:
   transient_s: 5

@@ -5,28 +5,6 @@
 
 namespace ddmr::fw {
 
-const char* to_string(FaultReason r) noexcept {
-    switch (r) {
-        case FaultReason::none: return "none";
-        case FaultReason::feedback_invalid: return "feedback_invalid";
-        case FaultReason::feedback_stale: return "feedback_stale";
-        case FaultReason::drive_fault: return "drive_fault";
-        case FaultReason::link_down: return "link_down";
-        case FaultReason::non_finite: return "non_finite";
-        case FaultReason::overrun_budget: return "overrun_budget";
-    }
-    return "unknown";
-}
-
-const char* to_string(SupervisorState s) noexcept {
-    switch (s) {
-        case SupervisorState::run: return "run";
-        case SupervisorState::fault: return "fault";
-        case SupervisorState::finished: return "finished";
-    }
-    return "unknown";
-}
-
 double RunMetrics::rms_distance() const noexcept {
     return samples_after_transient ? std::sqrt(sum_d2 / static_cast<double>(samples_after_transient)) : 0.0;
 }
@@ -41,50 +19,23 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), model_(model), drives_(drives), traj_(trajectory), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m) {}
-
-void Cycle::trip(FaultReason r, int wheel, std::uint32_t code) noexcept {
-    if (state_ == SupervisorState::fault) return;  // latched: the first reason stays
-    state_ = SupervisorState::fault;
-    fault_ = r;
-    fault_wheel_ = wheel;
-    fault_code_ = code;
-}
-
-bool Cycle::check_feedback(const hal::LinkStatus& link) noexcept {
-    if (!link.ok || link.bus_off) {
-        trip(FaultReason::link_down, -1, link.bus_off ? 1u : 0u);
-        return false;
-    }
-    const auto timeout_ns = static_cast<std::int64_t>(cfg_.feedback_timeout_s * 1e9);
-    for (int w = 0; w < hal::kWheels; ++w) {
-        const hal::WheelFeedback& f = fb_.wheel[w];
-        if (!f.valid) {
-            trip(FaultReason::feedback_invalid, w, 0);
-            return false;
-        }
-        if (f.fault) {
-            trip(FaultReason::drive_fault, w, f.error);
-            return false;
-        }
-        if (f.age_ns > timeout_ns) {
-            trip(FaultReason::feedback_stale, w, static_cast<std::uint32_t>(std::min<std::int64_t>(f.age_ns / 1000, 0xFFFFFFFF)));
-            return false;
-        }
-        if (!std::isfinite(f.angle_rad) || !std::isfinite(f.velocity_rad_s)) {
-            trip(FaultReason::non_finite, w, 0);
-            return false;
-        }
-    }
-    return true;
-}
+      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m), sup_([&] {
+          SupervisorConfig sc = cfg.supervisor;
+          sc.dt_s = cfg.dt_s;
+          return sc;
+      }()) {}
 
 bool Cycle::begin(std::int64_t now_ns) noexcept {
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
     k_ = 0;
     dyn_.reset();
+    have_prev_tau_ = false;
+    saturated_[0] = saturated_[1] = 0;
     odo_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
-    return check_feedback(link);
+    sup_.arming(k_);
+    if (!sup_.check_link(k_, link) || !sup_.check_feedback(k_, fb_)) return false;
+    sup_.armed(k_);
+    return true;
 }
 
 SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept {
@@ -95,9 +46,11 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.t = t;
     r.lateness = static_cast<double>(lateness_ns) * 1e-9;
 
-    // read
+    // read (with a clock: the I/O is timed, read + write, for CycleTiming and the record)
+    const std::int64_t t_read0 = clock_ != nullptr ? clock_->now_ns() : 0;
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
-    const bool fb_ok = check_feedback(link);
+    std::int64_t io_ns = clock_ != nullptr ? clock_->now_ns() - t_read0 : 0;
+    const bool fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
     const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
     r.wheel_angle_r = fr.angle_rad;
@@ -114,8 +67,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
 
     // reference
     const Reference ref = traj_.sample(t);
-    if (ref.finished && cfg_.stop_at_trajectory_end && state_ == SupervisorState::run)
-        state_ = SupervisorState::finished;
+    if (ref.finished && cfg_.stop_at_trajectory_end) sup_.request_stop(k_, FaultReason::trajectory_end);
 
     // control
     const KinematicOutput ko = kin_.update(pose, qd[0], qd[1], ref);
@@ -126,10 +78,15 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     bool finite = true;
     for (double v : {dyn.tau[0], dyn.tau[1], dyn.s[0], dyn.s[1], pose.x_m, pose.y_m, pose.theta_rad})
         finite = finite && std::isfinite(v);
-    if (!finite) trip(FaultReason::non_finite, -1, 0);
-    const bool active = state_ == SupervisorState::run;
+    if (!finite) sup_.trip(k_, FaultReason::non_finite, -1, 0.0);
+    const bool over[2] = {std::fabs(tau[0]) > cfg_.torque_limit_nm, std::fabs(tau[1]) > cfg_.torque_limit_nm};
+    sup_.check_saturation(k_, over, tau);
+    const double speeds[2] = {fr.velocity_rad_s, fl.velocity_rad_s};
+    sup_.check_runaway(k_, t, speeds, ko.distance);
+    const bool active = sup_.state() == SupervisorState::run;  // metrics: tracking phase only
+    const double scale = sup_.output_scale(k_);                // 1 run, ramp stopping, 0 otherwise
     for (int w = 0; w < 2; ++w) {
-        double u = active ? tau[w] : 0.0;
+        double u = scale > 0.0 ? tau[w] : 0.0;
         saturated_[w] = 0;
         if (u > cfg_.torque_limit_nm) {
             u = cfg_.torque_limit_nm;
@@ -138,17 +95,19 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
             u = -cfg_.torque_limit_nm;
             saturated_[w] = -1;
         }
-        if (active && cfg_.slew_limit_nm_s > 0.0 && have_prev_tau_) {
+        if (scale > 0.0 && cfg_.slew_limit_nm_s > 0.0 && have_prev_tau_) {
             const double max_step = cfg_.slew_limit_nm_s * cfg_.dt_s;
             const double clamped = std::clamp(u, prev_tau_[w] - max_step, prev_tau_[w] + max_step);
             if (clamped != u) saturated_[w] = u > clamped ? 1 : -1;
             u = clamped;
         }
-        cmd_.torque_nm[w] = u;
+        cmd_.torque_nm[w] = u * scale;  // a fault / e-stop writes 0 in the cycle that trips
     }
 
     // write
+    const std::int64_t t_write0 = clock_ != nullptr ? clock_->now_ns() : 0;
     drives_.write(now_ns, cmd_);
+    if (clock_ != nullptr) io_ns += clock_->now_ns() - t_write0;
 
     // metrics
     RunMetrics& m = m_;
@@ -178,8 +137,8 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     m.sum_lateness_s += r.lateness;
 
     // record
-    r.state = static_cast<std::uint32_t>(state_);
-    r.fault = static_cast<std::uint32_t>(fault_);
+    r.state = static_cast<std::uint32_t>(sup_.state());
+    r.fault = static_cast<std::uint32_t>(sup_.reason());
     r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u);
     r.x_ref = ref.pose.x_m;
     r.y_ref = ref.pose.y_m;
@@ -213,10 +172,13 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.tau_demand_l = dyn.tau[1];
     r.tau_r = cmd_.torque_nm[0];
     r.tau_l = cmd_.torque_nm[1];
-    if (clock_ != nullptr) r.compute_time = static_cast<double>(clock_->now_ns() - now_ns) * 1e-9;
+    if (clock_ != nullptr) {  // compute = wake-up to here, minus the I/O
+        r.compute_time = static_cast<double>(clock_->now_ns() - now_ns - io_ns) * 1e-9;
+        r.io_time = static_cast<double>(io_ns) * 1e-9;
+    }
     if (ring_ != nullptr && k_ % cfg_.telemetry_every == 0 && !ring_->push(r)) ++m.telemetry_dropped;
     ++k_;
-    return state_;
+    return sup_.state();
 }
 
 }  // namespace ddmr::fw

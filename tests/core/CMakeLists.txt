@@ -4,6 +4,7 @@ add_executable(core_tests
   odometry_trajectory_test.cpp
   dynamic_test.cpp
   spsc_ring_test.cpp
+  supervisor_test.cpp
 )
 target_link_libraries(core_tests PRIVATE ddmr_firmware GTest::gtest_main)
 gtest_discover_tests(core_tests)

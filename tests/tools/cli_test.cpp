@@ -16,8 +16,8 @@ struct Result {
     int code;
     std::string out;
 };
-Result run(const std::string& args) {
-    const std::string cmd = std::string(DDMR_EXE) + " " + args + " 2>&1";
+Result run_shell(const std::string& cmd_line) {
+    const std::string cmd = cmd_line + " 2>&1";
     Result r{-1, ""};
     FILE* p = popen(cmd.c_str(), "r");
     char buf[4096];
@@ -27,6 +27,7 @@ Result run(const std::string& args) {
     r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
     return r;
 }
+Result run(const std::string& args) { return run_shell(std::string(DDMR_EXE) + " " + args); }
 fs::path temp(const std::string& name) {
     const fs::path p = fs::temp_directory_path() / ("ddmr_cli_" + name);
     fs::remove_all(p);
@@ -123,3 +124,30 @@ INSTANTIATE_TEST_SUITE_P(
         BadInput{"alpha", "run --config {dir}/c.yaml", "dynamic: {alpha: 1.5}\n", "", "dynamic.alpha = 1.5: must be in (0, 1)"},
         BadInput{"csv_missing", "run --trajectory {dir}/none.csv", "", "", "none.csv: cannot open the waypoint file"},
         BadInput{"csv_row", "run --trajectory {dir}/p.csv", "", "0,0\n1,1\n2,x\n", "p.csv: row 3: not two numbers"}));
+
+TEST(CliSignals, SigintIsAControlledStopWithExitZeroAndEveryRecordOnDisk) {
+    const fs::path out = temp("sigint");
+    const std::string script = std::string("sh -c '") + DDMR_EXE + " run --realtime --duration 30 --out " + out.string() +
+                               " & pid=$!; sleep 1.5; kill -INT $pid; wait $pid; echo EXIT=$?'";
+    const Result r = run_shell(script);
+    EXPECT_NE(r.out.find("EXIT=0"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("safe at the end of the loop, reason stop_request"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("run->stopping (stop_request"), std::string::npos) << r.out;
+    // Every record the cycle produced is in the file: rows = cycles run.
+    const auto p = r.out.find("cycles run");
+    ASSERT_NE(p, std::string::npos);
+    const long cycles = std::stol(r.out.substr(p + 10));
+    std::ifstream f(out / "telemetry.csv");
+    long rows = -1;  // header
+    for (std::string line; std::getline(f, line);) ++rows;
+    EXPECT_EQ(rows, cycles);
+    EXPECT_GT(cycles, 500);
+}
+
+TEST(CliSignals, ASecondSignalForcesTheExit) {
+    const fs::path out = temp("sigint2");
+    const std::string script = std::string("sh -c '") + DDMR_EXE + " run --realtime --duration 30 --out " + out.string() +
+                               " & pid=$!; sleep 1.5; kill -INT $pid; sleep 0.1; kill -INT $pid; wait $pid; echo EXIT=$?'";
+    const Result r = run_shell(script);
+    EXPECT_NE(r.out.find("EXIT=130"), std::string::npos) << r.out;
+}

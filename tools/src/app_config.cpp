@@ -173,9 +173,40 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
     }
     {
         YamlMap s = top.map("supervisor");
-        c.cycle.feedback_timeout_s = s.number("feedback_timeout_s", c.cycle.feedback_timeout_s, Range::positive());
+        fw::SupervisorConfig& sc = c.cycle.supervisor;
+        sc.feedback_timeout_cycles =
+            static_cast<int>(s.integer("feedback_timeout_cycles", sc.feedback_timeout_cycles, 1, 100000));
+        sc.trip_on_error_passive = s.boolean("trip_on_error_passive", sc.trip_on_error_passive);
+        sc.saturation_time_s = s.number("saturation_time_s", sc.saturation_time_s, Range::non_negative());
+        sc.max_wheel_speed_rad_s = s.number("max_wheel_speed_rad_s", sc.max_wheel_speed_rad_s, Range::non_negative());
+        sc.max_tracking_error_m = s.number("max_tracking_error_m", sc.max_tracking_error_m, Range::non_negative());
+        sc.stop_ramp_s = s.number("stop_ramp_s", sc.stop_ramp_s, Range::closed(0.0, 10.0));
         c.cycle.stop_at_trajectory_end = s.boolean("stop_at_trajectory_end", c.cycle.stop_at_trajectory_end);
+        c.overrun_budget = s.integer("overrun_budget", c.overrun_budget, -1, 1000000000);
         s.finish();
+    }
+    {
+        // The cycle thread's real-time settings (tools/realtime.hpp), applied when loop.realtime.
+        YamlMap r = top.map("realtime");
+        RealtimeConfig& rt = c.rt;
+        rt.sched_fifo_priority = static_cast<int>(r.integer("sched_fifo_priority", rt.sched_fifo_priority, 0, 99));
+        if (r.has("cpu_affinity")) {  // one CPU number, or a list of them ([] = not requested)
+            const YAML::Node aff = root["realtime"]["cpu_affinity"];
+            if (aff.IsScalar()) {
+                rt.cpu_affinity = {static_cast<int>(r.integer("cpu_affinity", 0, 0, 1023))};
+            } else if (aff.IsSequence()) {
+                for (double v : r.numbers("cpu_affinity", {}, aff.size(), Range::closed(0.0, 1023.0))) {
+                    if (v != std::floor(v)) r.fail("cpu_affinity", ": CPU numbers must be integers in [0, 1023]");
+                    rt.cpu_affinity.push_back(static_cast<int>(v));
+                }
+            } else {
+                r.fail("cpu_affinity", ": must be a CPU number or a list of CPU numbers in [0, 1023]");
+            }
+        }
+        rt.mlockall = r.boolean("mlockall", rt.mlockall);
+        rt.prefault_stack_kb = static_cast<int>(r.integer("prefault_stack_kb", rt.prefault_stack_kb, 0, 65536));
+        rt.required = r.boolean("required", rt.required);
+        r.finish();
     }
     {
         YamlMap m = top.map("metrics");
@@ -217,6 +248,8 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
     }
     c.plant.initial_pose = c.cycle.initial_pose;
     c.cycle.dt_s = c.dt_s();
+    c.cycle.supervisor.dt_s = c.dt_s();
+    c.cycle.supervisor.tracking_check_after_s = c.cycle.transient_s;
     // The `can:` section is validated by the CAN backend; here it is only kept, and only allowed
     // as a mapping.
     if (top.has("can")) {

@@ -21,6 +21,10 @@
 #include "alloc_counter.hpp"
 #endif
 
+namespace ddmr::tools {
+int bench_main(const std::vector<std::string>& args, const std::string& config_dir);  // bench_main.cpp
+}
+
 namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signals{0};
@@ -46,6 +50,7 @@ int main(int argc, char** argv) {
         }
         return ddmr::tools::run_sim_node(opt);
     }
+    if (!args.empty() && args[0] == "bench") return ddmr::tools::bench_main({args.begin() + 1, args.end()}, DDMR_CONFIG_DIR);
     if (!args.empty() && args[0] == "compare") {
         ddmr::tools::CompareOptions opt;
         try {
@@ -91,6 +96,7 @@ int main(int argc, char** argv) {
     hooks.allocations_this_thread = &ddmr::test::allocations_this_thread;
 #endif
     ddmr::tools::install_backends(hooks);
+    hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr: real-time: %s\n", w.c_str()); };
 
     ddmr::tools::RunResult res;
     try {
@@ -115,5 +121,7 @@ int main(int argc, char** argv) {
         }
     }
     if (res.telemetry_io_error) return 1;
-    return res.state == ddmr::fw::SupervisorState::fault ? 1 : 0;
+    // A run that ended in a fault or an e-stop is exit code 1; a controlled stop (signal,
+    // trajectory end) or the end of the duration is 0.
+    return res.state == ddmr::fw::SupervisorState::fault || res.state == ddmr::fw::SupervisorState::estop ? 1 : 0;
 }

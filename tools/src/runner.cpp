@@ -65,6 +65,7 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic) : static_cast<hal::Clock&>(lockstep);
     fw::Cycle cycle(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, cfg.realtime ? &clock : nullptr);
 
+    cycle.arming();
     const hal::StartResult sr = drives->start();
     res.backend_message = sr.message;
     if (!sr.ok) {
@@ -74,28 +75,68 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
     const auto n_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
 
+    fw::ExecutiveConfig ec;
+    ec.period_ns = period_ns;
+    ec.max_cycles = n_cycles;
+    ec.stop = hooks.stop;
+    ec.overrun_budget = cfg.overrun_budget;
+    std::shared_ptr<fw::CycleTiming> timing;
+    if (cfg.realtime) timing = std::make_shared<fw::CycleTiming>();  // 240 KB, before the first cycle
+    ec.timing = timing.get();
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
-    const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
-    res.t0_clock_ns = clock.now_ns();
-    if (cycle.begin(res.t0_clock_ns)) {
-        res.exec = fw::run_fixed_rate(clock, cycle, period_ns, n_cycles, hooks.stop);
+    auto loop = [&] {
+        const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+        res.t0_clock_ns = clock.now_ns();
+        if (cycle.begin(res.t0_clock_ns)) res.exec = fw::run_fixed_rate(clock, cycle, ec);
+        const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+        res.allocations_counted = hooks.allocations_this_thread != nullptr;
+        res.cycle_allocations = alloc1 - alloc0;
+    };
+    if (cfg.realtime) {
+        // Real time: the loop on its own thread with the `realtime:` settings (realtime.hpp).
+        RtSystem& sys = hooks.rt_system != nullptr ? *hooks.rt_system : linux_rt_system();
+        CycleThreadResult ct = run_on_cycle_thread(cfg.rt, sys, loop, [&](const RealtimeReport& rep) {
+            if (rep.any_refused() && hooks.warn)
+                hooks.warn(std::string(cfg.rt.required ? "" : "running on without: ") + rep.refusals());
+        });
+        res.realtime = ct.report;
+        if (!ct.ran) {
+            drives->stop();
+            if (writer) writer->stop();
+            throw std::runtime_error(ct.error);
+        }
+        res.timing = timing;
+    } else {
+        loop();  // lock-step: virtual time, as fast as possible, on the calling thread
     }
-    const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
-    res.allocations_counted = hooks.allocations_this_thread != nullptr;
-    res.cycle_allocations = alloc1 - alloc0;
 
+    res.state = cycle.state();
     drives->stop();
+    cycle.drives_disabled();
     if (writer) {
         writer->stop();
         res.telemetry_written = writer->written();
         res.telemetry_io_error = writer->io_error();
     }
     res.metrics = cycle.metrics();
-    res.state = cycle.state();
+    res.supervisor = cycle.supervisor();
     res.fault = cycle.fault();
     res.fault_wheel = cycle.fault_wheel();
     res.fault_code = cycle.fault_code();
     return res;
+}
+
+std::string format_timing_stats(const fw::TimingHistogram& h) {
+    char b[256];
+    const int n = std::snprintf(b, sizeof b, "min %.1f us, mean %.1f us, p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f us",
+                                static_cast<double>(h.min_ns()) * 1e-3, h.mean_ns() * 1e-3,
+                                static_cast<double>(h.percentile_ns(0.5)) * 1e-3,
+                                static_cast<double>(h.percentile_ns(0.99)) * 1e-3,
+                                static_cast<double>(h.percentile_ns(0.999)) * 1e-3, static_cast<double>(h.max_ns()) * 1e-3);
+    std::string s(b, n > 0 ? static_cast<std::size_t>(n) : 0);
+    if (h.overflow() > 0)
+        s += ", " + std::to_string(h.overflow()) + " >= " + std::to_string(fw::TimingHistogram::kBins / 1000) + " ms";
+    return s;
 }
 
 std::string format_summary(const AppConfig& cfg, const RunResult& r) {
@@ -110,14 +151,25 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
                   static_cast<unsigned long long>(r.exec.cycles), static_cast<unsigned long long>(r.exec.overruns),
                   static_cast<unsigned long long>(r.exec.skipped_slots));
     o << b;
-    std::snprintf(b, sizeof b, "  state                   %s%s%s\n", fw::to_string(r.state),
-                  r.fault != fw::FaultReason::none ? ", fault " : "",
+    std::snprintf(b, sizeof b, "  state                   %s at the end of the loop%s%s\n", fw::to_string(r.state),
+                  r.fault != fw::FaultReason::none ? ", reason " : "",
                   r.fault != fw::FaultReason::none ? fw::to_string(r.fault) : "");
     o << b;
-    if (r.fault != fw::FaultReason::none) {
-        std::snprintf(b, sizeof b, "  fault detail            wheel %d, code %u\n", r.fault_wheel, r.fault_code);
+    if (r.state == fw::SupervisorState::fault || r.state == fw::SupervisorState::estop) {
+        std::snprintf(b, sizeof b, "  fault detail            wheel %d, value %.6g, code %u (0x%X)\n", r.fault_wheel,
+                      r.supervisor.value(), r.fault_code, r.fault_code);
         o << b;
     }
+    o << "  supervisor transitions ";
+    for (std::size_t i = 0; i < r.supervisor.log_size(); ++i) {
+        const fw::Transition& t = r.supervisor.log()[i];
+        std::snprintf(b, sizeof b, "%s%s->%s (%s, cycle %llu)", i ? ", " : " ", fw::to_string(t.from), fw::to_string(t.to),
+                      fw::to_string(t.reason), static_cast<unsigned long long>(t.cycle));
+        o << b;
+    }
+    if (r.supervisor.transitions() > r.supervisor.log_size())
+        o << " (+" << (r.supervisor.transitions() - r.supervisor.log_size()) << " more)";
+    o << "\n";
     std::snprintf(b, sizeof b, "  distance error (t>%.1fs) RMS %.6f m, max %.6f m\n", cfg.cycle.transient_s,
                   m.rms_distance(), m.max_d);
     o << b;
@@ -147,6 +199,18 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
                       m.cycles ? m.sum_lateness_s / static_cast<double>(m.cycles) * 1e6 : 0.0, m.max_lateness_s * 1e6);
         o << b;
     }
+    if (r.timing) {
+        o << "  wake-up latency         " << format_timing_stats(r.timing->wake_latency) << "\n";
+        o << "  compute time            " << format_timing_stats(r.timing->compute) << "\n";
+        o << "  I/O time (read+write)   " << format_timing_stats(r.timing->io) << "\n";
+    }
+    if (cfg.overrun_budget >= 0) {
+        std::snprintf(b, sizeof b, "  overrun budget          %lld overruns allowed, %s\n",
+                      static_cast<long long>(cfg.overrun_budget), r.exec.overrun_budget_tripped ? "EXCEEDED (fault)" : "kept");
+        o << b;
+    }
+    if (cfg.realtime) o << r.realtime.format("  ");
+    else if (cfg.rt.any()) o << "  real-time settings      not applied: lock-step run (they apply with loop.realtime)\n";
     if (r.allocations_counted) {
         std::snprintf(b, sizeof b, "  heap allocations        %llu during %llu cycles (counter built in)\n",
                       static_cast<unsigned long long>(r.cycle_allocations), static_cast<unsigned long long>(m.cycles));

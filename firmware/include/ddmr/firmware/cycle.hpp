@@ -7,9 +7,11 @@
 // backend). Everything it touches exists before the first cycle. The reference time of cycle k
 // is k·dt (the schedule), never the wall clock, so a run is reproducible.
 //
-// Safety: a basic supervisor is part of every step: invalid, stale or faulted feedback, a bad
-// link, or a non-finite number anywhere in the cycle's state latches a fault, and from then on
-// the cycle writes zero torque. The reason is in every record and in the summary.
+// Safety: the Supervisor (supervisor.hpp) is part of every step: a bad link, invalid, stale or
+// faulted feedback, a non-finite number anywhere in the cycle's state, a torque demand beyond the
+// limit for too long, or a runaway latches a fault, and the cycle that trips already writes zero
+// torque. The trajectory's end or a stop request ramps the torque to 0 (controlled stop). The
+// state and reason are in every record, the transitions in the summary.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +20,7 @@
 #include "ddmr/firmware/kinematic.hpp"
 #include "ddmr/firmware/model.hpp"
 #include "ddmr/firmware/odometry.hpp"
+#include "ddmr/firmware/supervisor.hpp"
 #include "ddmr/firmware/telemetry.hpp"
 #include "ddmr/firmware/trajectory.hpp"
 #include "ddmr/hal/clock.hpp"
@@ -25,29 +28,16 @@
 
 namespace ddmr::fw {
 
-enum class SupervisorState : std::uint32_t { run = 0, fault = 1, finished = 2 };
-enum class FaultReason : std::uint32_t {
-    none = 0,
-    feedback_invalid = 1,   // a wheel never reported
-    feedback_stale = 2,     // a wheel's newest sample is older than the timeout
-    drive_fault = 3,        // a drive reports an error
-    link_down = 4,          // bus-off / link not usable
-    non_finite = 5,         // NaN or Inf in the cycle's state
-    overrun_budget = 6,     // the executive missed more periods than allowed
-};
-const char* to_string(FaultReason r) noexcept;
-const char* to_string(SupervisorState s) noexcept;
-
 struct CycleConfig {
     double dt_s = 1e-3;                    // [s] fixed step
     Pose initial_pose{};                   // odometry starts here
     double torque_limit_nm = 100.0;        // [Nm] per wheel
     double slew_limit_nm_s = 0.0;          // [Nm/s] per wheel, 0 = off
-    double feedback_timeout_s = 0.01;      // [s]
     double transient_s = 5.0;              // [s] metrics ignore the start
     double converge_tol_v_m_s = 0.01;      // convergence tolerance on |v_e|
     double converge_tol_w_rad_s = 0.01;    // on |ω_e|
     bool stop_at_trajectory_end = true;
+    SupervisorConfig supervisor{};         // its dt_s is set from dt_s
     std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };
 
@@ -93,19 +83,31 @@ public:
     void skip(std::uint64_t n) noexcept { k_ += n; }
     // The executive's overrun budget is spent: latch the fault (code = overruns so far). From the
     // next step on the cycle writes zero torque.
-    void trip_overrun_budget(std::uint32_t overruns) noexcept { trip(FaultReason::overrun_budget, -1, overruns); }
+    void trip_overrun_budget(std::uint32_t overruns) noexcept {
+        sup_.trip(k_, FaultReason::overrun_budget, -1, static_cast<double>(overruns), overruns);
+    }
+    // Controlled stop (signal, operator): the torque ramps to 0, then the state is safe.
+    void request_stop() noexcept { sup_.request_stop(k_); }
+    // Operator / external e-stop: zero torque from the next step, latched.
+    void request_estop() noexcept { sup_.estop(k_); }
+    // The owner disabled the drives (after the loop): safe.
+    void drives_disabled() noexcept { sup_.disabled(k_); }
+    // Leave a latched fault / e-stop (explicit reset); begin() must arm again.
+    bool reset_fault() noexcept { return sup_.reset(k_); }
+    // Arming: the drives are being brought up (before begin()).
+    void arming() noexcept { sup_.arming(k_); }
+    const Supervisor& supervisor() const noexcept { return sup_; }
 
     const RunMetrics& metrics() const noexcept { return m_; }
-    SupervisorState state() const noexcept { return state_; }
-    FaultReason fault() const noexcept { return fault_; }
-    int fault_wheel() const noexcept { return fault_wheel_; }
-    std::uint32_t fault_code() const noexcept { return fault_code_; }
+    SupervisorState state() const noexcept { return sup_.state(); }
+    // The latest trip / stop reason, its wheel (−1: none), the drive's code.
+    FaultReason fault() const noexcept { return sup_.reason(); }
+    int fault_wheel() const noexcept { return sup_.wheel(); }
+    std::uint32_t fault_code() const noexcept { return sup_.code(); }
     const Record& last() const noexcept { return rec_; }
     std::uint64_t cycle_index() const noexcept { return k_; }
 
 private:
-    void trip(FaultReason r, int wheel, std::uint32_t code) noexcept;
-    bool check_feedback(const hal::LinkStatus& link) noexcept;
 
     CycleConfig cfg_;
     const Model& model_;
@@ -121,10 +123,7 @@ private:
     Record rec_{};
     RunMetrics m_{};
     std::uint64_t k_ = 0;
-    SupervisorState state_ = SupervisorState::run;
-    FaultReason fault_ = FaultReason::none;
-    int fault_wheel_ = -1;
-    std::uint32_t fault_code_ = 0;
+    Supervisor sup_;
     int saturated_[2] = {0, 0};
     double prev_tau_[2] = {0.0, 0.0};
     bool have_prev_tau_ = false;

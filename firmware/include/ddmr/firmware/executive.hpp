@@ -4,14 +4,25 @@
 // means (lock-step: time jumps to the deadline; real time: clock_nanosleep TIMER_ABSTIME).
 // Overrun policy: when a cycle wakes one or more whole periods late, the missed slots are
 // skipped (counted) and the schedule re-phases to the next slot: never a burst of catch-up
-// cycles. Stops after `max_cycles`, on a fault, at the trajectory's end, or when *stop is set
-// (from a signal handler: a lock-free atomic). Allocation-free.
+// cycles; the cycle's reference time moves on by the skipped slots (Cycle::skip), so the
+// trajectory keeps its phase with the wall clock. Overrun budget: with `overrun_budget` = N ≥ 0,
+// the (N+1)-th overrun of the run trips the supervisor (FaultReason::overrun_budget, code =
+// overruns): that very cycle writes zero torque and the loop ends. Stops after `max_cycles`,
+// on a fault, after the controlled stop that follows the trajectory's end, or after the
+// controlled stop that follows *stop being set (from a signal handler: a lock-free atomic).
+//
+// Timing (optional, `timing` non-null): per cycle the raw wake-up latency (now − deadline,
+// before any re-phasing: the figure cyclictest measures), and the cycle's compute and I/O
+// times from its record (filled when the Cycle has a clock) go into CycleTiming's fixed-bin
+// histograms (timing.hpp). Per cycle: one wait_until(), the step, three histogram adds.
+// Allocation-free, no lock, no exception; the only system call is the clock's.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 
 #include "ddmr/firmware/cycle.hpp"
+#include "ddmr/firmware/timing.hpp"
 #include "ddmr/hal/clock.hpp"
 
 namespace ddmr::fw {
@@ -20,24 +31,50 @@ struct ExecutiveStats {
     std::uint64_t cycles = 0;
     std::uint64_t overruns = 0;       // wake-ups at least one period late
     std::uint64_t skipped_slots = 0;  // periods skipped by re-phasing
-    std::int64_t max_lateness_ns = 0;
+    std::int64_t max_lateness_ns = 0;  // after re-phasing (what the cycle records as lateness)
     bool stopped_by_request = false;
+    bool overrun_budget_tripped = false;
 };
 
-inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, std::int64_t period_ns,
-                                     std::uint64_t max_cycles, const std::atomic<bool>* stop = nullptr) noexcept {
+struct ExecutiveConfig {
+    std::int64_t period_ns = 1'000'000;   // [ns]
+    std::uint64_t max_cycles = 0;
+    const std::atomic<bool>* stop = nullptr;
+    std::int64_t overrun_budget = -1;     // overruns tolerated per run; the next one faults. < 0: none
+    CycleTiming* timing = nullptr;        // filled per cycle when non-null
+};
+
+namespace detail {
+inline std::int64_t seconds_to_ns(double s) noexcept {
+    const double ns = s * 1e9;
+    return static_cast<std::int64_t>(ns < 0.0 ? ns - 0.5 : ns + 0.5);
+}
+}  // namespace detail
+
+inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, const ExecutiveConfig& cfg) noexcept {
+    const std::int64_t period_ns = cfg.period_ns;
+    const std::uint64_t max_cycles = cfg.max_cycles;
+    const std::atomic<bool>* stop = cfg.stop;
+    CycleTiming* const timing = cfg.timing;
     ExecutiveStats st;
     std::int64_t deadline = clock.now_ns();
-    while (st.cycles < max_cycles) {  // bounded by max_cycles
-        if (stop != nullptr && stop->load(std::memory_order_relaxed)) {
+    // Bounded: max_cycles, plus at most the controlled-stop ramp after a stop request.
+    while (st.cycles < max_cycles || cycle.state() == SupervisorState::stopping) {
+        if (!st.stopped_by_request && stop != nullptr && stop->load(std::memory_order_relaxed)) {
             st.stopped_by_request = true;
-            break;
+            cycle.request_stop();  // controlled stop: torque ramps to 0, then safe
         }
         const std::int64_t now = clock.wait_until(deadline);
         std::int64_t late = now - deadline;
+        const std::int64_t raw_late = late;
         if (late >= period_ns) {
             const std::int64_t missed = late / period_ns;
             ++st.overruns;
+            if (cfg.overrun_budget >= 0 && !st.overrun_budget_tripped &&
+                st.overruns > static_cast<std::uint64_t>(cfg.overrun_budget)) {
+                st.overrun_budget_tripped = true;
+                cycle.trip_overrun_budget(static_cast<std::uint32_t>(st.overruns));
+            }
             st.skipped_slots += static_cast<std::uint64_t>(missed);
             cycle.skip(static_cast<std::uint64_t>(missed));
             deadline += missed * period_ns;
@@ -45,11 +82,26 @@ inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, std::int64
         }
         if (late > st.max_lateness_ns) st.max_lateness_ns = late;
         const SupervisorState s = cycle.step(now, late);
+        if (timing != nullptr) {
+            const Record& r = cycle.last();
+            timing->wake_latency.add(raw_late);
+            timing->compute.add(detail::seconds_to_ns(r.compute_time));
+            timing->io.add(detail::seconds_to_ns(r.io_time));
+        }
         ++st.cycles;
         deadline += period_ns;
-        if (s != SupervisorState::run) break;
+        if (s != SupervisorState::run && s != SupervisorState::stopping) break;
     }
     return st;
+}
+
+inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, std::int64_t period_ns,
+                                     std::uint64_t max_cycles, const std::atomic<bool>* stop = nullptr) noexcept {
+    ExecutiveConfig cfg;
+    cfg.period_ns = period_ns;
+    cfg.max_cycles = max_cycles;
+    cfg.stop = stop;
+    return run_fixed_rate(clock, cycle, cfg);
 }
 
 }  // namespace ddmr::fw

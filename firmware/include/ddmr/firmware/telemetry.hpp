@@ -53,7 +53,8 @@ namespace ddmr::fw {
     X(feedback_age_r, "s")       \
     X(feedback_age_l, "s")       \
     X(lateness, "s")             \
-    X(compute_time, "s")
+    X(compute_time, "s")         \
+    X(io_time, "s")
 
 struct Record {
     std::uint64_t cycle = 0;

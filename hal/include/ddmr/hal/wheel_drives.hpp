@@ -21,6 +21,17 @@ inline constexpr int kRight = 0;
 inline constexpr int kLeft = 1;
 inline constexpr int kWheels = 2;
 
+// Why a drive's feedback carries `fault` (the backend's diagnosis; `error` has the drive's code).
+enum class DriveFault : std::uint8_t {
+    none = 0,
+    drive_error,     // the drive reports an error (ODrive axis error, CANopen EMCY / Fault state)
+    heartbeat_lost,  // the drive's heartbeat stopped
+    feedback_lost,   // the cyclic position/velocity messages stopped
+    state_lost,      // the drive left torque control on its own (not closed loop / not Operation Enabled)
+    estop,           // the drive is in an emergency stop
+    protocol,        // anything else the backend cannot trust
+};
+
 // What one drive reports about its wheel. `age_ns` is the time between the drive producing
 // the newest sample and the read() call; a backend that has never received data sets
 // `valid = false` and the other fields to 0.
@@ -31,6 +42,7 @@ struct WheelFeedback {
     bool torque_valid = false;
     bool valid = false;            // at least one sample received since start()
     bool fault = false;            // the drive reports a fault (error != 0 or a latched e-stop)
+    DriveFault fault_kind = DriveFault::none;  // why, when fault (backends that cannot tell: drive_error)
     std::uint32_t status = 0;      // backend-specific state word (ODrive axis state, CiA 402 statusword)
     std::uint32_t error = 0;       // backend-specific error code, 0 = none
     std::int64_t age_ns = 0;       // [ns] age of the sample at read()

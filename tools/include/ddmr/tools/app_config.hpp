@@ -16,6 +16,7 @@
 #include "ddmr/firmware/model.hpp"
 #include "ddmr/sim/plant.hpp"
 #include "ddmr/sim/sim_robot.hpp"
+#include "ddmr/tools/realtime.hpp"
 
 namespace ddmr::tools {
 
@@ -54,6 +55,9 @@ struct AppConfig {
 
     sim::PlantConfig plant{};    // true robot, disturbance, payload, seed
     sim::SensorConfig sensors{};
+
+    RealtimeConfig rt{};               // `realtime:` — the cycle thread's settings (real-time runs only)
+    std::int64_t overrun_budget = -1;  // supervisor.overrun_budget: overruns tolerated, the next faults; -1 = none
 
     YAML::Node can;  // the `can:` section, parsed by the CAN backend when backend == can
 

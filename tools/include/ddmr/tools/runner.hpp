@@ -13,15 +13,18 @@
 
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/executive.hpp"
+#include "ddmr/firmware/timing.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 #include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/realtime.hpp"
 
 namespace ddmr::tools {
 
 struct RunResult {
     fw::RunMetrics metrics{};
     fw::ExecutiveStats exec{};
-    fw::SupervisorState state = fw::SupervisorState::run;
+    fw::SupervisorState state = fw::SupervisorState::run;  // at the end of the loop (before the drives are disabled)
+    fw::Supervisor supervisor{};                            // final supervisor (transition log; state safe)
     fw::FaultReason fault = fw::FaultReason::none;
     int fault_wheel = -1;
     std::uint32_t fault_code = 0;
@@ -34,6 +37,10 @@ struct RunResult {
     std::string backend_message;
     std::string telemetry_path;
     std::int64_t t0_clock_ns = 0;  // clock reading at the first cycle (real time: CLOCK_MONOTONIC)
+    // Real-time runs only: the per-cycle timing histograms (wake-up latency, compute, I/O) and
+    // what became of each real-time setting of the cycle thread.
+    std::shared_ptr<const fw::CycleTiming> timing;
+    RealtimeReport realtime;
 };
 
 struct RunHooks {
@@ -42,11 +49,18 @@ struct RunHooks {
     const std::atomic<bool>* stop = nullptr;
     // Makes the CAN backend (set by the executable when CAN drivers are built in).
     std::function<std::unique_ptr<hal::WheelDrives>(const AppConfig&)> make_can_backend;
+    // The system calls behind the real-time settings (null: the real ones; tests inject refusals).
+    RtSystem* rt_system = nullptr;
+    // Called once at start-up with a warning to show (a refused real-time setting).
+    std::function<void(const std::string&)> warn;
 };
 
 // Throws std::runtime_error / ConfigError for start-up failures (bad waypoint file, backend
 // that will not start, output folder not writable).
 RunResult run(const AppConfig& cfg, const RunHooks& hooks = {});
+
+// "min 2.1 us, mean 4.0 us, p50 4 us, p99 9 us, p99.9 15 us, max 31.2 us" (+ ", N >= 10 ms" on overflow).
+std::string format_timing_stats(const fw::TimingHistogram& h);
 
 // The multi-line human summary printed by `ddmr run`.
 std::string format_summary(const AppConfig& cfg, const RunResult& r);

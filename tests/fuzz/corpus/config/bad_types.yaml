@@ -1,0 +1,2 @@
+robot: {m_c_kg: [1,2]}
+loop: {rate_hz: abc}

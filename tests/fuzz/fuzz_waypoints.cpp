@@ -1,0 +1,18 @@
+// libFuzzer: the waypoint CSV parser. Invariant: points or an InputError naming the row.
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "ddmr/tools/io.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+    const std::string text(reinterpret_cast<const char*>(data), size);
+    try {
+        const auto pts = ddmr::tools::parse_waypoints_csv(text, "fuzz.csv");
+        if (pts.size() < 2) std::abort();
+        for (const auto& p : pts)
+            if (!std::isfinite(p.x()) || !std::isfinite(p.y())) std::abort();
+    } catch (const ddmr::tools::InputError&) {
+    }
+    return 0;
+}

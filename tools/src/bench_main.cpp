@@ -1,0 +1,692 @@
+// `ddmr bench`: the timing benchmarks (docs/benchmarks.md).
+//
+//   ddmr bench micro [--benchmark_* ...]   the cycle's stages in ns per call (Google Benchmark,
+//                                          bench/micro_bench.cpp; runs that binary)
+//   ddmr bench jitter [options]            the real loop's wake-up latency side by side with
+//                                          cyclictest's, alternating, same period / priority /
+//                                          cycles; plus the loop's compute and I/O times
+//   ddmr bench can --config FILE [options] over a CAN interface with the simulated drives
+//                                          (ddmr sim-node): time from sending a cycle's torque
+//                                          frames to having both wheels' new feedback
+//
+// Benchmarks measure; they never judge. Exit code 0 when the measurement ran, 1 when it could
+// not (cyclictest missing or failing, a backend that would not start), 2 for bad usage.
+#include <fcntl.h>
+#include <poll.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <charconv>
+#include <cmath>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "ddmr/firmware/timing.hpp"
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/io.hpp"
+#include "ddmr/tools/realtime.hpp"
+#include "ddmr/tools/runner.hpp"
+#include "ddmr/tools/yaml_reader.hpp"
+
+#ifdef DDMR_WITH_ALLOC_COUNTER
+#include "alloc_counter.hpp"
+#endif
+
+extern char** environ;
+
+namespace ddmr::tools {
+
+int bench_main(const std::vector<std::string>& args, const std::string& config_dir);
+
+namespace {
+
+std::atomic<bool> g_bench_stop{false};
+extern "C" void on_bench_signal(int) { g_bench_stop.store(true); }
+
+std::string bench_usage() {
+    return "usage: ddmr bench micro [--benchmark_filter=RE ...]\n"
+           "       ddmr bench jitter [options]\n"
+           "       ddmr bench can --config FILE [options]\n"
+           "\n"
+           "micro   the cycle's stages in ns per call (odometry, reference, each kinematic and dynamic\n"
+           "        law, one full cycle on the simulated robot, one cycle's CAN frames for ODrive and\n"
+           "        CiA 402), heap allocations counted (must be 0). Google Benchmark flags pass through.\n"
+           "jitter  the real loop (real-time clock, in-process simulated robot) and cyclictest with the\n"
+           "        same period, priority and number of cycles, alternating; both wake-up latency\n"
+           "        distributions and their ratio, and the loop's compute and I/O times.\n"
+           "  --rate HZ[,HZ...]     loop rates (default 1000,2000,5000; the period must be whole us)\n"
+           "  --seconds S           per rate and per tool (default 30)\n"
+           "  --slices N            alternate in N slices per rate (default: about 3 s each, at most 10)\n"
+           "  --priority P          SCHED_FIFO priority of both, 0 = SCHED_OTHER (default 80)\n"
+           "  --cpu N               pin both to CPU N (default: not pinned)\n"
+           "  --config FILE         the loop's configuration (default config/paper.yaml)\n"
+           "  --cyclictest PATH     (default /usr/bin/cyclictest)\n"
+           "  --out DIR             jitter.txt and jitter-<rate>.csv (histograms) go here (default out/bench)\n"
+           "can     over the configuration's CAN interface (vcan: run it inside tests/hil/can-run) with\n"
+           "        `ddmr sim-node` started on the same configuration: per cycle, the time from sending\n"
+           "        the torque frames to having new feedback from both wheels.\n"
+           "  --config FILE         a CAN configuration (e.g. config/odrive-vcan.yaml, config/cia402-vcan.yaml)\n"
+           "  --seconds S           measured cycles = S x loop.rate_hz (default 10)\n"
+           "  --priority P          SCHED_FIFO priority of the measuring thread (default: the realtime: section)\n"
+           "  --no-sim-node         do not start sim-node (drives already on the bus)\n"
+           "  --out DIR             can.txt, can.csv and the sim-node's output (default out/bench)\n";
+}
+
+double number_arg(const std::string& opt, const std::string& v, double lo, double hi) {
+    double d = 0.0;
+    auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
+    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
+        throw UsageError(opt + " '" + v + "': not a number");
+    if (d < lo || d > hi)
+        throw UsageError(opt + " " + v + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    return d;
+}
+
+std::string fmt(const char* f, double v) {
+    char b[64];
+    std::snprintf(b, sizeof b, f, v);
+    return b;
+}
+
+// ---- the machine ----
+std::string read_first_line(const char* path) {
+    std::ifstream f(path);
+    std::string s;
+    std::getline(f, s);
+    return s;
+}
+
+std::string machine_description() {
+    std::string model = "?";
+    bool hypervisor = false;
+    std::ifstream ci("/proc/cpuinfo");
+    for (std::string line; std::getline(ci, line);) {
+        if (model == "?" && line.rfind("model name", 0) == 0) model = line.substr(line.find(':') + 2);
+        if (line.rfind("flags", 0) == 0 && line.find(" hypervisor") != std::string::npos) hypervisor = true;
+    }
+    RtSystem& sys = linux_rt_system();
+    std::ostringstream o;
+    o << "machine: " << sysconf(_SC_NPROCESSORS_ONLN) << " CPUs (" << sys.online_cpus() << "), " << model
+      << (hypervisor ? ", virtual machine" : "") << "; kernel " << sys.kernel_release()
+      << (sys.preempt_rt() ? " PREEMPT_RT" : " (not PREEMPT_RT)");
+    const std::string rt_runtime = read_first_line("/proc/sys/kernel/sched_rt_runtime_us");
+    if (!rt_runtime.empty()) o << "; sched_rt_runtime_us " << rt_runtime;
+    return o.str();
+}
+
+// ---- latency statistics in cyclictest's convention (values truncated to whole µs) ----
+struct Stats {
+    std::uint64_t n = 0, overflow = 0;
+    double min_us = 0, mean_us = 0, p50 = 0, p99 = 0, p999 = 0, max_us = 0;
+};
+
+Stats stats_from_bins(const std::uint64_t* bins, std::size_t nb, std::uint64_t overflow, double min_us, double mean_us,
+                      double max_us) {
+    Stats s;
+    for (std::size_t i = 0; i < nb; ++i) s.n += bins[i];
+    s.n += overflow;
+    s.overflow = overflow;
+    s.min_us = min_us;
+    s.mean_us = mean_us;
+    s.max_us = max_us;
+    auto q = [&](double p) {
+        const std::int64_t b = fw::percentile_bin(bins, nb, overflow, p);
+        return b == -1 ? max_us : b < 0 ? 0.0 : static_cast<double>(b);
+    };
+    s.p50 = q(0.5);
+    s.p99 = q(0.99);
+    s.p999 = q(0.999);
+    return s;
+}
+
+Stats stats_of(const fw::TimingHistogram& h) {
+    return stats_from_bins(h.bins(), fw::TimingHistogram::kBins, h.overflow(),
+                           static_cast<double>(std::max<std::int64_t>(h.min_ns(), 0) / 1000), h.mean_truncated_us(),
+                           static_cast<double>(std::max<std::int64_t>(h.max_ns(), 0) / 1000));
+}
+
+std::string stats_row(const std::string& name, const Stats& s) {
+    char b[256];
+    std::snprintf(b, sizeof b, "  %-18s %8.0f %8.1f %8.0f %8.0f %8.0f %8.0f   %llu samples%s\n", name.c_str(), s.min_us,
+                  s.mean_us, s.p50, s.p99, s.p999, s.max_us, static_cast<unsigned long long>(s.n),
+                  s.overflow ? (", " + std::to_string(s.overflow) + " >= 10 ms").c_str() : "");
+    return b;
+}
+
+std::string ratio(double a, double b) { return b > 0 ? fmt("%8.2f", a / b) : std::string("       -"); }
+
+// ---- cyclictest ----
+struct CyclictestRun {
+    std::vector<std::uint64_t> bins = std::vector<std::uint64_t>(fw::kTimingBins, 0);
+    std::uint64_t overflow = 0, total = 0;
+    double min_us = 1e300, max_us = 0, sum_avg = 0;  // sum_avg = Σ avg·samples over slices
+    bool any = false;
+    void merge_slice(const std::vector<std::uint64_t>& b, std::uint64_t ovf, double mn, double avg, double mx) {
+        std::uint64_t n = ovf;
+        for (std::size_t i = 0; i < bins.size() && i < b.size(); ++i) {
+            bins[i] += b[i];
+            n += b[i];
+        }
+        overflow += ovf;
+        total += n;
+        min_us = std::min(min_us, mn);
+        max_us = std::max(max_us, mx);
+        sum_avg += avg * static_cast<double>(n);
+        any = true;
+    }
+    Stats stats() const {
+        return stats_from_bins(bins.data(), bins.size(), overflow, any ? min_us : 0, total ? sum_avg / static_cast<double>(total) : 0,
+                               max_us);
+    }
+};
+
+// Runs argv, returns its exit status (-1: could not start) and its stdout+stderr.
+int run_capture(const std::vector<std::string>& argv, std::string& out) {
+    int fds[2];
+    if (pipe(fds) != 0) return -1;
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+    posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
+    posix_spawn_file_actions_addclose(&fa, fds[0]);
+    std::vector<char*> av;
+    for (const std::string& a : argv) av.push_back(const_cast<char*>(a.c_str()));
+    av.push_back(nullptr);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, av[0], &fa, nullptr, av.data(), environ);
+    posix_spawn_file_actions_destroy(&fa);
+    close(fds[1]);
+    if (rc != 0) {
+        close(fds[0]);
+        out = std::string("cannot start ") + argv[0] + ": " + std::strerror(rc);
+        return -1;
+    }
+    char buf[65536];
+    for (;;) {
+        const ssize_t n = read(fds[0], buf, sizeof buf);
+        if (n > 0) out.append(buf, static_cast<std::size_t>(n));
+        else if (n == 0 || errno != EINTR) break;
+    }
+    close(fds[0]);
+    int st = 0;
+    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
+    }
+    return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
+}
+
+// Parses cyclictest -h output (one thread). False if the summary lines are missing.
+bool parse_cyclictest(const std::string& text, std::vector<std::uint64_t>& bins, std::uint64_t& overflow, double& mn,
+                      double& avg, double& mx) {
+    bins.assign(fw::kTimingBins, 0);
+    bool have_min = false, have_avg = false, have_max = false, have_ovf = false;
+    std::istringstream in(text);
+    for (std::string line; std::getline(in, line);) {
+        if (line.empty()) continue;
+        if (line[0] >= '0' && line[0] <= '9') {
+            unsigned long long b = 0, c = 0;
+            if (std::sscanf(line.c_str(), "%llu %llu", &b, &c) == 2 && b < bins.size()) bins[b] += c;
+            continue;
+        }
+        unsigned long long v = 0;
+        if (std::sscanf(line.c_str(), "# Min Latencies: %llu", &v) == 1) mn = static_cast<double>(v), have_min = true;
+        else if (std::sscanf(line.c_str(), "# Avg Latencies: %llu", &v) == 1) avg = static_cast<double>(v), have_avg = true;
+        else if (std::sscanf(line.c_str(), "# Max Latencies: %llu", &v) == 1) mx = static_cast<double>(v), have_max = true;
+        else if (std::sscanf(line.c_str(), "# Histogram Overflows: %llu", &v) == 1) overflow = v, have_ovf = true;
+    }
+    return have_min && have_avg && have_max && have_ovf;
+}
+
+// ---- jitter ----
+struct JitterOptions {
+    std::vector<double> rates{1000.0, 2000.0, 5000.0};
+    double seconds = 30.0;
+    int slices = 0;
+    int priority = 80;
+    int cpu = -1;
+    std::string config;
+    std::string cyclictest = "/usr/bin/cyclictest";
+    std::string out = "out/bench";
+};
+
+JitterOptions parse_jitter(const std::vector<std::string>& args, const std::string& config_dir) {
+    JitterOptions o;
+    o.config = config_dir + "/paper.yaml";
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + ": missing value");
+            return args[++i];
+        };
+        if (a == "--rate") {
+            o.rates.clear();
+            std::stringstream ss(value());
+            for (std::string r; std::getline(ss, r, ',');) {
+                const double hz = number_arg("--rate", r, 1.0, 10000.0);
+                const double us = 1e6 / hz;
+                if (std::fabs(us - std::round(us)) > 1e-9)
+                    throw UsageError("--rate " + r + ": the period 1e6/rate must be a whole number of microseconds (cyclictest -i)");
+                o.rates.push_back(hz);
+            }
+            if (o.rates.empty()) throw UsageError("--rate: at least one rate");
+        } else if (a == "--seconds") o.seconds = number_arg(a, value(), 0.1, 86400.0);
+        else if (a == "--slices") o.slices = static_cast<int>(number_arg(a, value(), 1, 1000));
+        else if (a == "--priority") o.priority = static_cast<int>(number_arg(a, value(), 0, 99));
+        else if (a == "--cpu") o.cpu = static_cast<int>(number_arg(a, value(), 0, 1023));
+        else if (a == "--config") o.config = value();
+        else if (a == "--cyclictest") o.cyclictest = value();
+        else if (a == "--out") o.out = value();
+        else throw UsageError("unknown option '" + a + "' for bench jitter");
+    }
+    return o;
+}
+
+// A configuration file that takes `base` and sets what the benchmark needs.
+std::string write_bench_config(const std::string& dir, const std::string& base, const std::string& overrides) {
+    std::filesystem::create_directories(dir);
+    const std::string p = (std::filesystem::path(dir) / "bench-config.yaml").string();
+    std::ofstream f(p);
+    f << "# written by ddmr bench\nbase: " << std::filesystem::absolute(base).string() << "\n" << overrides;
+    if (!f) throw std::runtime_error(p + ": cannot write");
+    return p;
+}
+
+RunHooks bench_hooks() {
+    RunHooks h;
+    h.stop = &g_bench_stop;
+#ifdef DDMR_WITH_ALLOC_COUNTER
+    h.allocations_this_thread = &ddmr::test::allocations_this_thread;
+#endif
+    return h;
+}
+
+int run_jitter(const JitterOptions& o) {
+    std::filesystem::create_directories(o.out);
+    if (access(o.cyclictest.c_str(), X_OK) != 0) {
+        std::fprintf(stderr, "ddmr bench jitter: %s: not found or not executable (Debian package rt-tests; or --cyclictest PATH)\n",
+                     o.cyclictest.c_str());
+        return 1;
+    }
+    std::ostringstream report;
+    auto say = [&](const std::string& s) {
+        std::fputs(s.c_str(), stdout);
+        std::fflush(stdout);
+        report << s;
+    };
+    say("ddmr bench jitter: the loop (real-time clock, simulated robot in-process, " + o.config + ") vs cyclictest\n");
+    say(machine_description() + "\n");
+    bool warned = false;
+    std::string summary_rows;
+    for (double rate : o.rates) {
+        const auto period_us = static_cast<long>(std::llround(1e6 / rate));
+        const int slices = o.slices > 0 ? o.slices : std::max(1, std::min(10, static_cast<int>(o.seconds / 3.0)));
+        const auto loops = static_cast<long>(std::llround(o.seconds * rate / slices));
+        if (loops < 1) throw UsageError("--seconds: too short for " + std::to_string(slices) + " slices");
+        std::ostringstream ov;
+        ov << "loop: {rate_hz: " << rate << ", duration_s: " << fmt("%.9g", static_cast<double>(loops) / rate)
+           << ", realtime: true}\nbackend: sim\noutput: {telemetry: false, dir: " << o.out << "}\n"
+           << "realtime: {sched_fifo_priority: " << o.priority << ", mlockall: true, prefault_stack_kb: 256, cpu_affinity: ["
+           << (o.cpu >= 0 ? std::to_string(o.cpu) : "") << "], required: false}\n"
+           << "supervisor: {overrun_budget: -1}\n";
+        AppConfig cfg = load_app_config(write_bench_config(o.out, o.config, ov.str()));
+        validate_backend_config(cfg);
+
+        auto loop_wake = std::make_unique<fw::TimingHistogram>();
+        auto loop_compute = std::make_unique<fw::TimingHistogram>();
+        auto loop_io = std::make_unique<fw::TimingHistogram>();
+        CyclictestRun ct;
+        std::uint64_t overruns = 0, cycles = 0, allocs = 0;
+        bool fifo_ok = o.priority > 0, mlock_ok = true, counted = false;
+        std::string faults;
+        say("\n" + fmt("%.0f", rate) + " Hz (period " + std::to_string(period_us) + " us): " + std::to_string(slices) +
+            " x (loop " + std::to_string(loops) + " cycles, then cyclictest " + std::to_string(loops) + " cycles), " +
+            (o.priority > 0 ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("SCHED_OTHER")) +
+            (o.cpu >= 0 ? ", CPU " + std::to_string(o.cpu) : std::string(", any CPU")) + ", mlockall\n");
+        for (int s = 0; s < slices && !g_bench_stop.load(); ++s) {
+            RunHooks hooks = bench_hooks();
+            if (!warned) hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr bench: real-time: %s\n", w.c_str()); };
+            const RunResult r = run(cfg, hooks);
+            if (!warned) {
+                say(r.realtime.format("  "));
+                warned = true;
+            }
+            for (const RtSettingReport& rs : r.realtime.settings) {
+                if (rs.name == "sched_fifo_priority" && rs.status == RtStatus::refused) fifo_ok = false;
+                if (rs.name == "mlockall" && rs.status == RtStatus::refused) mlock_ok = false;
+            }
+            if (r.timing) {
+                loop_wake->merge(r.timing->wake_latency);
+                loop_compute->merge(r.timing->compute);
+                loop_io->merge(r.timing->io);
+            }
+            overruns += r.exec.overruns;
+            cycles += r.exec.cycles;
+            allocs += r.cycle_allocations;
+            counted = r.allocations_counted;
+            if (r.fault != fw::FaultReason::none && r.state != fw::SupervisorState::safe)
+                faults += std::string(" slice ") + std::to_string(s) + ": " + fw::to_string(r.fault);
+            if (g_bench_stop.load()) break;
+
+            // cyclictest, same period / priority / cycles / memory locking / CPU, system as is.
+            std::vector<std::string> argv{o.cyclictest, "-q", "-t1", "-i", std::to_string(period_us), "-l", std::to_string(loops),
+                                          "-h", std::to_string(fw::kTimingBins), "--default-system"};
+            if (fifo_ok) argv.insert(argv.end(), {"-p", std::to_string(o.priority), "--policy=fifo"});
+            else argv.insert(argv.end(), {"-p", "0", "--policy=other"});
+            if (mlock_ok) argv.emplace_back("-m");
+            if (o.cpu >= 0) argv.insert(argv.end(), {"-a", std::to_string(o.cpu)});
+            std::string out;
+            const int rc = run_capture(argv, out);
+            std::vector<std::uint64_t> bins;
+            std::uint64_t ovf = 0;
+            double mn = 0, avg = 0, mx = 0;
+            if (rc != 0 || !parse_cyclictest(out, bins, ovf, mn, avg, mx)) {
+                std::string cmd;
+                for (const std::string& a : argv) cmd += a + " ";
+                std::fprintf(stderr, "ddmr bench jitter: cyclictest failed (exit %d): %s\n%s\n", rc, cmd.c_str(),
+                             out.substr(0, 2000).c_str());
+                return 1;
+            }
+            ct.merge_slice(bins, ovf, mn, avg, mx);
+        }
+        const Stats ls = stats_of(*loop_wake), cs = ct.stats();
+        std::ostringstream t;
+        t << "  wake-up latency [us]    min     mean      p50      p99    p99.9      max\n";
+        t << stats_row("loop", ls) << stats_row("cyclictest", cs);
+        t << "  " << "loop/cyclictest   " << ratio(ls.min_us, cs.min_us) << " " << ratio(ls.mean_us, cs.mean_us) << " "
+          << ratio(ls.p50, cs.p50) << " " << ratio(ls.p99, cs.p99) << " " << ratio(ls.p999, cs.p999) << " "
+          << ratio(ls.max_us, cs.max_us) << "\n";
+        t << "  loop compute time       " << format_timing_stats(*loop_compute) << "\n";
+        t << "  loop I/O time           " << format_timing_stats(*loop_io) << "\n";
+        t << "  loop: " << cycles << " cycles, " << overruns << " overruns (wake-ups >= 1 period late)";
+        if (counted) t << ", " << allocs << " heap allocations in the loop";
+        if (!faults.empty()) t << "; ended early:" << faults;
+        t << "\n";
+        say(t.str());
+        summary_rows += fmt("  %6.0f Hz ", rate) + fmt("%8.1f", ls.mean_us) + fmt("%8.1f", cs.mean_us) + ratio(ls.mean_us, cs.mean_us) +
+                        fmt("%8.0f", ls.p99) + fmt("%8.0f", cs.p99) + ratio(ls.p99, cs.p99) + fmt("%8.0f", ls.max_us) +
+                        fmt("%8.0f", cs.max_us) + ratio(ls.max_us, cs.max_us) + "\n";
+
+        // Both histograms, for plots: bin [us], loop count, cyclictest count.
+        const std::string csv = (std::filesystem::path(o.out) / ("jitter-" + fmt("%.0f", rate) + ".csv")).string();
+        std::ofstream f(csv);
+        f << "latency_us,loop,cyclictest\n";
+        std::size_t last = 0;
+        for (std::size_t i = 0; i < fw::kTimingBins; ++i)
+            if (loop_wake->bin(i) || ct.bins[i]) last = i;
+        for (std::size_t i = 0; i <= last; ++i) f << i << "," << loop_wake->bin(i) << "," << ct.bins[i] << "\n";
+        f << "overflow," << loop_wake->overflow() << "," << ct.overflow << "\n";
+        if (g_bench_stop.load()) break;
+    }
+    say("\nsummary (us; ratio = loop / cyclictest)\n"
+        "              mean: loop    cyct   ratio   p99: loop  cyct   ratio   max: loop  cyct   ratio\n" +
+        summary_rows);
+    std::ofstream(std::filesystem::path(o.out) / "jitter.txt") << report.str();
+    return 0;
+}
+
+// ---- CAN cycle ----
+struct CanOptions {
+    std::string config;
+    double seconds = 10.0;
+    int priority = -1;
+    bool sim_node = true;
+    std::string out = "out/bench";
+};
+
+CanOptions parse_can(const std::vector<std::string>& args) {
+    CanOptions o;
+    for (std::size_t i = 0; i < args.size(); ++i) {
+        const std::string& a = args[i];
+        auto value = [&]() -> std::string {
+            if (i + 1 >= args.size()) throw UsageError(a + ": missing value");
+            return args[++i];
+        };
+        if (a == "--config") o.config = value();
+        else if (a == "--seconds") o.seconds = number_arg(a, value(), 0.01, 86400.0);
+        else if (a == "--priority") o.priority = static_cast<int>(number_arg(a, value(), 0, 99));
+        else if (a == "--no-sim-node") o.sim_node = false;
+        else if (a == "--out") o.out = value();
+        else throw UsageError("unknown option '" + a + "' for bench can");
+    }
+    if (o.config.empty()) throw UsageError("bench can: --config FILE is required (a configuration with backend: can)");
+    return o;
+}
+
+std::string self_exe() {
+    std::error_code ec;
+    const auto p = std::filesystem::read_symlink("/proc/self/exe", ec);
+    return ec ? std::string("ddmr") : p.string();
+}
+
+// A child sim-node, stopped (SIGTERM, then SIGKILL) when this object goes.
+class SimNodeProcess {
+public:
+    SimNodeProcess(const std::string& config, double seconds, const std::string& out) {
+        int fds[2];
+        if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
+        posix_spawn_file_actions_t fa;
+        posix_spawn_file_actions_init(&fa);
+        posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
+        posix_spawn_file_actions_addclose(&fa, fds[0]);
+        const std::string exe = self_exe();
+        std::vector<std::string> argv{exe, "sim-node", "--config", config, "--duration", fmt("%.3f", seconds), "--out", out};
+        std::vector<char*> av;
+        for (const std::string& a : argv) av.push_back(const_cast<char*>(a.c_str()));
+        av.push_back(nullptr);
+        const int rc = posix_spawn(&pid_, exe.c_str(), &fa, nullptr, av.data(), environ);
+        posix_spawn_file_actions_destroy(&fa);
+        close(fds[1]);
+        if (rc != 0) {
+            close(fds[0]);
+            throw std::runtime_error("cannot start sim-node: " + std::string(std::strerror(rc)));
+        }
+        fd_ = fds[0];
+        // Wait for its "ready" line (10 s).
+        std::string got;
+        const std::int64_t t_end = mono_ns() + 10'000'000'000LL;
+        while (got.find("ready") == std::string::npos) {
+            const std::int64_t left = t_end - mono_ns();
+            if (left <= 0) throw std::runtime_error("sim-node did not get ready within 10 s: " + got);
+            pollfd p{fd_, POLLIN, 0};
+            if (poll(&p, 1, static_cast<int>(left / 1'000'000) + 1) <= 0) continue;
+            char buf[512];
+            const ssize_t n = read(fd_, buf, sizeof buf);
+            if (n <= 0) throw std::runtime_error("sim-node ended before it was ready: " + got);
+            got.append(buf, static_cast<std::size_t>(n));
+        }
+        ready_line_ = got.substr(0, got.find('\n'));
+    }
+    ~SimNodeProcess() {
+        if (pid_ > 0) {
+            kill(pid_, SIGTERM);
+            for (int i = 0; i < 300; ++i) {
+                int st = 0;
+                if (waitpid(pid_, &st, WNOHANG) == pid_) {
+                    pid_ = 0;
+                    break;
+                }
+                timespec ts{0, 10'000'000};
+                nanosleep(&ts, nullptr);
+            }
+            if (pid_ > 0) {
+                kill(pid_, SIGKILL);
+                waitpid(pid_, nullptr, 0);
+            }
+        }
+        if (fd_ >= 0) close(fd_);
+    }
+    const std::string& ready_line() const { return ready_line_; }
+    static std::int64_t mono_ns() {
+        timespec ts{};
+        clock_gettime(CLOCK_MONOTONIC, &ts);
+        return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+    }
+
+private:
+    pid_t pid_ = 0;
+    int fd_ = -1;
+    std::string ready_line_;
+};
+
+int run_can(const CanOptions& o) {
+    AppConfig cfg = load_app_config(o.config);
+    if (cfg.backend != "can") throw ConfigError(o.config + ": backend is '" + cfg.backend + "', bench can needs backend: can");
+    validate_backend_config(cfg);
+    if (o.priority >= 0) cfg.rt.sched_fifo_priority = o.priority;
+    std::filesystem::create_directories(o.out);
+    std::ostringstream report;
+    auto say = [&](const std::string& s) {
+        std::fputs(s.c_str(), stdout);
+        std::fflush(stdout);
+        report << s;
+    };
+    const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
+    const auto n = static_cast<std::uint64_t>(std::llround(o.seconds * cfg.rate_hz));
+    say("ddmr bench can: " + o.config + ", " + fmt("%.0f", cfg.rate_hz) + " Hz, " + std::to_string(n) + " cycles\n");
+    say(machine_description() + "\n");
+    const char* path = std::getenv("CAN_RUN_PATH");
+    if (path != nullptr) say(std::string("CAN stack: tests/hil/can-run, path ") + path + "\n");
+
+    std::unique_ptr<SimNodeProcess> node;
+    if (o.sim_node) {
+        node = std::make_unique<SimNodeProcess>(o.config, o.seconds + 15.0, (std::filesystem::path(o.out) / "sim-node").string());
+        say(node->ready_line() + "\n");
+    }
+    RunHooks hooks;
+    install_backends(hooks);
+    std::unique_ptr<hal::WheelDrives> drives = hooks.make_can_backend(cfg);
+    const hal::StartResult sr = drives->start();
+    if (!sr.ok) {
+        std::fprintf(stderr, "ddmr bench can: backend start-up failed: %s\n", sr.message);
+        return 1;
+    }
+    say(std::string("drives started: ") + sr.message + "\n");
+
+    // Per cycle: drain what is there, send the torque frames (0 Nm: the wheels stay put), then
+    // poll read() every 20 us until both wheels have a sample received after the send (receive
+    // timestamp = read time − age), or 5 periods pass (a timeout, counted).
+    auto by_stamp = std::make_unique<fw::TimingHistogram>();
+    auto by_poll = std::make_unique<fw::TimingHistogram>();
+    std::uint64_t timeouts = 0, rx_before = 0;
+    std::vector<double> csv_rows;
+    csv_rows.reserve(n);
+    MonotonicClock clock;
+    auto measure = [&] {
+        hal::DriveFeedback fb{};
+        hal::TorqueCommand cmd{};
+        std::int64_t deadline = clock.now_ns();
+        for (std::uint64_t k = 0; k < n && !g_bench_stop.load(); ++k) {
+            std::int64_t now = clock.wait_until(deadline);
+            drives->read(now, fb);
+            std::uint32_t seq[2] = {fb.wheel[0].sequence, fb.wheel[1].sequence};
+            const std::int64_t t_send = clock.now_ns();
+            drives->write(t_send, cmd);
+            std::int64_t got_stamp[2] = {-1, -1}, got_poll[2] = {-1, -1};
+            for (;;) {
+                now = clock.now_ns();
+                drives->read(now, fb);
+                for (int w = 0; w < 2; ++w) {
+                    if (got_stamp[w] >= 0 || fb.wheel[w].sequence == seq[w]) continue;
+                    const std::int64_t stamp = now - fb.wheel[w].age_ns;
+                    if (stamp < t_send) {  // arrived between the drain and the send: not an answer
+                        seq[w] = fb.wheel[w].sequence;
+                        ++rx_before;
+                        continue;
+                    }
+                    got_stamp[w] = stamp - t_send;
+                    got_poll[w] = now - t_send;
+                }
+                if (got_stamp[0] >= 0 && got_stamp[1] >= 0) break;
+                if (now - t_send > 5 * period_ns) break;
+                timespec ts{0, 20'000};
+                clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
+            }
+            if (got_stamp[0] >= 0 && got_stamp[1] >= 0) {
+                const std::int64_t s = std::max(got_stamp[0], got_stamp[1]);
+                by_stamp->add(s);
+                by_poll->add(std::max(got_poll[0], got_poll[1]));
+                csv_rows.push_back(static_cast<double>(s) * 1e-3);
+            } else {
+                ++timeouts;
+            }
+            deadline += period_ns;
+            const std::int64_t after = clock.now_ns();
+            if (after > deadline) deadline += ((after - deadline) / period_ns + 1) * period_ns;  // re-phase
+        }
+    };
+    const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), measure);
+    drives->stop();
+    node.reset();
+    say(ct.report.format("  "));
+    if (!ct.ran) {
+        std::fprintf(stderr, "ddmr bench can: %s\n", ct.error.c_str());
+        return 1;
+    }
+    const Stats s = stats_of(*by_stamp), p = stats_of(*by_poll);
+    std::ostringstream t;
+    t << "  send -> both wheels' new feedback [us]   min     mean      p50      p99    p99.9      max\n";
+    t << stats_row("by receive stamp", s) << stats_row("as seen by read()", p);
+    t << "  " << timeouts << " cycles without both answers within 5 periods; " << rx_before
+      << " samples arrived between the drain and the send (not counted as answers)\n";
+    say(t.str());
+    std::ofstream f(std::filesystem::path(o.out) / "can.csv");
+    f << "latency_us\n";
+    for (double v : csv_rows) f << v << "\n";
+    std::ofstream(std::filesystem::path(o.out) / "can.txt") << report.str();
+    return 0;
+}
+
+}  // namespace
+
+int bench_main(const std::vector<std::string>& args, const std::string& config_dir) {
+    if (args.empty() || args[0] == "--help" || args[0] == "-h") {
+        std::fputs(bench_usage().c_str(), args.empty() ? stderr : stdout);
+        return args.empty() ? 2 : 0;
+    }
+    const std::vector<std::string> rest(args.begin() + 1, args.end());
+    std::signal(SIGINT, on_bench_signal);
+    std::signal(SIGTERM, on_bench_signal);
+    try {
+        if (args[0] == "micro") {
+#ifdef DDMR_BENCH_MICRO_EXE
+            std::vector<char*> av;
+            std::string exe = DDMR_BENCH_MICRO_EXE;
+            av.push_back(exe.data());
+            std::vector<std::string> copy = rest;
+            for (std::string& a : copy) av.push_back(a.data());
+            av.push_back(nullptr);
+            execv(exe.c_str(), av.data());
+            std::fprintf(stderr, "ddmr bench micro: cannot run %s: %s\n", exe.c_str(), std::strerror(errno));
+            return 1;
+#else
+            std::fprintf(stderr, "ddmr bench micro: built without the benchmarks (DDMR_BUILD_BENCH=OFF)\n");
+            return 1;
+#endif
+        }
+        if (args[0] == "jitter") return run_jitter(parse_jitter(rest, config_dir));
+        if (args[0] == "can") return run_can(parse_can(rest));
+        throw UsageError("unknown benchmark '" + args[0] + "' (micro, jitter or can)");
+    } catch (const UsageError& e) {
+        std::fprintf(stderr, "ddmr bench: %s\n(see 'ddmr bench --help')\n", e.what());
+        return 2;
+    } catch (const ConfigError& e) {
+        std::fprintf(stderr, "ddmr bench: %s\n", e.what());
+        return 2;
+    } catch (const std::exception& e) {
+        std::fprintf(stderr, "ddmr bench: %s\n", e.what());
+        return 1;
+    }
+}
+
+}  // namespace ddmr::tools
