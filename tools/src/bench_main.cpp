@@ -374,7 +374,7 @@ int run_jitter(const JitterOptions& o) {
             cycles += r.exec.cycles;
             allocs += r.cycle_allocations;
             counted = r.allocations_counted;
-            if (r.fault != fw::FaultReason::none && r.state != fw::SupervisorState::safe)
+            if (r.state == fw::SupervisorState::fault)
                 faults += std::string(" slice ") + std::to_string(s) + ": " + fw::to_string(r.fault);
             if (g_bench_stop.load()) break;
 

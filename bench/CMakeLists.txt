@@ -1,0 +1,21 @@
+# Benchmarks (docs/benchmarks.md). Google Benchmark from Debian's libbenchmark-dev.
+#   ddmr_bench_micro   the cycle's stages in ns per call, allocation counter asserting zero
+#                      (also `ddmr bench micro`)
+#   `ddmr bench jitter` and `ddmr bench can` live in the ddmr executable (tools/src/bench_main.cpp).
+add_executable(ddmr_bench_micro micro_bench.cpp)
+target_link_libraries(ddmr_bench_micro PRIVATE ddmr_app ddmr_odrive_protocol ddmr_cia402 ddmr_alloc_counter
+                      benchmark::benchmark)
+
+# `ddmr bench micro` runs this binary.
+target_compile_definitions(ddmr PRIVATE DDMR_BENCH_MICRO_EXE="$<TARGET_FILE:ddmr_bench_micro>")
+add_dependencies(ddmr ddmr_bench_micro)
+
+# Benchmarks are not timed tests: these entries only prove that each one builds and runs (one
+# short run each); no figure is ever checked. RUN_SERIAL: nothing else loads the cores meanwhile.
+if(DDMR_BUILD_TESTS)
+  add_test(NAME bench-micro-runs
+           COMMAND ddmr_bench_micro --benchmark_min_time=0.01)
+  add_test(NAME bench-jitter-runs
+           COMMAND ddmr bench jitter --seconds 1 --out ${CMAKE_BINARY_DIR}/bench-smoke)
+  set_tests_properties(bench-micro-runs bench-jitter-runs PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 120)
+endif()

@@ -1,0 +1,59 @@
+// The cycle's contract with timing enabled: zero heap allocations per cycle, with the executive
+// filling CycleTiming and the cycle timing its I/O, on the lock-step clock and on the real
+// monotonic clock (a short run whose timing figures are not checked).
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "alloc_counter.hpp"
+#include "ddmr/firmware/cycle.hpp"
+#include "ddmr/firmware/executive.hpp"
+#include "ddmr/sim/sim_drives.hpp"
+#include "ddmr/tools/io.hpp"
+
+using namespace ddmr;
+
+namespace {
+void expect_no_allocation(hal::Clock& clock, std::int64_t period_ns, std::uint64_t cycles) {
+    const fw::Model model(fw::RobotParams::paper());
+    const fw::CircleTrajectory traj(0, 0, 5, 1, 0);
+    const fw::KinematicController kin(fw::KinematicLaw::kanayama, {});
+    fw::DynamicController dyn(fw::DynamicLaw::twotsm, model, {}, static_cast<double>(period_ns) * 1e-9);
+    sim::PlantConfig pc;
+    pc.initial_pose = {4.5, -0.5, 1.0};
+    sim::SimRobot robot(pc, {});
+    sim::SimWheelDrives drives(robot);
+    auto ring = std::make_unique<fw::TelemetryRing>();
+    auto timing = std::make_unique<fw::CycleTiming>();
+    fw::CycleConfig cc;
+    cc.dt_s = static_cast<double>(period_ns) * 1e-9;
+    cc.initial_pose = pc.initial_pose;
+    fw::Cycle cycle(cc, model, drives, traj, kin, dyn, ring.get(), &clock);
+    ASSERT_TRUE(drives.start().ok);
+    ASSERT_TRUE(cycle.begin(clock.now_ns()));
+    fw::ExecutiveConfig ec;
+    ec.period_ns = period_ns;
+    ec.max_cycles = cycles;
+    ec.overrun_budget = 1'000'000;  // the budget check runs, never trips here
+    ec.timing = timing.get();
+
+    const std::uint64_t before = test::allocations_this_thread();
+    const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, ec);
+    const std::uint64_t after = test::allocations_this_thread();
+    EXPECT_EQ(st.cycles, cycles);
+    EXPECT_EQ(timing->wake_latency.count(), cycles);
+    EXPECT_EQ(after - before, 0u) << "heap allocations during " << cycles << " timed cycles";
+}
+}  // namespace
+
+TEST(ZeroAllocationWithTiming, LockStepClock) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    sim::LockStepClock clock;
+    expect_no_allocation(clock, 1'000'000, 5000);
+}
+
+TEST(ZeroAllocationWithTiming, RealMonotonicClock) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    tools::MonotonicClock clock;
+    expect_no_allocation(clock, 100'000, 500);  // 50 ms of real time at 10 kHz (overruns allowed)
+}

@@ -1,0 +1,290 @@
+// Real-time settings (tools/realtime.hpp): applied and reported, a refusal said once and the
+// run goes on, `required: true` turns a refusal into a start-up error; through a fake RtSystem
+// that refuses exactly what the test says (no privileges, nothing changes on the machine).
+// Plus the `realtime:` / `supervisor.overrun_budget` configuration keys.
+#include <gtest/gtest.h>
+
+#include <cerrno>
+#include <thread>
+
+#include <yaml-cpp/yaml.h>
+
+#include "alloc_counter.hpp"
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/realtime.hpp"
+#include "ddmr/tools/runner.hpp"
+#include "ddmr/tools/yaml_reader.hpp"
+
+using namespace ddmr;
+using namespace ddmr::tools;
+
+namespace {
+
+class FakeRtSystem final : public RtSystem {
+public:
+    int fifo_rc = 0, affinity_rc = 0, mlock_rc = 0;
+    int fifo_calls = 0, other_calls = 0, affinity_calls = 0, lock_calls = 0, unlock_calls = 0;
+    int fifo_priority = -1;
+    std::vector<int> cpus;
+    std::thread::id fifo_thread{};
+
+    int set_fifo_priority(int p) override {
+        ++fifo_calls;
+        fifo_priority = p;
+        fifo_thread = std::this_thread::get_id();
+        return fifo_rc;
+    }
+    int set_other_policy() override {
+        ++other_calls;
+        return 0;
+    }
+    int set_affinity(const std::vector<int>& c) override {
+        ++affinity_calls;
+        cpus = c;
+        return affinity_rc;
+    }
+    int lock_memory() override {
+        ++lock_calls;
+        return mlock_rc;
+    }
+    int unlock_memory() override {
+        ++unlock_calls;
+        return 0;
+    }
+    int max_fifo_priority() override { return 99; }
+    long rtprio_limit() override { return 0; }
+    long memlock_limit_kb() override { return 8192; }
+    std::string online_cpus() override { return "0-1"; }
+    bool preempt_rt() override { return false; }
+    std::string kernel_release() override { return "6.1.0-test"; }
+};
+
+RealtimeConfig all_settings() {
+    RealtimeConfig c;
+    c.sched_fifo_priority = 80;
+    c.cpu_affinity = {1};
+    c.mlockall = true;
+    c.prefault_stack_kb = 256;
+    return c;
+}
+
+const RtSettingReport& setting(const RealtimeReport& r, const std::string& name) {
+    for (const RtSettingReport& s : r.settings)
+        if (s.name == name) return s;
+    static RtSettingReport none;
+    ADD_FAILURE() << "no report for " << name;
+    return none;
+}
+
+AppConfig short_realtime_run() {
+    AppConfig c;
+    c.realtime = true;
+    c.duration_s = 0.02;  // 20 cycles at 1 kHz of real time
+    c.telemetry = false;
+    c.rt = all_settings();
+    return c;
+}
+
+}  // namespace
+
+TEST(RealtimeSettings, AllGrantedAreAppliedOnTheCycleThreadAndReported) {
+    FakeRtSystem sys;
+    std::thread::id body_thread{};
+    int reports = 0;
+    const CycleThreadResult r = run_on_cycle_thread(
+        all_settings(), sys, [&] { body_thread = std::this_thread::get_id(); }, [&](const RealtimeReport&) { ++reports; });
+    ASSERT_TRUE(r.ran) << r.error;
+    EXPECT_EQ(reports, 1);
+    EXPECT_NE(body_thread, std::this_thread::get_id()) << "the loop must run on its own thread";
+    EXPECT_EQ(sys.fifo_thread, body_thread) << "SCHED_FIFO is for the cycle thread only";
+    EXPECT_EQ(sys.fifo_priority, 80);
+    EXPECT_EQ(sys.cpus, std::vector<int>{1});
+    EXPECT_EQ(sys.lock_calls, 1);
+    EXPECT_EQ(sys.unlock_calls, 1);  // undone after the loop
+    EXPECT_EQ(sys.other_calls, 1);   // back to SCHED_OTHER before the thread ends
+    EXPECT_FALSE(r.report.any_refused());
+    for (const char* n : {"sched_fifo_priority", "cpu_affinity", "mlockall", "prefault_stack_kb"})
+        EXPECT_EQ(setting(r.report, n).status, RtStatus::applied) << n;
+    const std::string text = r.report.format();
+    EXPECT_NE(text.find("SCHED_FIFO 80"), std::string::npos) << text;
+    EXPECT_NE(text.find("256 KiB"), std::string::npos) << text;
+    EXPECT_NE(text.find("not PREEMPT_RT"), std::string::npos) << text;
+}
+
+TEST(RealtimeSettings, NothingRequestedTouchesNothing) {
+    FakeRtSystem sys;
+    bool ran = false;
+    const CycleThreadResult r = run_on_cycle_thread({}, sys, [&] { ran = true; });
+    EXPECT_TRUE(ran);
+    EXPECT_EQ(sys.fifo_calls + sys.affinity_calls + sys.lock_calls + sys.unlock_calls + sys.other_calls, 0);
+    for (const RtSettingReport& s : r.report.settings) EXPECT_EQ(s.status, RtStatus::not_requested) << s.name;
+}
+
+TEST(RealtimeSettings, RefusedSchedFifoIsSaidWithTheReasonAndTheRunGoesOn) {
+    FakeRtSystem sys;
+    sys.fifo_rc = EPERM;  // no CAP_SYS_NICE, RLIMIT_RTPRIO 0
+    bool ran = false;
+    int reports = 0;
+    std::string said;
+    const CycleThreadResult r = run_on_cycle_thread(all_settings(), sys, [&] { ran = true; }, [&](const RealtimeReport& rep) {
+        ++reports;
+        said = rep.refusals();
+    });
+    EXPECT_TRUE(ran);
+    EXPECT_TRUE(r.ran);
+    EXPECT_EQ(reports, 1);
+    const RtSettingReport& f = setting(r.report, "sched_fifo_priority");
+    EXPECT_EQ(f.status, RtStatus::refused);
+    EXPECT_NE(f.detail.find("EPERM"), std::string::npos) << f.detail;
+    EXPECT_NE(f.detail.find("CAP_SYS_NICE"), std::string::npos) << f.detail;
+    EXPECT_NE(f.detail.find("SCHED_OTHER"), std::string::npos) << f.detail;
+    EXPECT_NE(said.find("sched_fifo_priority"), std::string::npos) << said;
+    EXPECT_EQ(sys.other_calls, 0) << "nothing to restore when SCHED_FIFO was refused";
+    // The others still applied.
+    EXPECT_EQ(setting(r.report, "mlockall").status, RtStatus::applied);
+    EXPECT_EQ(setting(r.report, "cpu_affinity").status, RtStatus::applied);
+}
+
+TEST(RealtimeSettings, RefusedMlockallAndAffinityNameTheirLimits) {
+    FakeRtSystem sys;
+    sys.mlock_rc = ENOMEM;
+    sys.affinity_rc = EINVAL;
+    const CycleThreadResult r = run_on_cycle_thread(all_settings(), sys, [] {});
+    EXPECT_TRUE(r.ran);
+    const RtSettingReport& m = setting(r.report, "mlockall");
+    EXPECT_EQ(m.status, RtStatus::refused);
+    EXPECT_NE(m.detail.find("RLIMIT_MEMLOCK"), std::string::npos) << m.detail;
+    EXPECT_NE(m.detail.find("8192 KiB"), std::string::npos) << m.detail;
+    EXPECT_EQ(sys.unlock_calls, 0);
+    const RtSettingReport& a = setting(r.report, "cpu_affinity");
+    EXPECT_EQ(a.status, RtStatus::refused);
+    EXPECT_NE(a.detail.find("online CPUs are 0-1"), std::string::npos) << a.detail;
+}
+
+TEST(RealtimeSettings, RequiredTurnsARefusalIntoAnErrorAndNoCycleRuns) {
+    FakeRtSystem sys;
+    sys.fifo_rc = EPERM;
+    RealtimeConfig c = all_settings();
+    c.required = true;
+    bool ran = false;
+    const CycleThreadResult r = run_on_cycle_thread(c, sys, [&] { ran = true; });
+    EXPECT_FALSE(ran);
+    EXPECT_FALSE(r.ran);
+    EXPECT_NE(r.error.find("required"), std::string::npos) << r.error;
+    EXPECT_NE(r.error.find("sched_fifo_priority"), std::string::npos) << r.error;
+    EXPECT_EQ(sys.unlock_calls, 1) << "the memory lock is undone on the error path too";
+}
+
+TEST(RealtimeSettings, PrefaultTouchesTheStackWithoutAllocating) {
+    ASSERT_TRUE(test::alloc_counter_active());
+    RealtimeConfig c;
+    c.prefault_stack_kb = 4096;  // 4 MiB: the cycle thread's stack is made big enough
+    FakeRtSystem sys;
+    const CycleThreadResult r = run_on_cycle_thread(c, sys, [] {
+        const std::uint64_t a0 = test::allocations_this_thread();
+        prefault_stack(64 * 1024);
+        EXPECT_EQ(test::allocations_this_thread() - a0, 0u);
+    });
+    EXPECT_TRUE(r.ran);
+    EXPECT_EQ(setting(r.report, "prefault_stack_kb").status, RtStatus::applied);
+}
+
+// Through `ddmr run`'s runner: real-time loop (20 cycles) with the refusal injected.
+TEST(RealtimeRun, RefusalIsWarnedOnceInTheSummaryAndTheRunCompletes) {
+    FakeRtSystem sys;
+    sys.fifo_rc = EPERM;
+    RunHooks hooks;
+    hooks.rt_system = &sys;
+    hooks.allocations_this_thread = &test::allocations_this_thread;
+    std::vector<std::string> warnings;
+    hooks.warn = [&](const std::string& w) { warnings.push_back(w); };
+    const AppConfig cfg = short_realtime_run();
+    const RunResult res = run(cfg, hooks);
+    ASSERT_EQ(warnings.size(), 1u);
+    EXPECT_NE(warnings[0].find("sched_fifo_priority"), std::string::npos) << warnings[0];
+    EXPECT_GT(res.exec.cycles, 0u);
+    EXPECT_EQ(res.cycle_allocations, 0u) << "timing enabled, on the cycle thread";
+    ASSERT_TRUE(res.timing);
+    EXPECT_EQ(res.timing->wake_latency.count(), res.exec.cycles);
+    EXPECT_EQ(res.timing->compute.count(), res.exec.cycles);
+    EXPECT_EQ(res.timing->io.count(), res.exec.cycles);
+    const std::string summary = format_summary(cfg, res);
+    EXPECT_NE(summary.find("sched_fifo_priority"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("NOT PERMITTED"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("wake-up latency"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("I/O time"), std::string::npos) << summary;
+    EXPECT_NE(summary.find("lateness                mean"), std::string::npos) << "the line hil-run parses";
+}
+
+TEST(RealtimeRun, RequiredRefusalIsAStartUpErrorBeforeAnyCycle) {
+    FakeRtSystem sys;
+    sys.mlock_rc = EPERM;
+    RunHooks hooks;
+    hooks.rt_system = &sys;
+    AppConfig cfg = short_realtime_run();
+    cfg.rt.required = true;
+    try {
+        (void)run(cfg, hooks);
+        FAIL() << "expected a start-up error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("mlockall"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(sys.fifo_calls, 1);  // applied on the thread, then the loop was refused
+}
+
+TEST(RealtimeRun, LockStepRunsDoNotApplyTheSettings) {
+    FakeRtSystem sys;
+    RunHooks hooks;
+    hooks.rt_system = &sys;
+    AppConfig cfg = short_realtime_run();
+    cfg.realtime = false;
+    const RunResult res = run(cfg, hooks);
+    EXPECT_EQ(sys.fifo_calls + sys.lock_calls + sys.affinity_calls, 0);
+    EXPECT_FALSE(res.timing);
+    EXPECT_NE(format_summary(cfg, res).find("not applied: lock-step run"), std::string::npos);
+}
+
+// ---- configuration ----
+namespace {
+AppConfig parse(const std::string& yaml) { return parse_app_config(YAML::Load(yaml), "test.yaml"); }
+std::string error_of(const std::string& yaml) {
+    try {
+        parse(yaml);
+    } catch (const ConfigError& e) {
+        return e.what();
+    }
+    return "";
+}
+}  // namespace
+
+TEST(RealtimeConfigKeys, DefaultsRequestNothingAndNoBudget) {
+    const AppConfig c = parse("{}");
+    EXPECT_FALSE(c.rt.any());
+    EXPECT_FALSE(c.rt.required);
+    EXPECT_EQ(c.overrun_budget, -1);
+}
+
+TEST(RealtimeConfigKeys, EveryKeyIsRead) {
+    const AppConfig c = parse(
+        "realtime: {sched_fifo_priority: 80, cpu_affinity: [1, 0], mlockall: true, prefault_stack_kb: 512, required: true}\n"
+        "supervisor: {overrun_budget: 5}\n");
+    EXPECT_EQ(c.rt.sched_fifo_priority, 80);
+    EXPECT_EQ(c.rt.cpu_affinity, (std::vector<int>{1, 0}));
+    EXPECT_TRUE(c.rt.mlockall);
+    EXPECT_EQ(c.rt.prefault_stack_kb, 512);
+    EXPECT_TRUE(c.rt.required);
+    EXPECT_EQ(c.overrun_budget, 5);
+    EXPECT_EQ(parse("realtime: {cpu_affinity: 1}").rt.cpu_affinity, std::vector<int>{1});
+    EXPECT_TRUE(parse("realtime: {cpu_affinity: []}").rt.cpu_affinity.empty());
+}
+
+TEST(RealtimeConfigKeys, BadValuesNameTheKeyAndTheRange) {
+    EXPECT_NE(error_of("realtime: {sched_fifo_priority: 100}").find("realtime.sched_fifo_priority"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {sched_fifo_priority: 100}").find("[0, 99]"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {cpu_affinity: [0, 1.5]}").find("realtime.cpu_affinity"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {cpu_affinity: [2000]}").find("realtime.cpu_affinity"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {cpu_affinity: {a: 1}}").find("realtime.cpu_affinity"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {prefault_stack_kb: -1}").find("realtime.prefault_stack_kb"), std::string::npos);
+    EXPECT_NE(error_of("realtime: {priority: 80}").find("realtime.priority"), std::string::npos);  // unknown key
+    EXPECT_NE(error_of("supervisor: {overrun_budget: -2}").find("supervisor.overrun_budget"), std::string::npos);
+}
