@@ -601,6 +601,14 @@ hal::LinkStatus Cia402WheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
         fb.torque_valid = ws.have_torque;
         if (ws.have_torque) fb.torque_nm = ws.torque_raw * nm_per_torque_unit_[w];
         fb.fault = ws.fault_causes != 0;
+        // The supervisor's diagnosis, most specific cause first (hal::DriveFault).
+        const std::uint32_t fc = ws.fault_causes;
+        fb.fault_kind = fc == 0                               ? hal::DriveFault::none
+                        : (fc & (kFaultEmcy | kFaultDriveFault)) ? hal::DriveFault::drive_error
+                        : (fc & kFaultHeartbeatTimeout)          ? hal::DriveFault::heartbeat_lost
+                        : (fc & kFaultFeedbackTimeout)           ? hal::DriveFault::feedback_lost
+                        : (fc & (kFaultNotEnabled | kFaultNmtState)) ? hal::DriveFault::state_lost
+                                                                 : hal::DriveFault::protocol;
         fb.status = ws.statusword;
         fb.error = ws.fault_causes != 0 ? (ws.fault_causes << 24) | (static_cast<std::uint32_t>(ws.emcy_register) << 16) |
                                               ws.emcy_code

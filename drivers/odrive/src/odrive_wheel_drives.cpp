@@ -159,6 +159,15 @@ hal::LinkStatus OdriveWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
             w.torque_nm = static_cast<double>(a.iq_measured_a) * c.torque_constant_nm_per_a * c.gear_ratio * c.direction;
         }
         w.fault = a.fault != Fault::none || a.axis_error != 0;
+        // The supervisor's diagnosis (hal::DriveFault).
+        switch (a.fault) {
+            case Fault::none: w.fault_kind = a.axis_error != 0 ? hal::DriveFault::drive_error : hal::DriveFault::none; break;
+            case Fault::axis_error: w.fault_kind = hal::DriveFault::drive_error; break;
+            case Fault::not_closed_loop: w.fault_kind = hal::DriveFault::state_lost; break;
+            case Fault::heartbeat_timeout: w.fault_kind = hal::DriveFault::heartbeat_lost; break;
+            case Fault::feedback_timeout: w.fault_kind = hal::DriveFault::feedback_lost; break;
+            case Fault::estop: w.fault_kind = hal::DriveFault::estop; break;
+        }
         w.status = a.axis_state;
         w.error = a.axis_error;
         w.sequence = a.sequence;
