@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <thread>
 
 #include <yaml-cpp/yaml.h>
@@ -287,4 +288,43 @@ TEST(RealtimeConfigKeys, BadValuesNameTheKeyAndTheRange) {
     EXPECT_NE(error_of("realtime: {prefault_stack_kb: -1}").find("realtime.prefault_stack_kb"), std::string::npos);
     EXPECT_NE(error_of("realtime: {priority: 80}").find("realtime.priority"), std::string::npos);  // unknown key
     EXPECT_NE(error_of("supervisor: {overrun_budget: -2}").find("supervisor.overrun_budget"), std::string::npos);
+}
+
+namespace {
+class RefusingDrives final : public hal::WheelDrives {
+public:
+    int* stops;
+    explicit RefusingDrives(int* s) : stops(s) {}
+    hal::StartResult start() override {
+        hal::StartResult r;
+        std::snprintf(r.message, sizeof r.message, "right drive: no heartbeat");
+        return r;
+    }
+    hal::LinkStatus read(std::int64_t, hal::DriveFeedback&) noexcept override { return {}; }
+    void write(std::int64_t, const hal::TorqueCommand&) noexcept override {}
+    void stop() noexcept override { ++*stops; }
+};
+}  // namespace
+
+// The drives are started on the cycle thread, right before the first cycle: a failure there is
+// still the start-up error it always was (exit code 1), and nothing is stopped that never started.
+TEST(RealtimeRun, BackendStartFailureOnTheCycleThreadIsAStartUpError) {
+    FakeRtSystem sys;
+    int stops = 0;
+    RunHooks hooks;
+    hooks.rt_system = &sys;
+    hooks.make_can_backend = [&](const AppConfig&) -> std::unique_ptr<hal::WheelDrives> {
+        return std::make_unique<RefusingDrives>(&stops);
+    };
+    AppConfig cfg = short_realtime_run();
+    cfg.backend = "can";
+    try {
+        (void)run(cfg, hooks);
+        FAIL() << "expected a start-up error";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("backend start-up failed: right drive: no heartbeat"), std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(sys.fifo_calls, 1) << "the cycle thread was set up before the drives started";
+    EXPECT_EQ(stops, 0);
 }

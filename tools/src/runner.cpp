@@ -65,24 +65,27 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic) : static_cast<hal::Clock&>(lockstep);
     fw::Cycle cycle(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, cfg.realtime ? &clock : nullptr);
 
-    cycle.arming();
-    const hal::StartResult sr = drives->start();
-    res.backend_message = sr.message;
-    if (!sr.ok) {
-        if (writer) writer->stop();
-        throw std::runtime_error(std::string("backend start-up failed: ") + sr.message);
-    }
     const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
     const auto n_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
-
     fw::ExecutiveConfig ec;
     ec.period_ns = period_ns;
     ec.max_cycles = n_cycles;
     ec.stop = hooks.stop;
     ec.overrun_budget = cfg.overrun_budget;
     std::shared_ptr<fw::CycleTiming> timing;
-    if (cfg.realtime) timing = std::make_shared<fw::CycleTiming>();  // 240 KB, before the first cycle
+    if (cfg.realtime) timing = std::make_shared<fw::CycleTiming>();  // 240 KB, before the drives start
     ec.timing = timing.get();
+
+    // Drive start-up, then the first cycle at once: a CAN backend queues the drives' frames from
+    // start() on, so nothing slow (allocation, thread set-up, page faults) may sit in between.
+    bool started = false;
+    auto start_drives = [&] {
+        cycle.arming();
+        const hal::StartResult sr = drives->start();
+        res.backend_message = sr.message;
+        if (!sr.ok) throw std::runtime_error(std::string("backend start-up failed: ") + sr.message);
+        started = true;
+    };
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
     auto loop = [&] {
         const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
@@ -95,18 +98,29 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     if (cfg.realtime) {
         // Real time: the loop on its own thread with the `realtime:` settings (realtime.hpp).
         RtSystem& sys = hooks.rt_system != nullptr ? *hooks.rt_system : linux_rt_system();
-        CycleThreadResult ct = run_on_cycle_thread(cfg.rt, sys, loop, [&](const RealtimeReport& rep) {
+        // The thread is set up first (settings, pre-faulted stack); it starts the drives itself.
+        const auto body = [&] {
+            start_drives();
+            loop();
+        };
+        CycleThreadResult ct = run_on_cycle_thread(cfg.rt, sys, body, [&](const RealtimeReport& rep) {
             if (rep.any_refused() && hooks.warn)
                 hooks.warn(std::string(cfg.rt.required ? "" : "running on without: ") + rep.refusals());
         });
         res.realtime = ct.report;
         if (!ct.ran) {
-            drives->stop();
+            if (started) drives->stop();
             if (writer) writer->stop();
             throw std::runtime_error(ct.error);
         }
         res.timing = timing;
     } else {
+        try {
+            start_drives();
+        } catch (...) {
+            if (writer) writer->stop();
+            throw;
+        }
         loop();  // lock-step: virtual time, as fast as possible, on the calling thread
     }
 
