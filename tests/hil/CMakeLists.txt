@@ -32,7 +32,12 @@ function(hil_test name timeout)
   file(MAKE_DIRECTORY ${_logs}/${name})
 endfunction()
 
-foreach(p odrive cia402)
+option(DDMR_HIL_RUNS "the HIL runs (firmware + sim-node over vcan) as ctest entries" ON)
+set(_hil_protocols odrive cia402)
+if(NOT DDMR_HIL_RUNS)
+  set(_hil_protocols)
+endif()
+foreach(p ${_hil_protocols})
   # (a)-(d): start-up sequence, tracking vs in-process, identifiers / torque rate / bus load,
   # odometry vs true state. One 20 s run (~35 s with boot and checks).
   hil_test(hil-${p} 150
