@@ -79,7 +79,11 @@ std::string bench_usage() {
            "        the torque frames to having new feedback from both wheels.\n"
            "  --config FILE         a CAN configuration (e.g. config/odrive-vcan.yaml, config/cia402-vcan.yaml)\n"
            "  --seconds S           measured cycles = S x loop.rate_hz (default 10)\n"
-           "  --priority P          SCHED_FIFO priority of the measuring thread (default: the realtime: section)\n"
+           "  --rate HZ             loop rate (default loop.rate_hz; ODrive: also the drives' encoder rate)\n"
+           "  --priority P          SCHED_FIFO priority of the measuring thread (default 70)\n"
+           "  --node-priority P     SCHED_FIFO priority of the sim-node (default 80)\n"
+           "  --node-rate HZ        the sim-node's tick rate (default 2 x the loop rate): a simulated drive\n"
+           "                        answers on its tick, so this bounds the answer time from below\n"
            "  --no-sim-node         do not start sim-node (drives already on the bus)\n"
            "  --out DIR             can.txt, can.csv and the sim-node's output (default out/bench)\n";
 }
@@ -439,7 +443,10 @@ int run_jitter(const JitterOptions& o) {
 struct CanOptions {
     std::string config;
     double seconds = 10.0;
-    int priority = -1;
+    double rate_hz = 0.0;    // 0 = loop.rate_hz of the configuration
+    int priority = 70;       // the measuring thread (as the firmware in docs/hil.md)
+    int node_priority = 80;  // the sim-node: drives have their own CPUs, a busy host must not starve them
+    double node_rate_hz = 0.0;  // the sim-node's tick rate (0: its default, 2 x the loop rate)
     bool sim_node = true;
     std::string out = "out/bench";
 };
@@ -455,6 +462,9 @@ CanOptions parse_can(const std::vector<std::string>& args) {
         if (a == "--config") o.config = value();
         else if (a == "--seconds") o.seconds = number_arg(a, value(), 0.01, 86400.0);
         else if (a == "--priority") o.priority = static_cast<int>(number_arg(a, value(), 0, 99));
+        else if (a == "--node-priority") o.node_priority = static_cast<int>(number_arg(a, value(), 0, 99));
+        else if (a == "--rate") o.rate_hz = number_arg(a, value(), 1.0, 10000.0);
+        else if (a == "--node-rate") o.node_rate_hz = number_arg(a, value(), 1.0, 50000.0);
         else if (a == "--no-sim-node") o.sim_node = false;
         else if (a == "--out") o.out = value();
         else throw UsageError("unknown option '" + a + "' for bench can");
@@ -472,7 +482,7 @@ std::string self_exe() {
 // A child sim-node, stopped (SIGTERM, then SIGKILL) when this object goes.
 class SimNodeProcess {
 public:
-    SimNodeProcess(const std::string& config, double seconds, const std::string& out) {
+    SimNodeProcess(const std::string& config, double seconds, const std::string& out, int priority, double rate_hz) {
         int fds[2];
         if (pipe(fds) != 0) throw std::runtime_error("pipe failed");
         posix_spawn_file_actions_t fa;
@@ -481,10 +491,29 @@ public:
         posix_spawn_file_actions_addclose(&fa, fds[0]);
         const std::string exe = self_exe();
         std::vector<std::string> argv{exe, "sim-node", "--config", config, "--duration", fmt("%.3f", seconds), "--out", out};
+        if (rate_hz > 0.0) argv.insert(argv.end(), {"--rate", fmt("%.9g", rate_hz)});
         std::vector<char*> av;
         for (const std::string& a : argv) av.push_back(const_cast<char*>(a.c_str()));
         av.push_back(nullptr);
-        const int rc = posix_spawn(&pid_, exe.c_str(), &fa, nullptr, av.data(), environ);
+        // SCHED_FIFO `priority` when permitted, else as a normal process.
+        posix_spawnattr_t at;
+        posix_spawnattr_init(&at);
+        if (priority > 0) {
+            sched_param sp{};
+            sp.sched_priority = priority;
+            posix_spawnattr_setschedpolicy(&at, SCHED_FIFO);
+            posix_spawnattr_setschedparam(&at, &sp);
+            posix_spawnattr_setflags(&at, POSIX_SPAWN_SETSCHEDULER);
+        }
+        int rc = posix_spawn(&pid_, exe.c_str(), &fa, &at, av.data(), environ);
+        if (rc == EPERM && priority > 0) {
+            posix_spawnattr_setflags(&at, 0);
+            rc = posix_spawn(&pid_, exe.c_str(), &fa, &at, av.data(), environ);
+            priority_ = 0;
+        } else {
+            priority_ = priority;
+        }
+        posix_spawnattr_destroy(&at);
         posix_spawn_file_actions_destroy(&fa);
         close(fds[1]);
         if (rc != 0) {
@@ -527,6 +556,7 @@ public:
         if (fd_ >= 0) close(fd_);
     }
     const std::string& ready_line() const { return ready_line_; }
+    int priority() const { return priority_; }
     static std::int64_t mono_ns() {
         timespec ts{};
         clock_gettime(CLOCK_MONOTONIC, &ts);
@@ -535,15 +565,32 @@ public:
 
 private:
     pid_t pid_ = 0;
+    int priority_ = 0;
     int fd_ = -1;
     std::string ready_line_;
 };
 
 int run_can(const CanOptions& o) {
-    AppConfig cfg = load_app_config(o.config);
-    if (cfg.backend != "can") throw ConfigError(o.config + ": backend is '" + cfg.backend + "', bench can needs backend: can");
+    std::string config = o.config;
+    {
+        const AppConfig given = load_app_config(o.config);
+        if (given.backend != "can")
+            throw ConfigError(o.config + ": backend is '" + given.backend + "', bench can needs backend: can");
+        // --rate: the loop's rate and, for ODrive, the drives' encoder rate (one estimate per cycle,
+        // as the shipped configurations have at 1 kHz); the sim-node gets the same file.
+        if (o.rate_hz > 0.0) {
+            std::ostringstream ov;
+            ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
+            if (given.can["protocol"] && given.can["protocol"].Scalar() == "odrive")
+                ov << "can: {odrive: {encoder_rate_hz: " << o.rate_hz << "}}\n";
+            config = write_bench_config(o.out, o.config, ov.str());
+        }
+    }
+    AppConfig cfg = load_app_config(config);
     validate_backend_config(cfg);
-    if (o.priority >= 0) cfg.rt.sched_fifo_priority = o.priority;
+    cfg.rt.sched_fifo_priority = o.priority;
+    cfg.rt.mlockall = true;
+    if (cfg.rt.prefault_stack_kb == 0) cfg.rt.prefault_stack_kb = 256;
     std::filesystem::create_directories(o.out);
     std::ostringstream report;
     auto say = [&](const std::string& s) {
@@ -553,28 +600,25 @@ int run_can(const CanOptions& o) {
     };
     const auto period_ns = static_cast<std::int64_t>(std::llround(1e9 / cfg.rate_hz));
     const auto n = static_cast<std::uint64_t>(std::llround(o.seconds * cfg.rate_hz));
-    say("ddmr bench can: " + o.config + ", " + fmt("%.0f", cfg.rate_hz) + " Hz, " + std::to_string(n) + " cycles\n");
+    say("ddmr bench can: " + o.config + (config != o.config ? " (as " + config + ")" : std::string()) + ", " +
+        fmt("%.0f", cfg.rate_hz) + " Hz, " + std::to_string(n) + " cycles\n");
     say(machine_description() + "\n");
     const char* path = std::getenv("CAN_RUN_PATH");
     if (path != nullptr) say(std::string("CAN stack: tests/hil/can-run, path ") + path + "\n");
 
     std::unique_ptr<SimNodeProcess> node;
     if (o.sim_node) {
-        node = std::make_unique<SimNodeProcess>(o.config, o.seconds + 15.0, (std::filesystem::path(o.out) / "sim-node").string());
-        say(node->ready_line() + "\n");
+        node = std::make_unique<SimNodeProcess>(config, o.seconds + 15.0, (std::filesystem::path(o.out) / "sim-node").string(),
+                                                o.node_priority, o.node_rate_hz);
+        say(node->ready_line() + (node->priority() > 0 ? " [SCHED_FIFO " + std::to_string(node->priority()) + "]"
+                                                       : std::string(" [SCHED_OTHER]")) + "\n");
     }
     RunHooks hooks;
     install_backends(hooks);
     std::unique_ptr<hal::WheelDrives> drives = hooks.make_can_backend(cfg);
-    const hal::StartResult sr = drives->start();
-    if (!sr.ok) {
-        std::fprintf(stderr, "ddmr bench can: backend start-up failed: %s\n", sr.message);
-        return 1;
-    }
-    say(std::string("drives started: ") + sr.message + "\n");
 
     // Per cycle: drain what is there, send the torque frames (0 Nm: the wheels stay put), then
-    // poll read() every 20 us until both wheels have a sample received after the send (receive
+    // poll read() until both wheels have a sample received after the send (receive
     // timestamp = read time − age), or 5 periods pass (a timeout, counted).
     auto by_stamp = std::make_unique<fw::TimingHistogram>();
     auto by_poll = std::make_unique<fw::TimingHistogram>();
@@ -582,7 +626,14 @@ int run_can(const CanOptions& o) {
     std::vector<double> csv_rows;
     csv_rows.reserve(n);
     MonotonicClock clock;
+    hal::StartResult sr;
+    // Poll every period/20 (at least 20 us): the receive stamps do not depend on it; a finer
+    // poll only loads the CPU (inside UML every system call is a ptrace round trip).
+    const timespec poll_sleep{0, std::max<long>(20'000, static_cast<long>(period_ns / 20))};
     auto measure = [&] {
+        // On the measuring thread, after its set-up: start() and the first cycle back to back.
+        sr = drives->start();
+        if (!sr.ok) return;
         hal::DriveFeedback fb{};
         hal::TorqueCommand cmd{};
         std::int64_t deadline = clock.now_ns();
@@ -609,8 +660,7 @@ int run_can(const CanOptions& o) {
                 }
                 if (got_stamp[0] >= 0 && got_stamp[1] >= 0) break;
                 if (now - t_send > 5 * period_ns) break;
-                timespec ts{0, 20'000};
-                clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, nullptr);
+                clock_nanosleep(CLOCK_MONOTONIC, 0, &poll_sleep, nullptr);
             }
             if (got_stamp[0] >= 0 && got_stamp[1] >= 0) {
                 const std::int64_t s = std::max(got_stamp[0], got_stamp[1]);
@@ -624,15 +674,20 @@ int run_can(const CanOptions& o) {
             const std::int64_t after = clock.now_ns();
             if (after > deadline) deadline += ((after - deadline) / period_ns + 1) * period_ns;  // re-phase
         }
+        drives->stop();
     };
     const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), measure);
-    drives->stop();
     node.reset();
     say(ct.report.format("  "));
     if (!ct.ran) {
         std::fprintf(stderr, "ddmr bench can: %s\n", ct.error.c_str());
         return 1;
     }
+    if (!sr.ok) {
+        std::fprintf(stderr, "ddmr bench can: backend start-up failed: %s\n", sr.message);
+        return 1;
+    }
+    say(std::string("drives started: ") + sr.message + "\n");
     const Stats s = stats_of(*by_stamp), p = stats_of(*by_poll);
     std::ostringstream t;
     t << "  send -> both wheels' new feedback [us]   min     mean      p50      p99    p99.9      max\n";
