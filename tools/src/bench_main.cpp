@@ -30,6 +30,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "ddmr/firmware/timing.hpp"
@@ -526,17 +527,34 @@ public:
         const std::int64_t t_end = mono_ns() + 10'000'000'000LL;
         while (got.find("ready") == std::string::npos) {
             const std::int64_t left = t_end - mono_ns();
-            if (left <= 0) throw std::runtime_error("sim-node did not get ready within 10 s: " + got);
+            std::string why;
+            if (left <= 0) why = "sim-node did not get ready within 10 s: ";
             pollfd p{fd_, POLLIN, 0};
-            if (poll(&p, 1, static_cast<int>(left / 1'000'000) + 1) <= 0) continue;
+            if (why.empty() && poll(&p, 1, static_cast<int>(left / 1'000'000) + 1) <= 0) continue;
             char buf[512];
-            const ssize_t n = read(fd_, buf, sizeof buf);
-            if (n <= 0) throw std::runtime_error("sim-node ended before it was ready: " + got);
+            const ssize_t n = why.empty() ? read(fd_, buf, sizeof buf) : 0;
+            if (why.empty() && n <= 0) why = "sim-node ended before it was ready: ";
+            if (!why.empty()) {
+                shutdown();  // the destructor will not run: the constructor throws
+                throw std::runtime_error(why + got);
+            }
             got.append(buf, static_cast<std::size_t>(n));
         }
         ready_line_ = got.substr(0, got.find('\n'));
+        // Keep draining its output (a full pipe would stall it) until it ends.
+        reader_ = std::thread([this] {
+            char buf[512];
+            for (;;) {
+                const ssize_t n = read(fd_, buf, sizeof buf);
+                if (n > 0) output_.append(buf, static_cast<std::size_t>(n));
+                else if (n == 0 || errno != EINTR) break;
+            }
+        });
     }
-    ~SimNodeProcess() {
+    ~SimNodeProcess() { shutdown(); }
+    // Stops it (SIGTERM, then SIGKILL after 3 s) and returns what it printed after "ready"
+    // (its summary line). Idempotent.
+    std::string shutdown() {
         if (pid_ > 0) {
             kill(pid_, SIGTERM);
             for (int i = 0; i < 300; ++i) {
@@ -551,9 +569,13 @@ public:
             if (pid_ > 0) {
                 kill(pid_, SIGKILL);
                 waitpid(pid_, nullptr, 0);
+                pid_ = 0;
             }
         }
+        if (reader_.joinable()) reader_.join();  // EOF: the child is gone
         if (fd_ >= 0) close(fd_);
+        fd_ = -1;
+        return output_;
     }
     const std::string& ready_line() const { return ready_line_; }
     int priority() const { return priority_; }
@@ -568,6 +590,8 @@ private:
     int priority_ = 0;
     int fd_ = -1;
     std::string ready_line_;
+    std::string output_;
+    std::thread reader_;
 };
 
 int run_can(const CanOptions& o) {
@@ -677,7 +701,12 @@ int run_can(const CanOptions& o) {
         drives->stop();
     };
     const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), measure);
-    node.reset();
+    if (node) {
+        std::string tail = node->shutdown();
+        while (!tail.empty() && tail.back() == '\n') tail.pop_back();
+        if (!tail.empty()) say(tail.substr(tail.rfind('\n') == std::string::npos ? 0 : tail.rfind('\n') + 1) + "\n");
+        node.reset();
+    }
     say(ct.report.format("  "));
     if (!ct.ran) {
         std::fprintf(stderr, "ddmr bench can: %s\n", ct.error.c_str());
