@@ -51,6 +51,8 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
     std::int64_t io_ns = clock_ != nullptr ? clock_->now_ns() - t_read0 : 0;
     const bool fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
+    m_.bus_rx_ignored = link.rx_ignored;
+    m_.bus_tx_dropped = link.tx_dropped;
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
     const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
     r.wheel_angle_r = fr.angle_rad;

@@ -206,6 +206,11 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
                       cfg.dynamic.gamma1, r.gamma2, cfg.dynamic.alpha, r.beta);
         o << b;
     }
+    if (cfg.backend == "can") {
+        std::snprintf(b, sizeof b, "  bus                     rx ignored %u (bad id / DLC / value), tx dropped %u\n",
+                      m.bus_rx_ignored, m.bus_tx_dropped);
+        o << b;
+    }
     std::snprintf(b, sizeof b, "  saturated cycles        %llu\n", static_cast<unsigned long long>(m.saturated_cycles));
     o << b;
     if (cfg.realtime) {

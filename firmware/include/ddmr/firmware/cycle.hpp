@@ -56,6 +56,8 @@ struct RunMetrics {
     std::uint64_t guard_hits = 0;
     std::uint64_t saturated_cycles = 0;
     std::uint64_t telemetry_dropped = 0;
+    std::uint32_t bus_rx_ignored = 0;      // backend's count of frames counted and ignored (bad id/DLC/value)
+    std::uint32_t bus_tx_dropped = 0;      // backend's count of frames it could not send
     double max_lateness_s = 0.0;
     double sum_lateness_s = 0.0;
 
