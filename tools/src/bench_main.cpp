@@ -433,8 +433,8 @@ int run_jitter(const JitterOptions& o) {
         f << "overflow," << loop_wake->overflow() << "," << ct.overflow << "\n";
         if (g_bench_stop.load()) break;
     }
-    say("\nsummary (us; ratio = loop / cyclictest)\n"
-        "              mean: loop    cyct   ratio   p99: loop  cyct   ratio   max: loop  cyct   ratio\n" +
+    say("\nsummary [us], cyct = cyclictest, ratio = loop / cyclictest\n"
+        "              mean loop    cyct   ratio p99 loop    cyct   ratio max loop    cyct   ratio\n" +
         summary_rows);
     std::ofstream(std::filesystem::path(o.out) / "jitter.txt") << report.str();
     return 0;
