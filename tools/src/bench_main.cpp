@@ -134,6 +134,7 @@ std::string machine_description() {
 // ---- latency statistics in cyclictest's convention (values truncated to whole µs) ----
 struct Stats {
     std::uint64_t n = 0, overflow = 0;
+    std::size_t bins = fw::kTimingBins;  // histogram range [us]
     double min_us = 0, mean_us = 0, p50 = 0, p99 = 0, p999 = 0, max_us = 0;
 };
 
@@ -143,6 +144,7 @@ Stats stats_from_bins(const std::uint64_t* bins, std::size_t nb, std::uint64_t o
     for (std::size_t i = 0; i < nb; ++i) s.n += bins[i];
     s.n += overflow;
     s.overflow = overflow;
+    s.bins = nb;
     s.min_us = min_us;
     s.mean_us = mean_us;
     s.max_us = max_us;
@@ -156,8 +158,9 @@ Stats stats_from_bins(const std::uint64_t* bins, std::size_t nb, std::uint64_t o
     return s;
 }
 
-Stats stats_of(const fw::TimingHistogram& h) {
-    return stats_from_bins(h.bins(), fw::TimingHistogram::kBins, h.overflow(),
+template <std::size_t N>
+Stats stats_of(const fw::BasicHistogram<N>& h) {
+    return stats_from_bins(h.bins(), N, h.overflow(),
                            static_cast<double>(std::max<std::int64_t>(h.min_ns(), 0) / 1000), h.mean_truncated_us(),
                            static_cast<double>(std::max<std::int64_t>(h.max_ns(), 0) / 1000));
 }
@@ -166,7 +169,7 @@ std::string stats_row(const std::string& name, const Stats& s) {
     char b[256];
     std::snprintf(b, sizeof b, "  %-18s %8.0f %8.1f %8.0f %8.0f %8.0f %8.0f   %llu samples%s\n", name.c_str(), s.min_us,
                   s.mean_us, s.p50, s.p99, s.p999, s.max_us, static_cast<unsigned long long>(s.n),
-                  s.overflow ? (", " + std::to_string(s.overflow) + " >= 10 ms").c_str() : "");
+                  s.overflow ? (", " + std::to_string(s.overflow) + " >= " + std::to_string(s.bins / 1000) + " ms").c_str() : "");
     return b;
 }
 
@@ -600,15 +603,21 @@ int run_can(const CanOptions& o) {
         const AppConfig given = load_app_config(o.config);
         if (given.backend != "can")
             throw ConfigError(o.config + ": backend is '" + given.backend + "', bench can needs backend: can");
-        // --rate: the loop's rate and, for ODrive, the drives' encoder rate (one estimate per cycle,
-        // as the shipped configurations have at 1 kHz); the sim-node gets the same file.
-        if (o.rate_hz > 0.0) {
-            std::ostringstream ov;
-            ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
-            if (given.can["protocol"] && given.can["protocol"].Scalar() == "odrive")
-                ov << "can: {odrive: {encoder_rate_hz: " << o.rate_hz << "}}\n";
-            config = write_bench_config(o.out, o.config, ov.str());
+        // The driver's own supervision relaxed to 1 s (no e-stop on a fault): this measures latency,
+        // and a stall of the host must not end the measurement (inside UML the guest stalls for tens
+        // of ms). --rate: the loop's rate and, for ODrive, the drives' encoder rate (one estimate per
+        // cycle, as the shipped configurations have at 1 kHz). The sim-node gets the same file.
+        const bool odrive = given.can["protocol"] && given.can["protocol"].Scalar() == "odrive";
+        std::ostringstream ov;
+        if (o.rate_hz > 0.0) ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
+        if (odrive) {
+            ov << "can: {feedback_timeout_s: 1.0, odrive: {heartbeat_timeout_s: 1.0, estop_on_fault: false";
+            if (o.rate_hz > 0.0) ov << ", encoder_rate_hz: " << o.rate_hz;
+            ov << "}}\n";
+        } else {
+            ov << "can: {cia402: {heartbeat_timeout_ms: 1000, feedback_timeout_ms: 0, sdo_timeout_ms: 500}}\n";
         }
+        config = write_bench_config(o.out, o.config, ov.str());
     }
     AppConfig cfg = load_app_config(config);
     validate_backend_config(cfg);
@@ -642,18 +651,24 @@ int run_can(const CanOptions& o) {
     std::unique_ptr<hal::WheelDrives> drives = hooks.make_can_backend(cfg);
 
     // Per cycle: drain what is there, send the torque frames (0 Nm: the wheels stay put), then
-    // poll read() until both wheels have a sample received after the send (receive
+    // poll read() (every period/10) until both wheels have a sample received after the send (receive
     // timestamp = read time − age), or 5 periods pass (a timeout, counted).
-    auto by_stamp = std::make_unique<fw::TimingHistogram>();
-    auto by_poll = std::make_unique<fw::TimingHistogram>();
-    std::uint64_t timeouts = 0, rx_before = 0;
+    // 100 ms at 1 us (inside UML answers take up to tens of ms).
+    using CanHistogram = fw::BasicHistogram<100000>;
+    auto by_stamp = std::make_unique<CanHistogram>();
+    auto by_poll = std::make_unique<CanHistogram>();
+    std::uint64_t timeouts = 0, rx_before = 0, fault_cycles = 0;
+    hal::LinkStatus last_link{};
+    std::uint32_t first_fault_status = 0, first_fault_error = 0;
+    std::int64_t first_fault_cycle = -1;
     std::vector<double> csv_rows;
     csv_rows.reserve(n);
     MonotonicClock clock;
     hal::StartResult sr;
-    // Poll every period/20 (at least 20 us): the receive stamps do not depend on it; a finer
-    // poll only loads the CPU (inside UML every system call is a ptrace round trip).
-    const timespec poll_sleep{0, std::max<long>(20'000, static_cast<long>(period_ns / 20))};
+    // Poll every period/10 (at least 20 us): ODrive's receive stamps do not depend on it; a finer
+    // poll only loads the CPU (inside UML every system call is a ptrace round trip of 50-150 us,
+    // and a busy guest starves the simulated drives).
+    const timespec poll_sleep{0, std::max<long>(20'000, static_cast<long>(period_ns / 10))};
     auto measure = [&] {
         // On the measuring thread, after its set-up: start() and the first cycle back to back.
         sr = drives->start();
@@ -663,7 +678,16 @@ int run_can(const CanOptions& o) {
         std::int64_t deadline = clock.now_ns();
         for (std::uint64_t k = 0; k < n && !g_bench_stop.load(); ++k) {
             std::int64_t now = clock.wait_until(deadline);
-            drives->read(now, fb);
+            last_link = drives->read(now, fb);
+            if (fb.wheel[0].fault || fb.wheel[1].fault) {  // the driver's diagnosis, kept for the report
+                ++fault_cycles;
+                if (first_fault_cycle < 0) {
+                    const int w = fb.wheel[0].fault ? 0 : 1;
+                    first_fault_cycle = static_cast<std::int64_t>(k);
+                    first_fault_status = fb.wheel[w].status;
+                    first_fault_error = fb.wheel[w].error;
+                }
+            }
             std::uint32_t seq[2] = {fb.wheel[0].sequence, fb.wheel[1].sequence};
             const std::int64_t t_send = clock.now_ns();
             drives->write(t_send, cmd);
@@ -723,6 +747,12 @@ int run_can(const CanOptions& o) {
     t << stats_row("by receive stamp", s) << stats_row("as seen by read()", p);
     t << "  " << timeouts << " cycles without both answers within 5 periods; " << rx_before
       << " samples arrived between the drain and the send (not counted as answers)\n";
+    t << "  link: tx dropped " << last_link.tx_dropped << ", rx ignored " << last_link.rx_ignored << "; " << fault_cycles
+      << " cycles with a drive fault reported";
+    if (first_fault_cycle >= 0)
+        t << " (first at cycle " << first_fault_cycle << ": status " << first_fault_status << ", error 0x" << std::hex
+          << first_fault_error << std::dec << ")";
+    t << "\n";
     say(t.str());
     std::ofstream f(std::filesystem::path(o.out) / "can.csv");
     f << "latency_us\n";
