@@ -222,6 +222,8 @@ TEST(RealtimeRun, RequiredRefusalIsAStartUpErrorBeforeAnyCycle) {
     sys.mlock_rc = EPERM;
     RunHooks hooks;
     hooks.rt_system = &sys;
+    int warnings = 0;
+    hooks.warn = [&](const std::string&) { ++warnings; };
     AppConfig cfg = short_realtime_run();
     cfg.rt.required = true;
     try {
@@ -230,6 +232,7 @@ TEST(RealtimeRun, RequiredRefusalIsAStartUpErrorBeforeAnyCycle) {
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("mlockall"), std::string::npos) << e.what();
     }
+    EXPECT_EQ(warnings, 0) << "said once: by the error, not also as a warning";
     EXPECT_EQ(sys.fifo_calls, 1);  // applied on the thread, then the loop was refused
 }
 

@@ -104,8 +104,8 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
             loop();
         };
         CycleThreadResult ct = run_on_cycle_thread(cfg.rt, sys, body, [&](const RealtimeReport& rep) {
-            if (rep.any_refused() && hooks.warn)
-                hooks.warn(std::string(cfg.rt.required ? "" : "running on without: ") + rep.refusals());
+            // Said once: as a warning when the run goes on; when required, the start-up error says it.
+            if (rep.any_refused() && hooks.warn && !cfg.rt.required) hooks.warn("running on without: " + rep.refusals());
         });
         res.realtime = ct.report;
         if (!ct.ran) {
