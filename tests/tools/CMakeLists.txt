@@ -1,7 +1,15 @@
-add_executable(tools_tests config_test.cpp cli_test.cpp csv_test.cpp compare_test.cpp)
+add_executable(tools_tests config_test.cpp cli_test.cpp csv_test.cpp)
 target_link_libraries(tools_tests PRIVATE ddmr_app GTest::gtest_main)
 target_compile_definitions(tools_tests PRIVATE
   DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DDMR_EXE="$<TARGET_FILE:ddmr>")
 add_dependencies(tools_tests ddmr)
 gtest_discover_tests(tools_tests)
+
+# The study's claims: 16 full 40 s runs per test process. Label 'slow': the sanitizer stage of
+# tools/ddmr-test leaves them out (Debug + ASan makes each process take minutes); the normal
+# build runs them.
+add_executable(compare_tests compare_test.cpp)
+target_link_libraries(compare_tests PRIVATE ddmr_app GTest::gtest_main)
+target_compile_definitions(compare_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+gtest_discover_tests(compare_tests PROPERTIES LABELS slow)
