@@ -59,6 +59,10 @@ supervisor:                    # docs/safety.md: every trip and its default
   max_wheel_speed_rad_s: 40      # runaway: 10 m/s at the wheel rim
   max_tracking_error_m: 1.0      # runaway: distance to the reference after metrics.transient_s
   stop_ramp_s: 0.5               # controlled stop (SIGINT/SIGTERM, trajectory end): torque ramp to 0
+  # overrun_budget: N            # more than N overruns (periods missed) trips; default: no budget
+
+# Real-time settings of the cycle thread, applied when loop.realtime (docs/benchmarks.md), e.g.
+# realtime: {sched_fifo_priority: 80, cpu_affinity: [1], mlockall: true, prefault_stack_kb: 256, required: false}
 
 metrics:
   transient_s: 5

@@ -27,6 +27,7 @@ bool ends_with(const std::string& s, const std::string& suf) {
 std::string usage_text() {
     return "usage: ddmr run [options]\n"
            "       ddmr compare [options]    (see 'ddmr compare --help')\n"
+           "       ddmr bench [options]      (see 'ddmr bench --help')\n"
            "       ddmr sim-node [options]   (see 'ddmr sim-node --help')\n"
            "\n"
            "Runs the kinematic + sliding-mode cascade on the simulated robot (or CAN drives,\n"
@@ -55,7 +56,7 @@ CliCommand parse_cli(const std::vector<std::string>& args, const std::string& de
         c.help = true;
         return c;
     }
-    if (args[0] != "run") throw UsageError("unknown command '" + args[0] + "' (commands: run, compare, sim-node)");
+    if (args[0] != "run") throw UsageError("unknown command '" + args[0] + "' (commands: run, compare, sim-node, bench)");
     c.verb = args[0];
     ++i;
     auto value = [&](const std::string& opt) -> std::string {

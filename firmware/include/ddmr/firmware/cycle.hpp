@@ -118,7 +118,7 @@ private:
     KinematicController kin_;
     DynamicController& dyn_;
     TelemetryRing* ring_;
-    hal::Clock* clock_;  // only to time the compute part of a cycle (may be null)
+    hal::Clock* clock_;  // only to time the cycle's I/O and compute parts (may be null)
     Odometry odo_;
     hal::DriveFeedback fb_{};
     hal::TorqueCommand cmd_{};
