@@ -13,6 +13,8 @@
 // Fault, stay in Fault, EMCY at boot.
 #pragma once
 
+#include "../support/can_frame_text.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -29,21 +31,7 @@ namespace ddmr::cia402::test {
 using can::CanFrame;
 using can::FakeBus;
 
-inline CanFrame frame(const std::string& s) {
-    CanFrame f;
-    const auto hash = s.find('#');
-    f.id = static_cast<std::uint32_t>(std::strtoul(s.substr(0, hash).c_str(), nullptr, 16));
-    f.extended = hash > 3;
-    const std::string data = s.substr(hash + 1);
-    if (data == "R") {
-        f.rtr = true;
-        return f;
-    }
-    f.dlc = static_cast<std::uint8_t>(data.size() / 2);
-    for (std::size_t i = 0; i < f.dlc; ++i)
-        f.data[i] = static_cast<std::uint8_t>(std::strtoul(data.substr(2 * i, 2).c_str(), nullptr, 16));
-    return f;
-}
+inline CanFrame frame(const std::string& s) { return ddmr::test::frame_from_text(s); }
 
 inline std::string str(const CanFrame& f) {
     char buf[40];

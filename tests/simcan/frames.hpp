@@ -3,6 +3,8 @@
 // Expected frames in these tests are written by hand from can-protocols.md §2.
 #pragma once
 
+#include "../support/can_frame_text.hpp"
+
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -16,21 +18,7 @@ namespace ddmr::simcan_test {
 
 using V = std::vector<std::string>;
 
-inline can::CanFrame frame(const std::string& s) {
-    can::CanFrame f;
-    const auto hash = s.find('#');
-    f.id = static_cast<std::uint32_t>(std::strtoul(s.substr(0, hash).c_str(), nullptr, 16));
-    f.extended = hash > 3;
-    const std::string data = s.substr(hash + 1);
-    if (data == "R") {
-        f.rtr = true;
-        return f;
-    }
-    f.dlc = static_cast<std::uint8_t>(data.size() / 2);
-    for (std::size_t i = 0; i < f.dlc; ++i)
-        f.data[i] = static_cast<std::uint8_t>(std::strtoul(data.substr(2 * i, 2).c_str(), nullptr, 16));
-    return f;
-}
+inline can::CanFrame frame(const std::string& s) { return ddmr::test::frame_from_text(s); }
 
 inline std::string str(const can::CanFrame& f) {
     char buf[40];
