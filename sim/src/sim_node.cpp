@@ -39,18 +39,27 @@ void SimNode::emit(const can::CanFrame& f, double t_s) noexcept {
         ++d_tail_;
         return;
     }
-    if (bus_.send(f) == can::SendResult::ok) ++c_.tx_frames;
-    else ++c_.tx_failed;
+    queue_tx(f);
+}
+
+void SimNode::queue_tx(const can::CanFrame& f) noexcept {
+    if (tx_n_ == tx_.size()) flush_tx();
+    tx_[tx_n_++] = f;
+}
+
+void SimNode::flush_tx() noexcept {
+    if (tx_n_ == 0) return;
+    const std::size_t ok = bus_.send_batch(tx_.data(), tx_n_);
+    c_.tx_frames += ok;
+    c_.tx_failed += tx_n_ - ok;
+    tx_n_ = 0;
 }
 
 void SimNode::flush_delayed(double t_s) noexcept {
     while (d_head_ != d_tail_) {  // bounded by kDelayCapacity
         const Delayed& d = delayed_[d_head_ % kDelayCapacity];
         if (d.due_s > t_s) break;
-        if (c_.answering) {
-            if (bus_.send(d.frame) == can::SendResult::ok) ++c_.tx_frames;
-            else ++c_.tx_failed;
-        }
+        if (c_.answering) queue_tx(d.frame);
         ++d_head_;
     }
 }
@@ -59,14 +68,10 @@ void SimNode::step(double t_s) noexcept {
     ++c_.steps;
     if (f_.stop_answering_at_s >= 0.0 && t_s >= f_.stop_answering_at_s) c_.answering = false;
     out_.clear();
-    can::CanFrame f;
-    for (int i = 0; i < kMaxRxPerStep; ++i) {
-        const can::RecvResult r = bus_.receive(f);
-        if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
-        if (r != can::RecvResult::frame) continue;
+    can::drain_frames(bus_, kMaxRxPerStep, [&](const can::CanFrame& f) {
         ++c_.rx_frames;
         if (c_.answering) emu_.on_frame(f, t_s, out_);
-    }
+    });
     if (!c_.drive_error_injected && f_.drive_error_at_s >= 0.0 && t_s >= f_.drive_error_at_s) {
         c_.drive_error_injected = true;
         emu_.inject_drive_error(f_.drive_error_wheel, t_s, out_);
@@ -79,6 +84,7 @@ void SimNode::step(double t_s) noexcept {
     c_.emulator_overflow += out_.overflow;
     out_.overflow = 0;
     flush_delayed(t_s);
+    flush_tx();
 }
 
 }  // namespace ddmr::sim

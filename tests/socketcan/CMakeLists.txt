@@ -1,4 +1,4 @@
-add_executable(socketcan_test error_frame_test.cpp socket_edge_test.cpp)
+add_executable(socketcan_test error_frame_test.cpp socket_edge_test.cpp bus_batch_test.cpp)
 target_link_libraries(socketcan_test PRIVATE ddmr_socketcan GTest::gtest_main)
 gtest_discover_tests(socketcan_test)
 

@@ -152,3 +152,104 @@ TEST(Vcan, FullSocketQueueDropsAreCountedThroughSoRxqOvfl) {
     EXPECT_EQ(f.data[0], 0xEE);
     EXPECT_EQ(rx.counters().rx_overflow, static_cast<std::uint64_t>(sent - got));
 }
+
+// Batches (sendmmsg / recvmmsg): the same frames, in the same order, as the single calls, with
+// the kernel's receive times; the batch stops at `max` and says whether the queue ran dry.
+TEST(Vcan, BatchesSendAndReceiveInOrderWithTimestamps) {
+    REQUIRE_VCAN();
+    const std::uint32_t ids[] = {0x181, 0x182, 0x183};
+    SocketCanBus rx(iface(), ids);
+    SocketCanBus tx(iface(), {});
+    const std::int64_t t0 = mono_ns();
+    CanFrame out[5] = {frame(0x181, 8, 0x10), frame(0x182, 4, 0x20), frame(0x100, 8, 0x30),  // 0x100: filtered
+                       frame(0x183, 0, 0), frame(0x181, 8, 0x50)};
+    ASSERT_EQ(tx.send_batch(out, 5), 5u);
+    EXPECT_EQ(tx.counters().tx_frames, 5u);
+    ::usleep(20'000);
+
+    CanFrame in[8];
+    RecvResult end = RecvResult::error;
+    // max 3 of the 4 queued: stops at max, more may wait
+    ASSERT_EQ(rx.receive_batch(in, 3, end), 3u);
+    EXPECT_EQ(end, RecvResult::frame);
+    EXPECT_EQ(in[0].id, 0x181u);
+    EXPECT_EQ(in[0].data[7], 0x17);
+    EXPECT_EQ(in[1].id, 0x182u);
+    EXPECT_EQ(in[1].dlc, 4);
+    EXPECT_EQ(in[1].data[3], 0x23);
+    EXPECT_EQ(in[2].id, 0x183u);
+    EXPECT_EQ(in[2].dlc, 0);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_GE(in[i].timestamp_ns, t0 - 1'000'000) << i;
+        EXPECT_LE(in[i].timestamp_ns, mono_ns()) << i;
+    }
+    EXPECT_LE(in[0].timestamp_ns, in[1].timestamp_ns);
+    EXPECT_LE(in[1].timestamp_ns, in[2].timestamp_ns);
+    // the rest: one frame, then the queue ran dry
+    ASSERT_EQ(rx.receive_batch(in, 8, end), 1u);
+    EXPECT_EQ(end, RecvResult::empty);
+    EXPECT_EQ(in[0].id, 0x181u);
+    EXPECT_EQ(in[0].data[0], 0x50);
+    ASSERT_EQ(rx.receive_batch(in, 8, end), 0u);
+    EXPECT_EQ(end, RecvResult::empty);
+    EXPECT_EQ(rx.counters().rx_frames, 4u);
+}
+
+TEST(Vcan, BatchLongerThanOneSystemCallAndDrainHelper) {
+    REQUIRE_VCAN();
+    const std::uint32_t ids[] = {0x009};
+    SocketCanBus rx(iface(), ids);
+    SocketCanBus tx(iface(), {});
+    constexpr int kN = 70;  // > 2 × kBatchFrames
+    CanFrame out[kN];
+    for (int i = 0; i < kN; ++i) out[i] = frame(0x009, 1, static_cast<std::uint8_t>(i));
+    ASSERT_EQ(tx.send_batch(out, kN), static_cast<std::size_t>(kN));
+    ::usleep(20'000);
+    int expect = 0;
+    bool in_order = true;
+    // at most 64 messages: the remaining 6 stay queued
+    const std::size_t n = ddmr::can::drain_frames(rx, 64, [&](const CanFrame& f) {
+        in_order = in_order && f.data[0] == expect;
+        ++expect;
+    });
+    EXPECT_EQ(n, 64u);
+    EXPECT_TRUE(in_order);
+    const std::size_t rest = ddmr::can::drain_frames(rx, 1000, [&](const CanFrame& f) {
+        in_order = in_order && f.data[0] == expect;
+        ++expect;
+    });
+    EXPECT_EQ(rest, 6u);
+    EXPECT_TRUE(in_order);
+}
+
+TEST(Vcan, BatchSkipsAnUnsendableFrameAndSendsTheRest) {
+    REQUIRE_VCAN();
+    const std::uint32_t ids[] = {0x001, 0x002};
+    SocketCanBus rx(iface(), ids);
+    SocketCanBus tx(iface(), {});
+    CanFrame bad = frame(0x800, 8, 0);  // above 0x7FF without the extended flag
+    const CanFrame out[3] = {frame(0x001, 2, 1), bad, frame(0x002, 2, 2)};
+    EXPECT_EQ(tx.send_batch(out, 3), 2u);
+    EXPECT_EQ(tx.counters().tx_frames, 2u);
+    EXPECT_EQ(tx.counters().tx_errors, 1u);
+    ::usleep(20'000);
+    CanFrame in[4];
+    RecvResult end = RecvResult::error;
+    ASSERT_EQ(rx.receive_batch(in, 4, end), 2u);
+    EXPECT_EQ(in[0].id, 0x001u);
+    EXPECT_EQ(in[1].id, 0x002u);
+}
+
+TEST(Vcan, NoKernelTimestampsWhenNotAskedFor) {
+    REQUIRE_VCAN();
+    const std::uint32_t ids[] = {0x001};
+    SocketCanBus rx(iface(), ids, RxTimestamps::none);
+    SocketCanBus tx(iface(), {});
+    ASSERT_EQ(tx.send(frame(0x001, 1, 7)), SendResult::ok);
+    ::usleep(20'000);
+    CanFrame in[2];
+    RecvResult end = RecvResult::error;
+    ASSERT_EQ(rx.receive_batch(in, 2, end), 1u);
+    EXPECT_EQ(in[0].timestamp_ns, 0);
+    EXPECT_EQ(in[0].data[0], 7);
+}

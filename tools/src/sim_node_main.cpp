@@ -134,7 +134,8 @@ int run_sim_node(const SimNodeOptions& opt) {
     std::unique_ptr<socketcan::SocketCanBus> bus;
     try {
         const std::vector<std::uint32_t> ids = emu->rx_ids();
-        bus = std::make_unique<socketcan::SocketCanBus>(can_cfg.interface, ids);
+        // The emulated drives never look at receive times: no kernel stamps, no clock reads for them.
+        bus = std::make_unique<socketcan::SocketCanBus>(can_cfg.interface, ids, socketcan::RxTimestamps::none);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr sim-node: %s\n", e.what());
         return 1;

@@ -579,14 +579,11 @@ hal::LinkStatus Cia402WheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
             ns.last_tpdo_ns = now_ns;
         }
     }
-    can::CanFrame f;
-    for (int i = 0; i < kMaxRxPerRead; ++i) {
-        const can::RecvResult r = bus_.receive(f);
-        if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
-        if (r != can::RecvResult::frame) continue;  // error frames: counted by the bus
+    // In receive_batch calls (one recvmmsg for a cycle's frames); error frames: counted by the bus.
+    can::drain_frames(bus_, kMaxRxPerRead, [&](const can::CanFrame& f) {
         if (handle_frame(now_ns, f)) ++ls.rx_frames;
         else ++rx_ignored_;
-    }
+    });
     supervise(now_ns);
 
     for (int w = 0; w < kChannels; ++w) {
@@ -635,12 +632,15 @@ void Cia402WheelDrives::send_cycle(std::uint16_t controlword, const std::int16_t
         v.controlword[w] = controlword;
         v.target_torque[w] = raw[w];
     }
+    // The cycle's RPDOs, then SYNC (CST: the drives apply them on it), in order in one send_batch.
+    can::CanFrame out[kMaxCycleFrames];
+    std::size_t n_out = 0;
     for (int n = 0; n < layout_.node_count; ++n) {
         const NodeLayout& nl = layout_.node[n];
-        for (int i = 0; i < nl.rpdo_count; ++i)
-            if (bus_.send(encode_rpdo(rpdo_id(i, nl.node_id), nl.rpdo[i], v)) != can::SendResult::ok) ++tx_dropped_;
+        for (int i = 0; i < nl.rpdo_count; ++i) out[n_out++] = encode_rpdo(rpdo_id(i, nl.node_id), nl.rpdo[i], v);
     }
-    if (cfg_.mode == OperationMode::cyclic_sync_torque && bus_.send(encode_sync()) != can::SendResult::ok) ++tx_dropped_;
+    if (cfg_.mode == OperationMode::cyclic_sync_torque) out[n_out++] = encode_sync();
+    tx_dropped_ += static_cast<std::uint32_t>(n_out - bus_.send_batch(out, n_out));
 }
 
 void Cia402WheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand& cmd) noexcept {

@@ -104,16 +104,13 @@ bool OdriveWheelDrives::handle(const can::CanFrame& f, std::int64_t now_ns) noex
 
 std::uint32_t OdriveWheelDrives::drain(std::int64_t now_ns, int max_frames) noexcept {
     std::uint32_t accepted = 0;
-    can::CanFrame f;
-    for (int i = 0; i < max_frames; ++i) {
-        const can::RecvResult r = bus_.receive(f);
-        if (r == can::RecvResult::empty || r == can::RecvResult::error) break;
-        if (r == can::RecvResult::error_frame) continue;  // decoded into the bus counters
+    // Error frames are decoded into the bus counters by the transport.
+    can::drain_frames(bus_, max_frames > 0 ? static_cast<std::size_t>(max_frames) : 0, [&](const can::CanFrame& f) {
         if (handle(f, now_ns))
             ++accepted;
         else
             ++rx_ignored_;
-    }
+    });
     return accepted;
 }
 
@@ -199,7 +196,9 @@ void OdriveWheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand&
             motor_nm[i] = m;
         }
     }
-    for (int i = 0; i < 2; ++i) send_counted(encode_set_input_torque(cfg_.axis[i].node_id, zero ? 0.0f : motor_nm[i]));
+    const can::CanFrame torque[2] = {encode_set_input_torque(cfg_.axis[0].node_id, zero ? 0.0f : motor_nm[0]),
+                                     encode_set_input_torque(cfg_.axis[1].node_id, zero ? 0.0f : motor_nm[1])};
+    tx_dropped_ += static_cast<std::uint32_t>(2 - bus_.send_batch(torque, 2));  // one sendmmsg for both axes
 
     if (any_fault() && cfg_.estop_on_fault) {
         for (int i = 0; i < 2; ++i) {

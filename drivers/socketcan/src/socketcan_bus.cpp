@@ -91,7 +91,18 @@ RxControl parse_rx_control(const struct msghdr& msg) noexcept {
     return r;
 }
 
-SocketCanBus::SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids) : interface_(interface) {
+SocketCanBus::SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids, RxTimestamps timestamps)
+    : interface_(interface) {
+    for (std::size_t i = 0; i < can::kBatchFrames; ++i) {
+        rx_iov_[i] = iovec{&rx_[i].frame, sizeof(struct can_frame)};
+        rx_msg_[i] = mmsghdr{};
+        rx_msg_[i].msg_hdr.msg_iov = &rx_iov_[i];
+        rx_msg_[i].msg_hdr.msg_iovlen = 1;
+        tx_iov_[i] = iovec{&tx_[i], sizeof(struct can_frame)};
+        tx_msg_[i] = mmsghdr{};
+        tx_msg_[i].msg_hdr.msg_iov = &tx_iov_[i];
+        tx_msg_[i].msg_hdr.msg_iovlen = 1;
+    }
     const std::string& n = interface_;
     if (n.empty() || n.size() >= IFNAMSIZ)
         throw SocketCanError("'" + n + "': invalid CAN interface name (1 to " + std::to_string(IFNAMSIZ - 1) +
@@ -152,7 +163,7 @@ SocketCanBus::SocketCanBus(const std::string& interface, std::span<const std::ui
         throw SocketCanError(n + ": cannot enable error frames (" + errno_text(errno) + ")");
 
     const int one = 1;
-    if (::setsockopt(g.fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0)
+    if (timestamps == RxTimestamps::kernel && ::setsockopt(g.fd, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0)
         throw SocketCanError(n + ": cannot enable receive timestamps (" + errno_text(errno) + ")");
     if (::setsockopt(g.fd, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) < 0)
         throw SocketCanError(n + ": cannot enable the dropped-frame count (" + errno_text(errno) + ")");
@@ -181,13 +192,87 @@ can::SendResult SocketCanBus::send(const can::CanFrame& frame) noexcept {
         ++counters_.tx_frames;
         return can::SendResult::ok;
     }
-    if (n < 0 && (errno == ENOBUFS || errno == EAGAIN || errno == EWOULDBLOCK)) {
+    const int e = n < 0 ? errno : EMSGSIZE;  // a short write: the frame did not go out whole
+    return count_send_errno(e) ? can::SendResult::queue_full : can::SendResult::error;
+}
+
+bool SocketCanBus::count_send_errno(int e) noexcept {
+    if (e == ENOBUFS || e == EAGAIN || e == EWOULDBLOCK) {
         ++counters_.tx_queue_full;
-        return can::SendResult::queue_full;
+        return true;
     }
-    if (n < 0 && errno == ENETDOWN) state_ = can::LinkState::down;
+    if (e == ENETDOWN) state_ = can::LinkState::down;
     ++counters_.tx_errors;
-    return can::SendResult::error;
+    return false;
+}
+
+std::size_t SocketCanBus::send_batch(const can::CanFrame* frames, std::size_t n) noexcept {
+    std::size_t sent = 0;
+    std::size_t i = 0;
+    // Bounded: every pass either sends at least one frame or skips the refused one.
+    while (i < n) {
+        // Convert the next run of sendable frames (an unsendable one is refused on its own).
+        std::size_t m = 0;
+        while (i + m < n && m < can::kBatchFrames && to_kernel_frame(frames[i + m], tx_[m])) ++m;
+        if (m == 0) {
+            ++counters_.tx_errors;  // dlc / id out of range, as send() counts it
+            ++i;
+            continue;
+        }
+        int r = ::sendmmsg(fd_, tx_msg_, static_cast<unsigned>(m), MSG_DONTWAIT);
+        if (r < 0 && errno == EINTR) r = ::sendmmsg(fd_, tx_msg_, static_cast<unsigned>(m), MSG_DONTWAIT);
+        if (r > 0) {
+            counters_.tx_frames += static_cast<std::uint64_t>(r);
+            sent += static_cast<std::size_t>(r);
+            i += static_cast<std::size_t>(r);
+            continue;  // a partial batch: the next pass meets the refused frame's errno
+        }
+        count_send_errno(r < 0 ? errno : EMSGSIZE);  // frames[i] refused: skipped, the rest go on
+        ++i;
+    }
+    return sent;
+}
+
+// The realtime → monotonic offset of the kernel stamps, read (two clock_gettime) at the first
+// stamped frame of a receive call and used for the rest of it.
+struct SocketCanBus::StampOffset {
+    bool have = false;
+    std::int64_t mono_now = 0;
+    std::int64_t offset = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC
+};
+
+can::RecvResult SocketCanBus::accept(const struct can_frame& k, const struct msghdr& msg, StampOffset& off,
+                                     can::CanFrame& out) noexcept {
+    const RxControl rc = parse_rx_control(msg);
+    if (rc.has_overflow) counters_.rx_overflow = rc.overflow_total;
+
+    if ((k.can_id & CAN_ERR_FLAG) != 0) {
+        const ErrorFrameInfo info = decode_error_frame(k);
+        count_error_frame(info, counters_);
+        state_ = next_link_state(state_, info);
+        if (info.counters_present) {
+            tec_ = info.tx_error_count;
+            rec_ = info.rx_error_count;
+        }
+        return can::RecvResult::error_frame;
+    }
+
+    out = from_kernel_frame(k);
+    if (rc.has_timestamp) {
+        // realtime → monotonic: shift by the current offset between the two clocks. The frame
+        // was received before now: a stamp that comes out later (the realtime clock was slewed
+        // or stepped since) is clamped to now.
+        if (!off.have) {
+            off.mono_now = clock_ns(CLOCK_MONOTONIC);
+            off.offset = clock_ns(CLOCK_REALTIME) - off.mono_now;
+            off.have = true;
+        }
+        const std::int64_t stamp = rc.timestamp_realtime_ns - off.offset;
+        out.timestamp_ns = stamp < off.mono_now ? stamp : off.mono_now;
+    }
+    ++counters_.rx_frames;
+    if (state_ == can::LinkState::down) state_ = can::LinkState::error_active;
+    return can::RecvResult::frame;
 }
 
 can::RecvResult SocketCanBus::receive(can::CanFrame& out) noexcept {
@@ -208,34 +293,49 @@ can::RecvResult SocketCanBus::receive(can::CanFrame& out) noexcept {
         return can::RecvResult::error;
     }
     if (n != static_cast<ssize_t>(sizeof k)) return can::RecvResult::error;  // not a classical frame
+    StampOffset off;
+    return accept(k, msg, off, out);
+}
 
-    const RxControl rc = parse_rx_control(msg);
-    if (rc.has_overflow) counters_.rx_overflow = rc.overflow_total;
-
-    if ((k.can_id & CAN_ERR_FLAG) != 0) {
-        const ErrorFrameInfo info = decode_error_frame(k);
-        count_error_frame(info, counters_);
-        state_ = next_link_state(state_, info);
-        if (info.counters_present) {
-            tec_ = info.tx_error_count;
-            rec_ = info.rx_error_count;
+std::size_t SocketCanBus::receive_batch(can::CanFrame* out, std::size_t max, can::RecvResult& end) noexcept {
+    std::size_t frames = 0;
+    std::size_t taken = 0;
+    StampOffset off;
+    while (taken < max) {  // bounded: each pass takes at least one message or returns
+        const std::size_t ask = max - taken < can::kBatchFrames ? max - taken : can::kBatchFrames;
+        for (std::size_t i = 0; i < ask; ++i) {
+            rx_msg_[i].msg_hdr.msg_control = rx_[i].control;
+            rx_msg_[i].msg_hdr.msg_controllen = sizeof rx_[i].control;
+            rx_msg_[i].msg_hdr.msg_flags = 0;
+            rx_msg_[i].msg_len = 0;
         }
-        return can::RecvResult::error_frame;
+        int r = ::recvmmsg(fd_, rx_msg_, static_cast<unsigned>(ask), MSG_DONTWAIT, nullptr);
+        if (r < 0 && errno == EINTR) r = ::recvmmsg(fd_, rx_msg_, static_cast<unsigned>(ask), MSG_DONTWAIT, nullptr);
+        if (r < 0) {
+            if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) {
+                end = can::RecvResult::empty;
+            } else {
+                if (errno == ENETDOWN) state_ = can::LinkState::down;
+                end = can::RecvResult::error;
+            }
+            return frames;
+        }
+        bool malformed = false;
+        for (int i = 0; i < r; ++i) {
+            if (rx_msg_[i].msg_len != sizeof(struct can_frame)) {  // not a classical frame: skipped,
+                malformed = true;                                  // the batch's others still count
+                continue;
+            }
+            if (accept(rx_[i].frame, rx_msg_[i].msg_hdr, off, out[frames]) == can::RecvResult::frame) ++frames;
+        }
+        taken += static_cast<std::size_t>(r);
+        if (malformed || static_cast<std::size_t>(r) < ask) {  // reported as receive() would / ran dry
+            end = malformed ? can::RecvResult::error : can::RecvResult::empty;
+            return frames;
+        }
     }
-
-    out = from_kernel_frame(k);
-    if (rc.has_timestamp) {
-        // realtime → monotonic: shift by the current offset between the two clocks. The frame
-        // was received before now: a stamp that comes out later (the realtime clock was slewed
-        // or stepped since) is clamped to now.
-        const std::int64_t mono_now = clock_ns(CLOCK_MONOTONIC);
-        const std::int64_t offset = clock_ns(CLOCK_REALTIME) - mono_now;
-        const std::int64_t stamp = rc.timestamp_realtime_ns - offset;
-        out.timestamp_ns = stamp < mono_now ? stamp : mono_now;
-    }
-    ++counters_.rx_frames;
-    if (state_ == can::LinkState::down) state_ = can::LinkState::error_active;
-    return can::RecvResult::frame;
+    end = can::RecvResult::frame;
+    return frames;
 }
 
 }  // namespace ddmr::socketcan

@@ -54,6 +54,9 @@ public:
 private:
     void emit(const can::CanFrame& f, double t_s) noexcept;
     void flush_delayed(double t_s) noexcept;
+    // A tick's outgoing frames leave in one send_batch (one sendmmsg), in order.
+    void queue_tx(const can::CanFrame& f) noexcept;
+    void flush_tx() noexcept;
     double uniform01() noexcept;
     SimRobot& robot_;
     DriveEmulator& emu_;
@@ -61,6 +64,8 @@ private:
     FaultSwitches f_;
     SimNodeCounters c_{};
     FrameOut out_{};
+    std::array<can::CanFrame, can::kBatchFrames> tx_{};
+    std::size_t tx_n_ = 0;
     std::uint64_t rng_;
     struct Delayed {
         double due_s;

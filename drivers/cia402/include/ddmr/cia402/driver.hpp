@@ -26,14 +26,16 @@
 //     node 2 (left wheel): SDO download 0x6060:00 = 10 aborted: 0x06090030 value range of parameter exceeded
 //
 // Cycle (read() then write(), every period; noexcept, no allocation, no lock, bounded):
-//   read(): drains at most kMaxRxPerRead frames; decodes TPDOs (by the same mapping tables that
+//   read(): drains at most kMaxRxPerRead frames (receive_batch: one recvmmsg for a cycle's
+//     frames); decodes TPDOs (by the same mapping tables that
 //     configured them), heartbeats (consumer: timeout or a state other than operational →
 //     fault), EMCY (any code except 0x0000 → fault, code kept). A frame with an unknown id, a
 //     wrong DLC or an impossible value is counted in LinkStatus::rx_ignored and never used.
 //     Positions (int32 counts) are unwrapped into int64 (0x7FFFFFF0 → 0x80000010 is +32 counts).
 //     Faults are latched until the next start().
 //   write(): per node one RPDO (controlword 0x000F + target torque per wheel in the drive's
-//     unit, clamped to ±max_torque_nm and to int16), then in CST one SYNC (080#). A NaN
+//     unit, clamped to ±max_torque_nm and to int16), then in CST one SYNC (080#), all in order in
+//     one send_batch (one sendmmsg). A NaN
 //     command or any latched fault commands 0 to both wheels.
 //   stop(): RPDO with torque 0, RPDO with the stop controlword (quick stop 0x0002 / disable
 //     operation 0x0007 / disable voltage 0x0000), stop_settle_ms, then NMT pre-operational or
@@ -82,6 +84,7 @@ double cia402_bus_load_bits_per_s(const Cia402Config& cfg, double loop_rate_hz) 
 class Cia402WheelDrives final : public hal::WheelDrives {
 public:
     static constexpr int kMaxRxPerRead = 64;  // frames drained per read() at most
+    static constexpr int kMaxCycleFrames = kMaxNodes * kMaxPdos + 1;  // RPDOs of every node + SYNC
 
     // No I/O. `cfg` is copied and validated in start(). `bus` and `clock` must outlive the driver.
     Cia402WheelDrives(const Cia402Config& cfg, can::CanBus& bus, hal::Clock& clock) noexcept;

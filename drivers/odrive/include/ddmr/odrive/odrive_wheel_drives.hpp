@@ -13,7 +13,8 @@
 //   axis, the wheel, node id and why: no heartbeat / axis error code and state / the state it
 //   stayed in / no encoder estimates.
 //
-// read(now) (per cycle): drains at most max_rx_frames_per_read frames; decodes heartbeats,
+// read(now) (per cycle): drains at most max_rx_frames_per_read frames (in receive_batch calls of
+// up to can::kBatchFrames: one recvmmsg for a cycle's few frames); decodes heartbeats,
 // encoder estimates, Get_Torques, Get_Iq, Get_Error and bus voltage/current of its two nodes.
 // Anything else (foreign node, unknown or host → drive command, extended/remote frame, wrong
 // DLC, NaN/Inf, unknown axis state) is counted in LinkStatus::rx_ignored and never used. Units:
@@ -26,7 +27,7 @@
 // than closed loop, or stops for heartbeat_timeout_ns, or its encoder estimates stop for
 // feedback_timeout_ns. A latched fault stays until the next start().
 //
-// write(now, cmd) (per cycle): one Set_Input_Torque per axis, motor torque = wheel torque ·
+// write(now, cmd) (per cycle): one Set_Input_Torque per axis, both in one send_batch, motor torque = wheel torque ·
 // direction / gear_ratio. A NaN/Inf command (either wheel) or a latched fault (either axis) →
 // both axes get 0 Nm (a differential drive with one wheel driven spins). On a latched fault
 // with estop_on_fault, each axis also gets one Estop frame (resent next cycle if it could not be

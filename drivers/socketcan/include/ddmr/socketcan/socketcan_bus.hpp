@@ -19,8 +19,12 @@
 //     interface's TX queue is full) as SendResult::queue_full and counts it.
 //
 // Cost: send() is one send(2); receive() is one recvmsg(2) with a fixed control buffer plus two
-// clock_gettime (vDSO) for the timestamp conversion. No allocation, no exception, no lock:
-// both may be called from the cycle. Not thread-safe (one owner thread).
+// clock_gettime (vDSO) for the timestamp conversion. send_batch() is one sendmmsg(2) for up to
+// kBatchFrames frames (more only when a frame is refused); receive_batch() one recvmmsg(2) per
+// kBatchFrames messages plus the two clock_gettime once per call, not per frame. That matters
+// where a system call is expensive: inside User-Mode Linux (the CI's CAN stack) every call,
+// clock_gettime included (no vDSO), costs 50-150 us. No allocation, no exception, no lock: all
+// may be called from the cycle. Not thread-safe (one owner thread).
 //
 // Construction is start-up only: it allocates and throws SocketCanError with a message naming
 // the interface and the errno text, e.g.
@@ -51,17 +55,27 @@ public:
 // An identifier in a receive-filter list: 11-bit by default; OR kExtendedId for a 29-bit one.
 inline constexpr std::uint32_t kExtendedId = 0x80000000u;  // == CAN_EFF_FLAG
 
+// Whether received frames carry the kernel's receive time (SO_TIMESTAMPNS). A peer that never
+// looks at timestamp_ns (the simulated drives) saves the clock reads of the conversion.
+enum class RxTimestamps : std::uint8_t { kernel, none };
+
+// Size of the fixed control buffer receive() hands to recvmsg.
+inline constexpr std::size_t kRxControlBytes = CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
+
 class SocketCanBus final : public can::CanBus {
 public:
     // Opens a raw CAN socket on `interface` that receives data frames with exactly the
     // identifiers in `rx_ids` (and all error frames). Throws SocketCanError.
-    SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids);
+    SocketCanBus(const std::string& interface, std::span<const std::uint32_t> rx_ids,
+                 RxTimestamps timestamps = RxTimestamps::kernel);
     ~SocketCanBus() override;
     SocketCanBus(const SocketCanBus&) = delete;
     SocketCanBus& operator=(const SocketCanBus&) = delete;
 
     can::SendResult send(const can::CanFrame& frame) noexcept override;
     can::RecvResult receive(can::CanFrame& out) noexcept override;
+    std::size_t send_batch(const can::CanFrame* frames, std::size_t n) noexcept override;
+    std::size_t receive_batch(can::CanFrame* out, std::size_t max, can::RecvResult& end) noexcept override;
     can::LinkState link_state() const noexcept override { return state_; }
     const can::BusCounters& counters() const noexcept override { return counters_; }
 
@@ -75,8 +89,26 @@ public:
     const std::string& interface() const noexcept { return interface_; }
 
 private:
+    // One received message: a data frame (stored in out, stamped with `rt_to_mono`, computed at
+    // most once per call) or an error frame (counted).
+    struct StampOffset;
+    can::RecvResult accept(const struct can_frame& k, const struct msghdr& msg, StampOffset& off,
+                           can::CanFrame& out) noexcept;
+    bool count_send_errno(int e) noexcept;  // a refused frame: counted; true if the link is down
+
     std::string interface_;
     int fd_ = -1;
+    // recvmmsg / sendmmsg buffers, sized once (no allocation in the cycle).
+    struct RxSlot {
+        struct can_frame frame;
+        alignas(cmsghdr) unsigned char control[kRxControlBytes];
+    };
+    RxSlot rx_[can::kBatchFrames];
+    struct iovec rx_iov_[can::kBatchFrames];
+    struct mmsghdr rx_msg_[can::kBatchFrames];
+    struct can_frame tx_[can::kBatchFrames];
+    struct iovec tx_iov_[can::kBatchFrames];
+    struct mmsghdr tx_msg_[can::kBatchFrames];
     can::LinkState state_ = can::LinkState::error_active;
     can::BusCounters counters_{};
     std::uint8_t tec_ = 0;
@@ -101,8 +133,5 @@ struct RxControl {
 // Walks the control messages of a received msghdr (SOL_SOCKET: SCM_TIMESTAMPNS, SO_RXQ_OVFL;
 // others ignored).
 RxControl parse_rx_control(const struct msghdr& msg) noexcept;
-
-// Size of the fixed control buffer receive() hands to recvmsg.
-inline constexpr std::size_t kRxControlBytes = CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
 
 }  // namespace ddmr::socketcan
