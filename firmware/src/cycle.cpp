@@ -46,10 +46,12 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.t = t;
     r.lateness = static_cast<double>(lateness_ns) * 1e-9;
 
-    // read (with a clock: the I/O is timed, read + write, for CycleTiming and the record)
-    const std::int64_t t_read0 = clock_ != nullptr ? clock_->now_ns() : 0;
+    // read (with a clock: the I/O is timed, read + write, for CycleTiming and the record). The read
+    // starts at now_ns (the wake-up, read by the executive); three clock reads per cycle in all,
+    // which matters where a clock read is a system call (no vDSO: User-Mode Linux).
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
-    std::int64_t io_ns = clock_ != nullptr ? clock_->now_ns() - t_read0 : 0;
+    const std::int64_t t_read_end = clock_ != nullptr ? clock_->now_ns() : 0;
+    std::int64_t io_ns = clock_ != nullptr ? t_read_end - now_ns : 0;
     const bool fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
     m_.bus_rx_ignored = link.rx_ignored;
     m_.bus_tx_dropped = link.tx_dropped;
@@ -174,8 +176,8 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.tau_demand_l = dyn.tau[1];
     r.tau_r = cmd_.torque_nm[0];
     r.tau_l = cmd_.torque_nm[1];
-    if (clock_ != nullptr) {  // compute = wake-up to here, minus the I/O
-        r.compute_time = static_cast<double>(clock_->now_ns() - now_ns - io_ns) * 1e-9;
+    if (clock_ != nullptr) {  // compute = end of the read to the start of the write
+        r.compute_time = static_cast<double>(t_write0 - t_read_end) * 1e-9;
         r.io_time = static_cast<double>(io_ns) * 1e-9;
     }
     if (ring_ != nullptr && k_ % cfg_.telemetry_every == 0 && !ring_->push(r)) ++m.telemetry_dropped;

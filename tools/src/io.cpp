@@ -112,6 +112,9 @@ TelemetryWriter::~TelemetryWriter() {
 void TelemetryWriter::start() {
     f_ = std::fopen(path_.c_str(), "w");
     if (f_ == nullptr) throw std::runtime_error(path_ + ": cannot write the telemetry file: " + std::strerror(errno));
+    constexpr std::size_t kFileBuf = 1 << 18;  // 256 KB: a write(2) per ~600 rows, not per 10
+    file_buf_ = std::make_unique<char[]>(kFileBuf);
+    std::setvbuf(f_, file_buf_.get(), _IOFBF, kFileBuf);
     const std::string h = telemetry_csv_header() + "\n";
     if (std::fputs(h.c_str(), f_) < 0) io_error_ = true;
     th_ = std::thread([this] { run(); });
@@ -131,9 +134,14 @@ std::size_t TelemetryWriter::drain() {
 }
 
 void TelemetryWriter::run() {
+    // Wakes every 20 ms while the loop is real-time (20 records at 1 kHz; the ring holds 32768),
+    // not once per record: each wake-up is a system call and a context switch next to the cycle,
+    // which costs ~100 us inside User-Mode Linux. A lock-step run fills the ring faster than that:
+    // while there is a backlog the writer keeps draining without sleeping.
+    constexpr std::size_t kBacklog = fw::kTelemetryRingCapacity / 8;
     while (!stop_.load(std::memory_order_acquire)) {
-        if (drain() == 0) {
-            timespec ts{0, 2'000'000};  // 2 ms
+        if (drain() < kBacklog) {
+            timespec ts{0, 20'000'000};  // 20 ms
             nanosleep(&ts, nullptr);
         }
     }

@@ -3,7 +3,8 @@
 // What the executive measures every cycle (all durations in ns, on the cycle's clock):
 //   wake-up latency  actual start − planned start (the schedule's deadline), the figure
 //                    cyclictest reports for the same kind of sleep;
-//   compute time     the cycle's own work: from the wake-up to the end of the step, minus I/O;
+//   compute time     the cycle's own work: from the end of read() to the start of write()
+//                    (estimate → reference → control → limit);
 //   I/O time         the backend's read() + write() (CAN: the socket calls; sim: the plant).
 // Each goes into a histogram of 1 µs bins, like cyclictest's `-h`: bin i counts the samples
 // whose value truncated to whole microseconds is i (0 ≤ i < Bins); anything ≥ Bins µs is counted

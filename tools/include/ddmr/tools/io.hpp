@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cstdint>
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -51,6 +52,7 @@ private:
     fw::TelemetryRing& ring_;
     std::string path_;
     std::FILE* f_ = nullptr;
+    std::unique_ptr<char[]> file_buf_;  // stdio buffer, outlives f_
     std::thread th_;
     std::atomic<bool> stop_{false};
     std::atomic<std::uint64_t> written_{0};
