@@ -20,6 +20,12 @@ base: paper.yaml
 loop:
   realtime: true           # the sim-node (or the drives) keep real time
 
+# The cycle thread as on the robot: SCHED_FIFO 70 (the telemetry writer stays SCHED_OTHER), memory
+# locked and the stack pre-faulted before the drives start, so no page fault lands in a cycle
+# (inside User-Mode Linux one costs ~0.3 ms). Not required: without root each is reported as
+# NOT PERMITTED and the run goes on.
+realtime: {sched_fifo_priority: 70, mlockall: true, prefault_stack_kb: 256, required: false}
+
 backend: can
 
 can:
