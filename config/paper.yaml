@@ -49,6 +49,12 @@ dynamic:
   alpha: 0.6             # β = 3/7
   accel_filter_hz: 100
 
+# The control law sees the pose and the reference at the cycle's actual time: reference at
+# k·dt + wake-up lateness, pose predicted by each wheel's velocity × its sample's age (a no-op in
+# lock-step with ideal sensors; on CAN it removes the along-track error of the timing jitter).
+estimator:
+  latency_compensation: true
+
 limits:
   torque_nm: 100
 

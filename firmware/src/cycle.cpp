@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 
 namespace ddmr::fw {
 
@@ -23,12 +24,14 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
           SupervisorConfig sc = cfg.supervisor;
           sc.dt_s = cfg.dt_s;
           return sc;
-      }()) {}
+      }()),
+      period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 bool Cycle::begin(std::int64_t now_ns) noexcept {
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
     k_ = 0;
     dyn_.reset();
+    have_prev_sample_ = false;
     have_prev_tau_ = false;
     saturated_[0] = saturated_[1] = 0;
     odo_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
@@ -66,16 +69,36 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
 
     // estimate
     if (fb_ok) odo_.update(fr.angle_rad, fl.angle_rad, fr.velocity_rad_s, fl.velocity_rad_s);
-    const Pose& pose = odo_.pose();
+    double t_ref = t;
+    Pose pose = odo_.pose();
+    double sample_dt_s = -1.0;  // q̈ estimate: nominal dt
+    if (cfg_.latency_compensation) {  // state and reference at the cycle's actual time (cycle.hpp)
+        if (lateness_ns > 0) t_ref += static_cast<double>(lateness_ns) * 1e-9;
+        if (fb_ok) {
+            pose = odo_.predicted(fr.velocity_rad_s * r.feedback_age_r, fl.velocity_rad_s * r.feedback_age_l);
+            // The samples' own interval for the q̈ estimate: 0 when neither wheel has a new one.
+            const std::int64_t t_sample = now_ns - (fr.age_ns + fl.age_ns) / 2;
+            const bool fresh = fr.sequence != prev_seq_[0] || fl.sequence != prev_seq_[1];
+            if (have_prev_sample_) {
+                const std::int64_t h = t_sample - prev_sample_ns_;
+                // in step with the schedule (lock-step, constant delay): exactly the nominal dt
+                sample_dt_s = !fresh ? 0.0 : (std::llabs(h - period_ns_) < 1000 || h <= 0) ? -1.0 : static_cast<double>(h) * 1e-9;
+            }
+            if (fresh || !have_prev_sample_) prev_sample_ns_ = t_sample;
+            prev_seq_[0] = fr.sequence;
+            prev_seq_[1] = fl.sequence;
+            have_prev_sample_ = true;
+        }
+    }
     const Vec2 qd(odo_.v_m_s(), odo_.omega_rad_s());
 
     // reference
-    const Reference ref = traj_.sample(t);
+    const Reference ref = traj_.sample(t_ref);
     if (ref.finished && cfg_.stop_at_trajectory_end) sup_.request_stop(k_, FaultReason::trajectory_end);
 
     // control
     const KinematicOutput ko = kin_.update(pose, qd[0], qd[1], ref);
-    const DynamicOutput dyn = dyn_.update(qd, ko.qd_r, ko.qdd_r, saturated_);
+    const DynamicOutput dyn = dyn_.update(qd, ko.qd_r, ko.qdd_r, saturated_, sample_dt_s);
 
     // limit
     double tau[2] = {dyn.tau[0], dyn.tau[1]};

@@ -31,16 +31,19 @@ void DynamicController::reset() noexcept {
 }
 
 DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r,
-                                        const int saturated[2]) noexcept {
+                                        const int saturated[2], double sample_dt_s) noexcept {
     DynamicOutput o;
-    // q̈ estimate (N5).
+    // q̈ estimate (N5): the velocity difference over the samples' own interval, low-passed.
     if (first_) {
         qd_prev_ = qd;
         first_ = false;
     }
-    const Vec2 diff = (qd - qd_prev_) / dt_;
-    qd_prev_ = qd;
-    qdd_est_ = accel_a_ * qdd_est_ + (1.0 - accel_a_) * diff;
+    if (sample_dt_s != 0.0) {  // 0: no new sample, hold
+        const double h = sample_dt_s > 0.0 ? sample_dt_s : dt_;
+        const Vec2 diff = (qd - qd_prev_) / h;
+        qd_prev_ = qd;
+        qdd_est_ = accel_a_ * qdd_est_ + (1.0 - accel_a_) * diff;
+    }
 
     const Vec2 ed = qd - qd_r;
     // PI anti-windup: while a wheel is clamped the integral holds (conditional integration).

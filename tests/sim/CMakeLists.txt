@@ -2,6 +2,7 @@ add_executable(sim_tests
   plant_test.cpp
   closed_loop_test.cpp
   supervisor_cycle_test.cpp
+  latency_compensation_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE ddmr_sim ddmr_app GTest::gtest_main)
 target_compile_definitions(sim_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -39,6 +39,12 @@ TEST(Config, EmptyDocumentGivesTheDefaults) {
     EXPECT_DOUBLE_EQ(c.cycle.dt_s, 1e-3);
 }
 
+TEST(Config, LatencyCompensationIsOnByDefaultAndCanBeTurnedOff) {
+    EXPECT_TRUE(tools::parse_app_config(YAML::Load(""), "empty.yaml").cycle.latency_compensation);
+    EXPECT_FALSE(tools::parse_app_config(YAML::Load("estimator: {latency_compensation: false}"), "t.yaml")
+                     .cycle.latency_compensation);
+}
+
 TEST(Config, TrueRobotDefaultsToTheModelAndCanDiffer) {
     const tools::AppConfig c =
         tools::parse_app_config(YAML::Load("robot: {m_c_kg: 60}\nsim: {true_robot: {d_m: 0.2}}"), "t.yaml");
@@ -91,6 +97,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"sim: {true_robot: {wheel_radius_m: 0}}", "sim.true_robot.wheel_radius_m = 0: must be > 0"},
         BadCase{"initial_pose: [1, 2]", "initial_pose: must be a mapping"},
         BadCase{"limits: {torque_nm: .nan}", "limits.torque_nm"},
+        BadCase{"estimator: {latency_compensation: sometimes}", "estimator.latency_compensation = 'sometimes': must be true or false"},
+        BadCase{"estimator: {predict: true}", "estimator.predict: unknown key"},
         BadCase{"robot: 5", "robot: must be a mapping"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return "case" + std::to_string(i.index); });
 

@@ -166,6 +166,12 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         d.finish();
     }
     {
+        // State and reference at the cycle's actual time (fw::CycleConfig, cycle.hpp).
+        YamlMap e = top.map("estimator");
+        c.cycle.latency_compensation = e.boolean("latency_compensation", c.cycle.latency_compensation);
+        e.finish();
+    }
+    {
         YamlMap l = top.map("limits");
         c.cycle.torque_limit_nm = l.number("torque_nm", c.cycle.torque_limit_nm, Range::positive());
         c.cycle.slew_limit_nm_s = l.number("slew_nm_s", c.cycle.slew_limit_nm_s, Range::non_negative());

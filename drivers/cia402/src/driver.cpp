@@ -471,7 +471,7 @@ bool Cia402WheelDrives::any_fault() const noexcept {
     return wheel_[0].fault_causes != 0 || wheel_[1].fault_causes != 0;
 }
 
-void Cia402WheelDrives::apply_tpdo(int n, std::int64_t now_ns, const TpdoValues& v) noexcept {
+void Cia402WheelDrives::apply_tpdo(int n, std::int64_t now_ns, std::int64_t stamp_ns, const TpdoValues& v) noexcept {
     node_state_[n].tpdo_seen = true;
     node_state_[n].last_tpdo_ns = now_ns;
     for (int w = 0; w < kChannels; ++w) {
@@ -495,7 +495,7 @@ void Cia402WheelDrives::apply_tpdo(int n, std::int64_t now_ns, const TpdoValues&
             ws.have_velocity = true;
         }
         if ((v.has_position & m) != 0 || (v.has_velocity & m) != 0) {
-            ws.sample_ns = now_ns;
+            ws.sample_ns = stamp_ns;  // the frame's receive time: the drive sampled just before it sent
             ++ws.sequence;
         }
         if ((v.has_torque & m) != 0) {
@@ -520,7 +520,7 @@ bool Cia402WheelDrives::handle_frame(std::int64_t now_ns, const can::CanFrame& f
             if (f.id != tpdo_id(i, nl.node_id)) continue;
             const Decoded<TpdoValues> d = decode_tpdo(f, f.id, nl.tpdo[i]);
             if (!d.ok()) return false;
-            apply_tpdo(n, now_ns, d.value);
+            apply_tpdo(n, now_ns, f.timestamp_ns != 0 ? f.timestamp_ns : now_ns, d.value);
             return true;
         }
         if (f.id == heartbeat_id(nl.node_id)) {

@@ -145,8 +145,9 @@ hal::LinkStatus OdriveWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
         if (a.enc_seen) {
             w.angle_rad = static_cast<double>(a.pos_turns) * to_wheel_rad;
             w.velocity_rad_s = static_cast<double>(a.vel_turns_s) * to_wheel_rad;
-            const std::int64_t age = now_ns - a.enc_stamp_ns;
-            w.age_ns = age > 0 ? age : 0;
+            // Negative when the estimate arrived during this read(), after now_ns: the sample is
+            // newer than the instant the cycle predicts the pose to (hal::WheelFeedback::age_ns).
+            w.age_ns = now_ns - a.enc_stamp_ns;
         }
         if (a.torque_seen) {
             w.torque_valid = true;

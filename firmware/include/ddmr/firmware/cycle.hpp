@@ -5,7 +5,18 @@
 // no heap allocation, takes no lock, throws nothing, has no unbounded loop and makes no system
 // call other than the backend's read()/write() (the counting-allocator test proves it for every
 // backend). Everything it touches exists before the first cycle. The reference time of cycle k
-// is k·dt (the schedule), never the wall clock, so a run is reproducible.
+// is k·dt (the schedule), so a lock-step run is reproducible.
+//
+// Latency compensation (CycleConfig::latency_compensation, on by default): the control law must
+// see the robot's state and the reference at one instant. On a real-time loop the cycle wakes
+// `lateness` after its slot and the drives' samples are `age` old when read (asynchronous CAN
+// encoder messages: 0 to one message period); at 1 m/s every millisecond of mismatch is a
+// millimetre of apparent along-track error that the controller then acts on. So the reference
+// is sampled at k·dt + lateness (the cycle's actual time on the schedule's clock) and the pose is
+// predicted to that instant from the last sample: each wheel's angle advanced by its velocity ×
+// its sample's age, through the same exact arc as the odometry (not taken into the odometry).
+// With zero lateness and age (lock-step, ideal sensors) both are the identity. Off: the
+// uncompensated loop (reference at k·dt, pose at the sample time).
 //
 // Safety: the Supervisor (supervisor.hpp) is part of every step: a bad link, invalid, stale or
 // faulted feedback, a non-finite number anywhere in the cycle's state, a torque demand beyond the
@@ -37,6 +48,7 @@ struct CycleConfig {
     double converge_tol_v_m_s = 0.01;      // convergence tolerance on |v_e|
     double converge_tol_w_rad_s = 0.01;    // on |ω_e|
     bool stop_at_trajectory_end = true;
+    bool latency_compensation = true;      // reference and pose at the cycle's actual time (above)
     SupervisorConfig supervisor{};         // its dt_s is set from dt_s
     std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };
@@ -129,6 +141,11 @@ private:
     int saturated_[2] = {0, 0};
     double prev_tau_[2] = {0.0, 0.0};
     bool have_prev_tau_ = false;
+    // latency compensation: the previous velocity sample's time and sequence numbers
+    std::int64_t period_ns_ = 0;
+    std::int64_t prev_sample_ns_ = 0;
+    std::uint32_t prev_seq_[2] = {0, 0};
+    bool have_prev_sample_ = false;
 };
 
 }  // namespace ddmr::fw

@@ -69,8 +69,12 @@ public:
     void reset() noexcept;
 
     // `saturated` tells, per wheel, whether last cycle's torque was clamped, and in which
-    // direction (+1 clamped high, −1 clamped low, 0 not clamped).
-    DynamicOutput update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r, const int saturated[2]) noexcept;
+    // direction (+1 clamped high, −1 clamped low, 0 not clamped). `sample_dt_s`: the time between
+    // the velocity sample in `qd` and the previous one, for the q̈ estimate (N5): < 0 = the
+    // nominal dt (samples in step with the cycle); 0 = no new sample this cycle (the estimate
+    // holds instead of seeing a zero difference and then a double one).
+    DynamicOutput update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r, const int saturated[2],
+                         double sample_dt_s = -1.0) noexcept;
 
     DynamicLaw law() const noexcept { return law_; }
     double beta() const noexcept { return beta_; }

@@ -28,28 +28,37 @@ public:
         const double dl = angle_l_rad - last_l_;
         last_r_ = angle_r_rad;
         last_l_ = angle_l_rad;
-        const double ds = R_ * (dr + dl) / 2.0;            // [m]
-        const double dth = R_ * (dr - dl) / (2.0 * L_);    // [rad]
-        const double th0 = pose_.theta_rad;
-        if (std::fabs(dth) < 1e-9) {
-            const double thm = th0 + dth / 2.0;
-            pose_.x_m += ds * std::cos(thm);
-            pose_.y_m += ds * std::sin(thm);
-        } else {
-            const double r = ds / dth;
-            pose_.x_m += r * (std::sin(th0 + dth) - std::sin(th0));
-            pose_.y_m -= r * (std::cos(th0 + dth) - std::cos(th0));
-        }
-        pose_.theta_rad = wrap_angle(th0 + dth);
+        pose_ = arc(pose_, dr, dl);
         v_m_s_ = R_ * (vel_r_rad_s + vel_l_rad_s) / 2.0;
         w_rad_s_ = R_ * (vel_r_rad_s - vel_l_rad_s) / (2.0 * L_);
     }
 
     const Pose& pose() const noexcept { return pose_; }
+    // The pose after further wheel-angle increments (the same exact arc), without taking them in:
+    // the pose predicted from the last sample to a later instant, e.g. increments = wheel
+    // velocity × the sample's age (latency compensation, cycle.hpp).
+    Pose predicted(double dangle_r_rad, double dangle_l_rad) const noexcept { return arc(pose_, dangle_r_rad, dangle_l_rad); }
     double v_m_s() const noexcept { return v_m_s_; }
     double omega_rad_s() const noexcept { return w_rad_s_; }
 
 private:
+    Pose arc(const Pose& p0, double dr, double dl) const noexcept {
+        const double ds = R_ * (dr + dl) / 2.0;            // [m]
+        const double dth = R_ * (dr - dl) / (2.0 * L_);    // [rad]
+        const double th0 = p0.theta_rad;
+        Pose p = p0;
+        if (std::fabs(dth) < 1e-9) {
+            const double thm = th0 + dth / 2.0;
+            p.x_m += ds * std::cos(thm);
+            p.y_m += ds * std::sin(thm);
+        } else {
+            const double r = ds / dth;
+            p.x_m += r * (std::sin(th0 + dth) - std::sin(th0));
+            p.y_m -= r * (std::cos(th0 + dth) - std::cos(th0));
+        }
+        p.theta_rad = wrap_angle(th0 + dth);
+        return p;
+    }
     double R_ = 0.25;
     double L_ = 1.0;
     Pose pose_{};

@@ -45,7 +45,9 @@ struct WheelFeedback {
     DriveFault fault_kind = DriveFault::none;  // why, when fault (backends that cannot tell: drive_error)
     std::uint32_t status = 0;      // backend-specific state word (ODrive axis state, CiA 402 statusword)
     std::uint32_t error = 0;       // backend-specific error code, 0 = none
-    std::int64_t age_ns = 0;       // [ns] age of the sample at read()
+    std::int64_t age_ns = 0;       // [ns] age of the sample at read()'s now_ns: now − the sample's
+                                   // receive time; < 0 (by at most the read's own duration) when it
+                                   // arrived during the read
     std::uint32_t sequence = 0;    // increments with every new sample (detects stale data)
 };
 

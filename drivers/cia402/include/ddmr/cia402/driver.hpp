@@ -48,7 +48,8 @@
 //
 // Feedback fields (hal::WheelFeedback): status = the wheel's last statusword; error =
 //   (fault cause bits << 24) | (EMCY error register << 16) | EMCY error code, 0 = no fault;
-//   age_ns = now_ns − the read() in which the newest position/velocity arrived.
+//   age_ns = now_ns − the receive time of the TPDO that brought the newest position/velocity
+//     (its kernel timestamp; now_ns of the read that took it in if the bus gave none).
 #pragma once
 
 #include <cstddef>
@@ -149,7 +150,7 @@ private:
 
     // cycle helpers
     bool handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;  // true = accepted
-    void apply_tpdo(int n, std::int64_t now_ns, const TpdoValues& v) noexcept;
+    void apply_tpdo(int n, std::int64_t now_ns, std::int64_t stamp_ns, const TpdoValues& v) noexcept;
     void supervise(std::int64_t now_ns) noexcept;
     void latch_node_fault(int n, std::uint32_t cause) noexcept;
     std::int16_t torque_to_raw(int wheel, double torque_nm) const noexcept;

@@ -22,7 +22,8 @@
 //   velocity_rad_s = direction · vel_turns_s · 2π / gear_ratio
 //   torque_nm      = direction · motor_torque_nm · gear_ratio   (Get_Torques estimate, or Iq · Kt)
 //   age_ns         = now − receive timestamp of the newest encoder estimate (now of the read that
-//                    took it in, if the bus gave no timestamp)
+//                    took it in, if the bus gave no timestamp); negative when it arrived during
+//                    the read itself
 // While running, an axis latches a fault when its heartbeat reports an axis error, a state other
 // than closed loop, or stops for heartbeat_timeout_ns, or its encoder estimates stop for
 // feedback_timeout_ns. A latched fault stays until the next start().
