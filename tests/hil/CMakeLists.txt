@@ -13,9 +13,11 @@
 # guest's single CPU can do at the paper's 1 kHz. There the same scenario runs at this rate
 # (hil-run --uml-rate-hz; printed in the report); natively it runs at the configured rate.
 set(DDMR_HIL_UML_RATE_HZ 250 CACHE STRING "loop rate of the HIL runs inside User-Mode Linux (0 = as configured)")
-# The simulated drives stand for separate hardware: SCHED_FIFO above the firmware (which is
-# real-time as on the robot); candump/cangen/cansend keep normal priority.
-set(_hil_opts --uml-rate-hz ${DDMR_HIL_UML_RATE_HZ} --rt-sim 80 --rt-fw 70)
+# The simulated drives stand for separate hardware: SCHED_FIFO 80, above the firmware. The
+# firmware's own priority (SCHED_FIFO 70 on its cycle thread only, as on the robot) comes from
+# the configuration's realtime: section (config/*-vcan.yaml), not from chrt: `chrt` would put
+# its telemetry writer thread under FIFO too. candump/cangen/cansend keep normal priority.
+set(_hil_opts --uml-rate-hz ${DDMR_HIL_UML_RATE_HZ} --rt-sim 80)
 
 set(_hil ${CMAKE_CURRENT_SOURCE_DIR})
 set(_logs ${CMAKE_BINARY_DIR}/hil-logs)
@@ -49,6 +51,23 @@ foreach(p ${_hil_protocols})
   # cangen flood of a foreign id (-g 1): loop rate and tracking kept. One 20 s run.
   hil_test(hil-${p}-cangen 150
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cangen ${_hil_opts} --out ${_logs}/hil-${p}-cangen)
+  # The fault-injection table (issue 7, docs/hil.md), with the sim-node's fault switches; 12-s
+  # runs, the switches at 9 s on the sim-node's clock (loop t = 3-8.7 s). The cansend e-stop /
+  # EMCY and the cangen flood rows are the two entries above.
+  # sim-node killed (--die-at): trip within 3 cycles after the feedback timeout, zero torque,
+  # telemetry complete (~25 s).
+  hil_test(hil-${p}-kill 120
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test kill --duration 12 ${_hil_opts}
+           --out ${_logs}/hil-${p}-kill)
+  # a drive reports an error (--drive-error-at): trip, code in the summary, drives disabled (~25 s).
+  hil_test(hil-${p}-drive-error 120
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test drive-error --duration 12 ${_hil_opts}
+           --out ${_logs}/hil-${p}-drive-error)
+  # feedback frames dropped (--drop-share): a nominal reference run, 10 % (no trip, tracking
+  # <= 2 x the reference), 50 % (trip feedback_stale) (~50 s).
+  hil_test(hil-${p}-drop 200
+           ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test reference,drop10,drop50 --duration 12 ${_hil_opts}
+           --out ${_logs}/hil-${p}-drop)
 endforeach()
 
 # The runner itself (native / UML paths, exit status, quoting, env, timeouts, setup failures).
