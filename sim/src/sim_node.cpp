@@ -65,13 +65,23 @@ void SimNode::flush_delayed(double t_s) noexcept {
 }
 
 void SimNode::step(double t_s) noexcept {
+    receive();
+    advance(t_s);
+}
+
+void SimNode::receive() noexcept {
+    can::drain_frames(bus_, kMaxRxPerStep - rx_n_, [&](const can::CanFrame& f) { rx_[rx_n_++] = f; });
+}
+
+void SimNode::advance(double t_s) noexcept {
     ++c_.steps;
     if (f_.stop_answering_at_s >= 0.0 && t_s >= f_.stop_answering_at_s) c_.answering = false;
     out_.clear();
-    can::drain_frames(bus_, kMaxRxPerStep, [&](const can::CanFrame& f) {
+    for (std::size_t i = 0; i < rx_n_; ++i) {
         ++c_.rx_frames;
-        if (c_.answering) emu_.on_frame(f, t_s, out_);
-    });
+        if (c_.answering) emu_.on_frame(rx_[i], t_s, out_);
+    }
+    rx_n_ = 0;
     if (!c_.drive_error_injected && f_.drive_error_at_s >= 0.0 && t_s >= f_.drive_error_at_s) {
         c_.drive_error_injected = true;
         emu_.inject_drive_error(f_.drive_error_wheel, t_s, out_);

@@ -157,3 +157,36 @@ TEST(LinkControl, RealLinkQueryOfAMissingInterfaceReportsDown) {
     EXPECT_EQ(l.query_state(), ddmr::can::LinkState::down);
     EXPECT_THROW(l.configure(LinkSettings{1'000'000, 100}), SocketCanError);
 }
+
+// The realtime → monotonic offset for kernel receive stamps, from hand-made clock readings
+// (monotonic, realtime, monotonic; the true offset here is 1,000,000,000,000 ns).
+TEST(RealtimeOffsetFilter, MidpointOfATightReading) {
+    RealtimeOffsetFilter f;
+    // gap 100 ns, realtime read at the midpoint: offset exact
+    EXPECT_EQ(f.update(5'000'000, 1'000'005'000'050, 5'000'100), 1'000'000'000'000);
+    EXPECT_EQ(f.reused(), 0u);
+}
+
+TEST(RealtimeOffsetFilter, APreemptedReadingIsReplacedByTheLastTightOne) {
+    RealtimeOffsetFilter f;
+    EXPECT_EQ(f.update(5'000'000, 1'000'005'000'050, 5'000'100), 1'000'000'000'000);
+    // preempted for 2 ms after the first monotonic read: realtime and the second monotonic are
+    // 2 ms later; the midpoint would be 1 ms off
+    const std::int64_t m1 = 10'000'000, rt = 1'000'012'000'050, m2 = 12'000'100;
+    EXPECT_EQ(f.update(m1, rt, m2), 1'000'000'000'000);
+    EXPECT_EQ(f.reused(), 1u);
+    // a gap within twice the tightest + 20 us counts as tight: taken (and becomes the reference)
+    EXPECT_EQ(f.update(20'000'000, 1'000'020'010'000, 20'020'000), 1'000'000'000'000);
+    EXPECT_EQ(f.reused(), 1u);
+}
+
+TEST(RealtimeOffsetFilter, ANoLongerRecentTightOffsetIsNotReused) {
+    RealtimeOffsetFilter f;
+    EXPECT_EQ(f.update(0, 1'000'000'000'050, 100), 1'000'000'000'000);
+    // 2 s later, preempted (1 ms gap), and the realtime clock was stepped by +5 ms meanwhile:
+    // the old offset is too old to trust, the loose reading is used (5 ms + 0.5 ms off midpoint)
+    const std::int64_t m1 = 2'000'000'000, m2 = 2'001'000'000;
+    const std::int64_t rt = m1 + 1'000'000'000'000 + 5'000'000;  // read right after m1
+    EXPECT_EQ(f.update(m1, rt, m2), rt - (m1 + 500'000));
+    EXPECT_EQ(f.reused(), 0u);
+}

@@ -164,6 +164,11 @@ std::int64_t MonotonicClock::now_ns() noexcept {
 }
 
 std::int64_t MonotonicClock::wait_until(std::int64_t deadline_ns) noexcept {
+    sleep_until(deadline_ns);
+    return now_ns();
+}
+
+void sleep_until(std::int64_t deadline_ns) noexcept {
     timespec ts{};
     ts.tv_sec = static_cast<time_t>(deadline_ns / 1'000'000'000);
     ts.tv_nsec = static_cast<long>(deadline_ns % 1'000'000'000);
@@ -173,7 +178,6 @@ std::int64_t MonotonicClock::wait_until(std::int64_t deadline_ns) noexcept {
         const int rc = clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr);
         if (rc != EINTR) break;
     }
-    return now_ns();
 }
 
 }  // namespace ddmr::tools

@@ -166,7 +166,9 @@ int run_sim_node(const SimNodeOptions& opt) {
     std::uint64_t overruns = 0;
     while (!g_node_stop.load()) {
         const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
-        const std::int64_t now = clock.wait_until(deadline);
+        sleep_until(deadline);
+        node.receive();  // first: then the clock read, the samples at it and their send are back to back
+        const std::int64_t now = clock.now_ns();
         if (now - deadline >= period_ns) {  // re-phase, never burst
             const std::int64_t missed = (now - deadline) / period_ns;
             k += static_cast<std::uint64_t>(missed);
@@ -180,7 +182,7 @@ int run_sim_node(const SimNodeOptions& opt) {
             std::fflush(stdout);
             std::raise(SIGKILL);
         }
-        node.step(t);
+        node.advance(t);
         if (k % static_cast<std::uint64_t>(opt.log_every) == 0) {
             const sim::PlantState& s = robot->plant().state();
             const sim::EmulatorStatus& st = emu->status();

@@ -241,6 +241,35 @@ struct SocketCanBus::StampOffset {
     std::int64_t offset = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC
 };
 
+std::int64_t RealtimeOffsetFilter::update(std::int64_t mono1_ns, std::int64_t realtime_ns, std::int64_t mono2_ns) noexcept {
+    const std::int64_t gap = mono2_ns - mono1_ns;
+    if (min_gap_ns_ < 0 || gap < min_gap_ns_) min_gap_ns_ = gap;
+    const std::int64_t offset = realtime_ns - (mono1_ns + gap / 2);
+    if (gap <= 2 * min_gap_ns_ + kSlackNs) {
+        good_offset_ = offset;
+        good_mono_ns_ = mono2_ns;
+        have_good_ = true;
+        return offset;
+    }
+    if (have_good_ && mono2_ns - good_mono_ns_ <= kMaxReuseNs) {
+        ++reused_;
+        return good_offset_;
+    }
+    return offset;  // nothing tight recently: the loose reading is the best there is
+}
+
+SocketCanBus::StampOffset SocketCanBus::stamp_offset() noexcept {
+    const std::int64_t m1 = clock_ns(CLOCK_MONOTONIC);
+    const std::int64_t rt = clock_ns(CLOCK_REALTIME);
+    const std::int64_t m2 = clock_ns(CLOCK_MONOTONIC);
+    StampOffset o;
+    o.have = true;
+    o.mono_now = m2;
+    o.offset = offset_filter_.update(m1, rt, m2);
+    counters_.rx_stamp_offset_reused = offset_filter_.reused();
+    return o;
+}
+
 can::RecvResult SocketCanBus::accept(const struct can_frame& k, const struct msghdr& msg, StampOffset& off,
                                      can::CanFrame& out) noexcept {
     const RxControl rc = parse_rx_control(msg);
@@ -263,9 +292,7 @@ can::RecvResult SocketCanBus::accept(const struct can_frame& k, const struct msg
         // was received before now: a stamp that comes out later (the realtime clock was slewed
         // or stepped since) is clamped to now.
         if (!off.have) {
-            off.mono_now = clock_ns(CLOCK_MONOTONIC);
-            off.offset = clock_ns(CLOCK_REALTIME) - off.mono_now;
-            off.have = true;
+            off = stamp_offset();
         }
         const std::int64_t stamp = rc.timestamp_realtime_ns - off.offset;
         out.timestamp_ns = stamp < off.mono_now ? stamp : off.mono_now;

@@ -41,11 +41,17 @@ struct SimNodeCounters {
 
 class SimNode {
 public:
-    static constexpr int kMaxRxPerStep = 256;
+    static constexpr std::size_t kMaxRxPerStep = 256;
     static constexpr std::size_t kDelayCapacity = 8192;
 
     SimNode(SimRobot& robot, DriveEmulator& emulator, can::CanBus& bus, const FaultSwitches& faults);
-    void step(double t_s) noexcept;
+    void step(double t_s) noexcept;  // receive() then advance(t_s)
+    // The two halves of a step, for a real-time caller: take in what the host sent, then read the
+    // clock and advance to it. The drives' samples are then taken right before they are sent,
+    // with no receive system call (and its chance of being preempted) between the sample instant
+    // and its frame's kernel timestamp, as on a drive that samples and transmits in one go.
+    void receive() noexcept;
+    void advance(double t_s) noexcept;
     const SimNodeCounters& counters() const noexcept { return c_; }
     // A frame counts as cyclic feedback (subject to drop_feedback_only) — protocol-agnostic rule:
     // set by the emulator's protocol: ODrive encoder estimates (cmd 0x09), CANopen TPDOs.
@@ -64,6 +70,8 @@ private:
     FaultSwitches f_;
     SimNodeCounters c_{};
     FrameOut out_{};
+    std::array<can::CanFrame, kMaxRxPerStep> rx_{};
+    std::size_t rx_n_ = 0;
     std::array<can::CanFrame, can::kBatchFrames> tx_{};
     std::size_t tx_n_ = 0;
     std::uint64_t rng_;

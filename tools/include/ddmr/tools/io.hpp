@@ -65,5 +65,7 @@ public:
     std::int64_t now_ns() noexcept override;
     std::int64_t wait_until(std::int64_t deadline_ns) noexcept override;
 };
+// The sleep of MonotonicClock::wait_until without the clock read after it (EINTR: sleeps on).
+void sleep_until(std::int64_t deadline_ns) noexcept;
 
 }  // namespace ddmr::tools

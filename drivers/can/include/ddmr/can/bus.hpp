@@ -32,6 +32,8 @@ struct BusCounters {
     std::uint64_t lost_arbitration = 0;
     std::uint64_t protocol_violations = 0;
     std::uint64_t no_ack = 0;
+    std::uint64_t rx_stamp_offset_reused = 0;  // receive calls that dated frames with the last tight
+                                               // realtime→monotonic offset (SocketCanBus)
 };
 
 class CanBus {

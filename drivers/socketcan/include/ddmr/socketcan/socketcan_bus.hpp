@@ -12,16 +12,19 @@
 //     with the next frame received after them (checked over vcan in tests/socketcan/vcan_test);
 //   - SO_TIMESTAMPNS: every received frame carries the kernel's receive time, converted from
 //     CLOCK_REALTIME to CLOCK_MONOTONIC (the cycle's time base, hal::Clock) at receive() with the
-//     offset between the two clocks at that moment, and never later than that moment. Error: how
-//     far the realtime clock moved against the monotonic one while the frame was queued (µs under
-//     NTP slewing; measured up to ~6 ms inside User-Mode Linux; a realtime step shows in full);
+//     offset between the two clocks at that moment, and never later than that moment. The offset
+//     is read monotonic / realtime / monotonic; a reading whose gap shows the thread was
+//     preempted in between is replaced by the last tight one (counted in rx_stamp_offset_reused):
+//     unguarded, such readings misdated frames by up to 3 ms inside User-Mode Linux. Error left:
+//     how far the realtime clock moved against the monotonic one while the frame was queued (µs
+//     under NTP slewing; a realtime step shows in full);
 //   - non-blocking: send() and receive() never wait. send() reports ENOBUFS / EAGAIN (the
 //     interface's TX queue is full) as SendResult::queue_full and counts it.
 //
-// Cost: send() is one send(2); receive() is one recvmsg(2) with a fixed control buffer plus two
+// Cost: send() is one send(2); receive() is one recvmsg(2) with a fixed control buffer plus three
 // clock_gettime (vDSO) for the timestamp conversion. send_batch() is one sendmmsg(2) for up to
 // kBatchFrames frames (more only when a frame is refused); receive_batch() one recvmmsg(2) per
-// kBatchFrames messages plus the two clock_gettime once per call, not per frame. That matters
+// kBatchFrames messages plus three clock_gettime once per call, not per frame. That matters
 // where a system call is expensive: inside User-Mode Linux (the CI's CAN stack) every call,
 // clock_gettime included (no vDSO), costs 50-150 us. No allocation, no exception, no lock: all
 // may be called from the cycle. Not thread-safe (one owner thread).
@@ -62,6 +65,28 @@ enum class RxTimestamps : std::uint8_t { kernel, none };
 // Size of the fixed control buffer receive() hands to recvmsg.
 inline constexpr std::size_t kRxControlBytes = CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t));
 
+// The offset CLOCK_REALTIME − CLOCK_MONOTONIC from three reads, monotonic / realtime / monotonic:
+// the realtime read lies between the two others, so the midpoint's error is at most half their
+// gap. A gap far above the smallest one seen (more than twice it + 20 µs) means the thread was
+// preempted between the reads (a higher-priority thread, an interrupt: up to 3 ms inside
+// User-Mode Linux, where each read is a system call); such a reading would misdate every frame
+// of the call by up to the gap, so the last tight offset is returned instead, if it is at most
+// 1 s old (NTP slews the offset by < 0.5 ms/s). Pure: tested with hand-made readings.
+class RealtimeOffsetFilter {
+public:
+    static constexpr std::int64_t kSlackNs = 20'000;            // [ns]
+    static constexpr std::int64_t kMaxReuseNs = 1'000'000'000;  // [ns]
+    std::int64_t update(std::int64_t mono1_ns, std::int64_t realtime_ns, std::int64_t mono2_ns) noexcept;
+    std::uint64_t reused() const noexcept { return reused_; }  // readings replaced by the last tight one
+
+private:
+    std::int64_t min_gap_ns_ = -1;
+    std::int64_t good_offset_ = 0;
+    std::int64_t good_mono_ns_ = 0;
+    bool have_good_ = false;
+    std::uint64_t reused_ = 0;
+};
+
 class SocketCanBus final : public can::CanBus {
 public:
     // Opens a raw CAN socket on `interface` that receives data frames with exactly the
@@ -95,9 +120,11 @@ private:
     can::RecvResult accept(const struct can_frame& k, const struct msghdr& msg, StampOffset& off,
                            can::CanFrame& out) noexcept;
     bool count_send_errno(int e) noexcept;  // a refused frame: counted; true if the link is down
+    StampOffset stamp_offset() noexcept;    // realtime → monotonic, guarded against preemption
 
     std::string interface_;
     int fd_ = -1;
+    RealtimeOffsetFilter offset_filter_;
     // recvmmsg / sendmmsg buffers, sized once (no allocation in the cycle).
     struct RxSlot {
         struct can_frame frame;
