@@ -43,6 +43,6 @@ can:
     torques_rate_hz: 0
     iq_rate_hz: 0
     heartbeat_timeout_s: 0.05
-    max_rx_frames_per_read: 32
+    max_rx_frames_per_read: 256   # a stall's whole backlog (~120 ms of this bus at 1 kHz), not its oldest 32
     clear_errors_on_start: true
     estop_on_fault: true

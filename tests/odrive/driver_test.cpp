@@ -380,10 +380,11 @@ TEST(OdriveCycle, BadFramesAreCountedIgnoredAndNeverUsed) {
 
 TEST(OdriveCycle, ReadDrainsABoundedNumberOfFrames) {
     Running r;
-    for (int i = 0; i < 100; ++i) r.bus.inject(encoder_zero(0, r.clock.now));
+    const std::size_t n = static_cast<std::size_t>(r.cfg.max_rx_frames_per_read) + 44;
+    for (std::size_t i = 0; i < n; ++i) r.bus.inject(encoder_zero(0, r.clock.now));
     hal::DriveFeedback fb;
     EXPECT_EQ(r.d.read(r.clock.now, fb).rx_frames, static_cast<std::uint32_t>(r.cfg.max_rx_frames_per_read));
-    EXPECT_EQ(r.bus.pending_rx(), 100u - r.cfg.max_rx_frames_per_read);
+    EXPECT_EQ(r.bus.pending_rx(), 44u);
 }
 
 TEST(OdriveCycle, AxisErrorWhileRunningLatchesFaultZeroTorqueAndOneEstopPerAxis) {

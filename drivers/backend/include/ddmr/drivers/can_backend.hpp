@@ -64,7 +64,7 @@ struct CanOdriveSection {
     double torques_rate_hz = 0.0;
     double iq_rate_hz = 0.0;
     double heartbeat_timeout_s = 0.35;
-    int max_rx_frames_per_read = 32;
+    int max_rx_frames_per_read = 256;
     bool clear_errors_on_start = true;
     bool estop_on_fault = true;
 };

@@ -40,7 +40,7 @@ struct OdriveConfig {
     std::int64_t heartbeat_timeout_ns = 350'000'000;   // no heartbeat for this long while running → fault
     std::int64_t feedback_timeout_ns = 20'000'000;     // no encoder estimate for this long while running → fault
 
-    int max_rx_frames_per_read = 32;   // frames drained per read() at most (bounded work)
+    int max_rx_frames_per_read = 256;  // frames drained per read() at most (bounded work: 8 recvmmsg)
     bool clear_errors_on_start = true; // send Clear_Errors before requesting closed loop
     bool estop_on_fault = true;        // send Estop (0x02) to every axis when a fault latches
 };
