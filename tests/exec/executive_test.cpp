@@ -111,6 +111,19 @@ TEST(OverrunPolicy, OnTimeRunHasNoOverrunsAndOneCyclePerPeriod) {
         EXPECT_EQ(rig.clock.deadlines[i] - rig.clock.deadlines[i - 1], kPeriod);
 }
 
+TEST(OverrunPolicy, AGivenStartIsSlotZeroSoTheScheduleIsT0PlusKPeriods) {
+    Rig rig;
+    rig.clock.work_ns = 100'000;  // every clock read after this costs 0.1 ms of "time"
+    const std::int64_t t0 = 5'000'000;
+    fw::ExecutiveConfig ec;
+    ec.period_ns = kPeriod;
+    ec.max_cycles = 4;
+    ec.start_ns = t0;  // the caller read t0, then spent time (cycle.begin()) before the loop
+    fw::run_fixed_rate(rig.clock, *rig.cycle, ec);
+    ASSERT_EQ(rig.clock.deadlines.size(), 4u);
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_EQ(rig.clock.deadlines[k], t0 + static_cast<std::int64_t>(k) * kPeriod);
+}
+
 TEST(OverrunPolicy, SlowWakeUpIsCountedSkippedAndRePhasedWithoutBurst) {
     Rig rig;
     rig.clock.delay.assign(20, 0);

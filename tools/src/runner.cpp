@@ -90,6 +90,7 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     auto loop = [&] {
         const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
         res.t0_clock_ns = clock.now_ns();
+        ec.start_ns = res.t0_clock_ns;  // slot 0 is at t0 (the summary's "t0 CLOCK_MONOTONIC")
         if (cycle.begin(res.t0_clock_ns)) res.exec = fw::run_fixed_rate(clock, cycle, ec);
         const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
         res.allocations_counted = hooks.allocations_this_thread != nullptr;

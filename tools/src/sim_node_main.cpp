@@ -1,6 +1,7 @@
 // `ddmr sim-node`: the simulated robot behind emulated wheel drives on a CAN interface, in real
 // time from its own clock (CLOCK_MONOTONIC, absolute sleeps), logging the plant's true state.
 #include <atomic>
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -164,6 +165,8 @@ int run_sim_node(const SimNodeOptions& opt) {
     std::fflush(stdout);
     std::uint64_t k = 0;
     std::uint64_t overruns = 0;
+    std::int64_t lead_ns = 0;         // [ns] sample → send latency, estimated (below)
+    std::int64_t last_sample_ns = t0;
     while (!g_node_stop.load()) {
         const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
         sleep_until(deadline);
@@ -174,7 +177,15 @@ int run_sim_node(const SimNodeOptions& opt) {
             k += static_cast<std::uint64_t>(missed);
             overruns += 1;
         }
-        const double t = static_cast<double>(now - t0) * 1e-9;
+        // A drive samples and transmits at once; here the frames leave after the plant step and a
+        // system call (0.05-0.15 ms inside User-Mode Linux), so they would carry a receive stamp
+        // later than their sample and the firmware would take them for fresher than they are
+        // (a 0.1 mm along-track bias at 1 m/s). So the drives sample at now + lead, lead being
+        // half the measured span from this clock read to the end of the send (the stamp lies
+        // within it), averaged over the ticks; a stalled tick (> 2 ms) does not count.
+        const std::int64_t t_sample = std::max(now + lead_ns, last_sample_ns);
+        last_sample_ns = t_sample;
+        const double t = static_cast<double>(t_sample - t0) * 1e-9;
         if (opt.duration_s > 0.0 && t >= opt.duration_s) break;
         if (opt.die_at_s >= 0.0 && t >= opt.die_at_s) {
             std::fflush(log);
@@ -183,11 +194,13 @@ int run_sim_node(const SimNodeOptions& opt) {
             std::raise(SIGKILL);
         }
         node.advance(t);
+        const std::int64_t span = clock.now_ns() - now;
+        if (span >= 0 && span < 2'000'000) lead_ns += (span / 2 - lead_ns) / 16;
         if (k % static_cast<std::uint64_t>(opt.log_every) == 0) {
             const sim::PlantState& s = robot->plant().state();
             const sim::EmulatorStatus& st = emu->status();
             std::fprintf(log, "%lld,%.6f,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%u,%u,%u,%u,%d,%d\n",
-                         static_cast<long long>(now), t, s.x, s.y, s.theta, s.v, s.w, s.phi_r, s.phi_l,
+                         static_cast<long long>(t_sample), t, s.x, s.y, s.theta, s.v, s.w, s.phi_r, s.phi_l,
                          robot->plant().applied_torque(0), robot->plant().applied_torque(1), st.state[0], st.state[1],
                          st.error[0], st.error[1], st.torque_enabled[0] ? 1 : 0, st.torque_enabled[1] ? 1 : 0);
         }
@@ -196,6 +209,8 @@ int run_sim_node(const SimNodeOptions& opt) {
     std::fclose(log);
     const sim::SimNodeCounters& c = node.counters();
     const sim::EmulatorStatus& st = emu->status();
+    std::printf("sim-node: sampled %.1f us ahead of the clock read (its measured sample -> send latency)\n",
+                static_cast<double>(lead_ns) * 1e-3);
     std::printf("sim-node: %llu steps (%llu overruns), rx %llu, tx %llu, dropped %llu, tx failed %llu, "
                 "ignored %llu, refused torque %llu\n",
                 static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(overruns),

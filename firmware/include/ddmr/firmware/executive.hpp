@@ -42,6 +42,9 @@ struct ExecutiveConfig {
     const std::atomic<bool>* stop = nullptr;
     std::int64_t overrun_budget = -1;     // overruns tolerated per run; the next one faults. < 0: none
     CycleTiming* timing = nullptr;        // filled per cycle when non-null
+    std::int64_t start_ns = 0;            // [ns] the first cycle's deadline on the clock (slot 0, t = 0); 0 = now.
+                                          // A caller that logs the loop's t0 passes it, so t0 + k·period
+                                          // is the schedule exactly (cycle.begin() takes time before it)
 };
 
 namespace detail {
@@ -57,7 +60,7 @@ inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, const Exec
     const std::atomic<bool>* stop = cfg.stop;
     CycleTiming* const timing = cfg.timing;
     ExecutiveStats st;
-    std::int64_t deadline = clock.now_ns();
+    std::int64_t deadline = cfg.start_ns != 0 ? cfg.start_ns : clock.now_ns();
     // Bounded: max_cycles, plus at most the controlled-stop ramp after a stop request.
     while (st.cycles < max_cycles || cycle.state() == SupervisorState::stopping) {
         if (!st.stopped_by_request && stop != nullptr && stop->load(std::memory_order_relaxed)) {
