@@ -20,6 +20,13 @@ option(DDMR_BUILD_BENCH "Build the benchmarks" ON)
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(DDMR_WERROR)
   add_compile_options(-Werror)
+  # GCC 12 at -O3 (Release) reports -Wrestrict inside libstdc++'s std::string operator+ (GCC bug
+  # 105329) and -Wdangling-pointer / -Wmaybe-uninitialized on `{}` arguments that the callee
+  # copies (tests' member initialisers): false positives fixed in GCC 13. They stay warnings there,
+  # not errors; the CI build (RelWithDebInfo, -O2) does not emit them and keeps -Werror whole.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13 AND CMAKE_BUILD_TYPE STREQUAL "Release")
+    add_compile_options(-Wno-error=restrict -Wno-error=dangling-pointer -Wno-error=maybe-uninitialized)
+  endif()
 endif()
 option(DDMR_FUZZ "Build the libFuzzer targets in tests/fuzz (clang; implies the sanitizers)" OFF)
 if(DDMR_FUZZ)

@@ -36,7 +36,28 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
     saturated_[0] = saturated_[1] = 0;
     odo_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
     sup_.arming(k_);
-    if (!sup_.check_link(k_, link) || !sup_.check_feedback(k_, fb_)) return false;
+    if (!sup_.check_link(k_, link) || !sup_.check_feedback(k_, fb_)) {
+        // Tripped before the first cycle (e.g. the first sample is already stale): torque 0 goes
+        // out, so the backend takes its fault path (ODrive: Estop when the driver latched the
+        // fault), and the trip is a telemetry row, so a run that never cycled still says why.
+        cmd_ = hal::TorqueCommand{};
+        drives_.write(now_ns, cmd_);
+        Record& r = rec_;
+        r = Record{};
+        r.state = static_cast<std::uint32_t>(sup_.state());
+        r.fault = static_cast<std::uint32_t>(sup_.reason());
+        r.x = cfg_.initial_pose.x_m;
+        r.y = cfg_.initial_pose.y_m;
+        r.theta = cfg_.initial_pose.theta_rad;
+        r.wheel_angle_r = fb_.wheel[hal::kRight].angle_rad;
+        r.wheel_angle_l = fb_.wheel[hal::kLeft].angle_rad;
+        r.wheel_vel_r = fb_.wheel[hal::kRight].velocity_rad_s;
+        r.wheel_vel_l = fb_.wheel[hal::kLeft].velocity_rad_s;
+        r.feedback_age_r = static_cast<double>(fb_.wheel[hal::kRight].age_ns) * 1e-9;
+        r.feedback_age_l = static_cast<double>(fb_.wheel[hal::kLeft].age_ns) * 1e-9;
+        if (ring_ != nullptr && !ring_->push(r)) ++m_.telemetry_dropped;
+        return false;
+    }
     sup_.armed(k_);
     return true;
 }

@@ -79,9 +79,11 @@ struct Rig {
         return c;
     }();
     fw::Cycle cycle{cc, model, drives, traj, kin, dyn, ring.get(), nullptr};
-    Rig(FaultyDrives::Kind kind, int at) : drives(sim, kind, at) {
+    Rig(FaultyDrives::Kind kind, int at, bool begin = true) : drives(sim, kind, at) {
         cycle.arming();
-        EXPECT_TRUE(cycle.begin(clock.now_ns()));
+        if (begin) {
+            EXPECT_TRUE(cycle.begin(clock.now_ns()));
+        }
     }
     fw::Record last_record() {
         fw::Record r, last;
@@ -174,6 +176,24 @@ TEST(CycleStop, TrajectoryEndIsANormalStop) {
     EXPECT_EQ(cycle.state(), fw::SupervisorState::safe);
     EXPECT_EQ(cycle.fault(), fw::FaultReason::trajectory_end);
     EXPECT_NEAR(static_cast<double>(st.cycles), 1875 + 200, 2);
+}
+
+TEST(CycleBegin, ATripInTheFirstReadWritesZeroTorqueAndLeavesATelemetryRow) {
+    Rig rig(FaultyDrives::Kind::stale, 0, false);  // the very first sample is stale
+    EXPECT_FALSE(rig.cycle.begin(rig.clock.now_ns()));
+    EXPECT_EQ(rig.cycle.state(), fw::SupervisorState::fault);
+    EXPECT_EQ(rig.cycle.fault(), fw::FaultReason::feedback_stale);
+    EXPECT_EQ(rig.drives.writes_, 1);  // torque 0 went out: the backend's fault path runs
+    EXPECT_EQ(rig.drives.last_.torque_nm[0], 0.0);
+    EXPECT_EQ(rig.drives.last_.torque_nm[1], 0.0);
+    fw::Record r;
+    ASSERT_TRUE(rig.ring->pop(r));  // the trip is a row, though no cycle ran
+    EXPECT_EQ(r.cycle, 0u);
+    EXPECT_EQ(r.state, static_cast<std::uint32_t>(fw::SupervisorState::fault));
+    EXPECT_EQ(r.fault, static_cast<std::uint32_t>(fw::FaultReason::feedback_stale));
+    EXPECT_DOUBLE_EQ(r.feedback_age_l, 1.0);  // the stale wheel's age, 1 s
+    EXPECT_EQ(r.tau_r, 0.0);
+    EXPECT_FALSE(rig.ring->pop(r));
 }
 
 TEST(CycleReset, ALatchedFaultNeedsAnExplicitResetToRunAgain) {

@@ -112,7 +112,9 @@ TelemetryWriter::~TelemetryWriter() {
 void TelemetryWriter::start() {
     f_ = std::fopen(path_.c_str(), "w");
     if (f_ == nullptr) throw std::runtime_error(path_ + ": cannot write the telemetry file: " + std::strerror(errno));
-    constexpr std::size_t kFileBuf = 1 << 18;  // 256 KB: a write(2) per ~600 rows, not per 10
+    // 64 KB: a write(2) per ~150 rows, not per 10; not larger: inside User-Mode Linux a write
+    // to the host file system holds the whole guest (its kernel is not preemptible) while it runs
+    constexpr std::size_t kFileBuf = 1 << 16;
     file_buf_ = std::make_unique<char[]>(kFileBuf);
     std::setvbuf(f_, file_buf_.get(), _IOFBF, kFileBuf);
     const std::string h = telemetry_csv_header() + "\n";

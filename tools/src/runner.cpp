@@ -89,9 +89,12 @@ RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
     auto loop = [&] {
         const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+        // begin() first (its read takes time: 0.2-0.4 ms inside UML), then t0: slot 0 of the schedule
+        // is exactly the summary's "t0 CLOCK_MONOTONIC", and begin() cannot make cycle 0 late.
+        const bool armed = cycle.begin(clock.now_ns());
         res.t0_clock_ns = clock.now_ns();
-        ec.start_ns = res.t0_clock_ns;  // slot 0 is at t0 (the summary's "t0 CLOCK_MONOTONIC")
-        if (cycle.begin(res.t0_clock_ns)) res.exec = fw::run_fixed_rate(clock, cycle, ec);
+        ec.start_ns = res.t0_clock_ns;
+        if (armed) res.exec = fw::run_fixed_rate(clock, cycle, ec);
         const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
         res.allocations_counted = hooks.allocations_this_thread != nullptr;
         res.cycle_allocations = alloc1 - alloc0;

@@ -148,7 +148,7 @@ int run_sim_node(const SimNodeOptions& opt) {
         std::fprintf(stderr, "ddmr sim-node: %s: %s\n", log_path.c_str(), std::strerror(errno));
         return 1;
     }
-    static char logbuf[1 << 20];
+    static char logbuf[1 << 16];  // 64 KB: a larger flush holds a UML guest for milliseconds
     std::setvbuf(log, logbuf, _IOFBF, sizeof logbuf);
     std::fputs("t_mono_ns,t[s],x[m],y[m],theta[rad],v[m/s],omega[rad/s],phi_r[rad],phi_l[rad],"
                "tau_r[Nm],tau_l[Nm],state_r,state_l,error_r,error_l,enabled_r,enabled_l\n",
