@@ -19,7 +19,6 @@
 #include <unistd.h>
 
 #include <atomic>
-#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -87,16 +86,6 @@ std::string bench_usage() {
            "                        answers on its tick, so this bounds the answer time from below\n"
            "  --no-sim-node         do not start sim-node (drives already on the bus)\n"
            "  --out DIR             can.txt, can.csv and the sim-node's output (default out/bench)\n";
-}
-
-double number_arg(const std::string& opt, const std::string& v, double lo, double hi) {
-    double d = 0.0;
-    auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
-    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
-        throw UsageError(opt + " '" + v + "': not a number");
-    if (d < lo || d > hi)
-        throw UsageError(opt + " " + v + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return d;
 }
 
 std::string fmt(const char* f, double v) {

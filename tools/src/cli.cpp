@@ -2,16 +2,23 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 namespace ddmr::tools {
 
-namespace {
-double parse_number(const std::string& opt, const std::string& v) {
+double number_arg(const std::string& opt, const std::string& v, double lo, double hi) {
     double d = 0.0;
     auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
     if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
         throw UsageError(opt + " '" + v + "': not a number");
+    if (d < lo || d > hi)
+        throw UsageError(opt + " " + v + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     return d;
+}
+
+namespace {
+double parse_number(const std::string& opt, const std::string& v) {
+    return number_arg(opt, v, -std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
 }
 long long parse_int(const std::string& opt, const std::string& v) {
     long long n = 0;

@@ -3,7 +3,6 @@
 #include <atomic>
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cmath>
 #include <csignal>
 #include <cstdio>
@@ -27,16 +26,6 @@ namespace ddmr::tools {
 namespace {
 std::atomic<bool> g_node_stop{false};
 extern "C" void on_node_signal(int) { g_node_stop.store(true); }
-
-double number_arg(const std::string& opt, const std::string& v, double lo, double hi) {
-    double d = 0.0;
-    auto [p, ec] = std::from_chars(v.data(), v.data() + v.size(), d);
-    if (ec != std::errc() || p != v.data() + v.size() || !std::isfinite(d))
-        throw UsageError(opt + " '" + v + "': not a number");
-    if (d < lo || d > hi)
-        throw UsageError(opt + " " + v + ": must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    return d;
-}
 }  // namespace
 
 std::string sim_node_usage() {

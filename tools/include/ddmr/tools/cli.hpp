@@ -18,6 +18,11 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// A command-line number: the whole of `v`, finite, in [lo, hi]; else UsageError naming `opt`,
+// e.g. "--rate 'x': not a number", "--rate 0: must be in [1.000000, 10000.000000]". Every verb's
+// parser uses it.
+double number_arg(const std::string& opt, const std::string& v, double lo, double hi);
+
 struct CliCommand {
     std::string verb = "run";
     bool help = false;
