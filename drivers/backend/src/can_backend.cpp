@@ -34,13 +34,6 @@ std::int64_t monotonic_now() noexcept {
     return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000LL + ts.tv_nsec;
 }
 
-[[maybe_unused]] void monotonic_sleep(std::int64_t ns) {
-    if (ns <= 0) return;
-    timespec ts{static_cast<time_t>(ns / 1'000'000'000LL), static_cast<long>(ns % 1'000'000'000LL)};
-    while (::clock_nanosleep(CLOCK_MONOTONIC, 0, &ts, &ts) == EINTR) {
-    }
-}
-
 }  // namespace
 
 const char* to_string(CanProtocol p) noexcept {
