@@ -27,6 +27,17 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
       }()),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
+void Cycle::record_feedback(Record& r) const noexcept {
+    const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
+    const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
+    r.wheel_angle_r = fr.angle_rad;
+    r.wheel_angle_l = fl.angle_rad;
+    r.wheel_vel_r = fr.velocity_rad_s;
+    r.wheel_vel_l = fl.velocity_rad_s;
+    r.feedback_age_r = static_cast<double>(fr.age_ns) * 1e-9;
+    r.feedback_age_l = static_cast<double>(fl.age_ns) * 1e-9;
+}
+
 bool Cycle::begin(std::int64_t now_ns) noexcept {
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
     k_ = 0;
@@ -49,12 +60,7 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
         r.x = cfg_.initial_pose.x_m;
         r.y = cfg_.initial_pose.y_m;
         r.theta = cfg_.initial_pose.theta_rad;
-        r.wheel_angle_r = fb_.wheel[hal::kRight].angle_rad;
-        r.wheel_angle_l = fb_.wheel[hal::kLeft].angle_rad;
-        r.wheel_vel_r = fb_.wheel[hal::kRight].velocity_rad_s;
-        r.wheel_vel_l = fb_.wheel[hal::kLeft].velocity_rad_s;
-        r.feedback_age_r = static_cast<double>(fb_.wheel[hal::kRight].age_ns) * 1e-9;
-        r.feedback_age_l = static_cast<double>(fb_.wheel[hal::kLeft].age_ns) * 1e-9;
+        record_feedback(r);
         if (ring_ != nullptr && !ring_->push(r)) ++m_.telemetry_dropped;
         return false;
     }
@@ -81,12 +87,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     m_.bus_tx_dropped = link.tx_dropped;
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
     const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
-    r.wheel_angle_r = fr.angle_rad;
-    r.wheel_angle_l = fl.angle_rad;
-    r.wheel_vel_r = fr.velocity_rad_s;
-    r.wheel_vel_l = fl.velocity_rad_s;
-    r.feedback_age_r = static_cast<double>(fr.age_ns) * 1e-9;
-    r.feedback_age_l = static_cast<double>(fl.age_ns) * 1e-9;
+    record_feedback(r);
 
     // estimate
     if (fb_ok) odo_.update(fr.angle_rad, fl.angle_rad, fr.velocity_rad_s, fl.velocity_rad_s);

@@ -138,6 +138,7 @@ private:
     RunMetrics m_{};
     std::uint64_t k_ = 0;
     Supervisor sup_;
+    void record_feedback(Record& r) const noexcept;  // the read's wheel fields into the record
     int saturated_[2] = {0, 0};
     double prev_tau_[2] = {0.0, 0.0};
     bool have_prev_tau_ = false;
