@@ -70,6 +70,11 @@ foreach(p ${_hil_protocols})
            --out ${_logs}/hil-${p}-drop)
 endforeach()
 
+# hil-run's retry rule (a failed attempt runs again only when the simulated drives themselves
+# stood still): pure Python, no CAN stack, so not under the label hil.
+add_test(NAME hil-run-selftest COMMAND ${_hil}/hil-run-selftest WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+set_tests_properties(hil-run-selftest PROPERTIES TIMEOUT 60)
+
 # The runner itself (native / UML paths, exit status, quoting, env, timeouts, setup failures).
 add_test(NAME hil-can-run-selftest COMMAND ${_hil}/can-run-selftest WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
 set_tests_properties(hil-can-run-selftest PROPERTIES LABELS hil RUN_SERIAL TRUE TIMEOUT 300)
