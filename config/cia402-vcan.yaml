@@ -40,7 +40,11 @@ can:
       right: {node: 1, channel: 0, direction: 1}
       left:  {node: 2, channel: 0, direction: -1}
     addressing: offset_0x800
-    encoder_counts_per_rev: 65536      # [counts / motor turn] 0x6064
+    # [counts / motor turn] 0x6064. 2^20, an absolute servo encoder: the paper's encoders are ideal, and
+    # at 2^16 one count of one wheel is 1.2e-5 rad of heading here (R/2L = 0.125), which over the 20-m
+    # circle moved the odometry 0.1-0.2 mm off the true pose (measured, docs/hil.md): more than the
+    # tracking error being compared with the in-process run.
+    encoder_counts_per_rev: 1048576
     gear_ratio: 1.0                    # direct drive, as the simulated robot
     velocity_unit: counts_per_s        # 0x606C
     torque_unit: per_mille_rated       # 0x6071 / 0x6077 in ‰ of 0x6076

@@ -49,7 +49,7 @@ TEST(CoSimClosedLoop, PaperCircleOverCanopenIsWithinTwiceTheInProcessError) {
     EXPECT_EQ(co->rig->node.counters().emulator_overflow, 0u);
     EXPECT_EQ(co->rig->node.counters().tx_failed, 0u);
     // The odometry the firmware closed its loop on is the plant's truth (ideal encoders here,
-    // 65536 counts/rev on the drives): position error below 1 cm after 20 s.
+    // 2^20 counts/rev on the drives): position error below 1 cm after 20 s.
     const sim::PlantState& x = co->rig->robot.plant().state();
     const fw::Record& last = co->cycle.last();
     EXPECT_NEAR(last.x, x.x, 0.01);
