@@ -104,18 +104,22 @@ const V kNode2Config = {
     "602#2B17100064000000",
     "602#2B71600000000000",
 };
-const V kNode1Enable = {
+// Both axes to Switched On, node by node; then Enable Operation to both back to back, then the
+// confirmation: no wheel takes torque while the other node is still being walked.
+const V kNode1SwitchOn = {
     "601#4041600000000000",  // statusword? → 0x0250 switch on disabled
     "601#2B40600006000000",  // shutdown
     "601#4041600000000000",  // → 0x0231 ready to switch on
     "601#2B40600007000000",  // switch on
     "601#4041600000000000",  // → 0x0233 switched on
-    "601#2B4060000F000000",  // enable operation
-    "601#4041600000000000",  // → 0x0237 operation enabled
 };
-const V kNode2Enable = {
+const V kNode2SwitchOn = {
     "602#4041600000000000", "602#2B40600006000000", "602#4041600000000000", "602#2B40600007000000",
-    "602#4041600000000000", "602#2B4060000F000000", "602#4041600000000000",
+    "602#4041600000000000",
+};
+const V kEnableBoth = {
+    "601#2B4060000F000000", "602#2B4060000F000000",  // enable operation, node 1 then node 2
+    "601#4041600000000000", "602#4041600000000000",  // → 0x0237 operation enabled, both
 };
 
 V concat(std::initializer_list<V> parts) {
@@ -129,7 +133,7 @@ TEST_F(TwoNodes, StartUpSendsExactlyTheseFrames) {
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
     const V expected = concat({{"000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
-                               kNode1Enable, kNode2Enable,
+                               kNode1SwitchOn, kNode2SwitchOn, kEnableBoth,
                                {"201#0F000000", "202#0F000000", "080#"}});  // first feedback: torque 0 + SYNC
     EXPECT_EQ(sent(bus), expected);
     EXPECT_EQ(s1.nmt(), NmtState::operational);
@@ -465,10 +469,9 @@ TEST_F(TwoNodes, DriveInFaultIsResetThenEnabled) {
         "601#2B40600080000000",  // fault reset: rising edge of bit 7
         "601#4041600000000000",  // → switch on disabled
         "601#2B40600006000000",  // then 0x0006
-        "601#4041600000000000", "601#2B40600007000000", "601#4041600000000000", "601#2B4060000F000000",
-        "601#4041600000000000",
+        "601#4041600000000000", "601#2B40600007000000", "601#4041600000000000",  // → switched on
     };
-    EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, walk, kNode2Enable})), 0);
+    EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, walk, kNode2SwitchOn, kEnableBoth})), 0);
     EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
     // The EMCY of the bring-up is history, not a fault of the cycle.
     net.enabled = false;
@@ -504,7 +507,9 @@ TEST_F(TwoNodes, FailedStartThenStopStillDisablesOverSdo) {
     bus.clear_sent();
     drv->stop();
     EXPECT_EQ(sent(bus), (V{"601#2B40600002000000", "602#2B40600002000000", "000#8001", "000#8002"}));
-    EXPECT_EQ(s1.axis(0).state, DriveState::quick_stop_active);
+    // Node 1 had got only to Switched On (no axis is enabled before all are switched on): the
+    // quick-stop controlword takes it to Switch On Disabled.
+    EXPECT_EQ(s1.axis(0).state, DriveState::switch_on_disabled);
 }
 
 TEST_F(TwoNodes, RatedTorqueIsReadWhenNotConfigured) {
@@ -719,9 +724,12 @@ TEST(DualChannelOffset, StartUpAddressesBothAxesAndCycles) {
                            "605#23021A0410007768", "605#2F021A0004000000"}),
               0);
     EXPECT_GE(find_run(s, {"605#2B71600000000000", "605#2B71680000000000", "000#0105"}), 0);
-    const V axis1 = {"605#4041680000000000", "605#2B40680006000000", "605#4041680000000000", "605#2B40680007000000",
-                     "605#4041680000000000", "605#2B4068000F000000", "605#4041680000000000"};
-    EXPECT_GE(find_run(s, axis1), 0);
+    // axis 0, then axis 1 to Switched On; Enable Operation to both back to back; both confirmed
+    const V enable = {"605#4041600000000000", "605#2B40600006000000", "605#4041600000000000", "605#2B40600007000000",
+                      "605#4041600000000000", "605#4041680000000000", "605#2B40680006000000", "605#4041680000000000",
+                      "605#2B40680007000000", "605#4041680000000000", "605#2B4060000F000000", "605#2B4068000F000000",
+                      "605#4041600000000000", "605#4041680000000000"};
+    EXPECT_GE(find_run(s, enable), 0);
     ASSERT_GE(s.size(), 3u);
     EXPECT_EQ((V{s[s.size() - 3], s[s.size() - 2], s.back()}),
               (V{"605#4041680000000000", "205#0F0000000F000000", "080#"}));  // then first feedback

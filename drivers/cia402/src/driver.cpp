@@ -266,7 +266,7 @@ bool Cia402WheelDrives::configure_node(int n) noexcept {
     return true;
 }
 
-bool Cia402WheelDrives::enable_axis(int n, int wheel) noexcept {
+bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcept {
     std::uint16_t sw = 0;
     if (!read_statusword(n, wheel, sw)) return false;
     int resets = 0;
@@ -284,6 +284,7 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel) noexcept {
                 cw[cw_count++] = controlword::kSwitchOn;
                 break;
             case DriveState::switched_on:
+                if (target == DriveState::switched_on) return true;
                 cw[cw_count++] = controlword::kEnableOperation;
                 break;
             case DriveState::quick_stop_active:
@@ -417,15 +418,26 @@ hal::StartResult Cia402WheelDrives::start() {
         if (!configure_node(n)) return result_;
     for (int n = 0; n < layout_.node_count; ++n) send_startup(encode_nmt(NmtCommand::start, layout_.node[n].node_id));
     nmt_started_ = true;
-    for (int n = 0; n < layout_.node_count; ++n) {
-        const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;
-        bool walked = false;
-        for (int w = 0; w < kChannels; ++w) {
-            if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && walked)) continue;
-            if (!enable_axis(n, w)) return result_;
-            walked = true;
+    // Every axis to Switched On first, then Enable Operation to all of them back to back, then the
+    // confirmation: the wheels take torque within one SDO exchange of each other. Walked node by
+    // node to Operation Enabled, the first wheel stood torque-enabled alone (the load acting on it)
+    // for the second node's whole walk, 10-20 ms in the HIL runs: the robot turned by 1-2e-5 rad
+    // before the loop's first cycle set the odometry's heading (docs/hil.md).
+    const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;
+    const auto each_axis = [&](auto&& f) {
+        for (int n = 0; n < layout_.node_count; ++n) {
+            bool walked = false;
+            for (int w = 0; w < kChannels; ++w) {
+                if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && walked)) continue;
+                if (!f(n, w)) return false;
+                walked = true;
+            }
         }
-    }
+        return true;
+    };
+    if (!each_axis([&](int n, int w) { return enable_axis(n, w, DriveState::switched_on); })) return result_;
+    if (!each_axis([&](int n, int w) { return write_controlword(n, w, controlword::kEnableOperation); })) return result_;
+    if (!each_axis([&](int n, int w) { return enable_axis(n, w, DriveState::operation_enabled); })) return result_;
 
     // Conversions (direction and gear ratio included), now that the rated torque is known.
     for (int w = 0; w < kChannels; ++w) {

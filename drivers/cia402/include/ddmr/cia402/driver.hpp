@@ -133,7 +133,8 @@ private:
     bool boot_nodes() noexcept;
     bool configure_node(int n) noexcept;
     bool configure_pdo(int n, bool tx, int pdo, const PdoMap& map) noexcept;
-    bool enable_axis(int n, int wheel) noexcept;
+    // Walks the axis' CiA 402 state machine up to `target` (switched_on or operation_enabled).
+    bool enable_axis(int n, int wheel, DriveState target) noexcept;
     bool await_first_feedback() noexcept;
     bool sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;
     bool sdo_upload(int n, ObjectAddress a, std::uint8_t size, std::uint32_t& value, const char* what) noexcept;
