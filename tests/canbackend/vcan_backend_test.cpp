@@ -130,7 +130,10 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
     std::uint32_t accepted = 0;
     ASSERT_TRUE(test::alloc_counter_active());
     const std::uint64_t allocs_before = test::allocations_this_thread();
-    for (int i = 0; i < 300; ++i) {
+    // 300 cycles of 1 ms, longer (up to 5 s) until more than 100 frames have come: inside UML on
+    // a loaded host the peer thread (normal priority, 2 system calls per frame) falls behind, and
+    // this test is about the path, not the rate (seen: 10 and 50 frames in the first 300 ms).
+    for (int i = 0; i < 300 || ((accepted <= 100 || peer.torque_frames.load() <= 100) && i < 5000); ++i) {
         next += 1'000'000;
         const std::int64_t now = clk.wait_until(next);
         ls = drives->read(now, fb);

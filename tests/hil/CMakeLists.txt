@@ -17,7 +17,10 @@ set(DDMR_HIL_UML_RATE_HZ 250 CACHE STRING "loop rate of the HIL runs inside User
 # firmware's own priority (SCHED_FIFO 70 on its cycle thread only, as on the robot) comes from
 # the configuration's realtime: section (config/*-vcan.yaml), not from chrt: `chrt` would put
 # its telemetry writer thread under FIFO too. candump/cangen/cansend keep normal priority.
-set(_hil_opts --uml-rate-hz ${DDMR_HIL_UML_RATE_HZ} --rt-sim 80)
+set(_hil_opts --uml-rate-hz ${DDMR_HIL_UML_RATE_HZ} --rt-sim 80 --attempts 4)
+# --attempts 4: a failed run is repeated only when the simulated drives themselves stood still
+# >= 4 loop periods (the VM stalled; docs/hil.md). A stage of these machines had 5 such attempts,
+# one run needed 3; the timeouts below leave room for one more attempt of each run.
 
 set(_hil ${CMAKE_CURRENT_SOURCE_DIR})
 set(_logs ${CMAKE_BINARY_DIR}/hil-logs)
@@ -42,30 +45,30 @@ endif()
 foreach(p ${_hil_protocols})
   # (a)-(d): start-up sequence, tracking vs in-process, identifiers / torque rate / bus load,
   # odometry vs true state. One 20 s run (~35 s with boot and checks).
-  hil_test(hil-${p} 150
+  hil_test(hil-${p} 185
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test nominal ${_hil_opts} --out ${_logs}/hil-${p})
   # cansend as the third node: wrong DLC + unknown ids ignored (20 s run), then an ODrive
   # Estop / a CANopen EMCY -> fault and zero torque (run ends at the fault, ~10 s).
-  hil_test(hil-${p}-cansend 210
+  hil_test(hil-${p}-cansend 260
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cansend ${_hil_opts} --out ${_logs}/hil-${p}-cansend)
   # cangen flood of a foreign id (-g 1): loop rate and tracking kept. One 20 s run.
-  hil_test(hil-${p}-cangen 150
+  hil_test(hil-${p}-cangen 185
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cangen ${_hil_opts} --out ${_logs}/hil-${p}-cangen)
   # The fault-injection table (issue 7, docs/hil.md), with the sim-node's fault switches; 12-s
   # runs, the switches at 9 s on the sim-node's clock (loop t = 3-8.7 s). The cansend e-stop /
   # EMCY and the cangen flood rows are the two entries above.
   # sim-node killed (--die-at): trip within 3 cycles after the feedback timeout, zero torque,
   # telemetry complete (~25 s).
-  hil_test(hil-${p}-kill 120
+  hil_test(hil-${p}-kill 140
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test kill --duration 12 ${_hil_opts}
            --out ${_logs}/hil-${p}-kill)
   # a drive reports an error (--drive-error-at): trip, code in the summary, drives disabled (~25 s).
-  hil_test(hil-${p}-drive-error 120
+  hil_test(hil-${p}-drive-error 140
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test drive-error --duration 12 ${_hil_opts}
            --out ${_logs}/hil-${p}-drive-error)
   # feedback frames dropped (--drop-share): a nominal reference run, 10 % (no trip, tracking
   # <= 2 x the reference), 50 % (trip feedback_stale) (~50 s).
-  hil_test(hil-${p}-drop 200
+  hil_test(hil-${p}-drop 250
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test reference,drop10,drop50 --duration 12 ${_hil_opts}
            --out ${_logs}/hil-${p}-drop)
 endforeach()
