@@ -54,6 +54,7 @@ dynamic:
 # lock-step with ideal sensors; on CAN it removes the along-track error of the timing jitter).
 estimator:
   latency_compensation: true
+  inner: backward_difference   # q̇ from the drives, q̈ low-passed backward difference (estimator.hpp)
 
 limits:
   torque_nm: 100

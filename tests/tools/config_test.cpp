@@ -89,6 +89,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"trajectory: {type: waypoints}", "trajectory.waypoints.file: missing"},
         BadCase{"trajectory: {circle: {radius_m: 0}}", "trajectory.circle.radius_m = 0: must be > 0"},
         BadCase{"backend: serial", "backend = 'serial': must be one of sim, can"},
+        BadCase{"estimator: {inner: kalman}", "estimator.inner = 'kalman': must be one of backward_difference"},
         BadCase{"sim: {seed: -3}", "sim.seed = -3: must be an integer"},
         BadCase{"sim: {seed: 1.5}", "sim.seed = '1.5': must be an integer"},
         BadCase{"sim: {substep_s: 0.002}", "sim.substep_s = 0.002"},

@@ -130,6 +130,10 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         // State and reference at the cycle's actual time (fw::CycleConfig, cycle.hpp).
         YamlMap e = top.map("estimator");
         c.cycle.latency_compensation = e.boolean("latency_compensation", c.cycle.latency_compensation);
+        // q̇, q̈ of the inner loop (estimator.hpp).
+        value_in(kInnerEstimatorNames,
+                 e.choice("inner", to_string(c.cycle.inner_estimator), names_in(kInnerEstimatorNames)),
+                 c.cycle.inner_estimator);
         e.finish();
     }
     {

@@ -52,6 +52,7 @@
 #include "ddmr/firmware/telemetry.hpp"
 #include "ddmr/firmware/trajectory.hpp"
 #include "ddmr/hal/clock.hpp"
+#include "ddmr/firmware/estimator.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 
 namespace ddmr::fw {
@@ -66,6 +67,7 @@ struct CycleConfig {
     double converge_tol_w_rad_s = 0.01;    // on |ω_e|
     bool stop_at_trajectory_end = true;
     bool latency_compensation = true;      // reference and pose at the cycle's actual time (above)
+    InnerEstimator inner_estimator = InnerEstimator::backward_difference;  // q̇, q̈ for the inner loop (estimator.hpp)
     SupervisorConfig supervisor{};         // runs at dt_s
     std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };

@@ -120,6 +120,8 @@ inline constexpr NamedValue<fw::DynamicLaw> kDynamicLawNames[] = {
     {"lsm", fw::DynamicLaw::lsm}, {"tsm", fw::DynamicLaw::tsm}, {"2tsm", fw::DynamicLaw::twotsm}, {"pi", fw::DynamicLaw::pi}};
 inline constexpr NamedValue<fw::KinematicLaw> kKinematicLawNames[] = {{"pursuit", fw::KinematicLaw::pursuit},
                                                                       {"kanayama", fw::KinematicLaw::kanayama}};
+inline constexpr NamedValue<fw::InnerEstimator> kInnerEstimatorNames[] = {
+    {"backward_difference", fw::InnerEstimator::backward_difference}};
 inline constexpr NamedValue<TrajectoryType> kTrajectoryTypeNames[] = {{"circle", TrajectoryType::circle},
                                                                       {"eight", TrajectoryType::eight},
                                                                       {"line", TrajectoryType::line},
@@ -152,6 +154,7 @@ std::vector<std::string> names_in(const NamedValue<E> (&table)[N]) {
 
 inline const char* to_string(fw::DynamicLaw law) { return name_in(kDynamicLawNames, law); }
 inline const char* to_string(fw::KinematicLaw law) { return name_in(kKinematicLawNames, law); }
+inline const char* to_string(fw::InnerEstimator e) { return name_in(kInnerEstimatorNames, e); }
 inline const char* to_string(TrajectoryType t) { return name_in(kTrajectoryTypeNames, t); }
 inline bool parse_dynamic_law(const std::string& s, fw::DynamicLaw& out) { return value_in(kDynamicLawNames, s, out); }
 inline bool parse_kinematic_law(const std::string& s, fw::KinematicLaw& out) { return value_in(kKinematicLawNames, s, out); }
