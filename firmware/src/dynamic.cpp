@@ -28,6 +28,30 @@ void DynamicController::reset() noexcept {
     first_ = true;
 }
 
+// The e that puts (e, ė) on the law's own sliding-phase trajectory (dynamic.hpp, anti-windup):
+//  - LSM  (s = ė + λe = 0):           e = −ė/λ
+//  - TSM  (s = ė + λ sig(e)^p = 0):   e = −sig(ė/λ)^(1/p)
+//  - 2TSM: Theorem 1's trajectory ė = −c^r sig(e)^r, c = γ1 α/(β+1), r = 1/(2−α) (N4), so
+//          e = −sig(ė)^(2−α) / c: the theorem's own initial condition (x0 = e, ẋ0 = ė).
+Vec2 DynamicController::surface_e(const Vec2& ed) const noexcept {
+    Vec2 e = Vec2::Zero();
+    for (int i = 0; i < 2; ++i) {
+        const double a = std::fabs(ed[i]);
+        const double sg = ed[i] > 0.0 ? -1.0 : (ed[i] < 0.0 ? 1.0 : 0.0);  // e opposes ė
+        switch (law_) {
+            case DynamicLaw::lsm: e[i] = sg * a / g_.lsm_lambda; break;
+            case DynamicLaw::tsm: e[i] = sg * std::pow(a / g_.tsm_lambda, 1.0 / g_.tsm_power); break;
+            case DynamicLaw::twotsm: {
+                const double c = g_.gamma1 * g_.alpha / (beta_ + 1.0);
+                e[i] = sg * std::pow(a, 2.0 - g_.alpha) / c;
+                break;
+            }
+            case DynamicLaw::pi: e[i] = e_[i]; break;
+        }
+    }
+    return e;
+}
+
 DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r,
                                         const int saturated[2], double dt, double sample_dt_s) noexcept {
     DynamicOutput o;
@@ -48,9 +72,11 @@ DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const 
     }
 
     const Vec2 ed = qd - qd_r;
-    // PI anti-windup: while a wheel is clamped the integral holds (conditional integration).
-    const bool hold = law_ == DynamicLaw::pi && (saturated[0] != 0 || saturated[1] != 0);
-    if (!hold) e_ += ed * dt;
+    // Anti-windup of e = ∫ė (dynamic.hpp): last cycle's torque was clamped (magnitude or slew) on
+    // either wheel. Both channels: each wheel's torque mixes v and ω (C⁻¹M), so a clamp limits both.
+    const bool clamped = saturated[0] != 0 || saturated[1] != 0;
+    if (!clamped) e_ += ed * dt;
+    else if (law_ != DynamicLaw::pi) e_ = surface_e(ed);  // PI: e holds (conditional integration)
     const Vec2 edd = qdd_est_ - qdd_r;
     o.e = e_;
     o.ed = ed;

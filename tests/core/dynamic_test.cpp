@@ -4,7 +4,9 @@
 // R = 0.25 m, L = 1 m, m = 80 kg, I_w = 0.03125 kg m², I = 11.7 kg m², m_c d = 10.5 kg m, so
 //   A = m + 2 I_w/R² = 81,  B = I + 2 L² I_w/R² = 12.7,  C⁻¹ = (R/2)[[1, 1/L], [1, −1/L]],
 //   C⁻¹M = 0.125 [[81, 12.7], [81, −12.7]] = [[10.125, 1.5875], [10.125, −1.5875]].
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include <gtest/gtest.h>
 
@@ -111,4 +113,102 @@ TEST(DynamicLaws, TheStepIsTheCallersDt) {
     c.update(qd, qd_r, Vec2(0, 0), kNoSat, 1e-3);
     const DynamicOutput o = c.update(qd, qd_r, Vec2(0, 0), kNoSat, 4e-3);
     EXPECT_NEAR(o.e[0], 0.1 * 1e-3 + 0.1 * 4e-3, 1e-15);
+}
+
+// Anti-windup of e (issue 14 item 2, dynamic.hpp): while a wheel is clamped e is back-calculated
+// onto the law's sliding-phase trajectory, so it cannot wind up however long the clamp lasts.
+TEST(DynamicAntiWindup, ClampedEIsOnTheLawsOwnTrajectoryNotTheIntegral) {
+    const Model m(RobotParams::paper());
+    const DynamicGains g;
+    const int sat[2] = {1, 1};
+    const Vec2 qd(1.5, -0.2), qd_r(1.0, 0.0);  // ė = (0.5, −0.2)
+    for (DynamicLaw law : {DynamicLaw::lsm, DynamicLaw::tsm, DynamicLaw::twotsm}) {
+        DynamicController c(law, m, g);
+        DynamicOutput o;
+        for (int k = 0; k < 2000; ++k) o = c.update(qd, qd_r, Vec2::Zero(), sat, 1e-3);  // 2 s clamped
+        // Without anti-windup e would be ∫ė = (1.0, −0.4) by now.
+        switch (law) {
+            case DynamicLaw::lsm:  // e = −ė/λ, s = 0
+                EXPECT_NEAR(o.e[0], -0.125, 1e-12);
+                EXPECT_NEAR(o.e[1], 0.05, 1e-12);
+                EXPECT_NEAR(o.s.norm(), 0.0, 1e-12);
+                break;
+            case DynamicLaw::tsm:  // e = −sig(ė/λ)^(1/p): (0.125)^(5/3) = 0.03125, (0.05)^(5/3) = 0.0067860
+                EXPECT_NEAR(o.e[0], -0.03125, 1e-12);
+                EXPECT_NEAR(o.e[1], 0.0067860, 1e-7);
+                EXPECT_NEAR(o.s.norm(), 0.0, 1e-12);
+                break;
+            default: {  // Theorem 1's trajectory ė = −c^r sig(e)^r, c = 1.68, r = 5/7: e = −sig(ė)^1.4 / 1.68
+                EXPECT_NEAR(o.e[0], -std::pow(0.5, 1.4) / 1.68, 1e-12);
+                EXPECT_NEAR(o.e[0], -0.2255531, 1e-6);  // 0.5^1.4 = 0.3789291
+                EXPECT_NEAR(o.e[1], std::pow(0.2, 1.4) / 1.68, 1e-12);
+                const double r = 1.0 / 1.4;
+                EXPECT_NEAR(-std::pow(1.68, r) * std::copysign(std::pow(std::fabs(o.e[0]), r), o.e[0]), 0.5, 1e-12);
+            }
+        }
+    }
+    // PI keeps its conditional integration: e holds at the value before the clamp.
+    DynamicController pi(DynamicLaw::pi, m, g);
+    pi.update(qd, qd_r, Vec2::Zero(), kNoSat, 1e-3);
+    const DynamicOutput o = pi.update(qd, qd_r, Vec2::Zero(), sat, 1e-3);
+    EXPECT_NEAR(o.e[0], 0.5e-3, 1e-15);
+}
+
+namespace {
+// The controllers' model as the plant (no disturbance), torque clamped to ±limit per wheel, the
+// clamp reported the next cycle as the Cycle does. A velocity step of (2 m/s, 1 rad/s) from rest.
+// Returns the largest velocity error of the sign opposite the step's (the "payback" of a wound-up
+// integral) after the clamp released, and |ė| at the end.
+struct StepResult {
+    double overshoot = 0.0, final_err = 0.0, clamped_s = 0.0;
+};
+StepResult clamped_step(DynamicLaw law, double limit_nm) {
+    const Model m(RobotParams::paper());
+    DynamicGains g;
+    g.pi_kp = 40.0;
+    g.pi_ki = 400.0;
+    DynamicController c(law, m, g);
+    const double dt = 1e-3;
+    Vec2 qd = Vec2::Zero();
+    const Vec2 qd_r(2.0, 1.0);
+    int sat[2] = {0, 0};
+    StepResult r;
+    bool released = false;
+    for (int k = 0; k < 10000; ++k) {
+        const DynamicOutput o = c.update(qd, qd_r, Vec2::Zero(), sat, dt);
+        Vec2 tau;
+        for (int w = 0; w < 2; ++w) {
+            tau[w] = std::clamp(o.tau[w], -limit_nm, limit_nm);
+            sat[w] = o.tau[w] > limit_nm ? 1 : (o.tau[w] < -limit_nm ? -1 : 0);
+        }
+        if (sat[0] || sat[1]) {
+            r.clamped_s += dt;
+        } else if (r.clamped_s > 0.0) {
+            released = true;
+        }
+        if (released) r.overshoot = std::max({r.overshoot, o.ed[0], o.ed[1]});  // ė > 0: beyond the step
+        qd += dt * (m.M_inv * (m.V(qd) + m.C * tau));
+    }
+    r.final_err = (qd - qd_r).norm();
+    return r;
+}
+}  // namespace
+
+// The lag built up under the clamp is not paid back: after the release the velocity error goes
+// to zero without crossing over (LSM, TSM: on s = 0; 2TSM: on Theorem 1's trajectory). Without
+// the anti-windup ∫ė holds ~1 m·(1 s of lag) and every law overshoots by tens of cm/s.
+TEST(DynamicAntiWindup, AClampedStepIsNotPaidBackByAnOvershoot) {
+    for (DynamicLaw law : {DynamicLaw::lsm, DynamicLaw::tsm, DynamicLaw::twotsm, DynamicLaw::pi}) {
+        // 25 Nm: LSM's and TSM's switching (±16 Nm) fits, the step (~1 s at full torque) does not;
+        // 2TSM asks for less (its switching is integrated): 5 Nm clamps it.
+        const StepResult r = clamped_step(law, law == DynamicLaw::twotsm ? 5.0 : 25.0);
+        SCOPED_TRACE(static_cast<int>(law));
+        std::printf("law %d: clamped %.3f s, overshoot %.4f, final |e| %.2e\n", static_cast<int>(law), r.clamped_s,
+                    r.overshoot, r.final_err);
+        EXPECT_GT(r.clamped_s, 0.3);           // the clamp really held
+        EXPECT_LT(r.final_err, 5e-3);           // converged within 10 s (LSM, TSM: to their chattering)
+        if (law != DynamicLaw::pi) {
+            EXPECT_LT(r.overshoot, 0.02);  // no payback (< 2 % of the step)
+        }
+    }
 }

@@ -14,6 +14,25 @@
 //  - PI (baseline, not in the paper): a = −K_p ė − K_i e, the per-channel PI velocity loop with
 //          the same model feed-forward, for comparison. Anti-windup: e holds while a wheel is
 //          clamped (conditional integration), as any production PI loop does.
+// Anti-windup of e for the sliding-mode laws (issue 14 item 2). While a wheel's torque is clamped
+// (`saturated`: the magnitude limit or the slew limit, last cycle) the plant does not obey the law,
+// ė grows as the clamp allows, and a running ∫ė would store the whole lag, to be "paid back" by an
+// overshoot of the opposite sign after the release (2TSM at 20 Nm: 24 mm RMS against PI's 0.07).
+// So while clamped e is not integrated but back-calculated from ė onto the law's own sliding-phase
+// trajectory (surface_e()): LSM e = −ė/λ, TSM e = −sig(ė/λ)^(1/p) (both: s = 0 exactly), 2TSM
+// e = −sig(ė)^(2−α)/c, the trajectory ė = −c^r sig(e)^r of Theorem 1 (N4). Why the convergence
+// argument survives: once the clamp releases, the law acts on the unclamped plant again from the
+// state (e, ė) it finds, and every convergence result used here holds from any initial state —
+// LSM's exponential sliding, TSM's finite-time sliding, and, for 2TSM, the reaching of s = 0 by
+// u̇_n = −C⁻¹M(k+μ) sign(s) (Theorem 2) followed by ë + γ1 sig(ė)^α + γ2 sig(e)^β = 0, whose
+// origin is globally finite-time stable (homogeneous of negative degree; Bhat & Bernstein,
+// "Geometric homogeneity with applications to finite-time stability", MCSS 17, 2005). The
+// back-calculation therefore changes only the initial condition at the release, and it chooses
+// the best one: for 2TSM exactly the theorem's initial condition, x(0) = e, ẋ(0) = −c^r sig(e)^r,
+// from which the sliding phase follows Theorem 1's closed-form trajectory to the origin in
+// t_c(e) (eq. 21) with ė never changing sign — no payback of the lag. e stays bounded by the
+// physical velocity error (|e| ≤ |ė|^(2−α)/c), so nothing winds up however long the clamp lasts.
+// Unclamped cycles integrate e as before: a run that never clamps (the paper case) is unchanged.
 // q̈ is not measured: it is estimated from successive velocity samples, a first-order low-pass
 // of the backward difference: q̈ₖ = a q̈ₖ₋₁ + (1−a)(q̇ₖ − q̇ₖ₋₁)/dt, a = exp(−2π f_c dt) (N5).
 // The step dt is an argument of update() (the Cycle passes CycleConfig::dt_s, the one source of
@@ -84,6 +103,7 @@ public:
     std::uint64_t guard_hits() const noexcept { return guard_hits_; }
 
 private:
+    Vec2 surface_e(const Vec2& ed) const noexcept;  // anti-windup back-calculation (above)
     DynamicLaw law_;
     const Model& model_;
     DynamicGains g_;
