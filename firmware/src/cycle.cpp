@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 
 namespace ddmr::fw {
 
 double RunMetrics::rms_distance() const noexcept {
     return samples_after_transient ? std::sqrt(sum_d2 / static_cast<double>(samples_after_transient)) : 0.0;
 }
+double ErrorStat::rms(std::uint64_t n) const noexcept { return n ? std::sqrt(sum2 / static_cast<double>(n)) : 0.0; }
 double RunMetrics::rms_ev() const noexcept {
     return samples_after_transient ? std::sqrt(sum_ev2 / static_cast<double>(samples_after_transient)) : 0.0;
 }
@@ -20,14 +22,15 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m), sup_(cfg.dt_s, cfg.supervisor),
+      clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
-      kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m),
+      kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), truth_(drives.ground_truth()),
+      odo_(model.p.wheel_radius_m, model.p.half_track_m),
       sup_(cfg.dt_s, cfg.supervisor), period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 void Cycle::record_feedback(Record& r) const noexcept {
@@ -190,13 +193,39 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     }
     if (dyn.guard_hit) ++m.guard_hits;
     if (saturated_[0] != 0 || saturated_[1] != 0) ++m.saturated_cycles;
+    // the robot's true state (simulation): recorded, and its metrics (cycle.hpp, RunMetrics)
+    if (truth_ != nullptr) {
+        const hal::TrueState ts = truth_->true_state();
+        r.x_true = ts.x_m;
+        r.y_true = ts.y_m;
+        r.theta_true = ts.theta_rad;
+        r.v_true = ts.v_m_s;
+        r.omega_true = ts.omega_rad_s;
+        m.truth = true;
+        if (t >= cfg_.transient_s && active) {
+            m.d_true.add(std::hypot(ref.pose.x_m - ts.x_m, ref.pose.y_m - ts.y_m));
+            m.odo_pos.add(std::hypot(pose.x_m - ts.x_m, pose.y_m - ts.y_m));
+            m.odo_theta.add(wrap_angle(pose.theta_rad - ts.theta_rad));
+            m.ev_true.add(ts.v_m_s - ko.qd_r[0]);
+            m.ew_true.add(ts.omega_rad_s - ko.qd_r[1]);
+            m.ev_traj_true.add(ts.v_m_s - ref.v_m_s);
+            m.ew_traj_true.add(ts.omega_rad_s - ref.w_rad_s);
+        }
+    } else {
+        r.x_true = r.y_true = r.theta_true = r.v_true = r.omega_true = std::numeric_limits<double>::quiet_NaN();
+    }
+    if (t >= cfg_.transient_s && active) {
+        m.ev_traj.add(qd[0] - ref.v_m_s);
+        m.ew_traj.add(qd[1] - ref.w_rad_s);
+    }
     m.max_lateness_s = std::max(m.max_lateness_s, r.lateness);
     m.sum_lateness_s += r.lateness;
 
     // record
     r.state = static_cast<std::uint32_t>(sup_.state());
     r.fault = static_cast<std::uint32_t>(sup_.reason());
-    r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u);
+    r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u) |
+              (truth_ != nullptr ? 8u : 0u);
     r.x_ref = ref.pose.x_m;
     r.y_ref = ref.pose.y_m;
     r.theta_ref = ref.pose.theta_rad;

@@ -115,6 +115,17 @@ void SimWheelDrives::write(std::int64_t, const hal::TorqueCommand& cmd) noexcept
     robot_.set_torque(cmd.torque_nm[hal::kRight], cmd.torque_nm[hal::kLeft]);
 }
 
+hal::TrueState SimWheelDrives::true_state() const noexcept {
+    const PlantState& s = robot_.plant().state();
+    hal::TrueState t;
+    t.x_m = s.x;
+    t.y_m = s.y;
+    t.theta_rad = s.theta;
+    t.v_m_s = s.v;
+    t.omega_rad_s = s.w;
+    return t;
+}
+
 hal::StopResult SimWheelDrives::stop() noexcept {
     // The simulated motors take the torque at once: zero torque is the whole stop.
     robot_.set_torque(0.0, 0.0);

@@ -42,6 +42,7 @@ void run_cycles(fw::DynamicLaw dlaw, fw::KinematicLaw klaw, const sim::SensorCon
     EXPECT_EQ(st.cycles, 10000u);
     EXPECT_EQ(cycle.state(), fw::SupervisorState::run);
     EXPECT_EQ(after - before, 0u) << "heap allocations during 10,000 cycles";
+    EXPECT_TRUE(cycle.metrics().truth);  // the true-state path (hal::GroundTruth) was part of it
 }
 }  // namespace
 

@@ -3,11 +3,15 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <vector>
 
 #include <gtest/gtest.h>
 
+#include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/dynamic.hpp"
+#include "ddmr/firmware/executive.hpp"
 #include "ddmr/sim/plant.hpp"
+#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/runner.hpp"
 
@@ -155,4 +159,103 @@ TEST(Determinism, SameSeedAndConfigGiveByteIdenticalTelemetry) {
     ASSERT_GT(a.size(), 100000u);
     EXPECT_TRUE(a == b) << "same seed, different bytes";
     EXPECT_FALSE(a == d) << "another seed must change the noise";
+}
+
+// Honest metrics (issue 14 item 3): the simulated robot reports its true state, the Cycle
+// records it and measures the robot, not its estimate of it.
+TEST(HonestMetrics, IdealSensorsTheTruthAndTheOdometryAgree) {
+    tools::AppConfig c = paper_config();
+    c.duration_s = 10.0;
+    c.telemetry = true;
+    c.out_dir = (std::filesystem::temp_directory_path() / "ddmr_truth_ideal").string();
+    std::filesystem::remove_all(c.out_dir);
+    const tools::RunResult r = tools::run(c);
+    const fw::RunMetrics& m = r.metrics;
+    ASSERT_TRUE(m.truth);
+    ASSERT_GT(m.samples_after_transient, 4000u);
+    // Ideal encoders: the exact-arc odometry follows the RK4 plant to well under a micrometre.
+    EXPECT_LT(m.odo_pos.max, 1e-6);
+    EXPECT_NEAR(m.best_rms_distance(), m.rms_distance(), 1e-6);
+    EXPECT_GT(m.best_rms_distance(), 0.0);
+    // The circle at 1 m/s, 0.2 rad/s: the true velocities track the trajectory's too.
+    EXPECT_LT(m.rms(m.ev_traj_true), 1e-3);
+    EXPECT_LT(m.rms(m.ew_traj_true), 1e-3);
+    // The telemetry carries the true state: columns after the firmware's, finite, on the circle.
+    const std::string text = read_file(r.telemetry_path);
+    const std::string header = text.substr(0, text.find('\n'));
+    EXPECT_NE(header.find(",x_true[m],y_true[m],theta_true[rad],v_true[m/s],omega_true[rad/s]"), std::string::npos);
+    const auto last = text.rfind('\n', text.size() - 2);
+    std::istringstream row(text.substr(last + 1));
+    std::vector<double> f;
+    for (std::string cell; std::getline(row, cell, ',');) f.push_back(std::stod(cell));
+    ASSERT_GE(f.size(), 5u);
+    const double x = f[f.size() - 5], y = f[f.size() - 4], v = f[f.size() - 2];
+    EXPECT_NEAR(std::hypot(x, y), 5.0, 0.01);  // on the circle of radius 5
+    EXPECT_NEAR(v, 1.0, 0.01);
+    EXPECT_EQ(static_cast<int>(f[3]) & 8, 8);  // flags bit3: true state known
+    const std::string s = tools::format_summary(c, r);
+    EXPECT_NE(s.find("(true pose to the reference)"), std::string::npos) << s;
+    EXPECT_NE(s.find("odometry error          position RMS"), std::string::npos) << s;
+    EXPECT_NE(s.find("vs trajectory velocity"), std::string::npos) << s;
+}
+
+TEST(HonestMetrics, WithEncodersTheEstimatesFlatter) {
+    tools::AppConfig c = paper_config();
+    c.duration_s = 15.0;
+    c.sensors.counts_per_rev = 4096;
+    c.sensors.feedback_delay_s = 0.002;
+    const tools::RunResult r = tools::run(c);
+    const fw::RunMetrics& m = r.metrics;
+    ASSERT_TRUE(m.truth);
+    // The odometry drifts from the truth: its own error is a figure of its own, > 0.
+    EXPECT_GT(m.rms(m.odo_pos), 1e-6);
+    EXPECT_NE(m.best_rms_distance(), m.rms_distance());
+    // The measured velocity errors are mostly the PLL's noise: several times the true ones.
+    EXPECT_GT(m.rms_ev(), 3.0 * m.rms(m.ev_true)) << m.rms_ev() << " vs " << m.rms(m.ev_true);
+    EXPECT_DOUBLE_EQ(m.best_rms_ev(), m.rms(m.ev_true));
+}
+
+namespace {
+// A backend without a true state (as every CAN backend): the simulated drives, truth hidden.
+class NoTruthDrives final : public hal::WheelDrives {
+public:
+    explicit NoTruthDrives(hal::WheelDrives& inner) : in_(inner) {}
+    hal::StartResult start() override { return in_.start(); }
+    hal::LinkStatus read(std::int64_t now, hal::DriveFeedback& out) noexcept override { return in_.read(now, out); }
+    void write(std::int64_t now, const hal::TorqueCommand& c) noexcept override { in_.write(now, c); }
+    hal::StopResult stop() noexcept override { return in_.stop(); }
+
+private:
+    hal::WheelDrives& in_;
+};
+}  // namespace
+
+TEST(HonestMetrics, ABackendWithoutTruthRecordsNanAndReportsTheEstimate) {
+    const fw::Model model(fw::RobotParams::paper());
+    const fw::CircleTrajectory traj(0, 0, 5, 1, 0);
+    const fw::KinematicController kin(fw::KinematicLaw::kanayama, {});
+    fw::DynamicController dyn(fw::DynamicLaw::twotsm, model, {});
+    sim::PlantConfig pc;
+    pc.initial_pose = {4.5, -0.5, 1.0};
+    sim::SimRobot robot(pc, {});
+    sim::SimWheelDrives sim_drives(robot);
+    ASSERT_NE(sim_drives.ground_truth(), nullptr);
+    NoTruthDrives drives(sim_drives);
+    EXPECT_EQ(drives.ground_truth(), nullptr);
+    sim::LockStepClock clock;
+    fw::CycleConfig cc;
+    cc.initial_pose = pc.initial_pose;
+    cc.transient_s = 0.5;
+    fw::Cycle cycle(cc, model, drives, traj, kin, dyn, nullptr, &clock);
+    ASSERT_TRUE(cycle.begin(clock.now_ns()));
+    fw::run_fixed_rate(clock, cycle, 1000);
+    const fw::RunMetrics& m = cycle.metrics();
+    EXPECT_FALSE(m.truth);
+    EXPECT_TRUE(std::isnan(cycle.last().x_true) && std::isnan(cycle.last().omega_true));
+    EXPECT_EQ(cycle.last().flags & 8u, 0u);
+    EXPECT_GT(m.samples_after_transient, 0u);
+    EXPECT_EQ(m.best_rms_distance(), m.rms_distance());
+    EXPECT_EQ(m.best_rms_ew(), m.rms_ew());
+    EXPECT_EQ(m.d_true.sum2, 0.0);
+    EXPECT_GT(m.ew_traj.sum2, 0.0);  // measured − trajectory's, without a truth
 }

@@ -52,19 +52,19 @@ TEST(PaperClaim, TwoTsmTorqueVariationIsBelowAHundredthOfLsm) {
 
 TEST(PaperClaim, TwoTsmOmegaErrorIsNoLargerThanLsmAndTsm) {
     for (K k : {K::pursuit, K::kanayama}) {
-        const double w2 = metrics("circle", k, D::twotsm).rms_ew();
-        EXPECT_LE(w2, metrics("circle", k, D::lsm).rms_ew()) << tools::to_string(k);
-        EXPECT_LE(w2, metrics("circle", k, D::tsm).rms_ew()) << tools::to_string(k);
+        const double w2 = metrics("circle", k, D::twotsm).best_rms_ew();
+        EXPECT_LE(w2, metrics("circle", k, D::lsm).best_rms_ew()) << tools::to_string(k);
+        EXPECT_LE(w2, metrics("circle", k, D::tsm).best_rms_ew()) << tools::to_string(k);
     }
 }
 
 TEST(PaperClaim, KanayamaWithTwoTsmTracksWithinFiveMillimetres) {
-    EXPECT_LE(metrics("circle", K::kanayama, D::twotsm).rms_distance(), 0.005);
+    EXPECT_LE(metrics("circle", K::kanayama, D::twotsm).best_rms_distance(), 0.005);
 }
 
 TEST(PaperClaim, PayloadKeepsTwoTsmWithinTwiceNominal) {
-    const double nominal = metrics("circle", K::kanayama, D::twotsm).rms_distance();
-    const double loaded = metrics("payload", K::kanayama, D::twotsm).rms_distance();
+    const double nominal = metrics("circle", K::kanayama, D::twotsm).best_rms_distance();
+    const double loaded = metrics("payload", K::kanayama, D::twotsm).best_rms_distance();
     EXPECT_LE(loaded, 2.0 * nominal);
     // The payload really changed the plant: the velocity errors moved.
     EXPECT_NE(metrics("payload", K::kanayama, D::twotsm).max_ew, metrics("circle", K::kanayama, D::twotsm).max_ew);
@@ -73,14 +73,14 @@ TEST(PaperClaim, PayloadKeepsTwoTsmWithinTwiceNominal) {
 TEST(PaperClaim, TsmSingularityGuardIsCountedAndPursuitTrailsByVrOverKv) {
     EXPECT_GT(metrics("circle", K::kanayama, D::tsm).guard_hits, 0u);
     EXPECT_EQ(metrics("circle", K::kanayama, D::twotsm).guard_hits, 0u);
-    for (D d : {D::lsm, D::tsm, D::twotsm}) EXPECT_NEAR(metrics("circle", K::pursuit, d).rms_distance(), 0.5, 0.05);
+    for (D d : {D::lsm, D::tsm, D::twotsm}) EXPECT_NEAR(metrics("circle", K::pursuit, d).best_rms_distance(), 0.5, 0.05);
 }
 
 TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
     const std::string csv = tools::metrics_csv(study());
     EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(study().size()) + 1);
     EXPECT_NE(csv.find("rms_distance_m,max_distance_m,rms_ev_m_s"), std::string::npos);
-    EXPECT_NE(csv.find("circle-kanayama-2tsm,circle,kanayama,2tsm,run,"), std::string::npos);
+    EXPECT_NE(csv.find("circle-kanayama-2tsm,circle,kanayama,2tsm,backward_difference,run,"), std::string::npos);
     const std::string md = tools::metrics_markdown(study());
     EXPECT_NE(md.find("### Scenario: circle"), std::string::npos);
     EXPECT_NE(md.find("| kanayama | 2TSM |"), std::string::npos);

@@ -108,18 +108,30 @@ std::vector<CaseResult> run_cases(const std::vector<CaseSpec>& cases, int jobs, 
     return results;
 }
 
+// The study's figures are the robot's (the simulated robot's true state, RunMetrics::best_*()):
+// distance of the true pose to the reference, true velocities against the kinematic command.
+// The firmware's own view is kept beside them: the odometry's distance and its error against the
+// truth, the measured (drive-estimated) velocity errors, and the true velocities against the
+// trajectory's (not the kinematic command's).
 std::string metrics_csv(const std::vector<CaseResult>& rs) {
     std::ostringstream o;
-    o << "case,scenario,kinematic,controller,state,rms_distance_m,max_distance_m,rms_ev_m_s,max_ev_m_s,rms_ew_rad_s,"
-         "max_ew_rad_s,converge_v_s,converge_w_s,torque_tv_nm_s,peak_torque_nm,tsm_guard_hits,saturated_cycles,error\n";
+    o << "case,scenario,kinematic,controller,estimator,state,rms_distance_m,max_distance_m,rms_ev_m_s,max_ev_m_s,rms_ew_rad_s,"
+         "max_ew_rad_s,converge_v_s,converge_w_s,torque_tv_nm_s,peak_torque_nm,tsm_guard_hits,saturated_cycles,"
+         "true_state,rms_distance_odometry_m,max_distance_odometry_m,odometry_error_rms_m,odometry_error_max_m,"
+         "odometry_heading_rms_rad,rms_ev_measured_m_s,rms_ew_measured_rad_s,rms_ev_traj_m_s,rms_ew_traj_rad_s,error\n";
     o.precision(9);
     for (const CaseResult& r : rs) {
         const fw::RunMetrics& m = r.run.metrics;
         o << r.spec.name << ',' << r.spec.scenario << ',' << to_string(r.spec.kinematic) << ','
-          << to_string(r.spec.dynamic) << ',' << (r.error.empty() ? fw::to_string(r.run.state) : "error") << ','
-          << m.rms_distance() << ',' << m.max_d << ',' << m.rms_ev() << ',' << m.max_ev << ',' << m.rms_ew() << ','
-          << m.max_ew << ',' << m.last_violation_v_s << ',' << m.last_violation_w_s << ',' << m.tv_per_s() << ','
-          << m.peak_torque_nm << ',' << m.guard_hits << ',' << m.saturated_cycles << ",\"" << r.error << "\"\n";
+          << to_string(r.spec.dynamic) << ',' << to_string(r.spec.config.cycle.inner_estimator) << ','
+          << (r.error.empty() ? fw::to_string(r.run.state) : "error") << ',' << m.best_rms_distance() << ','
+          << m.best_max_distance() << ',' << m.best_rms_ev() << ',' << m.best_max_ev() << ',' << m.best_rms_ew() << ','
+          << m.best_max_ew() << ',' << m.last_violation_v_s << ',' << m.last_violation_w_s << ',' << m.tv_per_s() << ','
+          << m.peak_torque_nm << ',' << m.guard_hits << ',' << m.saturated_cycles << ',' << (m.truth ? 1 : 0) << ','
+          << m.rms_distance() << ',' << m.max_d << ',' << m.rms(m.odo_pos) << ',' << m.odo_pos.max << ','
+          << m.rms(m.odo_theta) << ',' << m.rms_ev() << ',' << m.rms_ew() << ','
+          << (m.truth ? m.rms(m.ev_traj_true) : m.rms(m.ev_traj)) << ','
+          << (m.truth ? m.rms(m.ew_traj_true) : m.rms(m.ew_traj)) << ",\"" << r.error << "\"\n";
     }
     return o.str();
 }
@@ -131,20 +143,26 @@ std::string metrics_markdown(const std::vector<CaseResult>& rs) {
         if (r.spec.scenario != scen) {
             scen = r.spec.scenario;
             o << "\n### Scenario: " << scen << "\n\n"
-              << "| kinematic | controller | RMS dist [mm] | max dist [mm] | RMS v_e [mm/s] | max v_e [mm/s] | "
-                 "RMS ω_e [mrad/s] | max ω_e [mrad/s] | conv. v / ω [s] | torque TV [Nm/s] | peak τ [Nm] | TSM guard |\n"
-              << "|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+              << "| kinematic | controller | estimator | RMS dist [mm] | max dist [mm] | odometry: RMS dist / error [mm] | "
+                 "RMS v_e [mm/s] | max v_e [mm/s] | RMS ω_e [mrad/s] | max ω_e [mrad/s] | measured RMS v_e / ω_e | "
+                 "RMS v − v_traj / ω − ω_traj | conv. v / ω [s] | torque TV [Nm/s] | peak τ [Nm] | TSM guard |\n"
+              << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
         }
         const fw::RunMetrics& m = r.run.metrics;
         if (!r.error.empty()) {
-            o << "| " << to_string(r.spec.kinematic) << " | " << law_label(r.spec.dynamic) << " | error: " << r.error
-              << " |||||||||\n";
+            o << "| " << to_string(r.spec.kinematic) << " | " << law_label(r.spec.dynamic) << " | "
+              << to_string(r.spec.config.cycle.inner_estimator) << " | error: " << r.error << " ||||||||||||\n";
             continue;
         }
         o << "| " << to_string(r.spec.kinematic) << " | " << law_label(r.spec.dynamic) << " | "
-          << fmt("%.3f", m.rms_distance() * 1e3) << " | " << fmt("%.3f", m.max_d * 1e3) << " | "
-          << fmt("%.3f", m.rms_ev() * 1e3) << " | " << fmt("%.3f", m.max_ev * 1e3) << " | "
-          << fmt("%.3f", m.rms_ew() * 1e3) << " | " << fmt("%.3f", m.max_ew * 1e3) << " | "
+          << to_string(r.spec.config.cycle.inner_estimator) << " | " << fmt("%.3f", m.best_rms_distance() * 1e3)
+          << " | " << fmt("%.3f", m.best_max_distance() * 1e3) << " | " << fmt("%.3f", m.rms_distance() * 1e3) << " / "
+          << fmt("%.3f", m.rms(m.odo_pos) * 1e3) << " | " << fmt("%.3f", m.best_rms_ev() * 1e3) << " | "
+          << fmt("%.3f", m.best_max_ev() * 1e3) << " | " << fmt("%.3f", m.best_rms_ew() * 1e3) << " | "
+          << fmt("%.3f", m.best_max_ew() * 1e3) << " | " << fmt("%.3f", m.rms_ev() * 1e3) << " / "
+          << fmt("%.3f", m.rms_ew() * 1e3) << " | "
+          << fmt("%.3f", (m.truth ? m.rms(m.ev_traj_true) : m.rms(m.ev_traj)) * 1e3) << " / "
+          << fmt("%.3f", (m.truth ? m.rms(m.ew_traj_true) : m.rms(m.ew_traj)) * 1e3) << " | "
           << fmt("%.2f", m.last_violation_v_s) << " / " << fmt("%.2f", m.last_violation_w_s) << " | "
           << fmt("%.4g", m.tv_per_s()) << " | " << fmt("%.1f", m.peak_torque_nm) << " | "
           << (r.spec.dynamic == fw::DynamicLaw::tsm ? std::to_string(m.guard_hits) : std::string("–")) << " |\n";
@@ -171,6 +189,11 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
       << "(Table 1, docs/paper-notes.md N2), disturbance ρ = sin(10t) + n, |n| ≤ 0.1 (N8), seed " << base.plant.seed
       << ", metrics after a " << base.cycle.transient_s << " s transient. Torque total variation (TV) is "
       << "Σ|Δτ|/T over both wheels: the chattering figure (N9).\n\n"
+      << "Every distance and velocity error below is the robot's, measured on the simulated robot's true state "
+      << "(hal::GroundTruth): the true pose against the reference, the true body velocities against the kinematic "
+      << "command. The firmware's own view — its odometry's distance and that odometry's error against the truth, its "
+      << "measured (drive-estimated) velocity errors — and the true velocities against the trajectory's are in the "
+      << "tables' own columns (issue 14).\n\n"
       << "The paper's claim (Section 5): its 2TSM controller tracks at least as well as LSM and TSM while its torque "
       << "is continuous and free of chattering.\n\n";
 
@@ -189,22 +212,22 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
           << fmt("%.0f", L.tv_per_s() / std::max(S.tv_per_s(), 1e-12)) << "× less than LSM. Continuous, "
           << "chattering-free torque: " << verdict(S.tv_per_s() < L.tv_per_s() / 100.0 && S.tv_per_s() < T.tv_per_s() / 100.0)
           << ".\n";
-        o << "- Velocity tracking: RMS ω error 2TSM " << fmt("%.3g", S.rms_ew()) << " rad/s, LSM " << fmt("%.3g", L.rms_ew())
-          << ", TSM " << fmt("%.3g", T.rms_ew()) << "; RMS v error 2TSM " << fmt("%.3g", S.rms_ev()) << " m/s, LSM "
-          << fmt("%.3g", L.rms_ev()) << ", TSM " << fmt("%.3g", T.rms_ev()) << ". At least as good: "
-          << verdict(S.rms_ew() <= L.rms_ew() && S.rms_ew() <= T.rms_ew() && S.rms_ev() <= L.rms_ev() && S.rms_ev() <= T.rms_ev())
+        o << "- Velocity tracking: RMS ω error 2TSM " << fmt("%.3g", S.best_rms_ew()) << " rad/s, LSM " << fmt("%.3g", L.best_rms_ew())
+          << ", TSM " << fmt("%.3g", T.best_rms_ew()) << "; RMS v error 2TSM " << fmt("%.3g", S.best_rms_ev()) << " m/s, LSM "
+          << fmt("%.3g", L.best_rms_ev()) << ", TSM " << fmt("%.3g", T.best_rms_ev()) << ". At least as good: "
+          << verdict(S.best_rms_ew() <= L.best_rms_ew() && S.best_rms_ew() <= T.best_rms_ew() && S.best_rms_ev() <= L.best_rms_ev() && S.best_rms_ev() <= T.best_rms_ev())
           << ".\n";
-        o << "- Position tracking: RMS distance error 2TSM " << fmt("%.4g", S.rms_distance() * 1e3) << " mm, LSM "
-          << fmt("%.4g", L.rms_distance() * 1e3) << " mm, TSM " << fmt("%.4g", T.rms_distance() * 1e3)
+        o << "- Position tracking: RMS distance error 2TSM " << fmt("%.4g", S.best_rms_distance() * 1e3) << " mm, LSM "
+          << fmt("%.4g", L.best_rms_distance() * 1e3) << " mm, TSM " << fmt("%.4g", T.best_rms_distance() * 1e3)
           << " mm. At least as good: "
-          << verdict(S.rms_distance() <= 1.05 * std::min(L.rms_distance(), T.rms_distance()) + 1e-5)
+          << verdict(S.best_rms_distance() <= 1.05 * std::min(L.best_rms_distance(), T.best_rms_distance()) + 1e-5)
           << " (within 5 % or 0.01 mm of the better of the two).\n";
         if (k == fw::KinematicLaw::pursuit) {
             const double expected = base.trajectory.circle_speed_m_s / base.kinematic.K_v;
             o << "- The pursuit law (eq. 23) settles v_r/K_v = " << fmt("%.3f", expected)
               << " m behind the reference whatever the inner loop does (docs/paper-notes.md N6): measured "
-              << fmt("%.4f", L.rms_distance()) << " / " << fmt("%.4f", T.rms_distance()) << " / "
-              << fmt("%.4f", S.rms_distance()) << " m (LSM / TSM / 2TSM). Its distance error says nothing about the "
+              << fmt("%.4f", L.best_rms_distance()) << " / " << fmt("%.4f", T.best_rms_distance()) << " / "
+              << fmt("%.4f", S.best_rms_distance()) << " m (LSM / TSM / 2TSM). Its distance error says nothing about the "
               << "inner loop; Figure 8 of the paper cannot separate the controllers for this reason.\n";
         }
         o << "- TSM's singularity (|e|^(−2/5) at e = 0, N7) was guarded on " << T.guard_hits << " of " << T.cycles
@@ -220,10 +243,10 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
         o << "**Beyond the paper (Kanayama law).**\n\n";
         if (nom && pay)
             o << "- Payload +50 % from mid-run, model unchanged: 2TSM RMS distance error "
-              << fmt("%.4g", pay->run.metrics.rms_distance() * 1e3) << " mm against "
-              << fmt("%.4g", nom->run.metrics.rms_distance() * 1e3) << " mm nominal ("
-              << fmt("%.2f", pay->run.metrics.rms_distance() / std::max(nom->run.metrics.rms_distance(), 1e-12))
-              << "×). Robust to the mismatch: " << verdict(pay->run.metrics.rms_distance() <= 2.0 * nom->run.metrics.rms_distance())
+              << fmt("%.4g", pay->run.metrics.best_rms_distance() * 1e3) << " mm against "
+              << fmt("%.4g", nom->run.metrics.best_rms_distance() * 1e3) << " mm nominal ("
+              << fmt("%.2f", pay->run.metrics.best_rms_distance() / std::max(nom->run.metrics.best_rms_distance(), 1e-12))
+              << "×). Robust to the mismatch: " << verdict(pay->run.metrics.best_rms_distance() <= 2.0 * nom->run.metrics.best_rms_distance())
               << " (bound: 2× nominal).\n";
         if (nom && enc && encl)
             o << "- Real sensors (4096 counts/rev, 2 ms feedback delay): 2TSM torque TV rises from "
@@ -236,9 +259,9 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
               << verdict(enc->run.metrics.tv_per_s() < encl->run.metrics.tv_per_s() / 100.0) << ".\n";
         if (nom && pi && encpi)
             o << "- The PI baseline (same cascade and model feed-forward, K_p = " << 2 * pi_p << ", K_i = " << pi_p * pi_p
-              << ") tracks the circle with " << fmt("%.4g", pi->run.metrics.rms_distance() * 1e3) << " mm RMS and "
+              << ") tracks the circle with " << fmt("%.4g", pi->run.metrics.best_rms_distance() * 1e3) << " mm RMS and "
               << fmt("%.4g", pi->run.metrics.tv_per_s()) << " Nm/s TV (ideal sensors), "
-              << fmt("%.4g", encpi->run.metrics.rms_distance() * 1e3) << " mm and "
+              << fmt("%.4g", encpi->run.metrics.best_rms_distance() * 1e3) << " mm and "
               << fmt("%.4g", encpi->run.metrics.tv_per_s()) << " Nm/s with encoders: what a user gets without sliding modes.\n";
         o << "\n";
     }
@@ -250,8 +273,8 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
       << "the realistic case — a higher p only amplifies the quantisation noise.\n\n"
       << "| p [rad/s] | sensors | RMS dist [mm] | RMS ω_e [mrad/s] | torque TV [Nm/s] |\n|---:|---|---:|---:|---:|\n";
     for (const auto& [p, r] : sweep)
-        o << "| " << p << " | " << r.spec.scenario << " | " << fmt("%.4f", r.run.metrics.rms_distance() * 1e3) << " | "
-          << fmt("%.4f", r.run.metrics.rms_ew() * 1e3) << " | " << fmt("%.4g", r.run.metrics.tv_per_s()) << " |\n";
+        o << "| " << p << " | " << r.spec.scenario << " | " << fmt("%.4f", r.run.metrics.best_rms_distance() * 1e3) << " | "
+          << fmt("%.4f", r.run.metrics.best_rms_ew() * 1e3) << " | " << fmt("%.4g", r.run.metrics.tv_per_s()) << " |\n";
 
     if (figures) {
         o << "\n## Figures (paper circle)\n\n"
@@ -318,8 +341,8 @@ int run_compare(const CompareOptions& opt) {
         const double p = ps[i / 2];
         sweep.emplace_back(p, sweep_res[i]);
         if (sweep_res[i].spec.scenario == "encoder" && sweep_res[i].error.empty() &&
-            sweep_res[i].run.state != fw::SupervisorState::fault && sweep_res[i].run.metrics.rms_distance() < best) {
-            best = sweep_res[i].run.metrics.rms_distance();
+            sweep_res[i].run.state != fw::SupervisorState::fault && sweep_res[i].run.metrics.best_rms_distance() < best) {
+            best = sweep_res[i].run.metrics.best_rms_distance();
             best_p = p;
         }
     }
@@ -327,8 +350,8 @@ int run_compare(const CompareOptions& opt) {
         std::ostringstream o;
         o << "p,scenario,kp,ki,rms_distance_m,rms_ew_rad_s,torque_tv_nm_s\n";
         for (const auto& [p, r] : sweep)
-            o << p << ',' << r.spec.scenario << ',' << 2 * p << ',' << p * p << ',' << r.run.metrics.rms_distance() << ','
-              << r.run.metrics.rms_ew() << ',' << r.run.metrics.tv_per_s() << '\n';
+            o << p << ',' << r.spec.scenario << ',' << 2 * p << ',' << p * p << ',' << r.run.metrics.best_rms_distance() << ','
+              << r.run.metrics.best_rms_ew() << ',' << r.run.metrics.tv_per_s() << '\n';
         write_text(out / "pi_tuning.csv", o.str());
     }
 

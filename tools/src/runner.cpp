@@ -421,11 +421,36 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         o << " (+" << (r.supervisor.transitions() - r.supervisor.log_size()) << " more)";
     o << "\n";
     if (!r.reference_note.empty()) o << "  reference               " << r.reference_note << "\n";
-    std::snprintf(b, sizeof b, "  distance error (t>%.1fs) RMS %.6f m, max %.6f m\n", cfg.cycle.transient_s,
-                  m.rms_distance(), m.max_d);
+    // The robot's figures where the backend knows its true state (the simulated robot), else the
+    // firmware's estimates; each line says which (cycle.hpp, RunMetrics).
+    std::snprintf(b, sizeof b, "  distance error (t>%.1fs) RMS %.6f m, max %.6f m (%s)\n", cfg.cycle.transient_s,
+                  m.best_rms_distance(), m.best_max_distance(),
+                  m.truth ? "true pose to the reference" : "odometry's pose: this backend has no true state");
     o << b;
-    std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s\n", m.rms_ev(), m.rms_ew());
-    o << b;
+    if (m.truth) {
+        std::snprintf(b, sizeof b, "  distance, odometry's    RMS %.6f m, max %.6f m (the firmware's estimated pose)\n",
+                      m.rms_distance(), m.max_d);
+        o << b;
+        std::snprintf(b, sizeof b, "  odometry error          position RMS %.6f m, max %.6f m; heading RMS %.6f rad, max %.6f rad\n",
+                      m.rms(m.odo_pos), m.odo_pos.max, m.rms(m.odo_theta), m.odo_theta.max);
+        o << b;
+        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (true - kinematic command)\n",
+                      m.rms(m.ev_true), m.rms(m.ew_true));
+        o << b;
+        std::snprintf(b, sizeof b, "  measured velocity errs  v %.6f m/s, omega %.6f rad/s (drives' estimates - command: what the loop sees)\n",
+                      m.rms_ev(), m.rms_ew());
+        o << b;
+        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (true - the trajectory's)\n",
+                      m.rms(m.ev_traj_true), m.rms(m.ew_traj_true));
+        o << b;
+    } else {
+        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (measured - kinematic command)\n",
+                      m.rms_ev(), m.rms_ew());
+        o << b;
+        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (measured - the trajectory's)\n",
+                      m.rms(m.ev_traj), m.rms(m.ew_traj));
+        o << b;
+    }
     std::snprintf(b, sizeof b, "  torque total variation  %.3f Nm/s (sum of both wheels)\n", m.tv_per_s());
     o << b;
     std::snprintf(b, sizeof b, "  peak torque             %.3f Nm\n", m.peak_torque_nm);

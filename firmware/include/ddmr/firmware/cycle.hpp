@@ -40,6 +40,7 @@
 // are in every record, the transitions in the summary.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <optional>
 
@@ -72,13 +73,35 @@ struct CycleConfig {
     std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };
 
+// RMS and max of |x| over the samples it was given (allocation-free).
+struct ErrorStat {
+    double sum2 = 0.0, max = 0.0;
+    void add(double x) noexcept {
+        sum2 += x * x;
+        max = std::fabs(x) > max ? std::fabs(x) : max;
+    }
+    double rms(std::uint64_t n) const noexcept;
+};
+
 // Run metrics, accumulated inside the cycle (allocation-free), so the summary never depends on
-// the telemetry ring (docs/paper-notes.md N9).
+// the telemetry ring (docs/paper-notes.md N9). All after the transient, in the tracking phase.
+// What the firmware sees: sum_d2/max_d the distance of its (odometry) pose to the reference,
+// sum_ev2/… its measured velocities (the drives' estimates) minus the kinematic command. Where
+// the backend knows the true state (`truth`, hal/ground_truth.hpp: the simulated robot) the
+// robot's own figures too (issue 14, "honest metrics"): the true distance, the odometry's error
+// (estimated against true pose), and the true velocities against the kinematic command and
+// against the trajectory's velocity. best_*(): the truth where there is one, else the estimate.
 struct RunMetrics {
     std::uint64_t cycles = 0;
     std::uint64_t samples_after_transient = 0;
-    double sum_d2 = 0.0, max_d = 0.0;
-    double sum_ev2 = 0.0, sum_ew2 = 0.0, max_ev = 0.0, max_ew = 0.0;
+    double sum_d2 = 0.0, max_d = 0.0;      // estimated pose to the reference [m]
+    double sum_ev2 = 0.0, sum_ew2 = 0.0, max_ev = 0.0, max_ew = 0.0;  // measured − command
+    ErrorStat ev_traj, ew_traj;            // measured − trajectory's velocity [m/s, rad/s]
+    bool truth = false;                    // the true-state figures below are filled
+    ErrorStat d_true;                      // true pose to the reference [m]
+    ErrorStat odo_pos, odo_theta;          // odometry: |estimated − true position| [m], heading [rad]
+    ErrorStat ev_true, ew_true;            // true − kinematic command [m/s, rad/s]
+    ErrorStat ev_traj_true, ew_traj_true;  // true − trajectory's velocity
     double tv_nm = 0.0;                    // Σ|Δτ| over both wheels
     double tv_time_s = 0.0;
     double peak_torque_nm = 0.0;
@@ -92,9 +115,17 @@ struct RunMetrics {
     double max_lateness_s = 0.0;
     double sum_lateness_s = 0.0;
 
-    double rms_distance() const noexcept;
-    double rms_ev() const noexcept;
+    double rms_distance() const noexcept;  // estimated (odometry) pose
+    double rms_ev() const noexcept;        // measured − command
     double rms_ew() const noexcept;
+    double rms(const ErrorStat& e) const noexcept { return e.rms(samples_after_transient); }
+    // The robot's figures where known, else the firmware's: what the study reports and judges.
+    double best_rms_distance() const noexcept { return truth ? rms(d_true) : rms_distance(); }
+    double best_max_distance() const noexcept { return truth ? d_true.max : max_d; }
+    double best_rms_ev() const noexcept { return truth ? rms(ev_true) : rms_ev(); }
+    double best_rms_ew() const noexcept { return truth ? rms(ew_true) : rms_ew(); }
+    double best_max_ev() const noexcept { return truth ? ev_true.max : max_ev; }
+    double best_max_ew() const noexcept { return truth ? ew_true.max : max_ew; }
     double tv_per_s() const noexcept { return tv_time_s > 0.0 ? tv_nm / tv_time_s : 0.0; }
 };
 
@@ -168,6 +199,7 @@ private:
     DynamicController& dyn_;
     TelemetryRing* ring_;
     hal::Clock* clock_;  // only to time the cycle's I/O and compute parts (may be null)
+    const hal::GroundTruth* truth_;  // the backend's true state (null: none; metrics only)
     Odometry odo_;
     hal::DriveFeedback fb_{};
     hal::TorqueCommand cmd_{};

@@ -3,6 +3,8 @@
 // One Record per cycle leaves the cycle through a TelemetryRing (lock-free SPSC) to a writer
 // thread that formats CSV (tools/). The column list below is the single source of the CSV
 // header and of the order of fields (TELEMETRY_FIELDS is an X-macro).
+// x_true … omega_true: the robot's true state where the backend knows it (hal/ground_truth.hpp,
+// the simulated robot; flags bit3 set), NaN otherwise ("nan" in the CSV: there is no truth).
 #pragma once
 
 #include <cstdint>
@@ -54,13 +56,18 @@ namespace ddmr::fw {
     X(feedback_age_l, "s")       \
     X(lateness, "s")             \
     X(compute_time, "s")         \
-    X(io_time, "s")
+    X(io_time, "s")              \
+    X(x_true, "m")               \
+    X(y_true, "m")               \
+    X(theta_true, "rad")         \
+    X(v_true, "m/s")             \
+    X(omega_true, "rad/s")
 
 struct Record {
     std::uint64_t cycle = 0;
     std::uint32_t state = 0;      // SupervisorState
     std::uint32_t fault = 0;      // FaultReason
-    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped
+    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped, bit3 true state known
 #define DDMR_DECLARE_FIELD(name, unit) double name = 0.0;
     DDMR_TELEMETRY_FIELDS(DDMR_DECLARE_FIELD)
 #undef DDMR_DECLARE_FIELD

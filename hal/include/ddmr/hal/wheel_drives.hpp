@@ -15,6 +15,8 @@
 
 #include <cstdint>
 
+#include "ddmr/hal/ground_truth.hpp"
+
 namespace ddmr::hal {
 
 inline constexpr int kRight = 0;
@@ -114,6 +116,10 @@ public:
     // backend's stop timeout. Callable after start() (also after a failed one: it then stops
     // whatever start() had reached) and more than once.
     virtual StopResult stop() noexcept = 0;
+
+    // The robot's true state, if this backend knows it (ground_truth.hpp): the in-process
+    // simulated robot does; real drives do not (null, the default). Valid for the backend's life.
+    virtual const GroundTruth* ground_truth() const noexcept { return nullptr; }
 };
 
 }  // namespace ddmr::hal

@@ -3,7 +3,8 @@
 //
 // SimWheelDrives implements hal::WheelDrives on a SimRobot: read(now) advances the plant to
 // `now` (relative to the first read) and reports the wheels as a drive would; write() sets the
-// torque held until the next read. The firmware cannot tell it from a CAN drive.
+// torque held until the next read. The firmware cannot tell it from a CAN drive; only the study's
+// metrics ask it for the plant's true state (hal::GroundTruth), which no CAN drive offers.
 // LockStepClock: time jumps to each deadline (as fast as possible, deterministic). When given a
 // telemetry ring it paces itself to the ring's consumer (waits for free slots before the next
 // period): in simulation that is virtual time standing still, never a blocked real-time cycle.
@@ -18,9 +19,12 @@
 
 namespace ddmr::sim {
 
-class SimWheelDrives final : public hal::WheelDrives {
+class SimWheelDrives final : public hal::WheelDrives, public hal::GroundTruth {
 public:
     explicit SimWheelDrives(SimRobot& robot) : robot_(robot) {}
+    // The plant's state at its current time (after read(): the cycle's instant).
+    const hal::GroundTruth* ground_truth() const noexcept override { return this; }
+    hal::TrueState true_state() const noexcept override;
     hal::StartResult start() override;
     hal::LinkStatus read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept override;
     void write(std::int64_t now_ns, const hal::TorqueCommand& cmd) noexcept override;
