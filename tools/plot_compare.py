@@ -154,7 +154,9 @@ def main(argv):
         ax[0, 1].set_xlabel("x [m]")
         ax[0, 1].set_ylabel("y [m]")
         ax[0, 1].set_aspect("equal")
-        rows = {m["controller"]: m for m in metrics if m["scenario"] == sc and m["kinematic"] == "kanayama"}
+        # the study's default estimator (the other estimators' cases have no telemetry)
+        rows = {m["controller"]: m for m in metrics if m["scenario"] == sc and m["kinematic"] == "kanayama"
+                and m.get("estimator", "backward_difference") == "backward_difference"}
         tv = [float(rows[c]["torque_tv_nm_s"]) for c in ctls]
         rd = [float(rows[c]["rms_distance_m"]) * 1e3 for c in ctls]
         ax[1, 0].bar([LABELS[c] for c in ctls], tv, color=[COLOURS[c] for c in ctls])

@@ -1,5 +1,7 @@
 // The paper's claims, from the metrics of `ddmr compare`'s cases (paper circle, 40 s).
 #include <algorithm>
+#include <cmath>
+#include <iterator>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -21,6 +23,7 @@ const std::vector<tools::CaseResult>& study() {
         std::vector<tools::CaseSpec> cases;
         for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
             if (c.scenario != "circle" && c.scenario != "payload") continue;
+            if (c.estimator != tools::kInnerEstimatorNames[0].value) continue;  // the claims: the default estimator
             c.config.telemetry = false;
             cases.push_back(c);
         }
@@ -83,7 +86,33 @@ TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
     EXPECT_NE(csv.find("circle-kanayama-2tsm,circle,kanayama,2tsm,backward_difference,run,"), std::string::npos);
     const std::string md = tools::metrics_markdown(study());
     EXPECT_NE(md.find("### Scenario: circle"), std::string::npos);
-    EXPECT_NE(md.find("| kanayama | 2TSM |"), std::string::npos);
+    EXPECT_NE(md.find("| kanayama | 2TSM | backward_difference |"), std::string::npos);
+}
+
+// The study of issue 14: every extra scenario with Kanayama's law, every law and every estimator.
+TEST(CompareCases, TheExtraScenariosForEveryLawAndEstimator) {
+    const tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    const auto cases = tools::make_cases(base, 20.0);
+    const std::size_t n_est = std::size(tools::kInnerEstimatorNames);
+    EXPECT_EQ(cases.size(), n_est * (4 * 2 * 4 + std::size(tools::kExtraScenarios) * 4));
+    const auto get = [&](const std::string& name) -> const tools::CaseSpec& {
+        for (const auto& c : cases)
+            if (c.name == name) return c;
+        ADD_FAILURE() << name << " missing";
+        return cases.front();
+    };
+    EXPECT_EQ(get("quant4096-kanayama-2tsm").config.sensors.counts_per_rev, 4096);
+    EXPECT_EQ(get("quant4096-kanayama-2tsm").config.sensors.feedback_delay_s, 0.0);
+    EXPECT_EQ(get("delay2ms-kanayama-lsm").config.sensors.counts_per_rev, 0);
+    EXPECT_EQ(get("delay2ms-kanayama-lsm").config.sensors.feedback_delay_s, 0.002);
+    EXPECT_EQ(get("enc16384-kanayama-pi").config.sensors.counts_per_rev, 16384);
+    EXPECT_EQ(get("enc1024-kanayama-tsm").config.sensors.feedback_delay_s, 0.002);
+    EXPECT_EQ(get("torque20-kanayama-2tsm").config.cycle.torque_limit_nm, 20.0);
+    const auto& off = get("offpath2m-kanayama-2tsm").config;
+    EXPECT_NEAR(std::hypot(off.cycle.initial_pose.x_m - 5.0, off.cycle.initial_pose.y_m), 2.0, 1e-12);
+    EXPECT_EQ(off.plant.initial_pose.x_m, off.cycle.initial_pose.x_m);  // the robot really starts there
+    EXPECT_EQ(get("eight_fast-kanayama-pi").config.trajectory.eight_period_s, base.trajectory.eight_period_s / 2.0);
+    for (const auto& c : cases) EXPECT_EQ(c.config.cycle.inner_estimator, c.estimator) << c.name;
 }
 
 namespace {
@@ -101,6 +130,8 @@ TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
     base.duration_s = 2.0;
     std::vector<tools::CaseSpec> cases;
     for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+        // the figures' cases: the paper's scenarios with the default estimator (as run_compare gives them telemetry)
+        if (!tools::is_paper_scenario(c.scenario) || c.estimator != tools::kInnerEstimatorNames[0].value) continue;
         c.config.out_dir = (d / "cases" / c.name).string();
         c.config.cycle.telemetry_every = 10;
         cases.push_back(c);

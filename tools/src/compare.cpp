@@ -11,6 +11,7 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+#include <vector>
 
 #include <sys/wait.h>
 
@@ -23,7 +24,6 @@ namespace fs = std::filesystem;
 namespace {
 const fw::DynamicLaw kLaws[] = {fw::DynamicLaw::lsm, fw::DynamicLaw::tsm, fw::DynamicLaw::twotsm, fw::DynamicLaw::pi};
 const fw::KinematicLaw kKins[] = {fw::KinematicLaw::pursuit, fw::KinematicLaw::kanayama};
-const char* kScenarios[] = {"circle", "eight", "payload", "encoder"};
 
 std::string fmt(const char* f, double v) {
     char b[64];
@@ -41,19 +41,48 @@ std::string law_label(fw::DynamicLaw l) {
 }
 }  // namespace
 
+bool is_paper_scenario(const std::string& scenario) {
+    for (const char* s : kPaperScenarios)
+        if (scenario == s) return true;
+    return false;
+}
+
 AppConfig scenario_config(const AppConfig& base, const std::string& scenario) {
     AppConfig c = base;
     if (scenario == "circle") return c;
-    if (scenario == "eight") {
+    const auto encoders = [&](std::int64_t cpr, double delay_s) {
+        c.sensors.counts_per_rev = cpr;
+        c.sensors.feedback_delay_s = delay_s;
+    };
+    if (scenario == "eight" || scenario == "eight_fast") {
         c.trajectory.type = TrajectoryType::eight;
+        // fast: twice the speed (half the period; 4× the centripetal acceleration)
+        if (scenario == "eight_fast") c.trajectory.eight_period_s /= 2.0;
         // The eight starts at its centre heading 45°; start 0.5 m off it, as on the circle.
         c.cycle.initial_pose = {c.trajectory.eight_cx_m + 0.35, c.trajectory.eight_cy_m - 0.35, 0.785398 + 0.3};
     } else if (scenario == "payload") {
         c.plant.payload_time_s = c.duration_s / 2.0;
         c.plant.payload_mass_factor = 1.5;
     } else if (scenario == "encoder") {
-        c.sensors.counts_per_rev = 4096;
-        c.sensors.feedback_delay_s = 0.002;
+        encoders(4096, 0.002);
+    } else if (scenario == "quant1024") {
+        encoders(1024, 0.0);
+    } else if (scenario == "quant4096") {
+        encoders(4096, 0.0);
+    } else if (scenario == "quant16384") {
+        encoders(16384, 0.0);
+    } else if (scenario == "delay2ms") {
+        encoders(0, 0.002);
+    } else if (scenario == "enc1024") {
+        encoders(1024, 0.002);
+    } else if (scenario == "enc16384") {
+        encoders(16384, 0.002);
+    } else if (scenario == "torque20") {
+        c.cycle.torque_limit_nm = 20.0;
+    } else if (scenario == "offpath2m") {
+        // 2 m inside the circle at its start, heading along it (the paper's start is 0.7 m off).
+        const TrajectoryConfig& t = c.trajectory;
+        c.cycle.initial_pose = {t.circle_cx_m + t.circle_radius_m - 2.0, t.circle_cy_m, t.circle_phase_rad + 1.5707963267948966};
     } else {
         throw std::invalid_argument("unknown scenario " + scenario);
     }
@@ -63,21 +92,29 @@ AppConfig scenario_config(const AppConfig& base, const std::string& scenario) {
 
 std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p) {
     std::vector<CaseSpec> cases;
-    for (const char* sc : kScenarios)
-        for (fw::KinematicLaw k : kKins)
-            for (fw::DynamicLaw d : kLaws) {
-                CaseSpec s;
-                s.scenario = sc;
-                s.dynamic = d;
-                s.kinematic = k;
-                s.name = std::string(sc) + "-" + to_string(k) + "-" + to_string(d);
-                s.config = scenario_config(base, sc);
-                s.config.dynamic_law = d;
-                s.config.kinematic_law = k;
-                s.config.dynamic.pi_kp = 2.0 * pi_p;
-                s.config.dynamic.pi_ki = pi_p * pi_p;
-                cases.push_back(std::move(s));
-            }
+    const auto add = [&](const char* sc, fw::KinematicLaw k, fw::DynamicLaw d, fw::InnerEstimator est) {
+        CaseSpec s;
+        s.scenario = sc;
+        s.dynamic = d;
+        s.kinematic = k;
+        s.estimator = est;
+        s.name = std::string(sc) + "-" + to_string(k) + "-" + to_string(d);
+        if (est != kInnerEstimatorNames[0].value) s.name += std::string("-") + to_string(est);
+        s.config = scenario_config(base, sc);
+        s.config.dynamic_law = d;
+        s.config.kinematic_law = k;
+        s.config.cycle.inner_estimator = est;
+        s.config.dynamic.pi_kp = 2.0 * pi_p;
+        s.config.dynamic.pi_ki = pi_p * pi_p;
+        cases.push_back(std::move(s));
+    };
+    for (const auto& est : kInnerEstimatorNames) {
+        for (const char* sc : kPaperScenarios)
+            for (fw::KinematicLaw k : kKins)
+                for (fw::DynamicLaw d : kLaws) add(sc, k, d, est.value);
+        for (const char* sc : kExtraScenarios)
+            for (fw::DynamicLaw d : kLaws) add(sc, fw::KinematicLaw::kanayama, d, est.value);
+    }
     return cases;
 }
 
@@ -140,8 +177,10 @@ std::string metrics_markdown(const std::vector<CaseResult>& rs) {
     std::ostringstream o;
     std::string scen;
     for (const CaseResult& r : rs) {
-        if (r.spec.scenario != scen) {
-            scen = r.spec.scenario;
+        const bool first_est = r.spec.estimator == kInnerEstimatorNames[0].value;
+        const std::string key = r.spec.scenario + (first_est ? "" : std::string(", estimator ") + to_string(r.spec.estimator));
+        if (key != scen) {
+            scen = key;
             o << "\n### Scenario: " << scen << "\n\n"
               << "| kinematic | controller | estimator | RMS dist [mm] | max dist [mm] | odometry: RMS dist / error [mm] | "
                  "RMS v_e [mm/s] | max v_e [mm/s] | RMS ω_e [mrad/s] | max ω_e [mrad/s] | measured RMS v_e / ω_e | "
@@ -172,16 +211,181 @@ std::string metrics_markdown(const std::vector<CaseResult>& rs) {
 
 namespace {
 
-const CaseResult* find(const std::vector<CaseResult>& rs, const std::string& sc, fw::KinematicLaw k, fw::DynamicLaw d) {
+const CaseResult* find(const std::vector<CaseResult>& rs, const std::string& sc, fw::KinematicLaw k, fw::DynamicLaw d,
+                       fw::InnerEstimator est = kInnerEstimatorNames[0].value) {
     for (const CaseResult& r : rs)
-        if (r.spec.scenario == sc && r.spec.kinematic == k && r.spec.dynamic == d && r.error.empty()) return &r;
+        if (r.spec.scenario == sc && r.spec.kinematic == k && r.spec.dynamic == d && r.spec.estimator == est &&
+            r.error.empty())
+            return &r;
     return nullptr;
 }
 
 std::string verdict(bool holds) { return holds ? "**holds**" : "**does not hold**"; }
 
+// The 2TSM torque split into the terms of its law (dynamic.hpp), each term's total variation from
+// a full-rate telemetry file: u_eq = C⁻¹M(−M⁻¹V(q̇) + q̈_r − γ1 sig(ė)^α − γ2 sig(e)^β), τ = u_eq + u_n.
+// Which term carries the chattering with encoders (issue 14: the −γ1 sig(ė)^α term).
+struct TvSplit {
+    bool ok = false;
+    double total = 0, gamma1 = 0, gamma2 = 0, feedforward = 0, u_n = 0;  // [Nm/s], both wheels
+};
+TvSplit tv_decomposition(const std::string& telemetry_csv, const AppConfig& cfg) {
+    TvSplit r;
+    std::ifstream f(telemetry_csv);
+    std::string line;
+    if (!f || !std::getline(f, line)) return r;
+    std::map<std::string, std::size_t> col;
+    {
+        std::istringstream h(line);
+        std::size_t i = 0;
+        for (std::string c; std::getline(h, c, ','); ++i) col[c.substr(0, c.find('['))] = i;
+    }
+    const char* need[] = {"v", "omega", "dv_ref", "domega_ref", "ed_v", "ed_omega", "e_v", "e_omega", "u_n_r", "u_n_l", "tau_r", "tau_l"};
+    std::size_t idx[12];
+    for (int i = 0; i < 12; ++i) {
+        const auto it = col.find(need[i]);
+        if (it == col.end()) return r;
+        idx[i] = it->second;
+    }
+    const fw::Model model(cfg.model);
+    const double g1 = cfg.dynamic.gamma1, a = cfg.dynamic.alpha;
+    const double b = fw::theorem1_beta(a), g2 = fw::theorem1_gamma2(g1, a);
+    fw::Vec2 prev[5];
+    std::uint64_t n = 0;
+    std::vector<double> v;
+    while (std::getline(f, line)) {
+        v.clear();
+        const char* p = line.c_str();
+        char* end = nullptr;
+        for (;;) {
+            v.push_back(std::strtod(p, &end));
+            if (*end != ',') break;
+            p = end + 1;
+        }
+        if (v.size() <= *std::max_element(std::begin(idx), std::end(idx))) return r;
+        const fw::Vec2 qd(v[idx[0]], v[idx[1]]), qdd_r(v[idx[2]], v[idx[3]]), ed(v[idx[4]], v[idx[5]]), e(v[idx[6]], v[idx[7]]);
+        const fw::Vec2 cur[5] = {fw::Vec2(v[idx[10]], v[idx[11]]), model.C_inv_M * (-g1 * fw::sig(ed, a)),
+                                 model.C_inv_M * (-g2 * fw::sig(e, b)),
+                                 model.C_inv_M * (-model.M_inv * model.V(qd) + qdd_r), fw::Vec2(v[idx[8]], v[idx[9]])};
+        if (n > 0) {
+            double* acc[5] = {&r.total, &r.gamma1, &r.gamma2, &r.feedforward, &r.u_n};
+            for (int i = 0; i < 5; ++i) *acc[i] += (cur[i] - prev[i]).cwiseAbs().sum();
+        }
+        for (int i = 0; i < 5; ++i) prev[i] = cur[i];
+        ++n;
+    }
+    if (n < 2) return r;
+    const double T = static_cast<double>(n - 1) * cfg.dt_s() * static_cast<double>(cfg.cycle.telemetry_every);
+    for (double* x : {&r.total, &r.gamma1, &r.gamma2, &r.feedforward, &r.u_n}) *x /= T;
+    r.ok = true;
+    return r;
+}
+
+// Issue 14's extra cases (Kanayama law), per estimator: the targets, the encoder ablation, the
+// torque limit, the large initial error and the fast eight; the explanation of the encoder case.
+std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>& rs, const std::string& out_dir) {
+    const fw::KinematicLaw K = fw::KinematicLaw::kanayama;
+    using D = fw::DynamicLaw;
+    std::ostringstream o;
+    o << "## Beyond the paper: sensors, saturation, large errors (Kanayama law)\n\n"
+      << "Issue 14's cases, each for LSM / TSM / 2TSM / PI and each inner-loop estimator (`estimator.inner`). Sensors: "
+      << "`quantN` = N counts/rev, no delay; `delay2ms` = ideal encoders, 2 ms feedback delay; `encN` = both "
+      << "(`encoder` is enc4096, the paper study's case); ideal = the paper circle. `torque20`: `limits.torque_nm: 20`. "
+      << "`offpath2m`: the start 2 m inside the circle, heading along it. `eight_fast`: the eight at half its period. "
+      << "Distances are the true robot's (RMS after the transient).\n\n";
+    const auto M = [&](const char* sc, D d, fw::InnerEstimator est) -> const fw::RunMetrics* {
+        const CaseResult* c = find(rs, sc, K, d, est);
+        return c ? &c->run.metrics : nullptr;
+    };
+    const auto mm = [](const fw::RunMetrics* m) { return m ? fmt("%.4g", m->best_rms_distance() * 1e3) : std::string("–"); };
+    const auto tv = [](const fw::RunMetrics* m) { return m ? fmt("%.4g", m->tv_per_s()) : std::string("–"); };
+    // The paper case before issue 14 (docs/results.md of that build): the 10 % bound of its targets.
+    constexpr double kPaperRmsMm = 0.05553, kPaperTv = 62.14;
+    for (const auto& en : kInnerEstimatorNames) {
+        const fw::InnerEstimator est = en.value;
+        if (!M("circle", D::twotsm, est)) continue;
+        o << "### Estimator: " << en.name << "\n\n";
+        // targets
+        const fw::RunMetrics *enc2 = M("encoder", D::twotsm, est), *encl = M("encoder", D::lsm, est),
+                             *encp = M("encoder", D::pi, est), *t2 = M("torque20", D::twotsm, est),
+                             *tp = M("torque20", D::pi, est), *o2 = M("offpath2m", D::twotsm, est),
+                             *op = M("offpath2m", D::pi, est), *c2 = M("circle", D::twotsm, est);
+        o << "| target (issue 14) | 2TSM | reference | met |\n|---|---:|---|---|\n";
+        if (enc2 && encl)
+            o << "| 2TSM torque TV, 4096 cpr + 2 ms: ≤ 500 Nm/s (stretch ≤ 200) and ≤ 2 % of LSM's | " << tv(enc2)
+              << " Nm/s | LSM " << tv(encl) << " Nm/s (" << fmt("%.2f", 100.0 * enc2->tv_per_s() / std::max(encl->tv_per_s(), 1e-12))
+              << " %) | " << (enc2->tv_per_s() <= 500.0 && enc2->tv_per_s() <= 0.02 * encl->tv_per_s() ? "yes" : "**no**") << " |\n";
+        if (enc2 && encp)
+            o << "| 2TSM true RMS distance, 4096 cpr + 2 ms: ≤ PI's | " << mm(enc2) << " mm | PI " << mm(encp) << " mm | "
+              << (enc2->best_rms_distance() <= encp->best_rms_distance() ? "yes" : "**no**") << " |\n";
+        if (t2 && tp)
+            o << "| 2TSM true RMS distance, 20 Nm limit: ≤ 2 × PI's | " << mm(t2) << " mm | PI " << mm(tp) << " mm ("
+              << fmt("%.2f", t2->best_rms_distance() / std::max(tp->best_rms_distance(), 1e-12)) << "×) | "
+              << (t2->best_rms_distance() <= 2.0 * tp->best_rms_distance() ? "yes" : "**no**") << " |\n";
+        if (o2 && op)
+            o << "| 2TSM true RMS distance, start 2 m off the path: ≤ 2 × PI's | " << mm(o2) << " mm | PI " << mm(op)
+              << " mm (" << fmt("%.1f", o2->best_rms_distance() / std::max(op->best_rms_distance(), 1e-12)) << "×) | "
+              << (o2->best_rms_distance() <= 2.0 * op->best_rms_distance() ? "yes" : "**no**") << " |\n";
+        if (c2)
+            o << "| 2TSM paper case (ideal sensors): within 10 % of " << kPaperRmsMm << " mm, " << kPaperTv
+              << " Nm/s, or better | " << mm(c2) << " mm, " << tv(c2) << " Nm/s | before issue 14 | "
+              << (c2->best_rms_distance() * 1e3 <= 1.1 * kPaperRmsMm && c2->tv_per_s() <= 1.1 * kPaperTv ? "yes" : "**no**")
+              << " |\n";
+        o << "\n";
+        // encoder ablation
+        o << "Encoder ablation: torque TV [Nm/s] and true RMS distance [mm] per law; the 2TSM's odometry error.\n\n"
+          << "| sensors | TV LSM | TV TSM | TV 2TSM | TV PI | dist LSM | dist TSM | dist 2TSM | dist PI | 2TSM odometry error RMS [mm] |\n"
+          << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
+        for (const char* sc : {"circle", "quant1024", "quant4096", "quant16384", "delay2ms", "enc1024", "encoder", "enc16384"}) {
+            o << "| " << (std::string(sc) == "circle" ? "ideal" : std::string(sc) == "encoder" ? "enc4096 (encoder)" : sc);
+            for (D d : kLaws) o << " | " << tv(M(sc, d, est));
+            for (D d : kLaws) o << " | " << mm(M(sc, d, est));
+            const fw::RunMetrics* m2 = M(sc, D::twotsm, est);
+            o << " | " << (m2 ? fmt("%.4g", m2->rms(m2->odo_pos) * 1e3) : std::string("–")) << " |\n";
+        }
+        o << "\nSaturation, large errors, a faster path:\n\n"
+          << "| case | law | true RMS dist [mm] | max dist [mm] | torque TV [Nm/s] | peak τ [Nm] | saturated cycles |\n"
+          << "|---|---|---:|---:|---:|---:|---:|\n";
+        for (const char* sc : {"torque20", "offpath2m", "eight", "eight_fast"})
+            for (D d : kLaws) {
+                const fw::RunMetrics* m = M(sc, d, est);
+                if (!m) continue;
+                o << "| " << sc << " | " << law_label(d) << " | " << mm(m) << " | " << fmt("%.4g", m->best_max_distance() * 1e3)
+                  << " | " << tv(m) << " | " << fmt("%.1f", m->peak_torque_nm) << " | " << m->saturated_cycles << " |\n";
+            }
+        o << "\n";
+    }
+    // the explanation of the encoder case, from the first estimator's runs
+    const fw::InnerEstimator e0 = kInnerEstimatorNames[0].value;
+    const fw::RunMetrics *q = M("quant4096", D::twotsm, e0), *dl = M("delay2ms", D::twotsm, e0),
+                         *both = M("encoder", D::twotsm, e0), *ideal = M("circle", D::twotsm, e0);
+    if (q && dl && both && ideal) {
+        o << "**Why the 2TSM's torque is noisy with encoders (" << kInnerEstimatorNames[0].name << ").** Quantisation, "
+          << "not delay: 4096 counts/rev without delay give " << tv(q) << " Nm/s, a 2 ms delay with ideal encoders "
+          << tv(dl) << " Nm/s (ideal: " << tv(ideal) << "), both " << tv(both) << " Nm/s. ";
+        const CaseResult* qc = find(rs, "quant4096", K, D::twotsm, e0);
+        const TvSplit sp = qc ? tv_decomposition((fs::path(out_dir) / "cases" / qc->spec.name / "telemetry.csv").string(),
+                                                 qc->spec.config)
+                              : TvSplit{};
+        if (sp.ok)
+            o << "Split into the terms of the law (quant4096, from its full-rate telemetry; TV of each term's wheel torques): "
+              << "−C⁻¹M γ1 sig(ė)^α " << fmt("%.4g", sp.gamma1) << " Nm/s (" << fmt("%.0f", 100.0 * sp.gamma1 / std::max(sp.total, 1e-12))
+              << " % of the torque's " << fmt("%.4g", sp.total) << "), −C⁻¹M γ2 sig(e)^β " << fmt("%.4g", sp.gamma2)
+              << ", the model feed-forward C⁻¹M(−M⁻¹V + q̈_r) " << fmt("%.4g", sp.feedforward) << ", u_n "
+              << fmt("%.4g", sp.u_n) << " Nm/s. ";
+        o << "The drives' PLL velocity from a quantised angle is noisy (measured − command RMS v error "
+          << fmt("%.3g", q->rms_ev() * 1e3) << " mm/s against the true " << fmt("%.3g", q->rms(q->ev_true) * 1e3)
+          << " mm/s), and that noise enters ė through the power α = " << base.dynamic.alpha
+          << ", whose slope α|ė|^(α−1) is unbounded at ė = 0: the smaller the true error, the more the noise is amplified. "
+          << "The ë estimate enters only s, i.e. the sign of u̇_n, whose step is bounded by (k+μ)·dt; it contributes little. "
+          << "A delay alone barely moves the figure. (Before issue 14 this page blamed the q̈ estimate and the delay.)\n\n";
+    }
+    return o.str();
+}
+
 std::string results_markdown(const AppConfig& base, const std::vector<CaseResult>& rs,
-                             const std::vector<std::pair<double, CaseResult>>& sweep, double pi_p, bool figures) {
+                             const std::vector<std::pair<double, CaseResult>>& sweep, double pi_p, bool figures,
+                             const std::string& out_dir) {
     std::ostringstream o;
     o << "# Results: the paper's claim, measured\n\n"
       << "Produced by `ddmr compare` (regenerate with `tools/update-results` whenever a controller changes).\n"
@@ -251,7 +455,7 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
         if (nom && enc && encl)
             o << "- Real sensors (4096 counts/rev, 2 ms feedback delay): 2TSM torque TV rises from "
               << fmt("%.4g", nom->run.metrics.tv_per_s()) << " to " << fmt("%.4g", enc->run.metrics.tv_per_s())
-              << " Nm/s: the q̈ estimate (N5) differentiates quantised velocities, and s contains ë. Still "
+              << " Nm/s: the quantised encoders' velocity noise through −γ1 sig(ė)^α (see below). Still "
               << fmt("%.1f", encl->run.metrics.tv_per_s() / std::max(enc->run.metrics.tv_per_s(), 1e-12))
               << "× below LSM (" << fmt("%.4g", encl->run.metrics.tv_per_s())
               << " Nm/s). The paper's \"chattering free\" is a property of the ideal-sensor simulation; with encoders "
@@ -265,6 +469,8 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
               << fmt("%.4g", encpi->run.metrics.tv_per_s()) << " Nm/s with encoders: what a user gets without sliding modes.\n";
         o << "\n";
     }
+
+    o << beyond_markdown(base, rs, out_dir);
 
     o << "## PI baseline tuning\n\n"
       << "K_p = 2p, K_i = p² (a critically damped double pole at −p on the velocity-error dynamics "
@@ -288,7 +494,7 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
               << "![Fig. 9: path](figures/fig9_path_" << k << ".png)\n\n";
         }
         o << "### Overview per scenario\n\n";
-        for (const char* s : kScenarios) o << "![" << s << "](figures/overview_" << s << ".png)\n\n";
+        for (const char* s : kPaperScenarios) o << "![" << s << "](figures/overview_" << s << ".png)\n\n";
     }
     o << "\n## All cases\n" << metrics_markdown(rs);
     return o.str();
@@ -359,9 +565,13 @@ int run_compare(const CompareOptions& opt) {
     std::vector<CaseSpec> cases = make_cases(base, best_p);
     for (CaseSpec& c : cases) {
         c.config.out_dir = (out / "cases" / c.name).string();
-        c.config.telemetry = true;
+        // Telemetry for the figures (the paper's scenarios, the first estimator) and for the torque
+        // decomposition of the quantised-encoder 2TSM cases (tv_decomposition()); the rest: metrics only.
+        const bool first_est = c.estimator == kInnerEstimatorNames[0].value;
+        const bool decompose = c.scenario == "quant4096" && c.dynamic == fw::DynamicLaw::twotsm;
+        c.config.telemetry = (first_est && is_paper_scenario(c.scenario)) || decompose;
         // Full rate on the paper circle (Figures 5–9 show the LSM switching); overviews decimated.
-        c.config.cycle.telemetry_every = c.scenario == "circle" ? 1 : 20;
+        c.config.cycle.telemetry_every = c.scenario == "circle" || decompose ? 1 : 20;
     }
     const std::vector<CaseResult> rs = run_cases(cases, jobs, "compare");
     write_text(out / "metrics.csv", metrics_csv(rs));
@@ -388,7 +598,7 @@ int run_compare(const CompareOptions& opt) {
                                  "  /usr/bin/python3 %s %s\n", opt.plot_script.c_str(), out.string().c_str());
         else std::fprintf(stderr, "ddmr compare: the figure script failed (exit %d)\n", rc);
     }
-    write_text(out / "results.md", results_markdown(base, rs, sweep, best_p, have_figures));
+    write_text(out / "results.md", results_markdown(base, rs, sweep, best_p, have_figures, out.string()));
     std::printf("ddmr compare: %zu cases (%d failed), PI tuned to p = %g; wrote %s/{metrics.csv,metrics.md,results.md%s}\n",
                 rs.size(), failed, best_p, out.string().c_str(), have_figures ? ",figures/" : "");
     return failed ? 1 : 0;

@@ -2,7 +2,10 @@
 //
 // Every combination of dynamic controller {LSM, TSM, 2TSM, PI} × kinematic law {pursuit,
 // Kanayama} × scenario {paper circle, figure-eight, payload +50 % from mid-run (model unchanged),
-// 4096-count encoders with 2 ms feedback delay} is run in parallel on the machine's cores. The
+// 4096-count encoders with 2 ms feedback delay}, and with Kanayama's law the extra scenarios of
+// issue 14 (encoder ablation: quantisation only / delay only / both at 1024, 4096, 16384 counts;
+// a 20 Nm torque limit; a start 2 m off the path; the eight twice as fast), each with every
+// inner-loop estimator, is run in parallel on the machine's cores. The
 // PI baseline is tuned first by a documented sweep (double pole p: K_p = 2p, K_i = p²; the p
 // with the lowest RMS distance error on the quantised-encoder circle with Kanayama wins).
 // Output in DIR: metrics.csv, metrics.md, pi_tuning.csv, results.md, cases/<case>/telemetry.csv
@@ -27,8 +30,9 @@ struct CompareOptions {
 };
 
 struct CaseSpec {
-    std::string name;          // e.g. "circle-kanayama-2tsm"
-    std::string scenario;      // circle | eight | payload | encoder
+    std::string name;          // e.g. "circle-kanayama-2tsm", "encoder-kanayama-2tsm-eso" (estimator other than the first)
+    std::string scenario;      // kPaperScenarios or kExtraScenarios (compare.cpp)
+    fw::InnerEstimator estimator = fw::InnerEstimator::backward_difference;
     fw::DynamicLaw dynamic;
     fw::KinematicLaw kinematic;
     AppConfig config;
@@ -40,7 +44,14 @@ struct CaseResult {
     std::string error;         // non-empty if the case could not run
 };
 
-// The scenarios applied to a base configuration.
+// The scenarios. The paper's four run with both kinematic laws; the extra ones (issue 14: the
+// encoder ablation, the torque limit, the large initial error, the fast eight) with Kanayama's.
+// Every case runs once per inner-loop estimator (kInnerEstimatorNames).
+inline constexpr const char* kPaperScenarios[] = {"circle", "eight", "payload", "encoder"};
+inline constexpr const char* kExtraScenarios[] = {"quant1024", "quant4096", "quant16384", "delay2ms", "enc1024",
+                                                  "enc16384",  "torque20",  "offpath2m",  "eight_fast"};
+bool is_paper_scenario(const std::string& scenario);
+// The scenario applied to a base configuration.
 AppConfig scenario_config(const AppConfig& base, const std::string& scenario);
 std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p);
 // Runs cases on `jobs` threads, printing "cases done / total" to stderr.
