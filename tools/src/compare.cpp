@@ -354,6 +354,22 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
                   << " | " << tv(m) << " | " << fmt("%.1f", m->peak_torque_nm) << " | " << m->saturated_cycles << " |\n";
             }
         o << "\n";
+        if (t2 && tp && o2 && op) {
+            const double ed0 = base.kinematic.K_y * base.trajectory.circle_speed_m_s * 2.0;  // Kanayama's ω_r step [rad/s]
+            const double c = base.dynamic.gamma1 * base.dynamic.alpha / (fw::theorem1_beta(base.dynamic.alpha) + 1.0);
+            const double x0 = std::pow(ed0, 2.0 - base.dynamic.alpha) / c;
+            o << "- 20 Nm: the 2TSM clamps on " << t2->saturated_cycles << " cycles; with the anti-windup of e "
+              << "(dynamic.hpp: e back-calculated onto Theorem 1's trajectory while clamped) its error is "
+              << fmt("%.2f", t2->best_rms_distance() / std::max(tp->best_rms_distance(), 1e-12))
+              << "× PI's (issue 14 measured 24 mm before the anti-windup).\n"
+              << "- 2 m off the path: the 2TSM clamps on " << o2->saturated_cycles << " cycle(s) only, so what remains is "
+              << "not wind-up but the law's own large-signal speed: Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = "
+              << fmt("%.0f", ed0) << " rad/s, and from that velocity error the sliding phase of Theorem 1 (eq. 21, x0 = "
+              << "ė^(2−α)/c = " << fmt("%.1f", x0) << ") needs t_c = "
+              << fmt("%.2f", fw::theorem1_convergence_time(base.dynamic.gamma1, base.dynamic.alpha, x0))
+              << " s — about the whole transient; PI (double pole at −p) settles in tenths of a second. The gains "
+              << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors.\n\n";
+        }
     }
     // the explanation of the encoder case, from the first estimator's runs
     const fw::InnerEstimator e0 = kInnerEstimatorNames[0].value;
