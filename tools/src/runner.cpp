@@ -431,7 +431,7 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         std::snprintf(b, sizeof b, "  distance, odometry's    RMS %.6f m, max %.6f m (the firmware's estimated pose)\n",
                       m.rms_distance(), m.max_d);
         o << b;
-        std::snprintf(b, sizeof b, "  odometry error          position RMS %.6f m, max %.6f m; heading RMS %.6f rad, max %.6f rad\n",
+        std::snprintf(b, sizeof b, "  odometry error          position RMS %.3g m, max %.3g m; heading RMS %.3g rad, max %.3g rad (estimated - true)\n",
                       m.rms(m.odo_pos), m.odo_pos.max, m.rms(m.odo_theta), m.odo_theta.max);
         o << b;
         std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (true - kinematic command)\n",
