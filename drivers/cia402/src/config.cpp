@@ -96,6 +96,11 @@ bool validate_cia402_config(const Cia402Config& c, char* msg, std::size_t cap) n
         return bad(msg, cap, "stop_command: unknown value");
     Layout layout;
     if (!build_layout(c, layout)) return bad(msg, cap, "wheels: the PDO mapping does not fit four PDOs");
+    if (c.enable_mask < 1 || c.enable_mask > 3)
+        return bad(msg, cap, "enable mask %u: must be 1 (right), 2 (left) or 3 (both)", c.enable_mask);
+    if (c.enable_mask != 3 && wheels_enable_together(c))
+        return bad(msg, cap, "enable mask %u: both wheels are node %u with one shared controlword / statusword; the drive enables them only together",
+                   c.enable_mask, c.wheel[0].node_id);
     return true;
 }
 

@@ -47,6 +47,7 @@ std::unique_ptr<hal::WheelDrives> make_driver(const drivers::CanBackendConfig& c
     Cia402Config cfg = drivers::settings_of<Cia402Config>(c);
     cfg.stop_timeout_ms = static_cast<std::uint32_t>(std::lround(c.stop_timeout_s * 1000.0));
     cfg.max_consecutive_tx_drops = c.max_consecutive_tx_drops;
+    cfg.enable_mask = c.enable_mask;
     return std::make_unique<Cia402WheelDrives>(cfg, bus, clock);
 }
 

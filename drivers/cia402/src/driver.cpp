@@ -23,7 +23,7 @@ constexpr drivers::FaultMapping kDiagnosis[] = {
     {kFaultTxLost, hal::DriveFault::tx_lost},  // what may follow from it (heartbeat consumer, state) comes after
     {kFaultHeartbeatTimeout, hal::DriveFault::heartbeat_lost},
     {kFaultFeedbackTimeout, hal::DriveFault::feedback_lost},
-    {kFaultNotEnabled | kFaultNmtState, hal::DriveFault::state_lost},
+    {kFaultNotEnabled | kFaultNmtState | kFaultOffNotDisabled, hal::DriveFault::state_lost},
 };
 
 std::uint8_t bit(int w) noexcept { return static_cast<std::uint8_t>(1u << w); }
@@ -336,6 +336,8 @@ bool Cia402WheelDrives::configure_node(int n) noexcept {
 }
 
 bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcept {
+    const bool off = target == DriveState::switch_on_disabled;  // a wheel held off: down, never up
+    const char* step = off ? "hold off (switch on disabled)" : "enable";
     std::uint16_t sw = 0;
     if (!read_statusword(n, wheel, sw)) return false;
     int resets = 0;
@@ -345,16 +347,19 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
         int cw_count = 0;
         switch (st) {
             case DriveState::operation_enabled:
-                return true;
+                if (!off) return true;
+                cw[cw_count++] = controlword::kDisableVoltage;
+                break;
             case DriveState::switch_on_disabled:
+                if (off) return true;  // confirmed by the statusword just read
                 cw[cw_count++] = controlword::kShutdown;
                 break;
             case DriveState::ready_to_switch_on:
-                cw[cw_count++] = controlword::kSwitchOn;
+                cw[cw_count++] = off ? controlword::kDisableVoltage : controlword::kSwitchOn;
                 break;
             case DriveState::switched_on:
                 if (target == DriveState::switched_on) return true;
-                cw[cw_count++] = controlword::kEnableOperation;
+                cw[cw_count++] = off ? controlword::kDisableVoltage : controlword::kEnableOperation;
                 break;
             case DriveState::quick_stop_active:
                 cw[cw_count++] = controlword::kDisableVoltage;
@@ -374,7 +379,7 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
             case DriveState::fault_reaction_active:
                 break;  // the drive leaves these by itself
             case DriveState::unknown:
-                fail(n, "enable: statusword 0x%04X is no CiA 402 state", sw);
+                fail(n, "%s: statusword 0x%04X is no CiA 402 state", step, sw);
                 return false;
         }
         for (int i = 0; i < cw_count; ++i)
@@ -387,10 +392,10 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
             if (now() >= deadline) {
                 if (st == DriveState::fault) break;  // the loop head retries or gives up
                 if (cw_count > 0) {
-                    fail(n, "enable: statusword stayed 0x%04X (%s) for %u ms after controlword 0x%04X", sw,
+                    fail(n, "%s: statusword stayed 0x%04X (%s) for %u ms after controlword 0x%04X", step, sw,
                          drive_state_name(st), cfg_.state_timeout_ms, cw[cw_count - 1]);
                 } else {
-                    fail(n, "enable: statusword stayed 0x%04X (%s) for %u ms", sw, drive_state_name(st),
+                    fail(n, "%s: statusword stayed 0x%04X (%s) for %u ms", step, sw, drive_state_name(st),
                          cfg_.state_timeout_ms);
                 }
                 return false;
@@ -402,8 +407,8 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
             }
         }
     }
-    fail(n, "enable: no Operation Enabled after %d transitions (statusword 0x%04X, %s)", kMaxTransitions, sw,
-         drive_state_name(decode_statusword(sw)));
+    fail(n, "%s: no %s after %d transitions (statusword 0x%04X, %s)", step, off ? "Switch On Disabled" : "Operation Enabled",
+         kMaxTransitions, sw, drive_state_name(decode_statusword(sw)));
     return false;
 }
 
@@ -496,12 +501,16 @@ hal::StartResult Cia402WheelDrives::start() {
     // node to Operation Enabled, the first wheel stood torque-enabled alone (the load acting on it)
     // for the second node's whole walk, 10-20 ms in the HIL runs: the robot turned by 1-2e-5 rad
     // before the loop's first cycle set the odometry's heading (docs/hil.md).
+    // A wheel held off (enable_mask) is brought to Switch On Disabled and confirmed there first,
+    // and never walked up.
     const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;
+    for (int w = 0; w < kChannels; ++w)
+        if (!enabled(w) && !enable_axis(layout_.node_of_wheel[w], w, DriveState::switch_on_disabled)) return result_;
     const auto each_axis = [&](auto&& f) {
         for (int n = 0; n < layout_.node_count; ++n) {
             bool walked = false;
             for (int w = 0; w < kChannels; ++w) {
-                if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && walked)) continue;
+                if ((layout_.node[n].wheel_mask & bit(w)) == 0 || !enabled(w) || (shared_cw && walked)) continue;
                 if (!f(n, w)) return false;
                 walked = true;
             }
@@ -539,8 +548,11 @@ hal::StartResult Cia402WheelDrives::start() {
     if (!await_first_feedback()) return result_;
     started_ = true;
     result_.ok = true;
-    std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, operation enabled",
-                  layout_.node_count, cfg_.mode == OperationMode::cyclic_sync_torque ? "cyclic synchronous torque" : "profile torque");
+    std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, %s",
+                  layout_.node_count, cfg_.mode == OperationMode::cyclic_sync_torque ? "cyclic synchronous torque" : "profile torque",
+                  cfg_.enable_mask == 3   ? "operation enabled"
+                  : cfg_.enable_mask == 1 ? "right wheel operation enabled, left wheel held in switch on disabled (confirmed)"
+                                          : "left wheel operation enabled, right wheel held in switch on disabled (confirmed)");
     return result_;
 }
 
@@ -588,7 +600,10 @@ void Cia402WheelDrives::apply_tpdo(int n, std::int64_t stamp_ns, const TpdoValue
             ++ws.statuswords;
             const DriveState st = decode_statusword(ws.statusword);
             if (st == DriveState::fault || st == DriveState::fault_reaction_active) sup_[w].latch(kFaultDriveFault);
-            else if (st != DriveState::operation_enabled && !stopping_) sup_[w].latch(kFaultNotEnabled);
+            else if (!enabled(w)) {
+                if (st != DriveState::switch_on_disabled) sup_[w].latch(kFaultOffNotDisabled);  // held off: must stay so
+            } else if (st != DriveState::operation_enabled && !stopping_)
+                sup_[w].latch(kFaultNotEnabled);
         }
     }
 }
@@ -687,9 +702,9 @@ std::int16_t Cia402WheelDrives::torque_to_raw(int wheel, double torque_nm) const
 std::size_t Cia402WheelDrives::cycle_frames(std::uint16_t controlword, const std::int16_t raw[kChannels],
                                             can::CanFrame (&out)[kMaxCycleFrames], bool host_heartbeat) const noexcept {
     RpdoValues v;
-    for (int w = 0; w < kChannels; ++w) {
-        v.controlword[w] = controlword;
-        v.target_torque[w] = raw[w];
+    for (int w = 0; w < kChannels; ++w) {  // a wheel held off: disable voltage and torque 0, always
+        v.controlword[w] = enabled(w) ? controlword : controlword::kDisableVoltage;
+        v.target_torque[w] = enabled(w) ? raw[w] : std::int16_t{0};
     }
     // The cycle's RPDOs, then SYNC (CST: the drives apply them on it).
     std::size_t n_out = 0;
@@ -783,6 +798,18 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
                 return reached(0) && reached(1);
             },
             [&] { send_all(stop_cw); });
+        // A wheel held off has no state change to report: with event-driven TPDOs (profile
+        // torque) its statusword may not come; asked over SDO instead (confirmed, not assumed).
+        const hal::StartResult keep = result_;
+        for (int w = 0; w < kChannels; ++w) {
+            if (enabled(w) || reached(w)) continue;
+            std::uint16_t sw = 0;
+            if (read_statusword(layout_.node_of_wheel[w], w, sw)) {
+                heard[w] = true;
+                sw_now[w] = sw;
+            }
+        }
+        result_ = keep;
     } else if (nmt_started_) {
         // start() failed after NMT start: the PDOs may not be ours to trust; SDO write and read.
         const bool shared_cw = (cfg_.shared_objects & kSharedControlword) != 0;

@@ -15,6 +15,11 @@ bool bad(char* msg, std::size_t cap, const char* text) noexcept {
 
 bool validate_odrive_config(const OdriveConfig& c, char* msg, std::size_t cap) noexcept {
     static const char* const wheel_name[2] = {"right", "left"};
+    if (c.enable_mask < 1 || c.enable_mask > 3) {
+        char b[96];
+        std::snprintf(b, sizeof b, "odrive: enable mask %u must be 1 (right), 2 (left) or 3 (both)", c.enable_mask);
+        return bad(msg, cap, b);
+    }
     for (int i = 0; i < 2; ++i) {
         const OdriveAxisConfig& a = c.axis[i];
         char b[160];

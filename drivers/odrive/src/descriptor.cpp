@@ -152,6 +152,7 @@ OdriveConfig to_odrive_config(const drivers::CanBackendConfig& c) {
     o.max_consecutive_tx_drops = c.max_consecutive_tx_drops;
     o.clear_errors_on_start = s.odrive.clear_errors_on_start;
     o.estop_on_fault = s.odrive.estop_on_fault;
+    o.enable_mask = c.enable_mask;
     char msg[200];
     if (!validate_odrive_config(o, msg, sizeof msg)) throw drivers::CanBackendError(c.interface + ": " + msg);
     return o;

@@ -24,6 +24,7 @@ constexpr drivers::FaultMapping kDiagnosis[] = {
     {cause(Fault::feedback_timeout), hal::DriveFault::feedback_lost},
     {cause(Fault::estop), hal::DriveFault::estop},
     {cause(Fault::tx_lost), hal::DriveFault::tx_lost},
+    {cause(Fault::off_not_idle), hal::DriveFault::state_lost},
 };
 }  // namespace
 
@@ -36,6 +37,7 @@ const char* fault_name(Fault f) noexcept {
         case Fault::feedback_timeout: return "encoder feedback timeout";
         case Fault::estop: return "e-stop";
         case Fault::tx_lost: return "torque frames refused by the bus";
+        case Fault::off_not_idle: return "left idle while held off";
     }
     return "unknown";
 }
@@ -49,7 +51,7 @@ OdriveWheelDrives::OdriveWheelDrives(const OdriveConfig& cfg, can::CanBus& bus, 
 Fault OdriveWheelDrives::fault(int wheel) const noexcept {
     const std::uint32_t first = sup_[wheel].first_cause();
     for (Fault f : {Fault::axis_error, Fault::not_closed_loop, Fault::heartbeat_timeout, Fault::feedback_timeout, Fault::estop,
-                    Fault::tx_lost})
+                    Fault::tx_lost, Fault::off_not_idle})
         if (first == cause(f)) return f;
     return Fault::none;
 }
@@ -135,9 +137,14 @@ std::uint32_t OdriveWheelDrives::drain(std::int64_t now_ns, int max_frames) noex
 void OdriveWheelDrives::latch(int ai, Fault f) noexcept { sup_[ai].latch(cause(f)); }
 
 void OdriveWheelDrives::supervise(std::int64_t now_ns) noexcept {
+    const std::uint32_t wd = watchdog_bit(cfg_.firmware);
     for (int i = 0; i < 2; ++i) {
         const Axis& a = axis_[i];
-        if (a.axis_error != 0)
+        if (!enabled(i)) {
+            // Held off: idle is what it must report; its watchdog, fed by nothing, may expire.
+            if ((a.axis_error & ~wd) != 0) latch(i, Fault::axis_error);
+            if (a.axis_state != static_cast<std::uint8_t>(AxisState::idle)) latch(i, Fault::off_not_idle);
+        } else if (a.axis_error != 0)
             latch(i, Fault::axis_error);
         else if (a.axis_state != static_cast<std::uint8_t>(AxisState::closed_loop_control))
             latch(i, Fault::not_closed_loop);
@@ -175,7 +182,8 @@ hal::LinkStatus OdriveWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
         // The supervisor's diagnosis (hal::DriveFault) of the first latched cause; an axis error
         // reported while not running (not latched) is a drive error too.
         sup_[i].report(w, kDiagnosis, drivers::WheelSupervisor::Diagnosis::first_cause);
-        if (!w.fault && a.axis_error != 0) {
+        const std::uint32_t expected = enabled(i) ? 0u : watchdog_bit(cfg_.firmware);  // a held-off axis' watchdog
+        if (!w.fault && (a.axis_error & ~expected) != 0) {
             w.fault = true;
             w.fault_kind = hal::DriveFault::drive_error;
         }
@@ -204,11 +212,14 @@ void OdriveWheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand&
             motor_nm[i] = m;
         }
     }
-    const can::CanFrame torque[2] = {encode_set_input_torque(cfg_.axis[0].node_id, zero ? 0.0f : motor_nm[0]),
-                                     encode_set_input_torque(cfg_.axis[1].node_id, zero ? 0.0f : motor_nm[1])};
-    const std::size_t sent = bus_.send_batch(torque, 2);  // one sendmmsg for both axes
-    counters_.sent(2, sent);
-    if (tx_streak_.cycle(sent == 2, cfg_.max_consecutive_tx_drops)) {
+    // The enabled axes only: a held-off axis is sent nothing (enable_mask).
+    can::CanFrame torque[2];
+    std::size_t n = 0;
+    for (int i = 0; i < 2; ++i)
+        if (enabled(i)) torque[n++] = encode_set_input_torque(cfg_.axis[i].node_id, zero ? 0.0f : motor_nm[i]);
+    const std::size_t sent = bus_.send_batch(torque, n);  // one sendmmsg for both axes
+    counters_.sent(n, sent);
+    if (tx_streak_.cycle(sent == n, cfg_.max_consecutive_tx_drops)) {
         latch(0, Fault::tx_lost);  // both: the wheels are no longer commanded
         latch(1, Fault::tx_lost);
     }
@@ -312,14 +323,18 @@ hal::StartResult OdriveWheelDrives::start() {
     const std::int64_t t0 = clock_.now_ns();
     const std::int64_t deadline = t0 + cfg_.start_timeout_ns;
 
-    // 2. Requests, axis by axis.
+    // 2. Requests, axis by axis; an axis held off (enable_mask) is only asked to be idle.
     for (int i = 0; i < 2; ++i) {
         const std::uint8_t n = cfg_.axis[i].node_id;
         bool sent = true;
-        if (cfg_.clear_errors_on_start) sent = sent && send_startup(encode_clear_errors(n, cfg_.firmware), deadline);
-        sent = sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
-        sent = sent && send_startup(encode_set_input_torque(n, 0.0f), deadline);
-        sent = sent && send_startup(encode_set_axis_state(n, AxisState::closed_loop_control), deadline);
+        if (!enabled(i)) {
+            sent = send_startup(encode_set_axis_state(n, AxisState::idle), deadline);
+        } else {
+            if (cfg_.clear_errors_on_start) sent = sent && send_startup(encode_clear_errors(n, cfg_.firmware), deadline);
+            sent = sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
+            sent = sent && send_startup(encode_set_input_torque(n, 0.0f), deadline);
+            sent = sent && send_startup(encode_set_axis_state(n, AxisState::closed_loop_control), deadline);
+        }
         if (!sent) {
             std::snprintf(res.message, sizeof res.message,
                           "odrive: %s wheel (node %u): could not send the start-up commands (CAN send failed: %s)",
@@ -330,8 +345,13 @@ hal::StartResult OdriveWheelDrives::start() {
     }
 
     // 3. Wait for closed loop + first encoder estimate on every axis.
+    // A held-off axis: a heartbeat after the idle request (the queue was emptied above) saying
+    // idle, with no error but its watchdog's.
+    const std::uint32_t wd = watchdog_bit(cfg_.firmware);
     auto axis_ready = [&](int i) {
         const Axis& a = axis_[i];
+        if (!enabled(i))
+            return a.hb_seen && (a.axis_error & ~wd) == 0 && a.axis_state == static_cast<std::uint8_t>(AxisState::idle);
         return a.hb_seen && a.axis_error == 0 && a.axis_state == static_cast<std::uint8_t>(AxisState::closed_loop_control) &&
                a.enc_seen;
     };
@@ -348,6 +368,9 @@ hal::StartResult OdriveWheelDrives::start() {
                 if (!a.hb_seen)
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat within %.3f s", kWheelName[i], node,
                                   static_cast<double>(cfg_.start_timeout_ns) * 1e-9);
+                else if (!enabled(i))
+                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u, held off): not confirmed idle: state %u (%s), error 0x%08X",
+                                  kWheelName[i], node, a.axis_state, axis_state_name(a.axis_state), a.axis_error);
                 else if (a.axis_error != 0)
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): axis error 0x%08X in state %u (%s)",
                                   kWheelName[i], node, a.axis_error, a.axis_state, axis_state_name(a.axis_state));
@@ -358,7 +381,8 @@ hal::StartResult OdriveWheelDrives::start() {
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no encoder estimates (cyclic message off?)",
                                   kWheelName[i], node);
             }
-            std::snprintf(res.message, sizeof res.message, "odrive: closed loop not reached: %s%s%s", part[0],
+            std::snprintf(res.message, sizeof res.message, "odrive: %s: %s%s%s",
+                          cfg_.enable_mask == 3 ? "closed loop not reached" : "start not reached", part[0],
                           part[0][0] != '\0' && part[1][0] != '\0' ? "; " : "", part[1]);
             send_zero_and_idle();
             reset_runtime();
@@ -370,9 +394,16 @@ hal::StartResult OdriveWheelDrives::start() {
 
     running_ = true;
     res.ok = true;
-    std::snprintf(res.message, sizeof res.message,
-                  "odrive: right (node %u) and left (node %u) in closed-loop torque control", cfg_.axis[0].node_id,
-                  cfg_.axis[1].node_id);
+    if (cfg_.enable_mask == 3) {
+        std::snprintf(res.message, sizeof res.message,
+                      "odrive: right (node %u) and left (node %u) in closed-loop torque control", cfg_.axis[0].node_id,
+                      cfg_.axis[1].node_id);
+    } else {
+        const int on = enabled(0) ? 0 : 1;
+        std::snprintf(res.message, sizeof res.message,
+                      "odrive: %s (node %u) in closed-loop torque control, %s (node %u) held idle (confirmed)", kWheelName[on],
+                      cfg_.axis[on].node_id, kWheelName[1 - on], cfg_.axis[1 - on].node_id);
+    }
     return res;
 }
 

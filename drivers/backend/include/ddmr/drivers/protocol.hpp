@@ -59,6 +59,11 @@ struct CanBackendConfig {
     // Cycles in a row whose torque frames the bus refused before the driver trips (hal::DriveFault::
     // tx_lost, the supervisor's tx_dropped); 0 = never (only by hand: the YAML key is 1..1000).
     std::uint32_t max_consecutive_tx_drops = 5;
+    // The wheels the driver's start() enables (bit 0 right, bit 1 left): 3 for every run, not a
+    // YAML key. `ddmr check --enable` sets 1 and then 2 to enable each wheel in turn where the
+    // protocol can (PreflightExpect::wheels_apart): the other wheel is held disabled, confirmed
+    // disabled, and supervised as off (docs/safety.md "Preflight: ddmr check").
+    std::uint8_t enable_mask = 0x3;
     // The protocol's own configuration (odrive::OdriveCanSettings, cia402::Cia402Config, ...),
     // filled by its ProtocolDescriptor::parse (or by hand in tests).
     std::any settings;

@@ -149,7 +149,21 @@ struct Cia402Config {
     std::uint32_t max_consecutive_tx_drops = 5;  // cycles in a row with a frame refused by the bus → fault
                                                  // (from can.max_consecutive_tx_drops; 0 = never)
     bool disable_unused_tpdos = true;   // clear the TPDOs this driver does not use (bus load)
+    // The wheels start() enables (bit 0 right, bit 1 left; 1..3): 3 for every run, not a YAML key
+    // (from CanBackendConfig::enable_mask). `ddmr check --enable` enables one wheel at a time
+    // where each wheel has its own controlword; the other is held in Switch On Disabled
+    // (Cia402WheelDrives). Two wheels behind one shared controlword cannot be enabled apart:
+    // validate refuses a mask other than 3 for them (wheels_enable_together).
+    std::uint8_t enable_mask = 0x3;
 };
+
+// Both wheels are channels of one node whose controlword (or statusword) is shared
+// (ZLAC8015D-style): the drive enables and disables them only together (and one statusword
+// cannot tell an off wheel from an enabled one).
+constexpr bool wheels_enable_together(const Cia402Config& c) noexcept {
+    return c.wheel[0].node_id == c.wheel[1].node_id &&
+           (c.shared_objects & (kSharedControlword | kSharedStatusword)) != 0;
+}
 
 // Cross-field validation (ranges, wiring consistency, units that need a constant). Returns true
 // when the configuration is usable; otherwise writes a one-line reason into msg (NUL-terminated,

@@ -27,6 +27,15 @@
 //      repeated every state_poll_ms, until every wheel's position and velocity have arrived
 //      (bounded by state_timeout_ms), so that the cycle's first read() has valid feedback;
 //      a fault reported meanwhile (EMCY, statusword, heartbeat) fails start().
+//   A wheel OFF in enable_mask (`ddmr check --enable`, one wheel at a time; only where each wheel
+//   has its own controlword, Cia402Config::enable_mask) is not walked in step 4: it is brought
+//   to Switch On Disabled instead (a Fault reset as above, then controlword 0x0000 disable
+//   voltage) and CONFIRMED there by its statusword over SDO before the other wheel is enabled.
+//   Its node is booted, configured and started like the other's (heartbeat, consumer, PDOs).
+//   While running it gets controlword 0x0000 and torque 0 in every RPDO (never an enable), its
+//   TPDO statusword must stay Switch On Disabled (anything else but Fault latches
+//   kFaultOffNotDisabled; Fault latches kFaultDriveFault), and heartbeat, EMCY and feedback
+//   stay supervised as for an enabled wheel; a latched fault zeroes both wheels.
 //   A failure message names the node, the wheel(s), the step and the abort code, e.g.
 //     node 2 (left wheel): SDO download 0x6060:00 = 10 aborted: 0x06090030 value range of parameter exceeded
 //
@@ -96,6 +105,7 @@ enum FaultCause : std::uint32_t {
     kFaultNotEnabled = 1u << 4,         // statusword left Operation Enabled
     kFaultFeedbackTimeout = 1u << 5,    // no TPDO for feedback_timeout_ms
     kFaultTxLost = 1u << 6,             // the cycle's frames refused by the bus max_consecutive_tx_drops cycles in a row
+    kFaultOffNotDisabled = 1u << 7,     // a wheel held off (enable_mask) left Switch On Disabled
 };
 
 // Bus load [bits/s] of this configuration's cyclic traffic at `loop_rate_hz`, with worst-case
@@ -121,6 +131,8 @@ public:
     // --- inspection (tests, diagnostics; any time) ---
     bool started() const noexcept { return started_; }
     const Cia402Config& config() const noexcept { return cfg_; }
+    // The wheel is enabled by start() (enable_mask), else held in Switch On Disabled.
+    bool enabled(int wheel) const noexcept { return ((cfg_.enable_mask >> wheel) & 1u) != 0; }
     const Layout& layout() const noexcept { return layout_; }
     double rated_torque_nm(int wheel) const noexcept { return rated_torque_nm_[wheel]; }
     std::uint32_t fault_causes(int wheel) const noexcept { return sup_[wheel].causes(); }
@@ -155,7 +167,8 @@ private:
     bool boot_nodes() noexcept;
     bool configure_node(int n) noexcept;
     bool configure_pdo(int n, bool tx, int pdo, const PdoMap& map) noexcept;
-    // Walks the axis' CiA 402 state machine up to `target` (switched_on or operation_enabled).
+    // Walks the axis' CiA 402 state machine up to `target` (switched_on or operation_enabled), or
+    // down to switch_on_disabled (a wheel held off).
     bool enable_axis(int n, int wheel, DriveState target) noexcept;
     bool await_first_feedback() noexcept;
     bool sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;

@@ -47,9 +47,14 @@ struct OdriveConfig {
     std::uint32_t max_consecutive_tx_drops = 5;
     bool clear_errors_on_start = true; // send Clear_Errors before requesting closed loop
     bool estop_on_fault = true;        // send Estop (0x02) to every axis when a fault latches
+    // The wheels start() brings to closed-loop torque control (bit 0 right, bit 1 left; 1..3).
+    // 3 (both) for every run; `ddmr check --enable` enables one wheel at a time (docs/safety.md
+    // "Preflight: ddmr check"): the other axis is sent idle, confirmed idle by its heartbeat, then
+    // sent nothing at all, and supervised as off (OdriveWheelDrives).
+    std::uint8_t enable_mask = 0x3;
 };
 
-// Cross-field validation (node ids 0..63 and distinct, direction ±1, gear ratio > 0, rates
+// Cross-field validation (enable_mask 1..3, node ids 0..63 and distinct, direction ±1, gear ratio > 0, rates
 // finite and ≥ 0 with heartbeat and encoder > 0, timeouts (stop included) > 0, heartbeat timeout longer than one
 // heartbeat period, feedback timeout longer than one encoder period, 1 ≤ max_rx ≤ 1024).
 // True when usable; otherwise a one-line reason in msg (NUL-terminated, truncated to cap).

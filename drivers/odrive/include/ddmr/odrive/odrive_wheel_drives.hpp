@@ -15,6 +15,14 @@
 //   On timeout it sends torque 0 + idle to every axis and returns ok = false with, per failing
 //   axis, the wheel, node id and why: no heartbeat / axis error code and state / the state it
 //   stayed in / no encoder estimates.
+//   An axis OFF in enable_mask (`ddmr check --enable`, one wheel at a time) gets none of step 2:
+//   only Set_Axis_State idle, and start() waits for a heartbeat after it with state idle and no
+//   error other than the watchdog's (CONFIRMED idle, not assumed); it fails naming the axis
+//   otherwise. While running, the off axis is sent nothing at all (no torque, no enable: its
+//   watchdog, if enabled, expires, which is expected and not a fault), and its supervision is
+//   the inverse of an enabled one's: a heartbeat with any state but idle latches
+//   Fault::off_not_idle (both wheels then get 0 Nm), an axis error other than the watchdog's
+//   latches axis_error; heartbeat and encoder timeouts stay supervised.
 //
 // read(now) (per cycle): drains at most max_rx_frames_per_read frames (in receive_batch calls of
 // up to can::kBatchFrames: one recvmmsg for a cycle's few frames); decodes heartbeats,
@@ -31,7 +39,7 @@
 // than closed loop, or stops for heartbeat_timeout_ns, or its encoder estimates stop for
 // feedback_timeout_ns. A latched fault stays until the next start().
 //
-// write(now, cmd) (per cycle): one Set_Input_Torque per axis, both in one send_batch, motor torque = wheel torque ·
+// write(now, cmd) (per cycle): one Set_Input_Torque per enabled axis, in one send_batch, motor torque = wheel torque ·
 // direction / gear_ratio. A NaN/Inf command (either wheel) or a latched fault (either axis) →
 // both axes get 0 Nm (a differential drive with one wheel driven spins). A cycle in which the
 // bus refused either Set_Input_Torque extends a run (drivers::TxDropStreak); the
@@ -73,6 +81,7 @@ enum class Fault : std::uint8_t {
     feedback_timeout,   // encoder estimates stopped
     estop,              // estop() called
     tx_lost,            // the cycle's Set_Input_Torque refused by the bus max_consecutive_tx_drops cycles in a row
+    off_not_idle,       // an axis off in enable_mask reports a state other than idle
 };
 const char* fault_name(Fault f) noexcept;
 
@@ -93,6 +102,8 @@ public:
     Fault fault(int wheel) const noexcept;
     bool any_fault() const noexcept { return sup_[0].faulted() || sup_[1].faulted(); }
     const OdriveConfig& config() const noexcept { return cfg_; }
+    // The wheel is enabled by start() (enable_mask), else held idle.
+    bool enabled(int wheel) const noexcept { return ((cfg_.enable_mask >> wheel) & 1u) != 0; }
 
     // Last values of the informative messages (0 until received).
     std::uint32_t active_errors(int wheel) const noexcept { return axis_[wheel].active_errors; }

@@ -11,9 +11,6 @@
 
 namespace ddmr::odrive {
 
-inline constexpr std::uint32_t kWatchdogTimerExpired05 = 0x00000800;  // docs/can-protocols.md §1
-inline constexpr std::uint32_t kWatchdogTimerExpired06 = 0x01000000;
-
 drivers::FrameClass classify_frame(const can::CanFrame& f, Firmware fw) noexcept;
 // Any 11-bit data or remote frame: id >> 5; -1 for an extended id.
 int frame_node(const can::CanFrame& f) noexcept;

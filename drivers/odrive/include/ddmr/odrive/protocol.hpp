@@ -47,6 +47,10 @@ enum class Cmd : std::uint8_t {
 };
 
 inline constexpr std::uint8_t kMaxNodeId = 63;
+// The axis error bit WATCHDOG_TIMER_EXPIRED (docs/can-protocols.md §1): the axis' reaction to
+// the host's silence.
+inline constexpr std::uint32_t kWatchdogTimerExpired05 = 0x00000800;
+inline constexpr std::uint32_t kWatchdogTimerExpired06 = 0x01000000;
 
 constexpr std::uint32_t make_id(std::uint8_t node_id, Cmd cmd) noexcept {
     return (static_cast<std::uint32_t>(node_id & 0x3F) << 5) | static_cast<std::uint32_t>(cmd);
@@ -89,6 +93,10 @@ constexpr bool is_known_input_mode(std::uint32_t m) noexcept { return m <= 6 && 
 
 // Firmware generation: the heartbeat's bytes 5..7 and Clear_Errors' payload differ.
 enum class Firmware : std::uint8_t { v0_5, v0_6 };
+constexpr std::uint32_t watchdog_bit(Firmware fw) noexcept {
+    return fw == Firmware::v0_5 ? kWatchdogTimerExpired05 : kWatchdogTimerExpired06;
+}
+
 
 // ---- decode results ----
 enum class DecodeError : std::uint8_t {
