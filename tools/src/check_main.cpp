@@ -146,10 +146,17 @@ struct NodeSeen {
 struct Heard {
     std::map<int, NodeSeen> nodes;
     std::uint64_t frames = 0, foreign = 0;
+    std::uint64_t powered[2] = {0, 0}, unpowered[2] = {0, 0};  // per wheel: reports of its state (wheel_powered)
     double bits = 0.0;
     void take(const drivers::PreflightProtocol& p, const drivers::CanBackendConfig& cfg, const can::CanFrame& f) {
         ++frames;
         bits += can::worst_case_frame_bits(f.dlc, f.extended);
+        if (p.wheel_powered != nullptr)
+            for (int w = 0; w < 2; ++w) {
+                const int r = p.wheel_powered(cfg, f, w);
+                if (r == 1) ++powered[w];
+                if (r == 0) ++unpowered[w];
+            }
         const drivers::FrameClass c = p.classify(cfg, f);
         if (c.kind == drivers::FrameKind::none) {
             ++foreign;
@@ -388,179 +395,249 @@ int run_check(const CheckOptions& opt) {
         return 1;
     }
 
-    // ---- --enable: zero torque through the protocol's own driver ----
-    Table en;
-    std::unique_ptr<hal::WheelDrives> drives;
+    // ---- --enable: zero torque through the protocol's own driver, each wheel in turn ----
+    // One phase per enable mask: 1 (right; the left held disabled), then 2 (left; the right held
+    // disabled); 3 (both together) where the drive cannot enable one wheel alone.
     install_check_signals();
-    try {
-        drives = drivers::make_can_wheel_drives(can_cfg, rate);
-    } catch (const std::exception& e) {
-        std::fprintf(stderr, "ddmr check: %s\n", e.what());
-        return 1;
+    std::vector<std::uint8_t> masks;
+    if (expect.wheels_apart) masks = {1, 2};
+    else masks = {3};
+    Table order;
+    if (expect.wheels_apart) {
+        order.add("enable order", "each wheel in turn", "right alone, then left alone (the other held disabled)", 0);
+    } else {
+        order.add("enable order", "each wheel in turn",
+                  "both wheels are enabled together because the drive cannot do otherwise: " + expect.together_why, 2);
+        std::printf("\nenable: both wheels are enabled together because the drive cannot do otherwise (%s)\n",
+                    expect.together_why.c_str());
     }
-    std::printf("\nenable: both drives to torque control at 0 Nm (%g Hz loop)\n", rate);
-    std::fflush(stdout);
-    Heard during;
-    const hal::StartResult st = drives->start();
-    en.add("zero-torque enable", "torque control at 0 Nm", st.ok ? "started" : st.message, st.ok ? 0 : 1);
+    order.print("enable order:");
     const auto period = static_cast<std::int64_t>(std::llround(1e9 / rate));
-    hal::DriveFeedback fb{};
-    hal::TorqueCommand zero{};
-    std::int64_t last_write_ns = 0;
-    bool faulted = false;
-    std::string fault_text;
-    // One zero-torque cycle; false once a drive reports a fault.
-    auto cycle = [&](std::int64_t now) {
-        drives->read(now, fb);
-        drives->write(now, zero);
-        last_write_ns = monotonic_now_ns();
-        for (int w = 0; w < 2 && !faulted; ++w)
-            if (fb.wheel[w].fault) {
-                faulted = true;
-                fault_text = std::string(kWheelName[w]) + ": fault, error " + hex(fb.wheel[w].error) + ", state " +
-                             hex(fb.wheel[w].status);
-            }
-        return !faulted;
-    };
-    auto run_for = [&](double s, auto&& each) {
-        const std::int64_t t0 = monotonic_now_ns();
-        const std::int64_t end = t0 + static_cast<std::int64_t>(s * 1e9);
-        std::int64_t next = t0;
-        while (next < end) {
-            drain(*listener, next, during, pf, can_cfg);  // sleeps until the cycle's deadline
-            const std::int64_t now = monotonic_now_ns();
-            if (g_check_stop.load()) {
-                faulted = true;
-                fault_text = "interrupted by a signal";
-                return false;
-            }
-            if (!cycle(now)) return false;
-            each(now - t0);
-            next += period;
-            if (now - next > 10 * period) next = now;  // a stall: re-phase
+    bool go_on = true;
+    for (const std::uint8_t mask : masks) {
+        if (!go_on) break;
+        const bool on[2] = {(mask & 1u) != 0, (mask & 2u) != 0};
+        const std::string label = mask == 3 ? std::string("both") : std::string(kWheelName[mask == 1 ? 0 : 1]);
+        const std::string pre = "[" + label + "] ";
+        Table en;
+        drivers::CanBackendConfig phase_cfg = can_cfg;
+        phase_cfg.enable_mask = mask;
+        std::unique_ptr<hal::WheelDrives> drives;
+        try {
+            drives = drivers::make_can_wheel_drives(phase_cfg, rate);
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "ddmr check: %s\n", e.what());
+            return 1;
         }
-        return true;
-    };
-    bool ok = st.ok;
-    if (ok) {
-        ok = run_for(opt.hold_s, [](std::int64_t) {});
-        std::string found;
-        for (int w = 0; w < 2; ++w)
-            found += std::string(w ? ", " : "") + kWheelName[w] + (fb.wheel[w].valid ? " feedback ok" : " no feedback");
-        en.add("zero torque held " + fmt("%.1f s", opt.hold_s), "no fault, feedback from both", ok ? found : fault_text,
-               ok && fb.wheel[0].valid && fb.wheel[1].valid ? 0 : 1);
-    }
-    // ---- the wheel-direction check ----
-    if (ok && opt.turn_s > 0.0) {
-        std::printf("\ndirection: turn each wheel FORWARD by hand (the robot's forward), at least %.2f rad, "
-                    "within %.0f s\n",
-                    opt.turn_min_rad, opt.turn_s);
+        if (mask == 3)
+            std::printf("\nenable: both drives to torque control at 0 Nm (%g Hz loop)\n", rate);
+        else
+            std::printf("\nenable: the %s wheel's drive to torque control at 0 Nm, the %s wheel's held disabled "
+                        "(%g Hz loop)\n",
+                        kWheelName[on[0] ? 0 : 1], kWheelName[on[0] ? 1 : 0], rate);
         std::fflush(stdout);
-        double a0[2] = {fb.wheel[0].angle_rad, fb.wheel[1].angle_rad};
-        std::int64_t next_print = 0;
-        const bool tty = ::isatty(STDOUT_FILENO) != 0;
-        ok = run_for(opt.turn_s, [&](std::int64_t dt) {
-            if (dt < next_print) return;
-            next_print += 100'000'000;  // 10 lines a second
-            std::printf(tty ? "\r  t %5.1f s   right %+8.3f rad   left %+8.3f rad" : "  t %5.1f s   right %+8.3f rad   left %+8.3f rad\n",
-                        static_cast<double>(dt) * 1e-9, fb.wheel[0].angle_rad - a0[0], fb.wheel[1].angle_rad - a0[1]);
-            std::fflush(stdout);
-        });
-        if (tty) std::printf("\n");
-        if (!ok) en.add("direction", "no fault", fault_text, 1);
-        for (int w = 0; w < 2 && ok; ++w) {
-            const double d = fb.wheel[w].angle_rad - a0[w];
-            const std::string item = std::string("direction ") + kWheelName[w];
-            const std::string exp = fmt("turned forward >= +%.2f rad", opt.turn_min_rad);
-            if (d >= opt.turn_min_rad) en.add(item, exp, fmt("%+.3f rad", d), 0);
-            else if (d <= -opt.turn_min_rad)
-                en.add(item, exp, fmt("%+.3f rad: counts NEGATIVE going forward; flip this wheel's direction in the can: section", d), 1);
-            else en.add(item, exp, fmt("%+.3f rad: not turned far enough", d), 1);
+        {  // what the bus carried before this phase (the last phase's stop) is not this phase's
+            Heard before;
+            drain(*listener, monotonic_now_ns(), before, pf, can_cfg);
         }
-    }
-    if (st.ok && expect.heartbeat_set_at_start && expect.heartbeat_hz > 0.0) {
-        for (const auto& [id, wheels] : expected_nodes(expect)) {
-            auto it = during.nodes.find(id);
-            const double r = it == during.nodes.end() ? 0.0 : it->second.rate_hz();
-            en.add("node " + std::to_string(id) + " heartbeat", fmt("%g Hz +-20 %%", expect.heartbeat_hz),
-                   r > 0.0 ? fmt("%.1f Hz", r) : std::string("too few heartbeats"),
-                   std::fabs(r - expect.heartbeat_hz) <= 0.2 * expect.heartbeat_hz ? 0 : 1);
-        }
-    }
-    // ---- the host-loss test: go silent, the drives must react within the configured time ----
-    if (ok && expect.host_loss_configured) {
-        const double to = expect.host_loss_timeout_s;
-        const double hb_period = expect.heartbeat_hz > 0.0 ? 1.0 / expect.heartbeat_hz : 0.1;
-        const double slack = 2.0 * hb_period + 0.05;  // the report rides on the next heartbeat / EMCY
-        std::printf("\nhost loss: the host goes silent (no frame at all); %s expected within %.3f s\n",
-                    expect.host_loss_name, to);
-        std::fflush(stdout);
-        Heard silent;
-        // The drive's timer starts at the host's last keep-alive: its last heartbeat (CANopen, heard
-        // on the listener: the kernel loops our own frames back to other sockets) or its last frame.
-        std::int64_t t_silent = last_write_ns;
-        const std::int64_t deadline = t_silent + static_cast<std::int64_t>((to + slack + 0.5) * 1e9);
-        can::CanFrame f;
-        for (;;) {
-            const int r = listener->next(deadline, f);
-            if (r == 0 || g_check_stop.load()) break;
-            if (r != 1) continue;
-            silent.take(pf, can_cfg, f);
-            bool all = true;
-            for (const auto& [id, w] : expected_nodes(expect)) {
-                auto it = silent.nodes.find(id);
-                all = all && it != silent.nodes.end() && it->second.host_lost_idle;
-            }
-            if (all) break;
-        }
-        if (expect.host_node >= 0) {
-            std::int64_t last_hb = 0;
-            for (const Heard* h : {&during, &silent}) {
-                auto it = h->nodes.find(expect.host_node);
-                if (it != h->nodes.end() && it->second.heartbeats > 0) last_hb = std::max(last_hb, it->second.last_hb_ns);
-            }
-            if (last_hb > 0) t_silent = last_hb;
-        }
-        for (const auto& [id, wheels] : expected_nodes(expect)) {
-            const std::string item = "node " + std::to_string(id) + " (" + wheels + ") host loss";
-            const std::string exp = fmt("reacts within %.3f s", to) + fmt(" (+%.3f s reporting)", slack);
-            auto it = silent.nodes.find(id);
-            if (it == silent.nodes.end() || !it->second.host_lost) {
-                en.add(item, exp, fmt("no reaction within %.3f s: the drive keeps its last torque when the host dies", to + slack + 0.5), 1);
-                continue;
-            }
-            const double el = static_cast<double>(it->second.host_lost_ns - t_silent) * 1e-9;
-            const bool idle = it->second.host_lost_idle;
-            std::string found = fmt("after %.3f s", el) + (idle ? " (torque off)" : " (still not idle)");
-            int v = 0;
-            if (!idle) v = 1;
-            if (el > to + slack) { found += ": later than configured"; v = 1; }
-            if (el < 0.8 * to - 0.02) { found += ": earlier than configured (the drive's timeout is shorter)"; v = 1; }
-            en.add(item, exp, found, v);
-        }
-        // The configured reaction, asked of each drive now that the test is over (CiA 402: the
-        // statusword over SDO); ODrive's is the idle state in the report above.
-        if (pf.host_loss_reaction != nullptr) {
-            try {
-                socketcan::SocketCanBus ask(can_cfg.interface, proto->rx_ids(can_cfg));
-                linux_clock::MonotonicClock clk;
-                for (int w = 0; w < 2; ++w) {
-                    char msg[200] = {};
-                    const bool r = pf.host_loss_reaction(can_cfg, ask, clk, w, msg, sizeof msg);
-                    en.add(std::string(kWheelName[w]) + " host-loss reaction", "the configured one", msg, r ? 0 : 1);
+        Heard during;
+        const hal::StartResult st = drives->start();
+        en.add(pre + "zero-torque enable", mask == 3 ? "torque control at 0 Nm" : "torque control at 0 Nm, the other disabled",
+               st.message, st.ok ? 0 : 1);
+        hal::DriveFeedback fb{};
+        hal::TorqueCommand zero{};
+        std::int64_t last_write_ns = 0;
+        bool faulted = false;
+        std::string fault_text;
+        // One zero-torque cycle; false once a drive reports a fault.
+        auto cycle = [&](std::int64_t now) {
+            drives->read(now, fb);
+            drives->write(now, zero);
+            last_write_ns = monotonic_now_ns();
+            for (int w = 0; w < 2 && !faulted; ++w)
+                if (fb.wheel[w].fault) {
+                    faulted = true;
+                    fault_text = std::string(kWheelName[w]) + (on[w] ? "" : " (held disabled)") + ": fault, error " +
+                                 hex(fb.wheel[w].error) + ", state " + hex(fb.wheel[w].status);
                 }
-            } catch (const std::exception& e) {
-                en.add("host-loss reaction", "the configured one", e.what(), 1);
+            return !faulted;
+        };
+        auto run_for = [&](double s, auto&& each) {
+            const std::int64_t t0 = monotonic_now_ns();
+            const std::int64_t end = t0 + static_cast<std::int64_t>(s * 1e9);
+            std::int64_t next = t0;
+            while (next < end) {
+                drain(*listener, next, during, pf, can_cfg);  // sleeps until the cycle's deadline
+                const std::int64_t now = monotonic_now_ns();
+                if (g_check_stop.load()) {
+                    faulted = true;
+                    fault_text = "interrupted by a signal";
+                    return false;
+                }
+                if (!cycle(now)) return false;
+                each(now - t0);
+                next += period;
+                if (now - next > 10 * period) next = now;  // a stall: re-phase
+            }
+            return true;
+        };
+        bool ok = st.ok;
+        if (ok) {
+            ok = run_for(opt.hold_s, [](std::int64_t) {});
+            std::string found;
+            for (int w = 0; w < 2; ++w)
+                found += std::string(w ? ", " : "") + kWheelName[w] + (fb.wheel[w].valid ? " feedback ok" : " no feedback");
+            en.add(pre + "zero torque held " + fmt("%.1f s", opt.hold_s), "no fault, feedback from both",
+                   ok ? found : fault_text, ok && fb.wheel[0].valid && fb.wheel[1].valid ? 0 : 1);
+        }
+        // ---- the wheel-direction check: the enabled wheel(s) ----
+        if (ok && opt.turn_s > 0.0) {
+            std::printf("\ndirection: turn the %s FORWARD by hand (the robot's forward), at least %.2f rad, within %.0f s\n",
+                        mask == 3 ? "wheels" : (std::string(kWheelName[on[0] ? 0 : 1]) + " wheel").c_str(),
+                        opt.turn_min_rad, opt.turn_s);
+            std::fflush(stdout);
+            double a0[2] = {fb.wheel[0].angle_rad, fb.wheel[1].angle_rad};
+            std::int64_t next_print = 0;
+            const bool tty = ::isatty(STDOUT_FILENO) != 0;
+            ok = run_for(opt.turn_s, [&](std::int64_t dt) {
+                if (dt < next_print) return;
+                next_print += 100'000'000;  // 10 lines a second
+                std::printf("  t %5.1f s", static_cast<double>(dt) * 1e-9);
+                for (int w = 0; w < 2; ++w)
+                    if (on[w]) std::printf("   %s %+8.3f rad", kWheelName[w], fb.wheel[w].angle_rad - a0[w]);
+                std::printf(tty ? "\r" : "\n");
+                std::fflush(stdout);
+            });
+            if (tty) std::printf("\n");
+            if (!ok) en.add(pre + "direction", "no fault", fault_text, 1);
+            for (int w = 0; w < 2 && ok; ++w) {
+                if (!on[w]) continue;
+                const double d = fb.wheel[w].angle_rad - a0[w];
+                const std::string item = pre + "direction " + kWheelName[w];
+                const std::string exp = fmt("turned forward >= +%.2f rad", opt.turn_min_rad);
+                if (d >= opt.turn_min_rad) en.add(item, exp, fmt("%+.3f rad", d), 0);
+                else if (d <= -opt.turn_min_rad)
+                    en.add(item, exp,
+                           fmt("%+.3f rad: counts NEGATIVE going forward; flip this wheel's direction in the can: section", d), 1);
+                else en.add(item, exp, fmt("%+.3f rad: not turned far enough", d), 1);
             }
         }
-    } else if (ok) {
-        en.add(std::string(expect.host_loss_name), "configured", "off: not tested", 1);
+        if (st.ok && expect.heartbeat_set_at_start && expect.heartbeat_hz > 0.0) {
+            for (const auto& [id, wheels] : expected_nodes(expect)) {
+                auto it = during.nodes.find(id);
+                const double r = it == during.nodes.end() ? 0.0 : it->second.rate_hz();
+                en.add(pre + "node " + std::to_string(id) + " heartbeat", fmt("%g Hz +-20 %%", expect.heartbeat_hz),
+                       r > 0.0 ? fmt("%.1f Hz", r) : std::string("too few heartbeats"),
+                       std::fabs(r - expect.heartbeat_hz) <= 0.2 * expect.heartbeat_hz ? 0 : 1);
+            }
+        }
+        // ---- the bus as witness: the enabled wheel powered, the other not, while enabled ----
+        if (st.ok && pf.wheel_powered != nullptr) {
+            for (int w = 0; w < 2; ++w) {
+                const std::uint64_t p = during.powered[w], u = during.unpowered[w];
+                const std::string item = pre + kWheelName[w] + (on[w] ? " (enabled)" : " (held disabled)");
+                if (on[w]) {
+                    en.add(item, "reports torque control", std::to_string(p) + " of " + std::to_string(p + u) + " reports",
+                           p > 0 ? 0 : 1);
+                } else {
+                    std::string found = std::to_string(u) + " of " + std::to_string(p + u) + " reports disabled";
+                    if (p > 0) found += ": ENABLED while the other wheel was";
+                    else if (u == 0) found += ": no report of its state";
+                    en.add(item, "disabled in every report", found, p == 0 && u > 0 ? 0 : 1);
+                }
+            }
+        }
+        // ---- the host-loss test: go silent, the enabled drive must react within the configured time ----
+        std::vector<std::pair<int, std::string>> tested;  // the enabled wheels' nodes
+        for (const auto& [id, wheels] : expected_nodes(expect)) {
+            bool any = false;
+            for (int w = 0; w < 2; ++w) any = any || (on[w] && expect.node[w] == id);
+            if (any) tested.emplace_back(id, wheels);
+        }
+        if (ok && expect.host_loss_configured) {
+            const double to = expect.host_loss_timeout_s;
+            const double hb_period = expect.heartbeat_hz > 0.0 ? 1.0 / expect.heartbeat_hz : 0.1;
+            const double slack = 2.0 * hb_period + 0.05;  // the report rides on the next heartbeat / EMCY
+            std::printf("\nhost loss: the host goes silent (no frame at all); %s expected within %.3f s\n",
+                        expect.host_loss_name, to);
+            std::fflush(stdout);
+            Heard silent;
+            // The drive's timer starts at the host's last keep-alive: its last heartbeat (CANopen, heard
+            // on the listener: the kernel loops our own frames back to other sockets) or its last frame.
+            std::int64_t t_silent = last_write_ns;
+            const std::int64_t deadline = t_silent + static_cast<std::int64_t>((to + slack + 0.5) * 1e9);
+            can::CanFrame f;
+            for (;;) {
+                const int r = listener->next(deadline, f);
+                if (r == 0 || g_check_stop.load()) break;
+                if (r != 1) continue;
+                silent.take(pf, can_cfg, f);
+                bool all = true;
+                for (const auto& [id, w] : tested) {
+                    auto it = silent.nodes.find(id);
+                    all = all && it != silent.nodes.end() && it->second.host_lost_idle;
+                }
+                if (all) break;
+            }
+            if (expect.host_node >= 0) {
+                std::int64_t last_hb = 0;
+                for (const Heard* h : {&during, &silent}) {
+                    auto it = h->nodes.find(expect.host_node);
+                    if (it != h->nodes.end() && it->second.heartbeats > 0) last_hb = std::max(last_hb, it->second.last_hb_ns);
+                }
+                if (last_hb > 0) t_silent = last_hb;
+            }
+            for (const auto& [id, wheels] : tested) {
+                const std::string item = pre + "node " + std::to_string(id) + " (" + wheels + ") host loss";
+                const std::string exp = fmt("reacts within %.3f s", to) + fmt(" (+%.3f s reporting)", slack);
+                auto it = silent.nodes.find(id);
+                if (it == silent.nodes.end() || !it->second.host_lost) {
+                    en.add(item, exp,
+                           fmt("no reaction within %.3f s: the drive keeps its last torque when the host dies", to + slack + 0.5),
+                           1);
+                    continue;
+                }
+                const double el = static_cast<double>(it->second.host_lost_ns - t_silent) * 1e-9;
+                const bool idle = it->second.host_lost_idle;
+                std::string found = fmt("after %.3f s", el) + (idle ? " (torque off)" : " (still not idle)");
+                int v = 0;
+                if (!idle) v = 1;
+                if (el > to + slack) {
+                    found += ": later than configured";
+                    v = 1;
+                }
+                if (el < 0.8 * to - 0.02) {
+                    found += ": earlier than configured (the drive's timeout is shorter)";
+                    v = 1;
+                }
+                en.add(item, exp, found, v);
+            }
+            // The configured reaction, asked of each enabled drive now that the test is over
+            // (CiA 402: the statusword over SDO); ODrive's is the idle state in the report above.
+            if (pf.host_loss_reaction != nullptr) {
+                try {
+                    socketcan::SocketCanBus ask(can_cfg.interface, proto->rx_ids(can_cfg));
+                    linux_clock::MonotonicClock clk;
+                    for (int w = 0; w < 2; ++w) {
+                        if (!on[w]) continue;
+                        char msg[200] = {};
+                        const bool r = pf.host_loss_reaction(can_cfg, ask, clk, w, msg, sizeof msg);
+                        en.add(pre + kWheelName[w] + " host-loss reaction", "the configured one", msg, r ? 0 : 1);
+                    }
+                } catch (const std::exception& e) {
+                    en.add(pre + "host-loss reaction", "the configured one", e.what(), 1);
+                }
+            }
+        } else if (ok) {
+            en.add(pre + expect.host_loss_name, "configured", "off: not tested", 1);
+        }
+        const hal::StopResult sr = drives->stop();
+        en.add(pre + "stop", "drives disabled", std::string(sr.confirmed ? "confirmed: " : "NOT CONFIRMED: ") + sr.message,
+               sr.confirmed ? 0 : 2);
+        en.print(mask == 3 ? "enable (both wheels):" : ("enable (" + label + " wheel alone):").c_str());
+        failures += en.failures();
+        go_on = ok;  // a fault or a signal ends the check; a mismatch (direction) goes on to the next wheel
     }
-    const hal::StopResult sr = drives->stop();
-    en.add("stop", "drives disabled", std::string(sr.confirmed ? "confirmed: " : "NOT CONFIRMED: ") + sr.message,
-           sr.confirmed ? 0 : 2);
-    en.print("enable:");
-    failures += en.failures();
     std::printf("\n%s\n", failures == 0 ? "check: everything matches the configuration"
                                         : "check: MISMATCH (the FAIL rows above)");
     return failures == 0 ? 0 : 1;

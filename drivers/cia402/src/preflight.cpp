@@ -70,6 +70,10 @@ drivers::PreflightExpect expect(const drivers::CanBackendConfig& cfg) {
     e.host_loss_name = "heartbeat consumer (0x1016 / 0x6007)";
     e.host_node = s.host_node_id;
     e.host_loss_hint = "set can.cia402.host_heartbeat_ms > 0, drive_heartbeat_consumer_ms and abort_connection";
+    e.wheels_apart = !wheels_enable_together(s);
+    if (!e.wheels_apart)
+        e.together_why = "both wheels are node " + std::to_string(s.wheel[0].node_id) +
+                         " with one shared controlword (can.cia402.shared_objects): the drive cannot enable one wheel alone";
     return e;
 }
 
@@ -136,6 +140,25 @@ bool host_loss_reaction(const drivers::CanBackendConfig& cfg, can::CanBus& bus, 
 
 }  // namespace
 
-const drivers::PreflightProtocol kPreflight{expect, classify, frame_node, state_name, host_loss_reaction};
+int wheel_powered(const drivers::CanBackendConfig& cfg, const can::CanFrame& f, int wheel) noexcept {
+    const auto* c = std::any_cast<Cia402Config>(&cfg.settings);
+    if (c == nullptr || wheel < 0 || wheel >= kChannels || f.extended || f.rtr) return -1;
+    Layout l;
+    if (!build_layout(*c, l)) return -1;
+    const NodeLayout& nl = l.node[l.node_of_wheel[wheel]];
+    for (int i = 0; i < nl.tpdo_count; ++i) {
+        if (f.id != tpdo_id(i, nl.node_id)) continue;
+        const Decoded<TpdoValues> d = decode_tpdo(f, f.id, nl.tpdo[i]);
+        if (!d.ok() || (d.value.has_statusword & (1u << wheel)) == 0) return -1;
+        const DriveState st = decode_statusword(d.value.statusword[wheel]);
+        return st == DriveState::operation_enabled || st == DriveState::quick_stop_active ||
+                       st == DriveState::fault_reaction_active
+                   ? 1
+                   : 0;
+    }
+    return -1;
+}
+
+const drivers::PreflightProtocol kPreflight{expect, classify, frame_node, state_name, host_loss_reaction, wheel_powered};
 
 }  // namespace ddmr::cia402

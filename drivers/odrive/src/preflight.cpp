@@ -23,7 +23,7 @@ drivers::FrameClass classify_frame(const can::CanFrame& f, Firmware fw) noexcept
             c.state = h.value.axis_state;
             c.error = h.value.axis_error;
             c.state_idle = h.value.axis_state == static_cast<std::uint8_t>(AxisState::idle);
-            const std::uint32_t wd = fw == Firmware::v0_5 ? kWatchdogTimerExpired05 : kWatchdogTimerExpired06;
+            const std::uint32_t wd = watchdog_bit(fw);
             c.host_lost = (c.error & wd) != 0;
             c.drive_error = (c.error & ~wd) != 0;
             return c;
@@ -73,6 +73,14 @@ const char* state_name(std::uint32_t s) noexcept { return axis_state_name(s); }
 
 }  // namespace
 
-const drivers::PreflightProtocol kPreflight{expect, classify, frame_node, state_name, nullptr};
+int wheel_powered(const drivers::CanBackendConfig& cfg, const can::CanFrame& f, int wheel) noexcept {
+    const auto* s = std::any_cast<OdriveCanSettings>(&cfg.settings);
+    if (s == nullptr || wheel < 0 || wheel > 1) return -1;
+    const drivers::FrameClass c = classify_frame(f, s->odrive.firmware);
+    if (c.kind != drivers::FrameKind::heartbeat || c.node != s->wheel[wheel].node_id) return -1;
+    return c.state_idle ? 0 : 1;
+}
+
+const drivers::PreflightProtocol kPreflight{expect, classify, frame_node, state_name, nullptr, wheel_powered};
 
 }  // namespace ddmr::odrive

@@ -5,9 +5,12 @@
 // The preflight first only listens: it classifies every frame on the bus with `classify` (which
 // node sent it, heartbeat / boot-up / emergency / feedback, the drive's state and error) and
 // compares what it heard with `expect` (node ids, heartbeat rate). Then, with --enable, it brings
-// the drives to zero torque through the protocol's own driver (make_driver), goes silent and
-// waits for each drive's own reaction to the host's silence (ODrive watchdog, CANopen heartbeat
-// consumer), which `classify` recognises as `host_lost`.
+// each wheel's drive in turn to zero torque through the protocol's own driver (make_driver with
+// CanBackendConfig::enable_mask 1, then 2: the other wheel held disabled, which `wheel_powered`
+// confirms independently of the driver), goes silent and waits for the enabled drive's own
+// reaction to the host's silence (ODrive watchdog, CANopen heartbeat consumer), which `classify`
+// recognises as `host_lost`. Where the wheels cannot be enabled apart (`wheels_apart` false: one
+// shared controlword) both are enabled together and the check says why.
 //
 // classify and node_of are pure and noexcept (tested against hand-written frames from
 // docs/can-protocols.md); expect is start-up work (may throw CanBackendError).
@@ -15,6 +18,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 
 #include "ddmr/can/bus.hpp"
 #include "ddmr/can/frame.hpp"
@@ -55,6 +59,8 @@ struct PreflightExpect {
     double host_loss_timeout_s = 0.0;     // [s] ... within this (watchdog / consumer time)
     const char* host_loss_name = "";      // "ODrive watchdog", "heartbeat consumer (0x1016 / 0x6007)"
     const char* host_loss_hint = "";      // what to configure when it is off
+    bool wheels_apart = true;             // each wheel can be enabled with the other held disabled
+    std::string together_why;             // when not: why, for the check's output
     int host_node = -1;                   // the host's own heartbeat node (CANopen host_node_id): the
                                           // host-loss time counts from its last heartbeat; -1: from
                                           // the host's last frame (ODrive: every frame feeds the watchdog)
@@ -75,6 +81,11 @@ struct PreflightProtocol {
     // report itself says it (ODrive: the heartbeat's idle state).
     bool (*host_loss_reaction)(const CanBackendConfig& cfg, can::CanBus& bus, hal::Clock& clock, int wheel, char* msg,
                                std::size_t cap);
+    // Does `f` say whether `wheel`'s drive can apply torque? 1 yes (ODrive: its axis' heartbeat
+    // with a state other than idle; CiA 402: a TPDO with its statusword in Operation Enabled,
+    // Quick Stop Active or Fault Reaction Active), 0 no, -1 the frame does not say. The check's
+    // own witness, next to the driver's supervision, that the wheel held off stays off. Pure.
+    int (*wheel_powered)(const CanBackendConfig& cfg, const can::CanFrame& f, int wheel) noexcept;
 };
 
 }  // namespace ddmr::drivers

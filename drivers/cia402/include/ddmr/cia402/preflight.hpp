@@ -17,6 +17,10 @@ drivers::FrameClass classify_frame(const can::CanFrame& f) noexcept;
 // The node of a frame of a node-addressed COB-ID (EMCY, PDOs, SDO, heartbeat; 0x081..0x7FF
 // except 0x100 TIME), either direction; -1 for NMT 0x000, SYNC 0x080, TIME and extended ids.
 int frame_node(const can::CanFrame& f) noexcept;
+// PreflightProtocol::wheel_powered: a TPDO of `wheel`'s node carrying its statusword (the
+// configuration's layout): 1 in Operation Enabled / Quick Stop Active / Fault Reaction Active,
+// else 0; -1 any other frame.
+int wheel_powered(const drivers::CanBackendConfig& cfg, const can::CanFrame& f, int wheel) noexcept;
 
 extern const drivers::PreflightProtocol kPreflight;
 

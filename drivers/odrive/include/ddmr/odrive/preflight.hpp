@@ -14,6 +14,8 @@ namespace ddmr::odrive {
 drivers::FrameClass classify_frame(const can::CanFrame& f, Firmware fw) noexcept;
 // Any 11-bit data or remote frame: id >> 5; -1 for an extended id.
 int frame_node(const can::CanFrame& f) noexcept;
+// PreflightProtocol::wheel_powered: `wheel`'s axis heartbeat: 0 idle, 1 any other state; -1 other frames.
+int wheel_powered(const drivers::CanBackendConfig& cfg, const can::CanFrame& f, int wheel) noexcept;
 
 // The table's preflight entry (ProtocolDescriptor::preflight).
 extern const drivers::PreflightProtocol kPreflight;
