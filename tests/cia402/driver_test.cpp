@@ -476,6 +476,85 @@ TEST_F(TwoNodes, StopSendsZeroTorqueThenQuickStopThenPreOperational) {
     EXPECT_EQ(bus.sent_count(), 0u);
 }
 
+// ---- the enable mask (`ddmr check --enable`: one wheel at a time) ----
+TEST_F(TwoNodes, MaskRightHoldsTheLeftInSwitchOnDisabledAndNeverEnablesIt) {
+    cfg.enable_mask = 1;
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    EXPECT_NE(std::string(r.message).find("left wheel held in switch on disabled (confirmed)"), std::string::npos) << r.message;
+    // Both nodes booted, configured and started; the left one's statusword read (0x0250 switch on
+    // disabled: confirmed) and never a controlword to it; only the right one walked up.
+    const V expected = concat({{"77F#05", "000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
+                               {"602#4041600000000000"}, kNode1SwitchOn,
+                               {"601#2B4060000F000000", "601#4041600000000000"},
+                               {"201#0F000000", "202#00000000", "080#"}});  // first feedback: the left disable voltage, torque 0
+    EXPECT_EQ(sent(bus), expected);
+    EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
+    EXPECT_EQ(s2.axis(0).state, DriveState::switch_on_disabled);
+    bus.clear_sent();
+    // The cycle: the left RPDO carries disable voltage 0x0000 and torque 0 whatever is commanded;
+    // its statusword (switch on disabled, TPDO2 at the SYNC) does not trip.
+    read(0);
+    write(0, 1.0, 1.0);
+    EXPECT_EQ(sent(bus), (V{"201#0F00F401", "202#00000000", "080#", "77F#05"}));
+    EXPECT_EQ(s2.axis(0).state, DriveState::switch_on_disabled);
+    read(1 * kMs);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    EXPECT_FALSE(fb.wheel[1].fault) << std::hex << fb.wheel[1].error;
+    EXPECT_EQ(fb.wheel[1].status, 0x0250u);
+    EXPECT_TRUE(fb.wheel[1].valid);  // its feedback still comes (the direction check's other wheel)
+    bus.clear_sent();
+    const hal::StopResult st = drv->stop();
+    EXPECT_TRUE(st.confirmed) << st.message;
+    EXPECT_STREQ(st.message, "right quick stop active, left switch on disabled");
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#00000000", "080#", "201#02000000", "202#00000000", "080#",
+                            "000#8001", "000#8002"}));
+}
+
+TEST_F(TwoNodes, MaskLeftDisablesAnEnabledRightFirstAndConfirmsIt) {
+    cfg.enable_mask = 2;
+    s1.axis(0).state = DriveState::operation_enabled;  // left so by someone else
+    const hal::StartResult r = start();
+    ASSERT_TRUE(r.ok) << r.message;
+    const V hold = {"601#4041600000000000",   // → 0x0237 operation enabled
+                    "601#2B40600000000000",   // disable voltage
+                    "601#4041600000000000"};  // → 0x0250 switch on disabled: confirmed
+    EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, hold, kNode2SwitchOn,
+                                          {"602#2B4060000F000000", "602#4041600000000000"}})),
+              0);
+    for (const std::string& f : sent(bus))  // the right node never gets an enabling controlword
+        EXPECT_TRUE(f.rfind("601#2B406000", 0) != 0 || f == "601#2B40600000000000") << f;
+    EXPECT_EQ(s1.axis(0).state, DriveState::switch_on_disabled);
+    EXPECT_EQ(s2.axis(0).state, DriveState::operation_enabled);
+}
+
+TEST_F(TwoNodes, HeldOffWheelLeavingSwitchOnDisabledTripsAndZeroesBoth) {
+    cfg.enable_mask = 1;
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("282#37020000"));  // the held-off left wheel reports operation enabled
+    read(1 * kMs);
+    EXPECT_TRUE(fb.wheel[1].fault);
+    EXPECT_EQ(drv->fault_causes(1), kFaultOffNotDisabled);
+    EXPECT_EQ(fb.wheel[1].fault_kind, hal::DriveFault::state_lost);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    bus.clear_sent();
+    write(1 * kMs, 1.0, 1.0);  // both zero (the first write also carries the host heartbeat)
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#00000000", "080#", "77F#05"}));
+}
+
+TEST_F(TwoNodes, AnEnabledWheelStillTripsOnSwitchOnDisabledUnderAMask) {
+    cfg.enable_mask = 1;
+    started();
+    net.enabled = false;
+    read(0);
+    bus.inject(frame("281#50020000"));  // the enabled right wheel drops to switch on disabled
+    read(1 * kMs);
+    EXPECT_EQ(drv->fault_causes(0), kFaultNotEnabled);
+    EXPECT_FALSE(fb.wheel[1].fault);
+}
+
 TEST_F(TwoNodes, StopWithDisableOperationAndNmtStop) {
     cfg.stop_command = StopCommand::disable_operation;
     cfg.stop_nmt = StopNmt::stopped;
@@ -820,6 +899,22 @@ protected:
     Cia402Config cfg;
     hal::DriveFeedback fb;
 };
+
+TEST_F(ZlacNode, OneSharedControlwordRefusesEnablingOneWheelAlone) {
+    cfg.enable_mask = 1;
+    char why[200];
+    EXPECT_FALSE(validate_cia402_config(cfg, why, sizeof why));
+    EXPECT_NE(std::string(why).find("enables them only together"), std::string::npos) << why;
+    Cia402WheelDrives drv(cfg, bus, test::g_clock);
+    const hal::StartResult r = drv.start();
+    EXPECT_FALSE(r.ok);
+    EXPECT_NE(std::string(r.message).find("shared controlword"), std::string::npos) << r.message;
+    EXPECT_EQ(bus.sent_count(), 0u);
+    cfg.enable_mask = 3;
+    EXPECT_TRUE(validate_cia402_config(cfg, why, sizeof why)) << why;
+    cfg.enable_mask = 0;
+    EXPECT_FALSE(validate_cia402_config(cfg, why, sizeof why));
+}
 
 TEST_F(ZlacNode, StartUpFrames) {
     Cia402WheelDrives drv(cfg, bus, test::g_clock);

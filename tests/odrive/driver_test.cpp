@@ -209,6 +209,116 @@ TEST(OdriveStart, InvalidConfigurationIsRefusedAtConstruction) {
     EXPECT_THROW(OdriveWheelDrives(r.cfg, r.bus, r.clock), std::invalid_argument);
 }
 
+// ---------------- the enable mask (`ddmr check --enable`: one wheel at a time) ----------------
+
+TEST(OdriveMask, RightAloneTheLeftIsOnlySentIdleAndConfirmedIdle) {
+    Rig r;
+    r.cfg.enable_mask = 1;
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    const hal::StartResult res = d.start();
+    ASSERT_TRUE(res.ok) << res.message;
+    ASSERT_EQ(r.bus.sent_count(), 5u);
+    const can::CanFrame want[5] = {kClear0, kMode0, kZero0, kClosed0, kIdle1};
+    for (int i = 0; i < 5; ++i) EXPECT_TRUE(same_frame(r.bus.sent(i), want[i])) << "frame " << i;
+    EXPECT_NE(msg(res).find("left (node 1) held idle (confirmed)"), std::string::npos) << res.message;
+    EXPECT_TRUE(d.enabled(0));
+    EXPECT_FALSE(d.enabled(1));
+}
+
+TEST(OdriveMask, LeftAloneTheRightIsOnlySentIdle) {
+    Rig r;
+    r.cfg.enable_mask = 2;
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    ASSERT_TRUE(d.start().ok);
+    ASSERT_EQ(r.bus.sent_count(), 5u);
+    const can::CanFrame want[5] = {kIdle0, kClear1, kMode1, kZero1, kClosed1};
+    for (int i = 0; i < 5; ++i) EXPECT_TRUE(same_frame(r.bus.sent(i), want[i])) << "frame " << i;
+}
+
+TEST(OdriveMask, AHeldOffAxisThatIsNotIdleFailsTheStart) {
+    Rig r;
+    r.cfg.enable_mask = 1;
+    r.drives.goes_idle[1] = false;  // answers the idle request with closed loop
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    const hal::StartResult res = d.start();
+    EXPECT_FALSE(res.ok);
+    EXPECT_NE(msg(res).find("left wheel (node 1, held off): not confirmed idle: state 8"), std::string::npos) << res.message;
+    EXPECT_FALSE(d.running());
+}
+
+TEST(OdriveMask, TheCycleSendsTorqueToTheEnabledAxisOnlyAndTheOffAxisIdleWithWatchdogDoesNotTrip) {
+    Rig r;
+    r.cfg.enable_mask = 1;
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    ASSERT_TRUE(d.start().ok);
+    r.bus.clear_sent();
+    const std::int64_t now = r.clock.now + 1 * kMs;
+    r.bus.inject(heartbeat(0, 8, 0, now));
+    r.bus.inject(heartbeat(1, 1, 0x00000800, now));  // left: idle, its watchdog expired (nothing is sent to it)
+    r.bus.inject(encoder_zero(0, now));
+    r.bus.inject(encoder_zero(1, now));
+    hal::DriveFeedback fb;
+    d.read(now, fb);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    EXPECT_FALSE(fb.wheel[1].fault);
+    EXPECT_EQ(fb.wheel[1].error, 0x800u);
+    EXPECT_EQ(d.fault(1), Fault::none);
+    hal::TorqueCommand cmd;
+    cmd.torque_nm[0] = 1.0;
+    cmd.torque_nm[1] = 1.0;
+    d.write(now, cmd);
+    ASSERT_EQ(r.bus.sent_count(), 1u);  // 1.0 Nm = 00 00 80 3F, right only
+    EXPECT_TRUE(same_frame(r.bus.sent(0), raw(0x00E, {0x00, 0x00, 0x80, 0x3F})));
+}
+
+TEST(OdriveMask, TheOffAxisLeavingIdleTripsAndZeroesTheEnabledOne) {
+    Rig r;
+    r.cfg.enable_mask = 1;
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    ASSERT_TRUE(d.start().ok);
+    r.bus.clear_sent();
+    const std::int64_t now = r.clock.now + 1 * kMs;
+    r.bus.inject(heartbeat(0, 8, 0, now));
+    r.bus.inject(heartbeat(1, 8, 0, now));  // the held-off left axis in closed loop
+    r.bus.inject(encoder_zero(0, now));
+    r.bus.inject(encoder_zero(1, now));
+    hal::DriveFeedback fb;
+    d.read(now, fb);
+    EXPECT_TRUE(fb.wheel[1].fault);
+    EXPECT_EQ(d.fault(1), Fault::off_not_idle);
+    EXPECT_EQ(fb.wheel[1].fault_kind, hal::DriveFault::state_lost);
+    EXPECT_FALSE(fb.wheel[0].fault);
+    hal::TorqueCommand cmd;
+    cmd.torque_nm[0] = 1.0;
+    d.write(now, cmd);
+    ASSERT_GE(r.bus.sent_count(), 1u);
+    EXPECT_TRUE(same_frame(r.bus.sent(0), kZero0));
+}
+
+TEST(OdriveMask, TheOffAxisWithAnotherErrorTrips) {
+    Rig r;
+    r.cfg.enable_mask = 2;
+    OdriveWheelDrives d(r.cfg, r.bus, r.clock);
+    ASSERT_TRUE(d.start().ok);
+    const std::int64_t now = r.clock.now + 1 * kMs;
+    r.bus.inject(heartbeat(0, 1, 0x00000040, now));  // right (off): idle with an error other than the watchdog's
+    r.bus.inject(heartbeat(1, 8, 0, now));
+    r.bus.inject(encoder_zero(0, now));
+    r.bus.inject(encoder_zero(1, now));
+    hal::DriveFeedback fb;
+    d.read(now, fb);
+    EXPECT_EQ(d.fault(0), Fault::axis_error);
+    EXPECT_FALSE(fb.wheel[1].fault);
+}
+
+TEST(OdriveMask, AMaskOutside1To3IsRefused) {
+    Rig r;
+    r.cfg.enable_mask = 0;
+    EXPECT_THROW(OdriveWheelDrives(r.cfg, r.bus, r.clock), std::invalid_argument);
+    r.cfg.enable_mask = 4;
+    EXPECT_THROW(OdriveWheelDrives(r.cfg, r.bus, r.clock), std::invalid_argument);
+}
+
 // ---------------- the cycle ----------------
 
 namespace {
