@@ -198,6 +198,49 @@ TEST(Cia402Preflight, ExpectFromTheConfiguration) {
     EXPECT_FALSE(p->expect(ddmr::cia402::cia402_can_config(c)).host_loss_configured);
 }
 
+// `ddmr check --enable` enables each wheel in turn unless one controlword drives both.
+TEST(Cia402Preflight, WheelsApartUnlessOneSharedControlword) {
+    ddmr::cia402::Cia402Config c;  // nodes 1 and 2: apart
+    const auto* p = ddmr::cia402::kProtocol.preflight;
+    EXPECT_TRUE(p->expect(ddmr::cia402::cia402_can_config(c)).wheels_apart);
+    c.wheel[0] = {1, 1, +1};  // one dual-channel node, own controlwords (0x6040 / 0x6840)
+    c.wheel[1] = {1, 0, -1};
+    EXPECT_TRUE(p->expect(ddmr::cia402::cia402_can_config(c)).wheels_apart);
+    c.addressing = ddmr::cia402::Addressing::subindex;  // ZLAC8015D: one controlword for both
+    c.shared_objects = ddmr::cia402::kSharedControlword | ddmr::cia402::kSharedStatusword;
+    const auto e = p->expect(ddmr::cia402::cia402_can_config(c));
+    EXPECT_FALSE(e.wheels_apart);
+    EXPECT_NE(e.together_why.find("node 1 with one shared controlword"), std::string::npos) << e.together_why;
+}
+
+// The check's own witness of each wheel's state, from hand-written TPDOs of the default layout
+// (one node per wheel: TPDO2 0x280+n = [statusword, torque actual]).
+TEST(Cia402Preflight, WheelPoweredFromTheTpdoStatusword) {
+    ddmr::cia402::Cia402Config c;
+    const auto cfg = ddmr::cia402::cia402_can_config(c);
+    const auto* p = ddmr::cia402::kProtocol.preflight;
+    EXPECT_EQ(p->wheel_powered(cfg, frame("281#37020000"), 0), 1);   // 0x0237 operation enabled
+    EXPECT_EQ(p->wheel_powered(cfg, frame("281#17020000"), 0), 1);   // 0x0217 quick stop active
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#50020000"), 1), 0);   // 0x0250 switch on disabled
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#33020000"), 1), 0);   // 0x0233 switched on: no torque
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#37020000"), 0), -1);  // the other wheel's node
+    EXPECT_EQ(p->wheel_powered(cfg, frame("181#0000000000000000"), 0), -1);  // TPDO1: position, velocity
+    EXPECT_EQ(p->wheel_powered(cfg, frame("701#05"), 0), -1);        // a heartbeat says the NMT state only
+}
+
+TEST(OdrivePreflight, WheelPoweredFromTheAxisHeartbeat) {
+    ddmr::odrive::OdriveCanSettings s;
+    s.wheel[0].node_id = 0;
+    s.wheel[1].node_id = 1;
+    const auto cfg = ddmr::odrive::odrive_can_config(s);
+    const auto* p = ddmr::odrive::kProtocol.preflight;
+    EXPECT_EQ(p->wheel_powered(cfg, frame("001#0000000008000000"), 0), 1);   // closed loop
+    EXPECT_EQ(p->wheel_powered(cfg, frame("021#0008000001000081"), 1), 0);   // idle (watchdog expired)
+    EXPECT_EQ(p->wheel_powered(cfg, frame("021#0000000008000000"), 0), -1);  // the other axis
+    EXPECT_EQ(p->wheel_powered(cfg, frame("009#0000000000000000"), 0), -1);  // encoder estimates
+    EXPECT_TRUE(p->expect(cfg).wheels_apart);
+}
+
 }  // namespace
 
 // ---- CiA 402: the configured host-loss reaction, read back over SDO ----
