@@ -18,6 +18,9 @@
 #                       abort_connection: keep and its loss reaction with the vendor tool
 #   watchdog check      `ddmr check --enable` stops the host heartbeat once and times the
 #                       EMCY 0x8130 and the reaction (statusword read back)
+#   enable order        one shared controlword drives both motors: `ddmr check --enable` enables
+#                       both wheels together (it says so; a two-node drive is enabled one wheel
+#                       at a time): both wheels off the ground for it
 #   torque constant     torque_constant_nm_per_a: PLACEHOLDER 1.0 below — take it from the hub
 #                       motor's datasheet; the drive itself limits current (vendor tool: max
 #                       current), max_torque_nm is the driver's clamp and must not exceed it

@@ -279,10 +279,11 @@ void add_check(CLI::App& app, CheckOptions& o, const CliDefaults& d) {
         app, "check", "the preflight on the CAN drives: listen, then (--enable) enable, direction, host loss",
         "First listens only (sends nothing): the node ids heard, heartbeat rates, drive states and errors,\n"
         "the bus's error state and error frames, the measured bus load against the budget, each against\n"
-        "the configuration. With --enable, then: both drives to torque control at 0 Nm, the wheel-direction\n"
-        "check (each wheel's angle printed live while you turn the wheels forward by hand; forward must count\n"
-        "positive) and the host-loss test (the host goes silent; the ODrive watchdog / CANopen heartbeat\n"
-        "consumer must take the torque off within the configured time). Prints a table of what matched\n"
+        "the configuration. With --enable, then, each wheel in turn (the other held disabled, confirmed; both\n"
+        "together only on a drive with one shared controlword, which the output says): its drive to torque\n"
+        "control at 0 Nm, the wheel-direction check (its angle printed live while you turn it forward by hand;\n"
+        "forward must count positive) and the host-loss test (the host goes silent; the ODrive watchdog /\n"
+        "CANopen heartbeat consumer must take the torque off within the configured time). Prints a table of what matched\n"
         "(docs/safety.md, \"Preflight: ddmr check\"). Put the robot on blocks before --enable.",
         "exit codes: 0 everything matches the configuration, 1 a mismatch (the FAIL rows) or the bus failed, "
         "2 bad input (nothing sent)");

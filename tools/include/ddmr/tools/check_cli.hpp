@@ -3,11 +3,12 @@
 //
 // Listen only (nothing is sent): the node ids heard, heartbeat rates, drive states and errors,
 // the bus's error state and error frames, the measured bus load against the budget, each
-// against the configuration. With --enable, then: a zero-torque enable of the drives through
-// the protocol's own driver, the wheel-direction check (each wheel's angle printed live while
-// the user turns the wheels forward by hand; forward must count positive), and the host-loss
-// test (the host goes silent; the drives must react within the configured time: ODrive
-// watchdog, CANopen heartbeat consumer). Everything a protocol contributes comes from its
+// against the configuration. With --enable, then, for each wheel in turn (the other held
+// disabled and confirmed so; both together only where one shared controlword drives both, which
+// the output says): a zero-torque enable through the protocol's own driver (enable mask), the
+// wheel-direction check (the wheel's angle printed live while the user turns it forward by hand;
+// forward must count positive), and the host-loss test (the host goes silent; the drive must
+// react within the configured time: ODrive watchdog, CANopen heartbeat consumer). Everything a protocol contributes comes from its
 // descriptor's PreflightProtocol (ddmr/drivers/preflight.hpp). The options are parsed by the
 // command line (tools/cli.hpp); run_check() lives in the executable (tools/src/check_main.cpp).
 #pragma once
