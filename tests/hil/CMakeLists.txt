@@ -108,7 +108,8 @@ endif()
 # `ddmr check`, the preflight (docs/safety.md "Preflight: ddmr check"), against the simulated
 # drives: listen-only proven silent by candump, a missing node, a wrong node id, a drive in error,
 # a silent bus, --enable with the direction check (a hand on the wheels) and the watchdog /
-# heartbeat-consumer test, a wheel mounted the other way round. Seven short runs per protocol.
+# heartbeat-consumer test (each wheel in turn, the order checked on candump), a wheel mounted the
+# other way round; CiA 402 also a ZLAC8015D-style node (both wheels together). Eight short runs per protocol.
 foreach(p ${_hil_protocols})
   hil_test(hil-check-${p} 300
            ${_hil}/check-run --ddmr ${_ddmr} --protocol ${p} --out ${_logs}/hil-check-${p})
