@@ -192,13 +192,17 @@ struct Heard {
     }
 };
 
+// Until `until_ns`: a bus that never falls silent (a dual-channel drive's event-driven TPDOs
+// every 2 ms) must not hold the zero-torque cycle past its deadline (the host heartbeat rides on
+// it), so the clock is read every 16 messages too.
 void drain(Listener& l, std::int64_t until_ns, Heard& h, const drivers::PreflightProtocol& p,
            const drivers::CanBackendConfig& cfg) {
     can::CanFrame f;
-    for (;;) {
+    for (unsigned n = 1;; ++n) {
         const int r = l.next(until_ns, f);
         if (r == 0) return;
         if (r == 1) h.take(p, cfg, f);
+        if (n % 16 == 0 && monotonic_now_ns() >= until_ns) return;
     }
 }
 
