@@ -147,11 +147,12 @@ struct Heard {
     std::map<int, NodeSeen> nodes;
     std::uint64_t frames = 0, foreign = 0;
     std::uint64_t powered[2] = {0, 0}, unpowered[2] = {0, 0};  // per wheel: reports of its state (wheel_powered)
+    bool witness = true;  // count them (off while start() brings the previous phase's states down)
     double bits = 0.0;
     void take(const drivers::PreflightProtocol& p, const drivers::CanBackendConfig& cfg, const can::CanFrame& f) {
         ++frames;
         bits += can::worst_case_frame_bits(f.dlc, f.extended);
-        if (p.wheel_powered != nullptr)
+        if (p.wheel_powered != nullptr && witness)
             for (int w = 0; w < 2; ++w) {
                 const int r = p.wheel_powered(cfg, f, w);
                 if (r == 1) ++powered[w];
@@ -446,6 +447,12 @@ int run_check(const CheckOptions& opt) {
         }
         Heard during;
         const hal::StartResult st = drives->start();
+        // What came while start() ran is not witnessed: a wheel held off may still report the last
+        // phase's quick stop until start() has brought it down (and confirmed it, over SDO / its
+        // heartbeat, before it enabled the other). From here on every report counts.
+        during.witness = false;
+        drain(*listener, monotonic_now_ns(), during, pf, can_cfg);
+        during.witness = true;
         en.add(pre + "zero-torque enable", mask == 3 ? "torque control at 0 Nm" : "torque control at 0 Nm, the other disabled",
                st.message, st.ok ? 0 : 1);
         hal::DriveFeedback fb{};
