@@ -377,6 +377,7 @@ int run_check(const CheckOptions& opt) {
                 proto->name, opt.listen_s);
     std::fflush(stdout);
     Heard heard;
+    heard.witness = false;  // the listen phase judges states by `classify`; the witness is --enable's
     const std::int64_t t_listen = monotonic_now_ns();
     drain(*listener, t_listen + static_cast<std::int64_t>(opt.listen_s * 1e9), heard, pf, can_cfg);
     const double window_s = static_cast<double>(monotonic_now_ns() - t_listen) * 1e-9;
