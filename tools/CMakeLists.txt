@@ -1,5 +1,5 @@
 # Validating YAML reader (start-up only).
-add_library(ddmr_yaml STATIC src/yaml_reader.cpp)
+add_library(ddmr_yaml STATIC src/yaml_reader.cpp src/config_keys.cpp)
 target_include_directories(ddmr_yaml PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ddmr_yaml PUBLIC yaml-cpp)
 

@@ -1,6 +1,7 @@
 # The application library (config, runner, I/O) and the `ddmr` executable.
 add_library(ddmr_app STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/app_config.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/app_keys.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/io.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/runner.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/compare.cpp

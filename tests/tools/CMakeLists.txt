@@ -1,5 +1,5 @@
-add_executable(tools_tests config_test.cpp reference_config_test.cpp cli_test.cpp cli_parse_test.cpp csv_test.cpp)
-target_link_libraries(tools_tests PRIVATE ddmr_cli ddmr_app GTest::gtest_main)
+add_executable(tools_tests config_test.cpp config_keys_test.cpp reference_config_test.cpp cli_test.cpp cli_parse_test.cpp csv_test.cpp)
+target_link_libraries(tools_tests PRIVATE ddmr_cli ddmr_app ddmr_can_config GTest::gtest_main)
 target_include_directories(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # run_shell.hpp
 target_compile_definitions(tools_tests PRIVATE
   DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -22,3 +22,8 @@ target_include_directories(check_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/tests/su
 target_compile_definitions(check_cli_test PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DDMR_EXE="$<TARGET_FILE:ddmr>")
 add_dependencies(check_cli_test ddmr)
 gtest_discover_tests(check_cli_test)
+
+# docs/config.md is the key table's generated document: it must equal `ddmr config --list
+# --markdown` (regenerate: build/tools/ddmr config --list --markdown > docs/config.md).
+add_test(NAME config_doc COMMAND sh -c "\"$1\" config --list --markdown | diff -u \"$2\" -" config_doc
+         $<TARGET_FILE:ddmr> ${PROJECT_SOURCE_DIR}/docs/config.md)

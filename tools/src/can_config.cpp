@@ -1,5 +1,7 @@
 #include "ddmr/tools/can_config.hpp"
 
+#include "ddmr/tools/config_keys.hpp"
+
 #include <string>
 #include <vector>
 
@@ -30,7 +32,40 @@ void reject_foreign_keys(YamlMap& m, const ProtocolDescriptor& p) {
 
 }  // namespace
 
+KeyTable can_key_table() {
+    KeyTable t;
+    t.add(str_key("can.interface", "(required)", "the CAN interface, e.g. can0 or vcan0 (1 to 15 characters)"));
+    t.add(choice_key("can.protocol", "(required)", drivers::protocol_names(), "the drives' protocol: a name of the protocol table"));
+    t.add(int_key("can.bitrate_bit_s", "1000000", 10'000, 1'000'000, "bit/s", "set on a real link; the bus budget's bitrate on any"));
+    t.add(bool_key("can.virtual", "false", "vcan/vxcan: no link configuration"));
+    t.add(int_key("can.restart_ms", "100", 0, 60'000, "ms", "automatic restart after bus-off (0 = manual)"));
+    t.add(num_key("can.max_bus_load", "0.7", Range{0.0, 1.0, true, false}, "", "allowed share of the bitrate for the cyclic traffic"));
+    t.add(num_key("can.stop_timeout_s", "0.5", Range{0.0, 10.0, true, false}, "s", "stop(): retry refused frames and wait for the drives to confirm, at most this"));
+    t.add(int_key("can.max_consecutive_tx_drops", "5", 1, 1000, "cycles", "cycles in a row whose torque frames the bus refused before the driver trips (tx_dropped)"));
+    for (const std::string& name : drivers::protocol_names()) {
+        const ProtocolDescriptor& p = *drivers::find_protocol(name);
+        if (p.config_keys == nullptr) continue;
+        for (ConfigKey& k : p.config_keys()) {
+            if (t.find(k.path) != nullptr) {  // a key two protocols share (none today): one row, both named
+                continue;
+            }
+            t.add(std::move(k));
+        }
+    }
+    return t;
+}
+
 CanBackendConfig parse_can_config(YamlMap& m) {
+    // The table of the can: section's keys (the caller may give its own), built per call: the
+    // protocol names are its can.protocol choices, and tests register protocols at run time.
+    const KeyTable own = m.keys() == nullptr ? can_key_table() : KeyTable();
+    const KeyTable* keys = m.keys() == nullptr ? &own : m.keys();
+    m.use_keys(keys);
+    struct Reset {  // `own` dies with this call; the caller's map must not keep it
+        YamlMap& m;
+        const KeyTable* before;
+        ~Reset() { m.use_keys(before); }
+    } reset{m, keys == &own ? nullptr : keys};
     CanBackendConfig c;
     if (!m.has("interface")) m.fail("interface", ": missing (the CAN interface name, e.g. can0 or vcan0, is required)");
     c.interface = m.string("interface", c.interface);
@@ -49,7 +84,9 @@ CanBackendConfig parse_can_config(YamlMap& m) {
 
     const ProtocolDescriptor& p = *drivers::find_protocol(c.protocol);
     reject_foreign_keys(m, p);
+    if (p.config_keys == nullptr) m.use_keys(nullptr);  // a protocol without rows reads its keys unchecked
     p.parse(m, c);
+    m.use_keys(keys);
     m.finish();
     return c;
 }

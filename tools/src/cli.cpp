@@ -274,6 +274,17 @@ void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
         ->group(faults);
 }
 
+void add_config(CLI::App& app, ConfigOptions& o) {
+    CLI::App* c = add_command(
+        app, "config", "the configuration keys: every key of the YAML file, its type, default, range and meaning",
+        "The one table of configuration keys (tools/src/app_keys.cpp, the CAN protocols' descriptors), which the\n"
+        "parser checks every key against. --list --markdown generates docs/config.md:\n"
+        "  build/tools/ddmr config --list --markdown > docs/config.md",
+        "exit codes: 0 done, 2 bad input");
+    c->add_flag("--list", o.list, "print the table of every key (the default action)");
+    c->add_flag("--markdown", o.markdown, "as a Markdown document (docs/config.md)");
+}
+
 void add_check(CLI::App& app, CheckOptions& o, const CliDefaults& d) {
     CLI::App* c = add_command(
         app, "check", "the preflight on the CAN drives: listen, then (--enable) enable, direction, host loss",
@@ -446,6 +457,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     add_sim_node(app, out.sim_node, defaults);
     add_bench(app, out.bench, defaults);
     add_check(app, out.check, defaults);
+    add_config(app, out.config);
 
     std::vector<std::string> given = args;
     if (!given.empty() && given.front() == "help") {  // `ddmr help [command]` = `ddmr [command] --help`
@@ -491,6 +503,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     else if (name == "compare") out.command = Command::compare;
     else if (name == "sim-node") out.command = Command::sim_node;
     else if (name == "check") out.command = Command::check;
+    else if (name == "config") out.command = Command::config;
     else {
         out.command = Command::bench;
         if (chosen.front()->get_subcommands().empty())

@@ -25,7 +25,9 @@
 
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/can_config.hpp"
 #include "ddmr/tools/compare.hpp"
+#include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/io.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
@@ -71,6 +73,13 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::compare: return ddmr::tools::run_compare(cl.compare);
         case ddmr::tools::Command::bench: return ddmr::tools::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
+        case ddmr::tools::Command::config: {
+            ddmr::tools::KeyTable keys = ddmr::tools::app_key_table();
+            const ddmr::tools::KeyTable can = ddmr::tools::can_key_table();
+            for (const ddmr::tools::ConfigKey& k : can.rows()) keys.add(k);
+            std::fputs(ddmr::tools::format_key_table(keys, cl.config.markdown).c_str(), stdout);
+            return 0;
+        }
         case ddmr::tools::Command::run: break;
     }
     const ddmr::tools::RunOptions& cmd = cl.run;

@@ -1,6 +1,9 @@
 #include "ddmr/tools/yaml_reader.hpp"
 
 #include <cmath>
+#include <stdexcept>
+
+#include "ddmr/tools/config_keys.hpp"
 #include <fstream>
 #include <sstream>
 
@@ -51,6 +54,40 @@ void YamlMap::fail(const std::string& key, const std::string& what) const {
     throw ConfigError(file_ + ": " + key_path(key) + what);
 }
 
+const ConfigKey* YamlMap::row(const std::string& key, KeyType t) const {
+    if (keys_ == nullptr) return nullptr;
+    const std::string path = key_path(key);
+    const ConfigKey* r = keys_->find(path);
+    if (r == nullptr)
+        throw std::logic_error("key table: the parser reads " + path + ", which has no row (tools/src/app_keys.cpp)");
+    const bool ok = r->type == t || (r->type == KeyType::cpu_list && (t == KeyType::integer || t == KeyType::number));
+    if (!ok) throw std::logic_error("key table: " + path + " is read as another type than its row's");
+    keys_->read.insert(path);
+    return r;
+}
+
+void YamlMap::check_default(const ConfigKey* r, const std::string& def) const {
+    if (r == nullptr) return;
+    const std::string& want = keys_->can_backend && !r->def_can.empty() ? r->def_can : r->def;
+    if (!want.empty() && want.front() == '(') return;  // a description, not one value
+    if (want != def)
+        throw std::logic_error("key table: " + r->path + " defaults to " + def + " in the code, " + want + " in its row");
+}
+
+void YamlMap::check_default(const ConfigKey* r, double def) const {
+    if (r == nullptr) return;
+    const std::string& want = keys_->can_backend && !r->def_can.empty() ? r->def_can : r->def;
+    if (!want.empty() && want.front() == '(') return;
+    double w = 0.0;
+    try {
+        w = std::stod(want);
+    } catch (const std::exception&) {
+        throw std::logic_error("key table: " + r->path + ": default '" + want + "' is not a number");
+    }
+    if (!(std::fabs(w - def) <= 1e-12 * std::max(1.0, std::fabs(def))))
+        throw std::logic_error("key table: " + r->path + " defaults to " + fmt_num(def) + " in the code, " + want + " in its row");
+}
+
 bool YamlMap::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
 
 bool YamlMap::find(const std::string& key, YAML::Node& out) {
@@ -65,9 +102,17 @@ bool YamlMap::find(const std::string& key, YAML::Node& out) {
     return false;
 }
 
-double YamlMap::number(const std::string& key, double def, Range r) {
+double YamlMap::number(const std::string& key, double def, std::optional<Range> given) {
+    const ConfigKey* rw = row(key, KeyType::number);
+    if (rw != nullptr && rw->type == KeyType::number && given && !(*given == rw->range))
+        throw std::logic_error("key table: " + rw->path + " is read with the range " + given->describe() + ", its row says " +
+                               rw->range.describe());
+    const Range r = rw != nullptr && rw->type == KeyType::number ? rw->range : given.value_or(Range{});
     YAML::Node nn;
-    if (!find(key, nn)) return def;
+    if (!find(key, nn)) {
+        check_default(rw, def);
+        return def;
+    }
     const YAML::Node* n = &nn;
     if (!n->IsScalar()) fail(key, " = " + scalar_text(*n) + ": must be a number " + r.describe());
     double v = 0.0;
@@ -83,17 +128,31 @@ double YamlMap::number(const std::string& key, double def, Range r) {
     return v;
 }
 
-double YamlMap::number_required(const std::string& key, Range r) {
+double YamlMap::number_required(const std::string& key, std::optional<Range> given) {
+    const ConfigKey* rw = row(key, KeyType::number);
+    const Range r = rw != nullptr ? rw->range : given.value_or(Range{});
     if (!has(key)) {
         used_.insert(key);
         fail(key, ": missing (a number " + r.describe() + " is required)");
     }
-    return number(key, 0.0, r);
+    return number(key, 0.0, given);
+}
+
+long long YamlMap::integer(const std::string& key, long long def) {
+    const ConfigKey* rw = row(key, KeyType::integer);
+    if (rw == nullptr) throw std::logic_error("key table: " + key_path(key) + " is read without a range and without a table");
+    return integer(key, def, rw->lo, rw->hi);
 }
 
 long long YamlMap::integer(const std::string& key, long long def, long long lo, long long hi) {
+    const ConfigKey* rw = row(key, KeyType::integer);
+    if (rw != nullptr && (rw->lo != lo || rw->hi != hi))
+        throw std::logic_error("key table: " + rw->path + " is read with another range than its row's");
     YAML::Node nn;
-    if (!find(key, nn)) return def;
+    if (!find(key, nn)) {
+        check_default(rw, std::to_string(def));
+        return def;
+    }
     const YAML::Node* n = &nn;
     const std::string range = "an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
     if (!n->IsScalar()) fail(key, " = " + scalar_text(*n) + ": must be " + range);
@@ -111,8 +170,12 @@ long long YamlMap::integer(const std::string& key, long long def, long long lo, 
 }
 
 bool YamlMap::boolean(const std::string& key, bool def) {
+    const ConfigKey* rw = row(key, KeyType::boolean);
     YAML::Node nn;
-    if (!find(key, nn)) return def;
+    if (!find(key, nn)) {
+        check_default(rw, def ? "true" : "false");
+        return def;
+    }
     const YAML::Node* n = &nn;
     const std::string s = n->IsScalar() ? n->Scalar() : scalar_text(*n);
     if (s == "true") return true;
@@ -121,6 +184,12 @@ bool YamlMap::boolean(const std::string& key, bool def) {
 }
 
 std::string YamlMap::string(const std::string& key, const std::string& def) {
+    const ConfigKey* rw = row(key, KeyType::string);
+    if (!has(key)) check_default(rw, def);
+    return string_value(key, def);
+}
+
+std::string YamlMap::string_value(const std::string& key, const std::string& def) {
     YAML::Node nn;
     if (!find(key, nn)) return def;
     const YAML::Node* n = &nn;
@@ -128,8 +197,18 @@ std::string YamlMap::string(const std::string& key, const std::string& def) {
     return n->Scalar();
 }
 
+std::string YamlMap::choice(const std::string& key, const std::string& def) {
+    const ConfigKey* rw = row(key, KeyType::choice);
+    if (rw == nullptr) throw std::logic_error("key table: " + key_path(key) + " is read without choices and without a table");
+    return choice(key, def, rw->choices);
+}
+
 std::string YamlMap::choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) {
-    const std::string v = string(key, def);
+    const ConfigKey* rw = row(key, KeyType::choice);
+    if (rw != nullptr && rw->choices != allowed)
+        throw std::logic_error("key table: " + rw->path + " is read with other choices than its row's");
+    if (!has(key)) check_default(rw, def);
+    const std::string v = string_value(key, def);
     for (const auto& a : allowed)
         if (a == v) return v;
     std::string list;
@@ -138,6 +217,9 @@ std::string YamlMap::choice(const std::string& key, const std::string& def, cons
 }
 
 std::vector<double> YamlMap::numbers(const std::string& key, const std::vector<double>& def, std::size_t n, Range r) {
+    const ConfigKey* rw = row(key, KeyType::number);
+    if (rw != nullptr && rw->type == KeyType::cpu_list && !(r == Range::closed(static_cast<double>(rw->lo), static_cast<double>(rw->hi))))
+        throw std::logic_error("key table: " + rw->path + " is read with another range than its row's");
     YAML::Node nn;
     if (!find(key, nn)) return def;
     const YAML::Node* node = &nn;
@@ -166,8 +248,13 @@ std::vector<double> YamlMap::numbers(const std::string& key, const std::vector<d
 
 YamlMap YamlMap::map(const std::string& key) {
     YAML::Node nn;
+    if (keys_ != nullptr) {  // a section needs no row; one that has a row (can:) is then read
+        if (const ConfigKey* r = keys_->find(key_path(key))) keys_->read.insert(r->path);
+    }
     const bool present = find(key, nn);
-    return YamlMap(present ? nn : YAML::Node(), file_, key_path(key));
+    YamlMap m(present ? nn : YAML::Node(), file_, key_path(key));
+    m.keys_ = keys_;
+    return m;
 }
 
 void YamlMap::finish() const {

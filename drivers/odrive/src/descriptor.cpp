@@ -7,6 +7,7 @@
 
 #include "ddmr/odrive/odrive_wheel_drives.hpp"
 #include "ddmr/odrive/preflight.hpp"
+#include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
 namespace ddmr::odrive {
@@ -157,11 +158,45 @@ OdriveConfig to_odrive_config(const drivers::CanBackendConfig& c) {
     return o;
 }
 
+// The key table's rows of this protocol (ddmr/tools/config_keys.hpp; docs/config.md, docs/can.md).
+static std::vector<tools::ConfigKey> config_keys() {
+    using tools::bool_key;
+    using tools::choice_key;
+    using tools::int_key;
+    using tools::num_key;
+    std::vector<tools::ConfigKey> t;
+    const Range timeout{0.0, 60.0, true, false};
+    const Range rate{0.0, 10000.0, true, false};
+    t.push_back(num_key("can.start_timeout_s", "2", timeout, "s", "start(): closed loop and the first feedback within this"));
+    t.push_back(num_key("can.feedback_timeout_s", "0.02", Range{0.0, 10.0, true, false}, "s", "no encoder estimate for this long faults (longer than one encoder period)"));
+    for (const char* side : {"right", "left"}) {
+        const std::string w = std::string("can.wheels.") + side;
+        t.push_back(int_key(w + ".node_id", "(required)", 0, 63, "", std::string("the ") + side + " axis' CAN node id (distinct)"));
+        t.push_back(int_key(w + ".direction", side[0] == 'r' ? "1" : "-1", -1, 1, "", "1 or -1 (a mirror-mounted motor); 0 is refused"));
+        t.push_back(num_key(w + ".gear_ratio", "1", Range::positive(), "", "motor turns per wheel turn"));
+        t.push_back(num_key(w + ".torque_constant_nm_per_a", "0", Range::non_negative(), "Nm/A", "motor torque constant (0 = unknown)"));
+        t.push_back(num_key(w + ".motor_torque_limit_nm", "0", Range::non_negative(), "Nm", "the axis' own torque limit at the motor as configured on it; × gear_ratio, limits.torque_nm may not exceed it (0 = not stated)"));
+    }
+    t.push_back(choice_key("can.odrive.firmware", "0.5", {"0.5", "0.6"}, "the drives' firmware: heartbeat layout, Clear_Errors payload"));
+    t.push_back(num_key("can.odrive.heartbeat_rate_hz", "10", rate, "Hz", "heartbeat rate the drives send"));
+    t.push_back(num_key("can.odrive.encoder_rate_hz", "1000", rate, "Hz", "encoder estimate rate the drives send"));
+    t.push_back(num_key("can.odrive.torques_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz", "cyclic Get_Torques, if enabled on the drives (0 = off)"));
+    t.push_back(num_key("can.odrive.iq_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz", "cyclic Get_Iq, if enabled on the drives (0 = off)"));
+    t.push_back(num_key("can.odrive.heartbeat_timeout_s", "0.35", timeout, "s", "no heartbeat for this long faults (longer than one heartbeat period)"));
+    t.push_back(int_key("can.odrive.max_rx_frames_per_read", "256", 1, 1024, "frames", "bound on the frames one read() takes"));
+    t.push_back(bool_key("can.odrive.clear_errors_on_start", "true", "Clear_Errors before closed loop"));
+    t.push_back(bool_key("can.odrive.estop_on_fault", "true", "a fault sends Estop to both axes"));
+    t.push_back(bool_key("can.odrive.watchdog_enabled", "false", "the drives' own watchdog as configured on them (the simulated drives enforce it)"));
+    t.push_back(num_key("can.odrive.watchdog_timeout_s", "0.1", timeout, "s", "the drives' watchdog timeout as configured on them"));
+    for (tools::ConfigKey& k : t) k.only = "protocol odrive";
+    return t;
+}
+
 drivers::CanBackendConfig odrive_can_config(const OdriveCanSettings& s) { return drivers::can_config_for(kProtocol, s); }
 
 const drivers::ProtocolDescriptor kProtocol{
     "odrive", kKeys, parse, validate, rx_ids, bus_load, make_driver, is_feedback_frame, bench_overrides,
-    drive_torque_limit, &kPreflight,
+    drive_torque_limit, &kPreflight, config_keys,
 };
 
 }  // namespace ddmr::odrive

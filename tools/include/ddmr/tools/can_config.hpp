@@ -26,6 +26,12 @@
 
 namespace ddmr::tools {
 
+// Checks the keys against the key table (can_key_table(), or the one `can_section` already has).
 ddmr::drivers::CanBackendConfig parse_can_config(YamlMap& can_section);
+
+class KeyTable;
+// The `can:` section's rows of the key table (config_keys.hpp): the common keys and every
+// registered protocol's (ProtocolDescriptor::config_keys).
+KeyTable can_key_table();
 
 }  // namespace ddmr::tools

@@ -5,6 +5,7 @@
 //   ddmr sim-node   the simulated robot behind emulated CAN drives (SimNodeOptions, sim_node_cli.hpp)
 //   ddmr bench      micro | jitter | can (BenchOptions, bench.hpp)
 //   ddmr check      the preflight on the CAN drives (CheckOptions, check_cli.hpp)
+//   ddmr config     the key table: `--list` (text), `--list --markdown` (docs/config.md)
 //
 // One parser for all of them (tools/src/cli.cpp): subcommands, generated help (`ddmr --help`,
 // `ddmr <command> --help`), options typed (an integer option refuses 2.7) and ranged, names of
@@ -47,7 +48,13 @@ struct RunOptions {
     bool realtime = false;
 };
 
-enum class Command { run, compare, sim_node, bench, check };
+// `ddmr config`: the key table (config_keys.hpp).
+struct ConfigOptions {
+    bool list = false;      // the only action today (also without the flag)
+    bool markdown = false;  // docs/config.md
+};
+
+enum class Command { run, compare, sim_node, bench, check, config };
 
 struct CommandLine {
     Command command = Command::run;
@@ -56,6 +63,7 @@ struct CommandLine {
     SimNodeOptions sim_node;
     BenchOptions bench;
     CheckOptions check;
+    ConfigOptions config;
 };
 
 // Where the defaults live (the executable passes its source tree's folders).

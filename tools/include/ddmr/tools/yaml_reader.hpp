@@ -9,6 +9,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <set>
 #include <stdexcept>
 #include <string>
@@ -17,6 +18,10 @@
 #include <yaml-cpp/yaml.h>
 
 namespace ddmr::tools {
+
+class KeyTable;
+struct ConfigKey;
+enum class KeyType;
 
 class ConfigError : public std::runtime_error {
 public:
@@ -37,6 +42,7 @@ struct Range {
     static Range at_least(double a) { return {a, std::numeric_limits<double>::infinity(), false, false}; }
 
     bool contains(double v) const;
+    bool operator==(const Range&) const = default;
     std::string describe() const;  // "> 0", "in (0, 1)", "in [1, 100]", ...
 };
 
@@ -45,15 +51,25 @@ public:
     // `node` must be a mapping or null (an absent section reads as empty).
     YamlMap(const YAML::Node& node, std::string file, std::string path);
 
+    // Checks every read against the key table (config_keys.hpp) from now on, and hands it to the
+    // sub-mappings made after: a key without a row, or read as another type, with another range
+    // or choices, or with a default other than the row's, is a std::logic_error (a programming
+    // error, not bad input). A range or choices left out below are then the row's. nullptr: off.
+    void use_keys(const KeyTable* table) { keys_ = table; }
+    const KeyTable* keys() const { return keys_; }
+
     bool has(const std::string& key) const;
 
-    double number(const std::string& key, double def, Range r = {});
-    double number_required(const std::string& key, Range r = {});
+    // No range given: the key table's (without one: any finite number).
+    double number(const std::string& key, double def, std::optional<Range> r = std::nullopt);
+    double number_required(const std::string& key, std::optional<Range> r = std::nullopt);
     long long integer(const std::string& key, long long def, long long lo, long long hi);
+    long long integer(const std::string& key, long long def);  // [lo, hi] of the key table
     bool boolean(const std::string& key, bool def);
     std::string string(const std::string& key, const std::string& def);
-    // One of `allowed`; the error lists them.
+    // One of `allowed` (left out: the key table's choices); the error lists them.
     std::string choice(const std::string& key, const std::string& def, const std::vector<std::string>& allowed);
+    std::string choice(const std::string& key, const std::string& def);
     // A sequence of exactly `n` numbers, each in r.
     std::vector<double> numbers(const std::string& key, const std::vector<double>& def, std::size_t n, Range r = {});
     // A sub-mapping (empty if absent). Its own finish() must be called.
@@ -69,6 +85,13 @@ public:
 private:
     // Marks `key` as read; true and the value in `out` if present.
     bool find(const std::string& key, YAML::Node& out);
+    // The key table's row of `key` (nullptr without a table), checked to be of type `t`.
+    const ConfigKey* row(const std::string& key, KeyType t) const;
+    // The row's default (for this backend) must be `def` (the code's), unless it is a description.
+    void check_default(const ConfigKey* r, const std::string& def) const;
+    void check_default(const ConfigKey* r, double def) const;
+    std::string string_value(const std::string& key, const std::string& def);
+    const KeyTable* keys_ = nullptr;
     YAML::Node node_;
     std::string file_;
     std::string path_;

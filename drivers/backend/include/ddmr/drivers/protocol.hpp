@@ -39,6 +39,7 @@
 
 namespace ddmr::tools {
 class YamlMap;
+struct ConfigKey;
 }
 
 namespace ddmr::drivers {
@@ -125,6 +126,10 @@ struct ProtocolDescriptor {
     DriveTorqueLimit (*drive_torque_limit)(const CanBackendConfig& cfg);
     // What `ddmr check` needs (ddmr/drivers/preflight.hpp); nullptr: no preflight for it.
     const PreflightProtocol* preflight;
+    // The rows of the key table (ddmr/tools/config_keys.hpp) for this protocol's keys, full paths
+    // ("can.wheels.right.node_id"): docs/config.md lists them, and parse() reads its keys against
+    // them. nullptr: the protocol documents none (its keys are read unchecked).
+    std::vector<tools::ConfigKey> (*config_keys)() = nullptr;
 };
 
 // A CanBackendConfig for protocol `p` with these settings (tests, tools; the other fields default).
