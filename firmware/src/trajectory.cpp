@@ -154,7 +154,6 @@ WaypointTrajectory::WaypointTrajectory(std::span<const Eigen::Vector2d> points, 
         knots_[i] = knots_[i - 1] + h;
     }
     S_ = knots_[n - 1];
-    T_ = 15.0 * S_ / (8.0 * peak_speed_m_s);
     // Natural cubic spline, both coordinates at once: tridiagonal system for the second
     // derivatives (Thomas algorithm), zero at both ends. The forward sweep's right-hand sides
     // d_i live in second_ (overwritten in place by the back substitution); c_i on the stack.
@@ -175,6 +174,42 @@ WaypointTrajectory::WaypointTrajectory(std::span<const Eigen::Vector2d> points, 
         }
     }
     n_ = n;
+    // The duration that makes the reference's highest speed peak_speed_m_s. The speed is
+    // |p'(u)| u̇ with u̇ = S σ'(τ)/T, and the spline's |p'(u)| (chord-length parameter) exceeds 1
+    // between the knots, so the nominal T0 = 15 S/(8 v) gives a higher peak (≈ 17 % on a square);
+    // for any T the speed profile is v0(τ)·T0/T, so T = T0 · (peak at T0)/v is exact. The peak at
+    // T0 is found on a fixed grid (kPeakSamplesPerSegment per segment, at most ~16k evaluations,
+    // construction only), refined by the parabola through the best sample and its neighbours.
+    const double T0 = 15.0 * S_ / (8.0 * peak_speed_m_s);
+    const std::size_t m = kPeakSamplesPerSegment * (n - 1);
+    const auto speed_at = [&](double tau) {
+        const double t2 = tau * tau, t3 = t2 * tau;
+        const double sigma = 10 * t3 - 15 * t3 * tau + 6 * t3 * t2;
+        const double dsigma = (30 * t2 - 60 * t3 + 30 * t3 * tau) / T0;
+        Eigen::Vector2d p, d1, d2, d3;
+        eval(S_ * sigma, p, d1, d2, d3);
+        return d1.norm() * S_ * dsigma;
+    };
+    double best = 0.0;
+    std::size_t best_k = 0;
+    for (std::size_t k = 1; k < m; ++k) {
+        const double v = speed_at(static_cast<double>(k) / static_cast<double>(m));
+        if (v > best) {
+            best = v;
+            best_k = k;
+        }
+    }
+    if (best_k > 0) {
+        const double h = 1.0 / static_cast<double>(m);
+        const double tk = static_cast<double>(best_k) * h;
+        const double a = speed_at(tk - h), c = speed_at(tk + h);
+        const double curv = a - 2.0 * best + c;
+        if (curv < 0.0) {
+            const double off = std::clamp(0.5 * (a - c) / curv, -1.0, 1.0);
+            best = std::max(best, speed_at(tk + off * h));
+        }
+    }
+    T_ = best > 0.0 ? T0 * best / peak_speed_m_s : T0;
 }
 
 void WaypointTrajectory::eval(double u, Eigen::Vector2d& p, Eigen::Vector2d& d1, Eigen::Vector2d& d2,

@@ -87,6 +87,28 @@ TEST(Trajectory, WaypointSplineDerivativesAgreeWithFiniteDifferences) {
     EXPECT_FALSE(w.sample(0.5 * w.duration_s()).finished);
 }
 
+// peak_speed_m_s is the reference's highest speed, on a curved spline too (the chord-length
+// parameter's |p'| exceeds 1 between knots: the nominal T = 15 S/(8 v) gave 1.169 m/s for 1.0).
+TEST(Trajectory, WaypointPeakSpeedIsTheHighestSpeed) {
+    const auto peak_of = [](const WaypointTrajectory& w) {
+        double peak = 0.0;
+        const int n = 200000;
+        for (int i = 0; i <= n; ++i) peak = std::max(peak, std::abs(w.sample(w.duration_s() * i / n).v_m_s));
+        return peak;
+    };
+    const WaypointTrajectory curvy({{0, 0}, {4, 0}, {6, 3}, {3, 6}, {0, 5}}, 1.0);
+    EXPECT_NEAR(peak_of(curvy), 1.0, 1e-5);
+    const WaypointTrajectory square({{0, 0}, {2, 0}, {2, 2}, {0, 2}, {0, 0}}, 0.7);
+    EXPECT_NEAR(peak_of(square), 0.7, 1e-5);
+    // The spline overshoots the chord length between its knots: the run takes longer than on a
+    // straight path of the same chord length (15 S / (8 v) = 15 · 8 / (8 · 0.7) s).
+    EXPECT_GT(square.duration_s(), 15.0 * 8.0 / (8.0 * 0.7) * 1.05);
+    // A straight path: |p'| = 1, T = 15 S / (8 v) exactly (S = 4 m, v = 2 m/s).
+    const WaypointTrajectory line({{0, 0}, {4, 0}}, 2.0);
+    EXPECT_NEAR(line.duration_s(), 3.75, 1e-12);
+    EXPECT_NEAR(peak_of(line), 2.0, 1e-9);
+}
+
 TEST(Trajectory, ValidParametersHaveAnOkStatus) {
     EXPECT_TRUE(CircleTrajectory(0, 0, 5, 1, 0).status().ok());
     EXPECT_TRUE(EightTrajectory(0, 0, 5, 40).status().ok());

@@ -107,13 +107,17 @@ private:
 };
 
 // Waypoints joined by a natural cubic spline (chord-length parameter), run from rest to rest
-// with a quintic time law whose peak speed parameter is `peak_speed_m_s`:
-//   u(t) = S σ(t/T), σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵, T = 15 S / (8 v_peak)  (σ' peaks at 15/8).
+// with a quintic time law whose highest speed is `peak_speed_m_s`:
+//   u(t) = S σ(t/T), σ(τ) = 10τ³ − 15τ⁴ + 6τ⁵,
+// T chosen so that max_t |p'(u)| u̇ = peak_speed_m_s (the spline's |p'| is not 1 between the
+// knots: T = 15 S/(8 v_peak), right for a straight path, would overshoot by up to ~17 %).
 // The path's total chord length is S. After T the reference holds the last point (finished).
 // Validation: 2 to kMaxWaypoints finite points, no two consecutive ones equal (closer than 1 nm),
 // peak speed > 0. The points are copied into the object (fixed storage, about 40 B per point of
-// capacity: ~10 KB); construction is O(n) (the spline's tridiagonal solve), sample() O(log n).
+// capacity: ~10 KB); construction is O(n) (the spline's tridiagonal solve, then the speed on
+// kPeakSamplesPerSegment points per segment), sample() O(log n).
 inline constexpr std::size_t kMaxWaypoints = 256;
+inline constexpr std::size_t kPeakSamplesPerSegment = 64;
 
 class WaypointTrajectory final : public Trajectory {
 public:
