@@ -19,7 +19,7 @@ const std::vector<tools::CaseResult>& study() {
     static const std::vector<tools::CaseResult> r = [] {
         tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
         std::vector<tools::CaseSpec> cases;
-        for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+        for (tools::CaseSpec& c : tools::make_cases(base)) {
             if (c.scenario != "circle" && c.scenario != "payload") continue;
             c.config.telemetry = false;
             cases.push_back(c);
@@ -100,7 +100,7 @@ TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
     tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     base.duration_s = 2.0;
     std::vector<tools::CaseSpec> cases;
-    for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+    for (tools::CaseSpec& c : tools::make_cases(base)) {
         c.config.out_dir = (d / "cases" / c.name).string();
         c.config.cycle.telemetry_every = 10;
         cases.push_back(c);

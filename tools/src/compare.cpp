@@ -46,8 +46,9 @@ AppConfig scenario_config(const AppConfig& base, const std::string& scenario) {
     if (scenario == "circle") return c;
     if (scenario == "eight") {
         c.trajectory.type = TrajectoryType::eight;
-        // The eight starts at its centre heading 45°; start 0.5 m off it, as on the circle.
-        c.cycle.initial_pose = {c.trajectory.eight_cx_m + 0.35, c.trajectory.eight_cy_m - 0.35, 0.785398 + 0.3};
+        // The eight's own default start, relative to its start as the paper's is to the circle's
+        // (resolve_initial_pose): 0.5 m behind and left of its centre, heading 15°.
+        for (bool& g : c.initial_pose_given) g = false;
     } else if (scenario == "payload") {
         c.plant.payload_time_s = c.duration_s / 2.0;
         c.plant.payload_mass_factor = 1.5;
@@ -61,7 +62,7 @@ AppConfig scenario_config(const AppConfig& base, const std::string& scenario) {
     return c;
 }
 
-std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p) {
+std::vector<CaseSpec> make_cases(const AppConfig& base) {
     std::vector<CaseSpec> cases;
     for (const char* sc : kScenarios)
         for (fw::KinematicLaw k : kKins)
@@ -73,9 +74,7 @@ std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p) {
                 s.name = std::string(sc) + "-" + to_string(k) + "-" + to_string(d);
                 s.config = scenario_config(base, sc);
                 s.config.dynamic_law = d;
-                s.config.kinematic_law = k;
-                s.config.dynamic.pi_kp = 2.0 * pi_p;
-                s.config.dynamic.pi_ki = pi_p * pi_p;
+                s.config.kinematic_law = k;  // the PI gains are the base's (one default: fw::DynamicGains)
                 cases.push_back(std::move(s));
             }
     return cases;
@@ -235,7 +234,7 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
               << "the torque is continuous in law but noisy in practice. Chattering-free on real sensors: "
               << verdict(enc->run.metrics.tv_per_s() < encl->run.metrics.tv_per_s() / 100.0) << ".\n";
         if (nom && pi && encpi)
-            o << "- The PI baseline (same cascade and model feed-forward, K_p = " << 2 * pi_p << ", K_i = " << pi_p * pi_p
+            o << "- The PI baseline (same cascade and model feed-forward, K_p = " << base.dynamic.pi_kp << ", K_i = " << base.dynamic.pi_ki
               << ") tracks the circle with " << fmt("%.4g", pi->run.metrics.rms_distance() * 1e3) << " mm RMS and "
               << fmt("%.4g", pi->run.metrics.tv_per_s()) << " Nm/s TV (ideal sensors), "
               << fmt("%.4g", encpi->run.metrics.rms_distance() * 1e3) << " mm and "
@@ -246,8 +245,14 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
     o << "## PI baseline tuning\n\n"
       << "K_p = 2p, K_i = p² (a critically damped double pole at −p on the velocity-error dynamics "
       << "ë + K_p ė + K_i e = M⁻¹ρ). Swept on the paper circle with Kanayama's law, ideal and quantised encoders; "
-      << "the chosen p (**" << pi_p << "**) has the lowest RMS distance error with 4096-count encoders and 2 ms delay, "
-      << "the realistic case — a higher p only amplifies the quantisation noise.\n\n"
+      << "p = **" << pi_p << "** has the lowest RMS distance error with 4096-count encoders and 2 ms delay, "
+      << "the realistic case — a higher p only amplifies the quantisation noise. The study runs the one default "
+      << "(`dynamic.pi_kp` = " << base.dynamic.pi_kp << ", `pi_ki` = " << base.dynamic.pi_ki
+      << ", fw::DynamicGains, as `ddmr run --controller pi`)"
+      << (std::abs(base.dynamic.pi_kp - 2 * pi_p) < 1e-9 && std::abs(base.dynamic.pi_ki - pi_p * pi_p) < 1e-9
+              ? ": that p."
+              : ": **not the sweep's best p** — the default wants revisiting.")
+      << "\n\n"
       << "| p [rad/s] | sensors | RMS dist [mm] | RMS ω_e [mrad/s] | torque TV [Nm/s] |\n|---:|---|---:|---:|---:|\n";
     for (const auto& [p, r] : sweep)
         o << "| " << p << " | " << r.spec.scenario << " | " << fmt("%.4f", r.run.metrics.rms_distance() * 1e3) << " | "
@@ -333,7 +338,7 @@ int run_compare(const CompareOptions& opt) {
     }
 
     // 2. The study.
-    std::vector<CaseSpec> cases = make_cases(base, best_p);
+    std::vector<CaseSpec> cases = make_cases(base);
     for (CaseSpec& c : cases) {
         c.config.out_dir = (out / "cases" / c.name).string();
         c.config.telemetry = true;

@@ -36,6 +36,13 @@ double theorem1_gamma2(double gamma1, double alpha) noexcept;
 // Convergence time of ẍ + γ1 sig(ẋ)^α + γ2 sig(x)^β = 0 from x0 on the closed-form trajectory (N4, eq. 21).
 double theorem1_convergence_time(double gamma1, double alpha, double x0) noexcept;
 
+// The PI baseline's one default (`ddmr run`, `ddmr compare`, dynamic.pi_kp / pi_ki): K_p = 2p,
+// K_i = p², a critically damped double pole at −p on ë + K_p ė + K_i e = M⁻¹ρ, with p = 20 rad/s.
+// That is the p of the study's sweep (p = 5 … 80, tools/src/compare.cpp) with the lowest RMS
+// distance error with 4096-count encoders and 2 ms delay, the realistic case: a higher p tracks
+// the ideal-sensor circle better but amplifies the quantisation noise; 20 rad/s is also well below
+// the 100 Hz q̈ filter and the 1 kHz loop. (Before: 20 / 100 here, p = 10, while the study used its
+// sweep's p = 20: a user's `ddmr run --controller pi` then got another PI than the study's.)
 struct DynamicGains {
     double k = 0.8;             // disturbance bound (N7: ‖M⁻¹ρ‖ for LSM/TSM, ‖M⁻¹ρ̇‖ for 2TSM)
     double mu = 0.5;            // μ > 0
@@ -45,8 +52,8 @@ struct DynamicGains {
     double tsm_e_floor = 1e-4;  // singularity guard on |e|
     double gamma1 = 4.0;
     double alpha = 0.6;         // 3/5; β and γ2 derived (N4)
-    double pi_kp = 20.0;        // [1/s]
-    double pi_ki = 100.0;       // [1/s²]
+    double pi_kp = 40.0;        // [1/s] K_p = 2p, K_i = p² at p = 20 rad/s (below, docs/results.md)
+    double pi_ki = 400.0;       // [1/s²]
     double accel_filter_hz = 100.0;  // q̈ estimator cut-off
     double un_limit_nm = 100.0;      // |u_n| bound per wheel (2TSM anti-windup)
 };

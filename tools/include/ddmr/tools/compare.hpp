@@ -42,7 +42,9 @@ struct CaseResult {
 
 // The scenarios applied to a base configuration.
 AppConfig scenario_config(const AppConfig& base, const std::string& scenario);
-std::vector<CaseSpec> make_cases(const AppConfig& base, double pi_p);
+// Every scenario × kinematic law × inner law, each with the base's gains (the PI's too: the one
+// default of fw::DynamicGains; the study's sweep only reports which p would have been best).
+std::vector<CaseSpec> make_cases(const AppConfig& base);
 // Runs cases on `jobs` threads, printing "cases done / total" to stderr.
 std::vector<CaseResult> run_cases(const std::vector<CaseSpec>& cases, int jobs, const char* what);
 
