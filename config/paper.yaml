@@ -1,5 +1,7 @@
 # The paper scenario (Section 5), with every choice the paper leaves open written down
 # (docs/paper-notes.md N8). `ddmr run` with no arguments runs this file.
+# Every key, its type, default, range and unit: docs/config.md (`ddmr config --list`); a key
+# left out here takes its default there.
 
 loop:
   rate_hz: 1000          # 1 kHz fixed step (N8: not given by the paper)
@@ -27,8 +29,10 @@ trajectory:
   circle: {center_x_m: 0, center_y_m: 0, radius_m: 5, speed_m_s: 1.0, phase_rad: 0}
   eight: {center_x_m: 0, center_y_m: 0, size_m: 5, period_s: 40}
 
-# The robot starts off the path: 0.5 m inside the circle, 0.5 m behind, heading 60°.
-initial_pose: {x_m: 4.5, y_m: -0.5, theta_rad: 1.0471975511965976}
+# The robot starts off the path: 0.5 m inside the circle, 0.5 m behind, heading 60° — initial_pose
+# left out takes that offset from the start of whichever trajectory runs (here (4.5, -0.5, π/3);
+# `--trajectory eight` starts 0.5 m behind and left of the eight's start): docs/config.md.
+# initial_pose: {x_m: 4.5, y_m: -0.5, theta_rad: 1.0471975511965976}
 
 kinematic:
   law: kanayama          # pursuit = the paper's eq. 23 (N6)

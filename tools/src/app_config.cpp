@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
 namespace ddmr::tools {
@@ -13,17 +14,16 @@ namespace {
 // unless given explicitly.
 fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
     fw::RobotParams p = def;
-    const Range pos = Range::positive();
-    p.m_c_kg = m.number("m_c_kg", def.m_c_kg, pos);
-    p.m_a_kg = m.number("m_a_kg", def.m_a_kg, pos);
-    p.m_w_kg = m.number("m_w_kg", def.m_w_kg, pos);
-    p.wheel_radius_m = m.number("wheel_radius_m", def.wheel_radius_m, pos);
-    p.half_track_m = m.number("half_track_m", def.half_track_m, pos);
-    p.d_m = m.number("d_m", def.d_m, Range::non_negative());
+    p.m_c_kg = m.number("m_c_kg", def.m_c_kg);
+    p.m_a_kg = m.number("m_a_kg", def.m_a_kg);
+    p.m_w_kg = m.number("m_w_kg", def.m_w_kg);
+    p.wheel_radius_m = m.number("wheel_radius_m", def.wheel_radius_m);
+    p.half_track_m = m.number("half_track_m", def.half_track_m);
+    p.d_m = m.number("d_m", def.d_m);
     p.derive();
-    p.mass_kg = m.number("mass_kg", p.mass_kg, pos);
-    p.wheel_inertia_kgm2 = m.number("wheel_inertia_kgm2", p.wheel_inertia_kgm2, pos);
-    p.body_inertia_kgm2 = m.number("body_inertia_kgm2", p.body_inertia_kgm2, pos);
+    p.mass_kg = m.number("mass_kg", p.mass_kg);
+    p.wheel_inertia_kgm2 = m.number("wheel_inertia_kgm2", p.wheel_inertia_kgm2);
+    p.body_inertia_kgm2 = m.number("body_inertia_kgm2", p.body_inertia_kgm2);
     if (p.m_c_kg > p.mass_kg) m.fail("m_c_kg", " = " + std::to_string(p.m_c_kg) + ": must not exceed mass_kg (" +
                                                   std::to_string(p.mass_kg) + ")");
     m.finish();
@@ -33,25 +33,34 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
 }  // namespace
 
 AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
+    const KeyTable keys = app_key_table();
+    return parse_app_config(root, file, keys);
+}
+
+// Ranges and choices are the key table's (app_keys.cpp); the defaults are the structs' and are
+// checked against the table's as they are taken.
+AppConfig parse_app_config(const YAML::Node& root, const std::string& file, const KeyTable& keys) {
     AppConfig c;
     c.source = file;
     YamlMap top(root, file, "");
+    top.use_keys(&keys);
 
     {
         YamlMap loop = top.map("loop");
-        c.rate_hz = loop.number("rate_hz", c.rate_hz, Range::closed(1.0, 20000.0));
-        c.duration_s = loop.number("duration_s", c.duration_s, {0.0, 86400.0, true, false});
+        c.rate_hz = loop.number("rate_hz", c.rate_hz);
+        c.duration_s = loop.number("duration_s", c.duration_s);
         c.realtime = loop.boolean("realtime", c.realtime);
         loop.finish();
     }
-    c.backend = top.choice("backend", c.backend, {"sim", "can"});
+    c.backend = top.choice("backend", c.backend);
     const bool real_backend = c.backend != "sim";  // the defaults of reference: and supervisor.stop_mode
+    keys.can_backend = real_backend;
     {
         YamlMap out = top.map("output");
         c.out_dir = out.string("dir", c.out_dir);
         if (c.out_dir.empty()) out.fail("dir", ": must not be empty");
         c.telemetry = out.boolean("telemetry", c.telemetry);
-        c.cycle.telemetry_every = static_cast<std::uint32_t>(out.integer("telemetry_every", 1, 1, 1000000));
+        c.cycle.telemetry_every = static_cast<std::uint32_t>(out.integer("telemetry_every", 1));
         out.finish();
     }
     {
@@ -62,35 +71,38 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         YamlMap p = top.map("initial_pose");
         c.cycle.initial_pose.x_m = p.number("x_m", 0.0);
         c.cycle.initial_pose.y_m = p.number("y_m", 0.0);
-        c.cycle.initial_pose.theta_rad = p.number("theta_rad", 0.0, Range::closed(-10.0, 10.0));
+        c.cycle.initial_pose.theta_rad = p.number("theta_rad", 0.0);
+        c.initial_pose_given[0] = p.has("x_m");  // the others: the trajectory's start (resolve_initial_pose)
+        c.initial_pose_given[1] = p.has("y_m");
+        c.initial_pose_given[2] = p.has("theta_rad");
         p.finish();
     }
     {
         YamlMap t = top.map("trajectory");
         TrajectoryConfig& tc = c.trajectory;
-        value_in(kTrajectoryTypeNames, t.choice("type", to_string(tc.type), names_in(kTrajectoryTypeNames)), tc.type);
+        value_in(kTrajectoryTypeNames, t.choice("type", to_string(tc.type)), tc.type);
         YamlMap ci = t.map("circle");
         tc.circle_cx_m = ci.number("center_x_m", tc.circle_cx_m);
         tc.circle_cy_m = ci.number("center_y_m", tc.circle_cy_m);
-        tc.circle_radius_m = ci.number("radius_m", tc.circle_radius_m, Range::positive());
-        tc.circle_speed_m_s = ci.number("speed_m_s", tc.circle_speed_m_s, Range::closed(-20.0, 20.0));
-        tc.circle_phase_rad = ci.number("phase_rad", tc.circle_phase_rad, Range::closed(-10.0, 10.0));
+        tc.circle_radius_m = ci.number("radius_m", tc.circle_radius_m);
+        tc.circle_speed_m_s = ci.number("speed_m_s", tc.circle_speed_m_s);
+        tc.circle_phase_rad = ci.number("phase_rad", tc.circle_phase_rad);
         ci.finish();
         YamlMap e = t.map("eight");
         tc.eight_cx_m = e.number("center_x_m", tc.eight_cx_m);
         tc.eight_cy_m = e.number("center_y_m", tc.eight_cy_m);
-        tc.eight_size_m = e.number("size_m", tc.eight_size_m, Range::positive());
-        tc.eight_period_s = e.number("period_s", tc.eight_period_s, Range::positive());
+        tc.eight_size_m = e.number("size_m", tc.eight_size_m);
+        tc.eight_period_s = e.number("period_s", tc.eight_period_s);
         e.finish();
         YamlMap l = t.map("line");
         tc.line_x0_m = l.number("start_x_m", tc.line_x0_m);
         tc.line_y0_m = l.number("start_y_m", tc.line_y0_m);
-        tc.line_heading_rad = l.number("heading_rad", tc.line_heading_rad, Range::closed(-10.0, 10.0));
-        tc.line_speed_m_s = l.number("speed_m_s", tc.line_speed_m_s, Range::closed(-20.0, 20.0));
+        tc.line_heading_rad = l.number("heading_rad", tc.line_heading_rad);
+        tc.line_speed_m_s = l.number("speed_m_s", tc.line_speed_m_s);
         l.finish();
         YamlMap w = t.map("waypoints");
         tc.waypoints_file = w.string("file", tc.waypoints_file);
-        tc.waypoints_peak_speed_m_s = w.number("peak_speed_m_s", tc.waypoints_peak_speed_m_s, Range::positive());
+        tc.waypoints_peak_speed_m_s = w.number("peak_speed_m_s", tc.waypoints_peak_speed_m_s);
         w.finish();
         if (tc.type == TrajectoryType::waypoints && tc.waypoints_file.empty())
             t.fail("waypoints.file", ": missing (type is waypoints)");
@@ -98,32 +110,32 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
     }
     {
         YamlMap k = top.map("kinematic");
-        parse_kinematic_law(k.choice("law", to_string(c.kinematic_law), names_in(kKinematicLawNames)), c.kinematic_law);
+        parse_kinematic_law(k.choice("law", to_string(c.kinematic_law)), c.kinematic_law);
         fw::KinematicGains& g = c.kinematic;
-        g.K_v = k.number("K_v", g.K_v, Range::positive());
-        g.K_w = k.number("K_w", g.K_w, Range::positive());
-        g.K_x = k.number("K_x", g.K_x, Range::positive());
-        g.K_y = k.number("K_y", g.K_y, Range::positive());
-        g.K_theta = k.number("K_theta", g.K_theta, Range::positive());
-        g.pursuit_min_distance_m = k.number("pursuit_min_distance_m", g.pursuit_min_distance_m, Range::positive());
+        g.K_v = k.number("K_v", g.K_v);
+        g.K_w = k.number("K_w", g.K_w);
+        g.K_x = k.number("K_x", g.K_x);
+        g.K_y = k.number("K_y", g.K_y);
+        g.K_theta = k.number("K_theta", g.K_theta);
+        g.pursuit_min_distance_m = k.number("pursuit_min_distance_m", g.pursuit_min_distance_m);
         k.finish();
     }
     {
         YamlMap d = top.map("dynamic");
-        parse_dynamic_law(d.choice("controller", to_string(c.dynamic_law), names_in(kDynamicLawNames)), c.dynamic_law);
+        parse_dynamic_law(d.choice("controller", to_string(c.dynamic_law)), c.dynamic_law);
         fw::DynamicGains& g = c.dynamic;
-        g.k = d.number("k", g.k, Range::non_negative());
-        g.mu = d.number("mu", g.mu, Range::positive());
-        g.lsm_lambda = d.number("lsm_lambda", g.lsm_lambda, Range::positive());
-        g.tsm_lambda = d.number("tsm_lambda", g.tsm_lambda, Range::positive());
-        g.tsm_power = d.number("tsm_power", g.tsm_power, Range::open(0.0, 1.0));
-        g.tsm_e_floor = d.number("tsm_e_floor", g.tsm_e_floor, Range::positive());
-        g.gamma1 = d.number("gamma1", g.gamma1, Range::positive());
-        g.alpha = d.number("alpha", g.alpha, Range::open(0.0, 1.0));
-        g.pi_kp = d.number("pi_kp", g.pi_kp, Range::positive());
-        g.pi_ki = d.number("pi_ki", g.pi_ki, Range::non_negative());
-        g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz, Range::positive());
-        g.un_limit_nm = d.number("un_limit_nm", g.un_limit_nm, Range::positive());
+        g.k = d.number("k", g.k);
+        g.mu = d.number("mu", g.mu);
+        g.lsm_lambda = d.number("lsm_lambda", g.lsm_lambda);
+        g.tsm_lambda = d.number("tsm_lambda", g.tsm_lambda);
+        g.tsm_power = d.number("tsm_power", g.tsm_power);
+        g.tsm_e_floor = d.number("tsm_e_floor", g.tsm_e_floor);
+        g.gamma1 = d.number("gamma1", g.gamma1);
+        g.alpha = d.number("alpha", g.alpha);
+        g.pi_kp = d.number("pi_kp", g.pi_kp);
+        g.pi_ki = d.number("pi_ki", g.pi_ki);
+        g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz);
+        g.un_limit_nm = d.number("un_limit_nm", g.un_limit_nm);
         d.finish();
     }
     {
@@ -132,7 +144,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         c.cycle.latency_compensation = e.boolean("latency_compensation", c.cycle.latency_compensation);
         // q̇, q̈ of the inner loop (estimator.hpp).
         value_in(kInnerEstimatorNames,
-                 e.choice("inner", to_string(c.cycle.inner_estimator), names_in(kInnerEstimatorNames)),
+                 e.choice("inner", to_string(c.cycle.inner_estimator)),
                  c.cycle.inner_estimator);
         e.finish();
     }
@@ -142,15 +154,14 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         ReferenceConfig& rc = c.reference;
         rc.start_from_rest = r.boolean("start_from_rest", real_backend);
         rc.relative_to_start = r.boolean("relative_to_start", rc.relative_to_start);
-        rc.max_start_offset_m = r.number("max_start_offset_m", real_backend ? 0.1 : 0.0, Range::non_negative());
-        rc.max_start_offset_rad = r.number("max_start_offset_rad", real_backend ? 0.3 : 0.0, Range::closed(0.0, 4.0));
+        rc.max_start_offset_m = r.number("max_start_offset_m", real_backend ? 0.1 : 0.0);
+        rc.max_start_offset_rad = r.number("max_start_offset_rad", real_backend ? 0.3 : 0.0);
         const auto ramp = [&](const char* key, RampConfig& rp, const char* accel_key) {
             YamlMap m = r.map(key);
-            const Range pos = Range::closed(1e-3, 1e3);
-            rp.accel_m_s2 = m.number(accel_key, rp.accel_m_s2, pos);
-            rp.jerk_m_s3 = m.number("jerk_m_s3", rp.jerk_m_s3, pos);
-            rp.alpha_rad_s2 = m.number("alpha_rad_s2", rp.alpha_rad_s2, pos);
-            rp.angular_jerk_rad_s3 = m.number("angular_jerk_rad_s3", rp.angular_jerk_rad_s3, pos);
+            rp.accel_m_s2 = m.number(accel_key, rp.accel_m_s2);
+            rp.jerk_m_s3 = m.number("jerk_m_s3", rp.jerk_m_s3);
+            rp.alpha_rad_s2 = m.number("alpha_rad_s2", rp.alpha_rad_s2);
+            rp.angular_jerk_rad_s3 = m.number("angular_jerk_rad_s3", rp.angular_jerk_rad_s3);
             m.finish();
         };
         ramp("start", rc.start, "accel_m_s2");
@@ -159,46 +170,46 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
     }
     {
         YamlMap l = top.map("limits");
-        c.cycle.torque_limit_nm = l.number("torque_nm", c.cycle.torque_limit_nm, Range::positive());
-        c.cycle.slew_limit_nm_s = l.number("slew_nm_s", c.cycle.slew_limit_nm_s, Range::non_negative());
+        c.cycle.torque_limit_nm = l.number("torque_nm", c.cycle.torque_limit_nm);
+        c.cycle.slew_limit_nm_s = l.number("slew_nm_s", c.cycle.slew_limit_nm_s);
         MotionLimits& ml = c.motion;
-        ml.v_m_s = l.number("v_m_s", ml.v_m_s, Range::non_negative());
-        ml.omega_rad_s = l.number("omega_rad_s", ml.omega_rad_s, Range::non_negative());
-        ml.accel_m_s2 = l.number("accel_m_s2", ml.accel_m_s2, Range::non_negative());
-        ml.alpha_rad_s2 = l.number("alpha_rad_s2", ml.alpha_rad_s2, Range::non_negative());
-        ml.jerk_m_s3 = l.number("jerk_m_s3", ml.jerk_m_s3, Range::non_negative());
-        ml.angular_jerk_rad_s3 = l.number("angular_jerk_rad_s3", ml.angular_jerk_rad_s3, Range::non_negative());
+        ml.v_m_s = l.number("v_m_s", ml.v_m_s);
+        ml.omega_rad_s = l.number("omega_rad_s", ml.omega_rad_s);
+        ml.accel_m_s2 = l.number("accel_m_s2", ml.accel_m_s2);
+        ml.alpha_rad_s2 = l.number("alpha_rad_s2", ml.alpha_rad_s2);
+        ml.jerk_m_s3 = l.number("jerk_m_s3", ml.jerk_m_s3);
+        ml.angular_jerk_rad_s3 = l.number("angular_jerk_rad_s3", ml.angular_jerk_rad_s3);
         l.finish();
     }
     {
         YamlMap s = top.map("supervisor");
         fw::SupervisorConfig& sc = c.cycle.supervisor;
         sc.feedback_timeout_cycles =
-            static_cast<int>(s.integer("feedback_timeout_cycles", sc.feedback_timeout_cycles, 1, 100000));
+            static_cast<int>(s.integer("feedback_timeout_cycles", sc.feedback_timeout_cycles));
         sc.trip_on_error_passive = s.boolean("trip_on_error_passive", sc.trip_on_error_passive);
-        sc.saturation_time_s = s.number("saturation_time_s", sc.saturation_time_s, Range::non_negative());
-        sc.max_wheel_speed_rad_s = s.number("max_wheel_speed_rad_s", sc.max_wheel_speed_rad_s, Range::non_negative());
-        sc.max_tracking_error_m = s.number("max_tracking_error_m", sc.max_tracking_error_m, Range::non_negative());
-        sc.stop_ramp_s = s.number("stop_ramp_s", sc.stop_ramp_s, Range::closed(0.0, 10.0));
+        sc.saturation_time_s = s.number("saturation_time_s", sc.saturation_time_s);
+        sc.max_wheel_speed_rad_s = s.number("max_wheel_speed_rad_s", sc.max_wheel_speed_rad_s);
+        sc.max_tracking_error_m = s.number("max_tracking_error_m", sc.max_tracking_error_m);
+        sc.stop_ramp_s = s.number("stop_ramp_s", sc.stop_ramp_s);
         // A real robot stops along its path by default; the simulation keeps the paper's torque ramp.
         const std::string mode =
-            s.choice("stop_mode", real_backend ? "decelerate" : "torque_ramp", {"decelerate", "torque_ramp"});
+            s.choice("stop_mode", real_backend ? "decelerate" : "torque_ramp");
         sc.stop_decelerates = mode == "decelerate";
-        sc.stop_hold_s = s.number("stop_hold_s", sc.stop_hold_s, Range::closed(0.0, 60.0));
-        sc.stop_timeout_s = s.number("stop_timeout_s", sc.stop_timeout_s, Range::closed(0.1, 3600.0));
+        sc.stop_hold_s = s.number("stop_hold_s", sc.stop_hold_s);
+        sc.stop_timeout_s = s.number("stop_timeout_s", sc.stop_timeout_s);
         c.cycle.stop_at_trajectory_end = s.boolean("stop_at_trajectory_end", c.cycle.stop_at_trajectory_end);
-        c.overrun_budget = s.integer("overrun_budget", c.overrun_budget, -1, 1000000000);
+        c.overrun_budget = s.integer("overrun_budget", c.overrun_budget);
         s.finish();
     }
     {
         // The cycle thread's real-time settings (tools/realtime.hpp), applied when loop.realtime.
         YamlMap r = top.map("realtime");
         RealtimeConfig& rt = c.rt;
-        rt.sched_fifo_priority = static_cast<int>(r.integer("sched_fifo_priority", rt.sched_fifo_priority, 0, 99));
+        rt.sched_fifo_priority = static_cast<int>(r.integer("sched_fifo_priority", rt.sched_fifo_priority));
         if (r.has("cpu_affinity")) {  // one CPU number, or a list of them ([] = not requested)
             const YAML::Node aff = root["realtime"]["cpu_affinity"];
             if (aff.IsScalar()) {
-                rt.cpu_affinity = {static_cast<int>(r.integer("cpu_affinity", 0, 0, 1023))};
+                rt.cpu_affinity = {static_cast<int>(r.integer("cpu_affinity", 0))};
             } else if (aff.IsSequence()) {
                 for (double v : r.numbers("cpu_affinity", {}, aff.size(), Range::closed(0.0, 1023.0))) {
                     if (v != std::floor(v)) r.fail("cpu_affinity", ": CPU numbers must be integers in [0, 1023]");
@@ -209,39 +220,39 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
             }
         }
         rt.mlockall = r.boolean("mlockall", rt.mlockall);
-        rt.prefault_stack_kb = static_cast<int>(r.integer("prefault_stack_kb", rt.prefault_stack_kb, 0, 65536));
+        rt.prefault_stack_kb = static_cast<int>(r.integer("prefault_stack_kb", rt.prefault_stack_kb));
         rt.required = r.boolean("required", rt.required);
         r.finish();
     }
     {
         YamlMap m = top.map("metrics");
-        c.cycle.transient_s = m.number("transient_s", c.cycle.transient_s, Range::non_negative());
-        c.cycle.converge_tol_v_m_s = m.number("converge_tol_v_m_s", c.cycle.converge_tol_v_m_s, Range::positive());
-        c.cycle.converge_tol_w_rad_s = m.number("converge_tol_w_rad_s", c.cycle.converge_tol_w_rad_s, Range::positive());
+        c.cycle.transient_s = m.number("transient_s", c.cycle.transient_s);
+        c.cycle.converge_tol_v_m_s = m.number("converge_tol_v_m_s", c.cycle.converge_tol_v_m_s);
+        c.cycle.converge_tol_w_rad_s = m.number("converge_tol_w_rad_s", c.cycle.converge_tol_w_rad_s);
         m.finish();
     }
     {
         YamlMap s = top.map("sim");
         sim::PlantConfig& p = c.plant;
-        p.seed = static_cast<std::uint64_t>(s.integer("seed", 1, 0, 0x7FFFFFFFFFFFFFFFLL));
-        p.substep_s = s.number("substep_s", p.substep_s, Range::closed(1e-6, 1e-2));
-        p.torque_max_nm = s.number("torque_max_nm", p.torque_max_nm, Range::positive());
+        p.seed = static_cast<std::uint64_t>(s.integer("seed", 1));
+        p.substep_s = s.number("substep_s", p.substep_s);
+        p.torque_max_nm = s.number("torque_max_nm", p.torque_max_nm);
         YamlMap tr = s.map("true_robot");
         p.true_params = parse_robot(tr, c.model);
         YamlMap dist = s.map("disturbance");
         p.disturbance.enabled = dist.boolean("enabled", p.disturbance.enabled);
-        p.disturbance.amplitude = dist.number("amplitude", p.disturbance.amplitude, Range::non_negative());
-        p.disturbance.frequency_rad_s = dist.number("frequency_rad_s", p.disturbance.frequency_rad_s, Range::non_negative());
-        p.disturbance.noise = dist.number("noise", p.disturbance.noise, Range::non_negative());
+        p.disturbance.amplitude = dist.number("amplitude", p.disturbance.amplitude);
+        p.disturbance.frequency_rad_s = dist.number("frequency_rad_s", p.disturbance.frequency_rad_s);
+        p.disturbance.noise = dist.number("noise", p.disturbance.noise);
         dist.finish();
         YamlMap enc = s.map("encoder");
-        c.sensors.counts_per_rev = enc.integer("counts_per_rev", c.sensors.counts_per_rev, 0, 1LL << 32);
-        c.sensors.pll_bandwidth_rad_s = enc.number("pll_bandwidth_rad_s", c.sensors.pll_bandwidth_rad_s, Range::positive());
-        c.sensors.feedback_delay_s = enc.number("feedback_delay_s", c.sensors.feedback_delay_s, Range::closed(0.0, 0.05));
+        c.sensors.counts_per_rev = enc.integer("counts_per_rev", c.sensors.counts_per_rev);
+        c.sensors.pll_bandwidth_rad_s = enc.number("pll_bandwidth_rad_s", c.sensors.pll_bandwidth_rad_s);
+        c.sensors.feedback_delay_s = enc.number("feedback_delay_s", c.sensors.feedback_delay_s);
         enc.finish();
         YamlMap pay = s.map("payload");
-        p.payload_time_s = pay.number("time_s", p.payload_time_s, Range::at_least(-1.0));
-        p.payload_mass_factor = pay.number("mass_factor", p.payload_mass_factor, Range::closed(0.1, 10.0));
+        p.payload_time_s = pay.number("time_s", p.payload_time_s);
+        p.payload_mass_factor = pay.number("mass_factor", p.payload_mass_factor);
         pay.finish();
         s.finish();
         if (c.sensors.counts_per_rev > 0 && c.sensors.pll_bandwidth_rad_s * p.substep_s > 0.5)

@@ -74,7 +74,48 @@ double ramp_room(double ramp, double limit, double own_peak) {
 }
 }  // namespace
 
-ReferencePlan plan_reference(const AppConfig& cfg) {
+void resolve_initial_pose(AppConfig& cfg) {
+    bool* given = cfg.initial_pose_given;
+    if (given[0] && given[1] && given[2]) return;
+    fw::Pose d{};  // the default
+    const ReferenceConfig& rc = cfg.reference;
+    const TrajectoryConfig& t = cfg.trajectory;
+    if (rc.relative_to_start) {
+        d = {};
+    } else if (rc.max_start_offset_m > 0.0) {
+        d = make_trajectory(t)->sample(0.0).pose;
+    } else if (t.type == TrajectoryType::circle) {
+        // P0 on the circle at the phase φ, tangent ±(−sin φ, cos φ); left of it is inside for
+        // v > 0 (counter-clockwise), outside for v < 0. θ = φ ± π/2 − π/6, folded (π/3, −2π/3).
+        const double c = std::cos(t.circle_phase_rad), s = std::sin(t.circle_phase_rad);
+        const double dir = t.circle_speed_m_s < 0.0 ? -1.0 : 1.0;
+        const double tx = -s * dir, ty = c * dir;  // unit tangent
+        const double nx = -ty, ny = tx;            // unit left
+        d.x_m = t.circle_cx_m + t.circle_radius_m * c - 0.5 * tx + 0.5 * nx;
+        d.y_m = t.circle_cy_m + t.circle_radius_m * s - 0.5 * ty + 0.5 * ny;
+        d.theta_rad = fw::wrap_angle(t.circle_phase_rad + (dir > 0.0 ? M_PI / 3.0 : -2.0 * M_PI / 3.0));
+    } else {
+        const fw::Pose p0 = make_trajectory(t)->sample(0.0).pose;
+        const double c = std::cos(p0.theta_rad), s = std::sin(p0.theta_rad);
+        d.x_m = p0.x_m - 0.5 * c - 0.5 * s;
+        d.y_m = p0.y_m - 0.5 * s + 0.5 * c;
+        d.theta_rad = fw::wrap_angle(p0.theta_rad - M_PI / 6.0);
+    }
+    fw::Pose& p = cfg.cycle.initial_pose;
+    if (!given[0]) p.x_m = d.x_m;
+    if (!given[1]) p.y_m = d.y_m;
+    if (!given[2]) p.theta_rad = d.theta_rad;
+    given[0] = given[1] = given[2] = true;
+    cfg.plant.initial_pose = p;
+}
+
+ReferencePlan plan_reference(const AppConfig& given) {
+    if (!(given.initial_pose_given[0] && given.initial_pose_given[1] && given.initial_pose_given[2])) {
+        AppConfig resolved = given;
+        resolve_initial_pose(resolved);
+        return plan_reference(resolved);
+    }
+    const AppConfig& cfg = given;
     ReferencePlan plan;
     plan.trajectory = make_trajectory(cfg.trajectory);
     const MotionLimits& lim = cfg.motion;
@@ -211,7 +252,10 @@ ReferencePlan plan_reference(const AppConfig& cfg) {
     return plan;
 }
 
-RunResult run(const AppConfig& cfg, const RunHooks& hooks) {
+RunResult run(const AppConfig& given, const RunHooks& hooks) {
+    AppConfig resolved = given;
+    resolve_initial_pose(resolved);  // the start pose the configuration left to the trajectory
+    const AppConfig& cfg = resolved;
     // A real backend stamps its samples on CLOCK_MONOTONIC and compares them with the cycle's
     // now (hal/clock.hpp): on the lock-step clock (time from 0) every sample age would be minus
     // the uptime and no feedback timeout could ever fire. Refused before anything is made.

@@ -19,6 +19,7 @@
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/can_config.hpp"
 #include "ddmr/tools/io.hpp"
+#include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
@@ -34,6 +35,7 @@ int run_sim_node(const SimNodeOptions& opt) {
     drivers::CanBackendConfig can_cfg;
     try {
         cfg = load_app_config(opt.config_file);
+        resolve_initial_pose(cfg);  // the plant starts where `ddmr run` on this file puts the robot
         if (!cfg.can.IsDefined() || cfg.can.IsNull()) throw ConfigError(opt.config_file + ": can: missing");
         if (opt.protocol) cfg.can["protocol"] = *opt.protocol;  // before parsing: the protocol parses its own keys
         YamlMap section(cfg.can, cfg.source, "can");

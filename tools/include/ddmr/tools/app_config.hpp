@@ -82,7 +82,11 @@ struct AppConfig {
     bool telemetry = true;
 
     fw::RobotParams model = fw::RobotParams::paper();  // the controller's model
-    fw::CycleConfig cycle{};
+    fw::CycleConfig cycle{};  // cycle.initial_pose: the robot's start (and the plant's, plant.initial_pose)
+    // Which of initial_pose.x_m, y_m, theta_rad the configuration gave. The others are the
+    // trajectory's default start (resolve_initial_pose, runner.hpp), resolved when the run is
+    // made, after the command line chose the trajectory. A config built in code gives all three.
+    bool initial_pose_given[3] = {true, true, true};
     TrajectoryConfig trajectory{};
     fw::KinematicLaw kinematic_law = fw::KinematicLaw::kanayama;
     fw::KinematicGains kinematic{};
@@ -105,6 +109,9 @@ struct AppConfig {
 // Parse a YAML document (already loaded) into an AppConfig. `file` names it in errors.
 // Throws ConfigError (message: file, key path, value, allowed range).
 AppConfig parse_app_config(const YAML::Node& root, const std::string& file);
+// The same against a given key table (config_keys.hpp; its `read` records the keys the parse read).
+class KeyTable;
+AppConfig parse_app_config(const YAML::Node& root, const std::string& file, const KeyTable& keys);
 // A file may start from another: `base: paper.yaml` (path relative to the file) takes every key
 // of the base file and overrides it with this file's, mapping by mapping.
 AppConfig load_app_config(const std::string& file);

@@ -40,6 +40,20 @@ struct ReferencePlan {
 };
 ReferencePlan plan_reference(const AppConfig& cfg);
 
+// The start pose a configuration leaves out (AppConfig::initial_pose_given), per trajectory, from
+// the reference's start pose P0 = (x0, y0, θ0):
+//  - reference.relative_to_start: the origin (the trajectory is given in the robot's start frame);
+//  - reference.max_start_offset_m > 0 (the arming check; the default on `can`): P0 itself;
+//  - otherwise the paper's off-path start relative to P0 (Section 5): 0.5 m behind, 0.5 m to the
+//    left, heading 30° to the right, i.e. P0 ⊕ (−0.5 m, +0.5 m, −π/6). On the paper circle
+//    (centre 0, radius 5, phase 0, 1 m/s: P0 = (5, 0, π/2)) that is (4.5, −0.5, π/3), 0.5 m
+//    inside and behind, computed from the circle's own parameters so that it is exactly the
+//    pose config/paper.yaml used to state.
+// Fills cfg.cycle.initial_pose and cfg.plant.initial_pose and marks all three given. `run` and
+// `plan_reference` call it on their copy; `ddmr sim-node` on its own configuration. Throws what
+// making the trajectory throws (a bad waypoint file).
+void resolve_initial_pose(AppConfig& cfg);
+
 struct RunResult {
     fw::RunMetrics metrics{};
     fw::ExecutiveStats exec{};
