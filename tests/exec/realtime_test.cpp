@@ -465,9 +465,11 @@ TEST(RealtimeRun, ARealBackendStartsFromRestAndStopsAlongThePathAtTheDurationsEn
     EXPECT_NE(res.reference_note.find("starts from rest"), std::string::npos) << res.reference_note;
     EXPECT_NE(format_summary(cfg, res).find("reason duration_end"), std::string::npos);
 
-    // The same robot 5 m from the paper circle's start: refused, nothing made.
+    // The same robot 5 m from the paper circle's start (at the origin, stated: left out, the start
+    // pose would be the reference's own with the arming check on): refused, nothing made.
     made = nullptr;
-    cfg = parse("backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n");
+    cfg = parse("backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n"
+                "initial_pose: {x_m: 0, y_m: 0, theta_rad: 0}\n");
     try {
         (void)run(cfg, hooks);
         FAIL() << "armed 5 m off the reference's start";

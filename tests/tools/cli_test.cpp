@@ -88,9 +88,9 @@ TEST_P(CliRejects, WithExitCodeTwoAndNothingRun) {
 INSTANTIATE_TEST_SUITE_P(
     Table, CliRejects,
     ::testing::Values(
-        BadInput{"nocmd", "{noout}", "", "", "ddmr: a command is needed: run, compare, sim-node, bench or check"},
+        BadInput{"nocmd", "{noout}", "", "", "ddmr: a command is needed: run, compare, sim-node, bench, check or config"},
         BadInput{"option_first", "{out}", "", "", "ddmr: unknown option '--out'"},
-        BadInput{"verb", "fly", "", "", "ddmr: unknown command 'fly' (run, compare, sim-node, bench or check)"},
+        BadInput{"verb", "fly", "", "", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check or config)"},
         BadInput{"option", "run --speed 3", "", "", "ddmr run: unknown option '--speed'"},
         BadInput{"controller", "run --controller pid", "", "", "--controller: 'pid' is not one of lsm, tsm, 2tsm, pi"},
         BadInput{"kinematic", "run --kinematic stanley", "", "", "--kinematic: 'stanley' is not one of pursuit, kanayama"},
@@ -133,7 +133,8 @@ INSTANTIATE_TEST_SUITE_P(
                  "can.wheels: only used with protocol odrive (protocol is cia402, whose keys are can.cia402)"},
         // a robot too far from the reference's start does not arm (both poses named), nothing started
         BadInput{"start_offset", "run --config {dir}/c.yaml",
-                 "base: " DDMR_SOURCE_DIR "/config/odrive-vcan.yaml\nreference: {max_start_offset_m: 0.1}\n", "",
+                 "base: " DDMR_SOURCE_DIR "/config/odrive-vcan.yaml\nreference: {max_start_offset_m: 0.1}\n"
+                 "initial_pose: {x_m: 4.5, y_m: -0.5, theta_rad: 1.0471975511965976}\n", "",
                  "c.yaml: refusing to arm: the robot stands at (x 4.500 m, y -0.500 m, theta 1.047 rad) (initial_pose), "
                  "the reference starts at (x 5.000 m, y 0.000 m, theta 1.571 rad): 0.707 m and 0.524 rad apart"},
         // a trajectory beyond a motion limit, with the time and the value

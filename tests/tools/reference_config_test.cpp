@@ -171,8 +171,9 @@ TEST(ReferencePlan, AWaypointPathIsSlowedToFit) {
 }
 
 TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
-    // A real robot at the origin; the paper circle starts 5 m away.
-    tools::AppConfig c = parse("backend: can\nloop: {realtime: true}");
+    // A real robot at the origin; the paper circle starts 5 m away. (initial_pose left out would
+    // put it on the reference's start: the default with the arming check on.)
+    tools::AppConfig c = parse("backend: can\nloop: {realtime: true}\ninitial_pose: {x_m: 0, y_m: 0, theta_rad: 0}");
     const std::string m = plan_error(c);
     EXPECT_NE(m.find("test.yaml: refusing to arm: the robot stands at (x 0.000 m, y 0.000 m, theta 0.000 rad) "
                      "(initial_pose), the reference starts at (x 5.000 m, y 0.000 m, theta 1.571 rad): 5.000 m and "

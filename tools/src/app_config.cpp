@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "ddmr/tools/config_keys.hpp"
+#include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
 namespace ddmr::tools {
@@ -263,6 +264,10 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
                               ": must not exceed the loop period 1/loop.rate_hz = " + std::to_string(c.dt_s()));
     }
     c.plant.initial_pose = c.cycle.initial_pose;
+    // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the
+    // plant's start reads it resolved; a waypoint file only when the run is made (run() resolves
+    // again, after the command line).
+    if (c.trajectory.type != TrajectoryType::waypoints) resolve_initial_pose(c);
     c.cycle.dt_s = c.dt_s();  // the one source of the period (the cycle hands it on)
     c.cycle.supervisor.tracking_check_after_s = c.cycle.transient_s;
     // The `can:` section is validated by the CAN backend; here it is only kept, and only allowed

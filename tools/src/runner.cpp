@@ -105,17 +105,13 @@ void resolve_initial_pose(AppConfig& cfg) {
     if (!given[0]) p.x_m = d.x_m;
     if (!given[1]) p.y_m = d.y_m;
     if (!given[2]) p.theta_rad = d.theta_rad;
-    given[0] = given[1] = given[2] = true;
     cfg.plant.initial_pose = p;
 }
 
 ReferencePlan plan_reference(const AppConfig& given) {
-    if (!(given.initial_pose_given[0] && given.initial_pose_given[1] && given.initial_pose_given[2])) {
-        AppConfig resolved = given;
-        resolve_initial_pose(resolved);
-        return plan_reference(resolved);
-    }
-    const AppConfig& cfg = given;
+    AppConfig resolved = given;
+    resolve_initial_pose(resolved);
+    const AppConfig& cfg = resolved;
     ReferencePlan plan;
     plan.trajectory = make_trajectory(cfg.trajectory);
     const MotionLimits& lim = cfg.motion;

@@ -49,9 +49,10 @@ ReferencePlan plan_reference(const AppConfig& cfg);
 //    (centre 0, radius 5, phase 0, 1 m/s: P0 = (5, 0, π/2)) that is (4.5, −0.5, π/3), 0.5 m
 //    inside and behind, computed from the circle's own parameters so that it is exactly the
 //    pose config/paper.yaml used to state.
-// Fills cfg.cycle.initial_pose and cfg.plant.initial_pose and marks all three given. `run` and
-// `plan_reference` call it on their copy; `ddmr sim-node` on its own configuration. Throws what
-// making the trajectory throws (a bad waypoint file).
+// Fills cfg.cycle.initial_pose and cfg.plant.initial_pose (the flags stay: a later change of the
+// trajectory, `--trajectory`, resolves again). The parser calls it (except for a waypoint file,
+// read only when the run is made), `run` and `plan_reference` on their copy, `ddmr sim-node` on
+// its configuration. Idempotent. Throws what making the trajectory throws (a bad waypoint file).
 void resolve_initial_pose(AppConfig& cfg);
 
 struct RunResult {
