@@ -44,9 +44,10 @@ std::vector<ConfigKey> rows() {
     t.push_back(bool_key("output.telemetry", "true", "write telemetry.csv (one row per recorded cycle)"));
     t.push_back(int_key("output.telemetry_every", "1", 1, 1000000, "cycles", "record one telemetry row every N cycles (the metrics use every cycle)"));
     robot_rows(t, "robot", false);
-    t.push_back(num_key("initial_pose.x_m", "(per trajectory type)", kAny, "m", "the robot's start pose x (and of the simulated plant)"));
-    t.push_back(num_key("initial_pose.y_m", "(per trajectory type)", kAny, "m", "start pose y"));
-    t.push_back(num_key("initial_pose.theta_rad", "(per trajectory type)", Range::closed(-10.0, 10.0), "rad", "start heading"));
+    const std::string pose_default = "(from the trajectory's start)";
+    t.push_back(num_key("initial_pose.x_m", pose_default, kAny, "m", "the robot's start pose x (the odometry's and the simulated plant's). Left out: the paper's offset from the start of the trajectory that runs, 0.5 m behind, 0.5 m to the left, heading 30° to the right (the paper circle: (4.5, -0.5, π/3)); the reference's start itself when reference.max_start_offset_m > 0; 0 with reference.relative_to_start (runner.hpp, resolve_initial_pose)"));
+    t.push_back(num_key("initial_pose.y_m", pose_default, kAny, "m", "start pose y (left out: as x_m)"));
+    t.push_back(num_key("initial_pose.theta_rad", pose_default, Range::closed(-10.0, 10.0), "rad", "start heading (left out: as x_m)"));
     // trajectory
     t.push_back(choice_key("trajectory.type", "circle", names_in(kTrajectoryTypeNames), "the reference path (`--trajectory`)"));
     t.push_back(num_key("trajectory.circle.center_x_m", "0", kAny, "m", "circle centre x"));
@@ -82,8 +83,8 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("dynamic.tsm_e_floor", "0.0001", kPos, "m, rad", "TSM: |e| below this is held at it in p|e|^(p-1) (the singularity guard, counted in the summary)"));
     t.push_back(num_key("dynamic.gamma1", "4", kPos, "", "2TSM: γ1; γ2 follows from Theorem 1 (N4)"));
     t.push_back(num_key("dynamic.alpha", "0.6", Range::open(0.0, 1.0), "", "2TSM: α; β = α/(2-α) (N4)"));
-    t.push_back(num_key("dynamic.pi_kp", "40", kPos, "1/s", "PI velocity loop: proportional gain (on M⁻¹-scaled velocity error)"));
-    t.push_back(num_key("dynamic.pi_ki", "400", kNonNeg, "1/s²", "PI velocity loop: integral gain"));
+    t.push_back(num_key("dynamic.pi_kp", "40", kPos, "1/s", "PI velocity loop: q̈ command −K_p ė − K_i e on top of the model feed-forward (K_p = 2p, K_i = p², p = 20 rad/s: fw::DynamicGains)"));
+    t.push_back(num_key("dynamic.pi_ki", "400", kNonNeg, "1/s²", "PI velocity loop: integral gain K_i"));
     t.push_back(num_key("dynamic.accel_filter_hz", "100", kPos, "Hz", "cut-off of the low-pass on the q̈ estimate (N5)"));
     t.push_back(num_key("dynamic.un_limit_nm", "100", kPos, "Nm", "2TSM: |u_n| bound per wheel (anti-windup of the integrated switching term)"));
     // estimator
