@@ -21,7 +21,7 @@ const std::vector<tools::CaseResult>& study() {
     static const std::vector<tools::CaseResult> r = [] {
         tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
         std::vector<tools::CaseSpec> cases;
-        for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+        for (tools::CaseSpec& c : tools::make_cases(base)) {
             if (c.scenario != "circle" && c.scenario != "payload") continue;
             if (c.estimator != tools::kInnerEstimatorNames[0].value) continue;  // the claims: the default estimator
             c.config.telemetry = false;
@@ -92,7 +92,7 @@ TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
 // The study of issue 14: every extra scenario with Kanayama's law, every law and every estimator.
 TEST(CompareCases, TheExtraScenariosForEveryLawAndEstimator) {
     const tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
-    const auto cases = tools::make_cases(base, 20.0);
+    const auto cases = tools::make_cases(base);
     const std::size_t n_est = std::size(tools::kInnerEstimatorNames);
     EXPECT_EQ(cases.size(), n_est * (4 * 2 * 4 + std::size(tools::kExtraScenarios) * 4));
     const auto get = [&](const std::string& name) -> const tools::CaseSpec& {
@@ -129,7 +129,7 @@ TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
     tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     base.duration_s = 2.0;
     std::vector<tools::CaseSpec> cases;
-    for (tools::CaseSpec& c : tools::make_cases(base, 20.0)) {
+    for (tools::CaseSpec& c : tools::make_cases(base)) {
         // the figures' cases: the paper's scenarios with the default estimator (as run_compare gives them telemetry)
         if (!tools::is_paper_scenario(c.scenario) || c.estimator != tools::kInnerEstimatorNames[0].value) continue;
         c.config.out_dir = (d / "cases" / c.name).string();
