@@ -3,6 +3,7 @@ add_library(ddmr_firmware STATIC
   src/trajectory.cpp
   src/kinematic.cpp
   src/dynamic.cpp
+  src/estimator.cpp
   src/cycle.cpp
   src/supervisor.cpp
   src/time_scaling.cpp

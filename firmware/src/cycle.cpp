@@ -20,7 +20,9 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m), sup_(cfg.dt_s, cfg.supervisor),
+      clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
+      eso_(model, cfg.estimator.eso_bandwidth_rad_s), levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3),
+      sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
@@ -28,7 +30,8 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
       kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m),
-      sup_(cfg.dt_s, cfg.supervisor), period_ns_(std::llround(cfg.dt_s * 1e9)) {}
+      bd_(cfg.estimator.accel_filter_hz), eso_(model, cfg.estimator.eso_bandwidth_rad_s),
+      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor), period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 void Cycle::record_feedback(Record& r) const noexcept {
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
@@ -45,6 +48,11 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
     k_ = 0;
     dyn_.reset();
+    bd_.reset();
+    eso_.reset();
+    levant_.reset();
+    est_seq_[0] = fb_.wheel[hal::kRight].sequence;
+    est_seq_[1] = fb_.wheel[hal::kLeft].sequence;
     have_prev_sample_ = false;
     have_prev_tau_ = false;
     ref_stop_sent_ = false;
@@ -116,7 +124,32 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
             have_prev_sample_ = true;
         }
     }
-    const Vec2 qd(odo_.v_m_s(), odo_.omega_rad_s());
+    // q̇, q̈ (and the disturbance) for the laws (estimator.hpp). The kinematic law gets the same
+    // q̇ as the inner loop: its q̈_r (the feed-forward of u_eq) differentiates the pose error with
+    // it, so the drives' noisy velocity would bypass the observer straight into the torque.
+    StateEstimate est;
+    const Vec2 qd_drives(odo_.v_m_s(), odo_.omega_rad_s());
+    if (cfg_.inner_estimator == InnerEstimator::backward_difference) {
+        est.qd = qd_drives;
+        est.qdd = bd_.update(qd_drives, cfg_.dt_s, sample_dt_s);
+    } else {
+        // the sample's time on the cycle's clock; without latency compensation no prediction past it
+        const std::int64_t t_sample_ns = now_ns - (fr.age_ns + fl.age_ns) / 2;
+        const bool fresh = fb_ok && (fr.sequence != est_seq_[0] || fl.sequence != est_seq_[1]);
+        if (fb_ok) {
+            est_seq_[0] = fr.sequence;
+            est_seq_[1] = fl.sequence;
+        }
+        const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad, fl.angle_rad);
+        const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
+        est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
+                                                          : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
+        if (cfg_.latency_compensation && fb_ok) {  // the pose predicted with the estimator's velocity
+            const Vec2 w = eso_.model().body_to_wheels(est.qd);
+            pose = odo_.predicted(w[0] * r.feedback_age_r, w[1] * r.feedback_age_l);
+        }
+    }
+    const Vec2& qd = est.qd;
 
     // reference (a decelerating stop that has begun is the source's to carry out: told once)
     if (cfg_.supervisor.stop_decelerates && !ref_stop_sent_ && sup_.state() == SupervisorState::stopping) {
@@ -128,7 +161,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
 
     // control
     const KinematicOutput ko = kin_.update(pose, qd[0], qd[1], ref);
-    const DynamicOutput dyn = dyn_.update(qd, ko.qd_r, ko.qdd_r, saturated_, cfg_.dt_s, sample_dt_s);
+    const DynamicOutput dyn = dyn_.update(est, ko.qd_r, ko.qdd_r, saturated_, cfg_.dt_s);
 
     // limit
     double tau[2] = {dyn.tau[0], dyn.tau[1]};
@@ -165,6 +198,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     const std::int64_t t_write0 = clock_ != nullptr ? clock_->now_ns() : 0;
     drives_.write(now_ns, cmd_);
     if (clock_ != nullptr) io_ns += clock_->now_ns() - t_write0;
+    if (cfg_.inner_estimator == InnerEstimator::eso) eso_.applied(now_ns, Vec2(cmd_.torque_nm[0], cmd_.torque_nm[1]));
 
     // metrics
     RunMetrics& m = m_;

@@ -24,38 +24,23 @@ DynamicController::DynamicController(DynamicLaw law, const Model& model, const D
 void DynamicController::reset() noexcept {
     e_.setZero();
     u_n_.setZero();
-    qdd_est_.setZero();
-    first_ = true;
 }
 
-DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r,
-                                        const int saturated[2], double dt, double sample_dt_s) noexcept {
+DynamicOutput DynamicController::update(const StateEstimate& est, const Vec2& qd_r, const Vec2& qdd_r,
+                                        const int saturated[2], double dt) noexcept {
     DynamicOutput o;
-    if (dt != accel_dt_) {
-        accel_a_ = std::exp(-2.0 * 3.14159265358979323846 * g_.accel_filter_hz * dt);
-        accel_dt_ = dt;
-    }
-    // q̈ estimate (N5): the velocity difference over the samples' own interval, low-passed.
-    if (first_) {
-        qd_prev_ = qd;
-        first_ = false;
-    }
-    if (sample_dt_s != 0.0) {  // 0: no new sample, hold
-        const double h = sample_dt_s > 0.0 ? sample_dt_s : dt;
-        const Vec2 diff = (qd - qd_prev_) / h;
-        qd_prev_ = qd;
-        qdd_est_ = accel_a_ * qdd_est_ + (1.0 - accel_a_) * diff;
-    }
+    const Vec2& qd = est.qd;
+    const Vec2& qdd = est.qdd;
 
     const Vec2 ed = qd - qd_r;
     // PI anti-windup: while a wheel is clamped the integral holds (conditional integration).
     const bool hold = law_ == DynamicLaw::pi && (saturated[0] != 0 || saturated[1] != 0);
     if (!hold) e_ += ed * dt;
-    const Vec2 edd = qdd_est_ - qdd_r;
+    const Vec2 edd = qdd - qdd_r;
     o.e = e_;
     o.ed = ed;
     o.edd = edd;
-    o.qdd = qdd_est_;
+    o.qdd = qdd;
 
     const Vec2 ff = -model_.M_inv * model_.V(qd) + qdd_r;  // −M⁻¹V + q̈_r
     const double ks = g_.k + g_.mu;

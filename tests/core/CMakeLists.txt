@@ -3,6 +3,7 @@ add_executable(core_tests
   model_test.cpp
   odometry_trajectory_test.cpp
   dynamic_test.cpp
+  estimator_test.cpp
   kinematic_test.cpp
   spsc_ring_test.cpp
   supervisor_test.cpp

@@ -14,6 +14,8 @@ using namespace ddmr::fw;
 
 namespace {
 const int kNoSat[2] = {0, 0};
+// The estimate step's output with q̇ given and q̈ = 0 (the laws' tests need no estimator).
+StateEstimate est(const Vec2& qd) { return StateEstimate{qd, Vec2::Zero(), Vec2::Zero()}; }
 }
 
 TEST(DynamicLaws, LsmMatchesTheFormula) {
@@ -21,7 +23,7 @@ TEST(DynamicLaws, LsmMatchesTheFormula) {
     DynamicGains g;
     DynamicController c(DynamicLaw::lsm, m, g);
     const Vec2 qd(1.0, 0.1), qd_r(1.1, 0.0), qdd_r(0.2, -0.1);
-    const DynamicOutput o = c.update(qd, qd_r, qdd_r, kNoSat, 1e-3);
+    const DynamicOutput o = c.update(est(qd), qd_r, qdd_r, kNoSat, 1e-3);
     const Vec2 ed = qd - qd_r, e = ed * 1e-3;
     const Vec2 s = ed + 4.0 * e;
     Vec2 a = -4.0 * ed - (g.k + g.mu) * sign(s);
@@ -43,7 +45,7 @@ TEST(DynamicLaws, TsmGuardsTheSingularityAndCountsIt) {
     g.tsm_e_floor = 1e-3;
     DynamicController c(DynamicLaw::tsm, m, g);
     // First cycle: e = ė·dt is tiny → the floor is used, the hit counted, output finite.
-    const DynamicOutput o = c.update(Vec2(0.001, 0.0), Vec2(0.0, 0.0), Vec2(0, 0), kNoSat, 1e-3);
+    const DynamicOutput o = c.update(est(Vec2(0.001, 0.0)), Vec2(0.0, 0.0), Vec2(0, 0), kNoSat, 1e-3);
     EXPECT_TRUE(o.guard_hit);
     EXPECT_EQ(c.guard_hits(), 1u);
     EXPECT_TRUE(std::isfinite(o.tau[0]) && std::isfinite(o.tau[1]));
@@ -61,7 +63,7 @@ TEST(DynamicLaws, TwoTsmIntegratesTheSwitchingTermWithTheRightSign) {
     const double dt = 1e-3;
     DynamicController c(DynamicLaw::twotsm, m, g);
     // Robot faster than asked in v: s_v > 0 → u̇_n = −C⁻¹M(k+μ)sign(s) pushes both wheels down.
-    const DynamicOutput o = c.update(Vec2(1.0, 0.0), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, dt);
+    const DynamicOutput o = c.update(est(Vec2(1.0, 0.0)), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, dt);
     EXPECT_GT(o.s[0], 0.0);
     EXPECT_EQ(o.s[1], 0.0);  // no ω error: sign 0
     // By hand: u_n = −C⁻¹M (1.3, 0) dt = −(10.125, 10.125)·1.3·1e-3 = −0.0131625 Nm on both wheels.
@@ -77,7 +79,7 @@ TEST(DynamicLaws, TwoTsmAntiWindupFreezesUnWhileClamped) {
     DynamicController c(DynamicLaw::twotsm, m, DynamicGains{});
     const int low[2] = {-1, -1};
     DynamicOutput o{};
-    for (int i = 0; i < 100; ++i) o = c.update(Vec2(1.0, 0.0), Vec2(0.5, 0.0), Vec2(0, 0), low, 1e-3);
+    for (int i = 0; i < 100; ++i) o = c.update(est(Vec2(1.0, 0.0)), Vec2(0.5, 0.0), Vec2(0, 0), low, 1e-3);
     // Integration would push further down, into the clamp: u_n stays at 0.
     EXPECT_DOUBLE_EQ(o.u_n[0], 0.0);
     EXPECT_DOUBLE_EQ(o.u_n[1], 0.0);
@@ -87,14 +89,14 @@ TEST(DynamicLaws, ResetClearsIntegralStates) {
     const Model m(RobotParams::paper());
     DynamicController c(DynamicLaw::twotsm, m, DynamicGains{});
     DynamicOutput before{};
-    for (int i = 0; i < 10; ++i) before = c.update(Vec2(1.0, 0.0), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, 1e-3);
+    for (int i = 0; i < 10; ++i) before = c.update(est(Vec2(1.0, 0.0)), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, 1e-3);
     EXPECT_NEAR(before.e[0], 10 * 0.5e-3, 1e-15);  // e and u_n did accumulate
     c.reset();
-    // The first step after the reset is the first step of a fresh controller: e = ė dt, q̈ estimate 0
-    // (no previous sample), u_n one step of u̇_n. By hand, ė = (0.1, 0.05): e = (1e-4, 5e-5), s > 0 on
+    // The first step after the reset is the first step of a fresh controller: e = ė dt (q̈ given 0),
+    // u_n one step of u̇_n. By hand, ė = (0.1, 0.05): e = (1e-4, 5e-5), s > 0 on
     // both channels, u_n = −C⁻¹M (1.3, 1.3) dt = −((10.125 + 1.5875), (10.125 − 1.5875))·1.3e-3
     // = (−0.01522625, −0.01109875) Nm. Without the reset u_n would be ten steps' worth more.
-    const DynamicOutput o = c.update(Vec2(0.6, 0.05), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, 1e-3);
+    const DynamicOutput o = c.update(est(Vec2(0.6, 0.05)), Vec2(0.5, 0.0), Vec2(0, 0), kNoSat, 1e-3);
     EXPECT_NEAR(o.e[0], 1e-4, 1e-15);
     EXPECT_NEAR(o.e[1], 5e-5, 1e-15);
     EXPECT_EQ(o.qdd[0], 0.0);
@@ -108,7 +110,7 @@ TEST(DynamicLaws, TheStepIsTheCallersDt) {
     const Model m(RobotParams::paper());
     DynamicController c(DynamicLaw::lsm, m, DynamicGains{});
     const Vec2 qd(0.6, 0.0), qd_r(0.5, 0.0);
-    c.update(qd, qd_r, Vec2(0, 0), kNoSat, 1e-3);
-    const DynamicOutput o = c.update(qd, qd_r, Vec2(0, 0), kNoSat, 4e-3);
+    c.update(est(qd), qd_r, Vec2(0, 0), kNoSat, 1e-3);
+    const DynamicOutput o = c.update(est(qd), qd_r, Vec2(0, 0), kNoSat, 4e-3);
     EXPECT_NEAR(o.e[0], 0.1 * 1e-3 + 0.1 * 4e-3, 1e-15);
 }

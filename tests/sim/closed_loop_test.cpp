@@ -29,6 +29,7 @@ VelocityLoopTrace run_velocity_loop(fw::DynamicLaw law, double seconds, double t
     const fw::Model model(fw::RobotParams::paper());
     fw::DynamicGains g;
     fw::DynamicController c(law, model, g);
+    fw::BackwardDifference bd(fw::EstimatorGains{}.accel_filter_hz);  // q̈ as the paper scenario estimates it
     sim::PlantConfig pc;  // disturbance on (N8)
     sim::Plant plant(pc);
     const fw::Vec2 qd_r(0.5, 0.1), qdd_r(0.0, 0.0);
@@ -41,7 +42,8 @@ VelocityLoopTrace run_velocity_loop(fw::DynamicLaw law, double seconds, double t
     for (int k = 0; k < n; ++k) {
         const double t = k * dt;
         const fw::Vec2 qd(plant.state().v, plant.state().w);
-        const fw::DynamicOutput o = c.update(qd, qd_r, qdd_r, no_sat, dt);
+        const fw::StateEstimate est{qd, bd.update(qd, dt), fw::Vec2::Zero()};
+        const fw::DynamicOutput o = c.update(est, qd_r, qdd_r, no_sat, dt);
         if (k > 0) {
             const double step = (o.tau - prev_tau).cwiseAbs().maxCoeff();
             const double ueq_step = (o.u_eq - prev_ueq).cwiseAbs().maxCoeff();

@@ -122,7 +122,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         g.alpha = d.number("alpha", g.alpha, Range::open(0.0, 1.0));
         g.pi_kp = d.number("pi_kp", g.pi_kp, Range::positive());
         g.pi_ki = d.number("pi_ki", g.pi_ki, Range::non_negative());
-        g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz, Range::positive());
+        c.cycle.estimator.accel_filter_hz = d.number("accel_filter_hz", c.cycle.estimator.accel_filter_hz, Range::positive());
         g.un_limit_nm = d.number("un_limit_nm", g.un_limit_nm, Range::positive());
         d.finish();
     }
@@ -134,6 +134,10 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         value_in(kInnerEstimatorNames,
                  e.choice("inner", to_string(c.cycle.inner_estimator), names_in(kInnerEstimatorNames)),
                  c.cycle.inner_estimator);
+        fw::EstimatorGains& eg = c.cycle.estimator;  // the observers' gains (estimator.hpp, docs/estimation.md)
+        eg.eso_bandwidth_rad_s = e.number("eso_bandwidth_rad_s", eg.eso_bandwidth_rad_s, Range::closed(0.1, 1e4));
+        eg.levant_l_v_m_s3 = e.number("levant_l_v_m_s3", eg.levant_l_v_m_s3, Range::closed(1e-3, 1e6));
+        eg.levant_l_w_rad_s3 = e.number("levant_l_w_rad_s3", eg.levant_l_w_rad_s3, Range::closed(1e-3, 1e6));
         e.finish();
     }
     {

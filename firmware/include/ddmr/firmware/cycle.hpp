@@ -68,6 +68,7 @@ struct CycleConfig {
     bool stop_at_trajectory_end = true;
     bool latency_compensation = true;      // reference and pose at the cycle's actual time (above)
     InnerEstimator inner_estimator = InnerEstimator::backward_difference;  // q̇, q̈ for the inner loop (estimator.hpp)
+    EstimatorGains estimator{};            // the estimators' gains (estimator.hpp)
     SupervisorConfig supervisor{};         // runs at dt_s
     std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
 };
@@ -169,6 +170,11 @@ private:
     TelemetryRing* ring_;
     hal::Clock* clock_;  // only to time the cycle's I/O and compute parts (may be null)
     Odometry odo_;
+    // the estimate step's q̇, q̈ (estimator.hpp): the configured one runs, the others stay idle
+    BackwardDifference bd_;
+    ExtendedStateObserver eso_;
+    LevantDifferentiator levant_;
+    std::uint32_t est_seq_[2] = {0, 0};  // the sequence numbers the estimator last saw
     hal::DriveFeedback fb_{};
     hal::TorqueCommand cmd_{};
     Record rec_{};

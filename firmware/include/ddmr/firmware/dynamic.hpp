@@ -14,15 +14,16 @@
 //  - PI (baseline, not in the paper): a = −K_p ė − K_i e, the per-channel PI velocity loop with
 //          the same model feed-forward, for comparison. Anti-windup: e holds while a wheel is
 //          clamped (conditional integration), as any production PI loop does.
-// q̈ is not measured: it is estimated from successive velocity samples, a first-order low-pass
-// of the backward difference: q̈ₖ = a q̈ₖ₋₁ + (1−a)(q̇ₖ − q̇ₖ₋₁)/dt, a = exp(−2π f_c dt) (N5).
+// q̇ and q̈ are not measured: the Cycle's estimate step supplies them (estimator.hpp: the backward
+// difference of N5, the extended-state observer or Levant's differentiator, `estimator.inner`).
 // The step dt is an argument of update() (the Cycle passes CycleConfig::dt_s, the one source of
 // dt): the controller holds no period of its own that could disagree with its loop's.
-// update() is O(1), allocation-free, noexcept (one exp() when dt differs from the last call's).
+// update() is O(1), allocation-free, noexcept.
 #pragma once
 
 #include <cstdint>
 
+#include "ddmr/firmware/estimator.hpp"
 #include "ddmr/firmware/model.hpp"
 #include "ddmr/firmware/types.hpp"
 
@@ -47,7 +48,6 @@ struct DynamicGains {
     double alpha = 0.6;         // 3/5; β and γ2 derived (N4)
     double pi_kp = 20.0;        // [1/s]
     double pi_ki = 100.0;       // [1/s²]
-    double accel_filter_hz = 100.0;  // q̈ estimator cut-off
     double un_limit_nm = 100.0;      // |u_n| bound per wheel (2TSM anti-windup)
 };
 
@@ -67,16 +67,14 @@ class DynamicController {
 public:
     DynamicController(DynamicLaw law, const Model& model, const DynamicGains& g) noexcept;
 
-    // Clear e, u_n and the q̈ estimator (the loop is (re-)enabled).
+    // Clear e and u_n (the loop is (re-)enabled).
     void reset() noexcept;
 
-    // One step of `dt_s` [s] (the loop period; > 0). `saturated` tells, per wheel, whether last
-    // cycle's torque was clamped, and in which direction (+1 clamped high, −1 clamped low, 0 not
-    // clamped). `sample_dt_s`: the time between the velocity sample in `qd` and the previous one,
-    // for the q̈ estimate (N5): < 0 = dt_s (samples in step with the cycle); 0 = no new sample
-    // this cycle (the estimate holds instead of seeing a zero difference and then a double one).
-    DynamicOutput update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r, const int saturated[2], double dt_s,
-                         double sample_dt_s = -1.0) noexcept;
+    // One step of `dt_s` [s] (the loop period; > 0) with the estimated state `est` (q̇, q̈ and the
+    // disturbance estimate, estimator.hpp). `saturated` tells, per wheel, whether last cycle's
+    // torque was clamped, and in which direction (+1 clamped high, −1 clamped low, 0 not clamped).
+    DynamicOutput update(const StateEstimate& est, const Vec2& qd_r, const Vec2& qdd_r, const int saturated[2],
+                         double dt_s) noexcept;
 
     DynamicLaw law() const noexcept { return law_; }
     double beta() const noexcept { return beta_; }
@@ -89,13 +87,8 @@ private:
     DynamicGains g_;
     double beta_;
     double gamma2_;
-    double accel_dt_ = 0.0;  // [s] the dt accel_a_ belongs to (0: none yet)
-    double accel_a_ = 0.0;   // exp(−2π f_c dt)
     Vec2 e_ = Vec2::Zero();
     Vec2 u_n_ = Vec2::Zero();
-    Vec2 qd_prev_ = Vec2::Zero();
-    Vec2 qdd_est_ = Vec2::Zero();
-    bool first_ = true;
     std::uint64_t guard_hits_ = 0;
 };
 

@@ -121,7 +121,9 @@ inline constexpr NamedValue<fw::DynamicLaw> kDynamicLawNames[] = {
 inline constexpr NamedValue<fw::KinematicLaw> kKinematicLawNames[] = {{"pursuit", fw::KinematicLaw::pursuit},
                                                                       {"kanayama", fw::KinematicLaw::kanayama}};
 inline constexpr NamedValue<fw::InnerEstimator> kInnerEstimatorNames[] = {
-    {"backward_difference", fw::InnerEstimator::backward_difference}};
+    {"backward_difference", fw::InnerEstimator::backward_difference},
+    {"eso", fw::InnerEstimator::eso},
+    {"levant", fw::InnerEstimator::levant}};
 inline constexpr NamedValue<TrajectoryType> kTrajectoryTypeNames[] = {{"circle", TrajectoryType::circle},
                                                                       {"eight", TrajectoryType::eight},
                                                                       {"line", TrajectoryType::line},
