@@ -182,8 +182,10 @@ void dynamic_bench(benchmark::State& state, fw::DynamicLaw law) {
     AllocCheck alloc(state);
     for (auto _ : state) {
         const fw::Record& r = recs[i++ & (kN - 1)];
+        const fw::StateEstimate est{fw::Vec2(r.v, r.omega), fw::Vec2(r.edd_v + r.dv_ref, r.edd_omega + r.domega_ref),
+                                    fw::Vec2::Zero()};
         benchmark::DoNotOptimize(
-            dyn.update(fw::Vec2(r.v, r.omega), fw::Vec2(r.v_ref, r.omega_ref), fw::Vec2(r.dv_ref, r.domega_ref), sat, kDt));
+            dyn.update(est, fw::Vec2(r.v_ref, r.omega_ref), fw::Vec2(r.dv_ref, r.domega_ref), sat, kDt));
     }
     alloc.finish();
 }
@@ -195,6 +197,44 @@ BENCHMARK(BM_Dynamic_LSM);
 BENCHMARK(BM_Dynamic_TSM);
 BENCHMARK(BM_Dynamic_2TSM);
 BENCHMARK(BM_Dynamic_PI);
+
+// The inner loop's estimators (estimator.hpp), one cycle each on the recorded wheel angles and
+// torques: the eso with a 2 ms feedback delay (its prediction over two stored torques included).
+void estimator_bench(benchmark::State& state, fw::InnerEstimator which) {
+    const auto& recs = recorded_run();
+    const fw::Model model(fw::RobotParams::paper());
+    const fw::EstimatorGains g;
+    fw::BackwardDifference bd(g.accel_filter_hz);
+    fw::ExtendedStateObserver eso(model, g.eso_bandwidth_rad_s);
+    fw::LevantDifferentiator lev(g.levant_l_v_m_s3, g.levant_l_w_rad_s3);
+    std::size_t i = 0;
+    std::int64_t t = 0;
+    AllocCheck alloc(state);
+    for (auto _ : state) {
+        const fw::Record& r = recs[i++ & (kN - 1)];
+        t += 1'000'000;
+        const fw::Vec2 body = model.wheels_to_body(r.wheel_angle_r, r.wheel_angle_l);
+        switch (which) {
+            case fw::InnerEstimator::backward_difference:
+                benchmark::DoNotOptimize(bd.update(fw::Vec2(r.v, r.omega), kDt));
+                break;
+            case fw::InnerEstimator::eso:
+                benchmark::DoNotOptimize(eso.update(body, t - 2'000'000, true, t, fw::Vec2::Zero()));
+                eso.applied(t, fw::Vec2(r.tau_r, r.tau_l));
+                break;
+            case fw::InnerEstimator::levant:
+                benchmark::DoNotOptimize(lev.update(body, t - 2'000'000, true, t, fw::Vec2::Zero()));
+                break;
+        }
+    }
+    alloc.finish();
+}
+void BM_Estimator_BackwardDifference(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::backward_difference); }
+void BM_Estimator_ESO(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::eso); }
+void BM_Estimator_Levant(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::levant); }
+BENCHMARK(BM_Estimator_BackwardDifference);
+BENCHMARK(BM_Estimator_ESO);
+BENCHMARK(BM_Estimator_Levant);
 
 // The simulated robot alone: 1 ms of plant (10 RK4 sub-steps at the paper's 0.1 ms) and the
 // encoders — the part of a simulated cycle a real robot does not have.

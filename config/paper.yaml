@@ -47,14 +47,19 @@ dynamic:
   tsm_power: 0.6
   gamma1: 4              # γ2 = 3.4972 from Theorem 1 (N4), computed
   alpha: 0.6             # β = 3/7
-  accel_filter_hz: 100
+  accel_filter_hz: 100   # q̈ low-pass cut-off [Hz] of estimator.inner: backward_difference
 
 # The control law sees the pose and the reference at the cycle's actual time: reference at
 # k·dt + wake-up lateness, pose predicted by each wheel's velocity × its sample's age (a no-op in
 # lock-step with ideal sensors; on CAN it removes the along-track error of the timing jitter).
 estimator:
   latency_compensation: true
-  inner: backward_difference   # q̇ from the drives, q̈ low-passed backward difference (estimator.hpp)
+  inner: backward_difference   # q̇ from the drives, q̈ low-passed backward difference (estimator.hpp);
+                               # eso | levant: observers on the encoder angles (docs/estimation.md)
+  # eso_bandwidth_rad_s: 20    # eso: ω0 [rad/s] in [0.1, 1e4], the observer's triple pole; higher tracks
+                               # the disturbance faster, passes more encoder quantisation into q̇
+  # levant_l_v_m_s3: 500       # levant: L [m/s³] in [1e-3, 1e6], bound on |d³s/dt³| (the v channel's jerk)
+  # levant_l_w_rad_s3: 500     # levant: L [rad/s³] in [1e-3, 1e6], the same for the ω channel
 
 limits:
   torque_nm: 100

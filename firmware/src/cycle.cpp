@@ -144,9 +144,12 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
         const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
         est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
                                                           : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
-        if (cfg_.latency_compensation && fb_ok) {  // the pose predicted with the estimator's velocity
-            const Vec2 w = eso_.model().body_to_wheels(est.qd);
-            pose = odo_.predicted(w[0] * r.feedback_age_r, w[1] * r.feedback_age_l);
+        if (fb_ok) {
+            // The pose from the estimator's positions: the odometry's arc advanced by the filtered
+            // (and, with latency compensation, predicted to now) positions minus the raw sample's,
+            // so the kinematic law sees neither the encoders' quantisation steps nor the delay.
+            const Vec2 w = eso_.model().body_to_wheels(est.pos - body);
+            pose = odo_.predicted(w[0], w[1]);
         }
     }
     const Vec2& qd = est.qd;

@@ -99,6 +99,7 @@ StateEstimate ExtendedStateObserver::update(const Vec2& pos, std::int64_t sample
     Vec2 p = p_;
     o.qd = v_;
     if (now_ns > t_ns_) propagate(p, o.qd, d_, t_ns_, now_ns);
+    o.pos = p;
     o.d = d_;
     o.qdd = model_.acceleration(o.qd, hist_.at(now_ns), Vec2::Zero()) + d_;
     return o;
@@ -140,6 +141,7 @@ StateEstimate LevantDifferentiator::update(const Vec2& pos, std::int64_t sample_
     StateEstimate o;
     const double age = static_cast<double>(now_ns - t_ns_) * 1e-9;  // < 0: now is before the state's time
     for (int c = 0; c < 2; ++c) {
+        o.pos[c] = z_[c][0] + z_[c][1] * age + 0.5 * z_[c][2] * age * age;
         o.qd[c] = z_[c][1] + z_[c][2] * age;
         o.qdd[c] = z_[c][2];
     }

@@ -16,7 +16,8 @@
 using namespace ddmr;
 
 namespace {
-void run_cycles(fw::DynamicLaw dlaw, fw::KinematicLaw klaw, const sim::SensorConfig& sensors) {
+void run_cycles(fw::DynamicLaw dlaw, fw::KinematicLaw klaw, const sim::SensorConfig& sensors,
+                fw::InnerEstimator est = fw::InnerEstimator::backward_difference) {
     const fw::Model model(fw::RobotParams::paper());
     const fw::CircleTrajectory traj(0, 0, 5, 1, 0);
     const fw::KinematicController kin(klaw, {});
@@ -29,6 +30,7 @@ void run_cycles(fw::DynamicLaw dlaw, fw::KinematicLaw klaw, const sim::SensorCon
     sim::LockStepClock clock;
     fw::CycleConfig cc;
     cc.initial_pose = pc.initial_pose;
+    cc.inner_estimator = est;
     fw::Cycle cycle(cc, model, drives, traj, kin, dyn, ring.get(), &clock);
     ASSERT_TRUE(drives.start().ok);
     ASSERT_TRUE(cycle.begin(clock.now_ns()));
@@ -65,6 +67,18 @@ TEST(ZeroAllocation, EveryLawAndQuantisedDelayedEncoders) {
     s.feedback_delay_s = 0.002;
     for (auto d : {fw::DynamicLaw::lsm, fw::DynamicLaw::tsm, fw::DynamicLaw::pi})
         for (auto k : {fw::KinematicLaw::pursuit, fw::KinematicLaw::kanayama}) run_cycles(d, k, s);
+}
+
+TEST(ZeroAllocation, EveryEstimatorWithQuantisedDelayedEncoders) {
+    // The observers of estimator.hpp inside the cycle (torque history, prediction): no allocation.
+    ASSERT_TRUE(test::alloc_counter_active());
+    sim::SensorConfig s;
+    s.counts_per_rev = 4096;
+    s.feedback_delay_s = 0.002;
+    for (auto e : {fw::InnerEstimator::eso, fw::InnerEstimator::levant})
+        for (auto d : {fw::DynamicLaw::twotsm, fw::DynamicLaw::lsm, fw::DynamicLaw::pi})
+            run_cycles(d, fw::KinematicLaw::kanayama, s, e);
+    run_cycles(fw::DynamicLaw::twotsm, fw::KinematicLaw::kanayama, {}, fw::InnerEstimator::eso);  // ideal sensors
 }
 
 TEST(ZeroAllocation, AReferenceSourceFedFromAnotherThread) {

@@ -30,9 +30,9 @@ enum class InnerEstimator : std::uint8_t { backward_difference, eso, levant };
 // Gains of the estimators (`estimator:` keys, config/paper.yaml).
 struct EstimatorGains {
     double accel_filter_hz = 100.0;     // backward_difference: q̈ low-pass cut-off (dynamic.accel_filter_hz)
-    double eso_bandwidth_rad_s = 40.0;  // eso: ω₀, the observer's triple pole (bandwidth parameterisation)
-    double levant_l_v_m_s3 = 20.0;      // levant: L of the v channel, a bound on |d³s/dt³| [m/s³]
-    double levant_l_w_rad_s3 = 20.0;    // levant: L of the ω channel, a bound on |d³ψ/dt³| [rad/s³]
+    double eso_bandwidth_rad_s = 20.0;  // eso: ω₀, the observer's triple pole (bandwidth parameterisation)
+    double levant_l_v_m_s3 = 500.0;     // levant: L of the v channel, a bound on |d³s/dt³| [m/s³]
+    double levant_l_w_rad_s3 = 500.0;   // levant: L of the ω channel, a bound on |d³ψ/dt³| [rad/s³]
 };
 
 // What the estimators give the laws, at the cycle's time.
@@ -40,6 +40,8 @@ struct StateEstimate {
     Vec2 qd = Vec2::Zero();   // q̇ = (v, ω) [m/s, rad/s]
     Vec2 qdd = Vec2::Zero();  // q̈ [m/s², rad/s²]
     Vec2 d = Vec2::Zero();    // disturbance acceleration M⁻¹ρ (eso; 0 otherwise) [m/s², rad/s²]
+    Vec2 pos = Vec2::Zero();  // body positions (s, ψ) [m, rad] at the same time (eso, levant: the
+                              // filtered, predicted encoder positions; backward_difference: unset)
 };
 
 // q̈ₖ = a q̈ₖ₋₁ + (1−a)(q̇ₖ − q̇ₖ₋₁)/h, a = exp(−2π f_c dt) (N5), h the samples' own interval.
