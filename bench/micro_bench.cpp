@@ -205,7 +205,7 @@ void estimator_bench(benchmark::State& state, fw::InnerEstimator which) {
     const fw::Model model(fw::RobotParams::paper());
     const fw::EstimatorGains g;
     fw::BackwardDifference bd(g.accel_filter_hz);
-    fw::ExtendedStateObserver eso(model, g.eso_bandwidth_rad_s);
+    fw::ExtendedStateObserver eso(model, g.eso_bandwidth_v_rad_s, g.eso_bandwidth_w_rad_s);
     fw::LevantDifferentiator lev(g.levant_l_v_m_s3, g.levant_l_w_rad_s3);
     std::size_t i = 0;
     std::int64_t t = 0;

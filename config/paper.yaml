@@ -56,8 +56,9 @@ estimator:
   latency_compensation: true
   inner: backward_difference   # q̇ from the drives, q̈ low-passed backward difference (estimator.hpp);
                                # eso | levant: observers on the encoder angles (docs/estimation.md)
-  # eso_bandwidth_rad_s: 20    # eso: ω0 [rad/s] in [0.1, 1e4], the observer's triple pole; higher tracks
-                               # the disturbance faster, passes more encoder quantisation into q̇
+  # eso_bandwidth_v_rad_s: 30  # eso: ω0 of the v channel [rad/s] in [0.1, 1e4], the observer's triple
+                               # pole; higher tracks the disturbance faster, passes more quantisation into q̇
+  # eso_bandwidth_w_rad_s: 40  # eso: ω0 of the ω channel (its noise costs 6× less torque: B ≪ A)
   # levant_l_v_m_s3: 500       # levant: L [m/s³] in [1e-3, 1e6], bound on |d³s/dt³| (the v channel's jerk)
   # levant_l_w_rad_s3: 500     # levant: L [rad/s³] in [1e-3, 1e6], the same for the ω channel
 

@@ -97,13 +97,15 @@ fw::TelemetryRing g_ring;
 IntegratorDrives g_drives;
 StepClock g_clock;
 
-std::uint32_t run(const fw::Trajectory& traj, fw::KinematicLaw klaw, fw::DynamicLaw dlaw) noexcept {
+std::uint32_t run(const fw::Trajectory& traj, fw::KinematicLaw klaw, fw::DynamicLaw dlaw,
+                  fw::InnerEstimator est = fw::InnerEstimator::backward_difference) noexcept {
     if (!traj.status().ok()) return 1;
     const fw::KinematicController kin(klaw, {});
     fw::DynamicController dyn(dlaw, g_model, {});
     fw::CycleConfig cc;
     cc.dt_s = 1e-3;
     cc.telemetry_every = 50;  // 2000 cycles: 40 records, within the ring
+    cc.inner_estimator = est;
     fw::Cycle cycle(cc, g_model, g_drives, traj, kin, dyn, &g_ring, &g_clock);
     if (!cycle.begin(g_clock.now_ns())) return 2;
     const fw::ExecutiveStats st = fw::run_fixed_rate(g_clock, cycle, 2000);
@@ -150,6 +152,8 @@ int main() {
     acc += run(g_circle, fw::KinematicLaw::pursuit, fw::DynamicLaw::tsm);
     acc += run(g_eight, fw::KinematicLaw::kanayama, fw::DynamicLaw::lsm);
     acc += run(g_circle, fw::KinematicLaw::kanayama, fw::DynamicLaw::pi);
+    acc += run(g_circle, fw::KinematicLaw::kanayama, fw::DynamicLaw::twotsm, fw::InnerEstimator::eso);
+    acc += run(g_eight, fw::KinematicLaw::kanayama, fw::DynamicLaw::twotsm, fw::InnerEstimator::levant);
     acc += run_time_scaled(g_circle);
     return static_cast<int>(acc);
 }

@@ -84,14 +84,17 @@ StateEstimate ExtendedStateObserver::update(const Vec2& pos, std::int64_t sample
         // predict to the sample, then correct with it (current estimator)
         const double h = static_cast<double>(sample_ns - t_ns_) * 1e-9;
         if (h != h_cached_) {
-            gains(w0_, h, l_);
+            gains(w0_[0], h, l_[0]);
+            gains(w0_[1], h, l_[1]);
             h_cached_ = h;
         }
         propagate(p_, v_, d_, t_ns_, sample_ns);
         const Vec2 r = pos - p_;
-        p_ += l_[0] * r;
-        v_ += l_[1] * r;
-        d_ += l_[2] * r;
+        for (int i = 0; i < 2; ++i) {
+            p_[i] += l_[i][0] * r[i];
+            v_[i] += l_[i][1] * r[i];
+            d_[i] += l_[i][2] * r[i];
+        }
         t_ns_ = sample_ns;
     }
     // predict from the sample's time to now (the delay), without taking it into the state

@@ -48,14 +48,16 @@ TEST(Config, LatencyCompensationIsOnByDefaultAndCanBeTurnedOff) {
 TEST(Config, InnerEstimatorAndItsGains) {
     const tools::AppConfig d = tools::parse_app_config(YAML::Load(""), "empty.yaml");
     EXPECT_EQ(d.cycle.inner_estimator, fw::InnerEstimator::backward_difference);
-    EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_rad_s, 20.0);
+    EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_v_rad_s, 30.0);
+    EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_w_rad_s, 40.0);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.accel_filter_hz, 100.0);
     const tools::AppConfig c = tools::parse_app_config(
-        YAML::Load("estimator: {inner: eso, eso_bandwidth_rad_s: 35, levant_l_v_m_s3: 80, levant_l_w_rad_s3: 90}\n"
+        YAML::Load("estimator: {inner: eso, eso_bandwidth_v_rad_s: 35, eso_bandwidth_w_rad_s: 45, levant_l_v_m_s3: 80, levant_l_w_rad_s3: 90}\n"
                    "dynamic: {accel_filter_hz: 50}"),
         "t.yaml");
     EXPECT_EQ(c.cycle.inner_estimator, fw::InnerEstimator::eso);
-    EXPECT_DOUBLE_EQ(c.cycle.estimator.eso_bandwidth_rad_s, 35.0);
+    EXPECT_DOUBLE_EQ(c.cycle.estimator.eso_bandwidth_v_rad_s, 35.0);
+    EXPECT_DOUBLE_EQ(c.cycle.estimator.eso_bandwidth_w_rad_s, 45.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.levant_l_v_m_s3, 80.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.levant_l_w_rad_s3, 90.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.accel_filter_hz, 50.0);
@@ -108,8 +110,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"trajectory: {circle: {radius_m: 0}}", "trajectory.circle.radius_m = 0: must be > 0"},
         BadCase{"backend: serial", "backend = 'serial': must be one of sim, can"},
         BadCase{"estimator: {inner: kalman}", "estimator.inner = 'kalman': must be one of backward_difference, eso, levant"},
-        BadCase{"estimator: {eso_bandwidth_rad_s: 0}", "estimator.eso_bandwidth_rad_s = 0: must be in [0.1, 10000]"},
-        BadCase{"estimator: {eso_bandwidth_rad_s: fast}", "estimator.eso_bandwidth_rad_s = 'fast'"},
+        BadCase{"estimator: {eso_bandwidth_v_rad_s: 0}", "estimator.eso_bandwidth_v_rad_s = 0: must be in [0.1, 10000]"},
+        BadCase{"estimator: {eso_bandwidth_w_rad_s: fast}", "estimator.eso_bandwidth_w_rad_s = 'fast'"},
+        BadCase{"estimator: {eso_bandwidth_rad_s: 20}", "estimator.eso_bandwidth_rad_s: unknown key"},
         BadCase{"estimator: {levant_l_v_m_s3: -5}", "estimator.levant_l_v_m_s3 = -5: must be in [0.001, 1000000]"},
         BadCase{"estimator: {levant_l_w_rad_s3: 2e6}", "estimator.levant_l_w_rad_s3 = 2e6: must be in [0.001, 1000000]"},
         BadCase{"sim: {seed: -3}", "sim.seed = -3: must be an integer"},

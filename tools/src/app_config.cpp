@@ -135,7 +135,8 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
                  e.choice("inner", to_string(c.cycle.inner_estimator), names_in(kInnerEstimatorNames)),
                  c.cycle.inner_estimator);
         fw::EstimatorGains& eg = c.cycle.estimator;  // the observers' gains (estimator.hpp, docs/estimation.md)
-        eg.eso_bandwidth_rad_s = e.number("eso_bandwidth_rad_s", eg.eso_bandwidth_rad_s, Range::closed(0.1, 1e4));
+        eg.eso_bandwidth_v_rad_s = e.number("eso_bandwidth_v_rad_s", eg.eso_bandwidth_v_rad_s, Range::closed(0.1, 1e4));
+        eg.eso_bandwidth_w_rad_s = e.number("eso_bandwidth_w_rad_s", eg.eso_bandwidth_w_rad_s, Range::closed(0.1, 1e4));
         eg.levant_l_v_m_s3 = e.number("levant_l_v_m_s3", eg.levant_l_v_m_s3, Range::closed(1e-3, 1e6));
         eg.levant_l_w_rad_s3 = e.number("levant_l_w_rad_s3", eg.levant_l_w_rad_s3, Range::closed(1e-3, 1e6));
         e.finish();

@@ -30,7 +30,8 @@ enum class InnerEstimator : std::uint8_t { backward_difference, eso, levant };
 // Gains of the estimators (`estimator:` keys, config/paper.yaml).
 struct EstimatorGains {
     double accel_filter_hz = 100.0;     // backward_difference: q̈ low-pass cut-off (dynamic.accel_filter_hz)
-    double eso_bandwidth_rad_s = 20.0;  // eso: ω₀, the observer's triple pole (bandwidth parameterisation)
+    double eso_bandwidth_v_rad_s = 30.0;  // eso: ω₀ of the v channel, its triple pole (bandwidth parameterisation)
+    double eso_bandwidth_w_rad_s = 40.0;  // eso: ω₀ of the ω channel
     double levant_l_v_m_s3 = 500.0;     // levant: L of the v channel, a bound on |d³s/dt³| [m/s³]
     double levant_l_w_rad_s3 = 500.0;   // levant: L of the ω channel, a bound on |d³ψ/dt³| [rad/s³]
 };
@@ -108,7 +109,10 @@ private:
 // applied meanwhile (a Smith-predictor-like open-loop prediction, exact for the nominal model).
 class ExtendedStateObserver {
 public:
-    ExtendedStateObserver(const Model& model, double bandwidth_rad_s) noexcept : model_(model), w0_(bandwidth_rad_s) {}
+    // ω₀ per channel (v, ω) [rad/s]; the second form gives both channels one.
+    ExtendedStateObserver(const Model& model, double w0_v_rad_s, double w0_w_rad_s) noexcept
+        : model_(model), w0_{w0_v_rad_s, w0_w_rad_s} {}
+    ExtendedStateObserver(const Model& model, double w0_rad_s) noexcept : ExtendedStateObserver(model, w0_rad_s, w0_rad_s) {}
     void reset() noexcept {
         init_ = false;
         hist_.reset();
@@ -132,13 +136,13 @@ private:
     // Advance (p, v) from t0 to t1 with the stored torques, d held.
     void propagate(Vec2& p, Vec2& v, const Vec2& d, std::int64_t t0, std::int64_t t1) const noexcept;
     Model model_;
-    double w0_;
+    double w0_[2];
     TorqueHistory hist_;
     bool init_ = false;
     std::int64_t t_ns_ = 0;  // the time the state belongs to (the last corrected sample's)
     Vec2 p_ = Vec2::Zero(), v_ = Vec2::Zero(), d_ = Vec2::Zero();
     double h_cached_ = -1.0;
-    double l_[3] = {0.0, 0.0, 0.0};
+    double l_[2][3] = {{0.0, 0.0, 0.0}, {0.0, 0.0, 0.0}};  // per channel
 };
 
 // Levant's robust exact differentiator of order n = 2 (Levant 2003, "Higher-order sliding modes,
