@@ -90,7 +90,8 @@ private:
     std::uint64_t n_ = 0;  // entries written
 };
 
-// Linear extended-state observer per channel (Han 2009; bandwidth parameterisation, Gao 2003),
+// Linear extended-state observer per channel (Han 2009; bandwidth parameterisation, Gao 2003;
+// docs/estimation.md),
 // discretised exactly for the plant's zero-order-held torque and implemented as a *current*
 // estimator (Miklosovic, Radke & Gao 2006, "Discrete implementation and generalization of the
 // extended state observer", ACC): state x = (p, q̇, d) per channel, model
@@ -100,11 +101,12 @@ private:
 // which places the three eigenvalues of the error dynamics (I − ℓc)Φ(h) at β (the continuous
 // observer's triple pole −ω₀). It is the steady-state Kalman filter of a random-walk disturbance
 // with the process/measurement noise ratio that gives those poles. Accuracy (Guo & Zhao 2011, "On
-// convergence of the nonlinear active disturbance rejection control for MIMO systems", and
-// Zheng, Gao & Gao 2012): with |ḋ| ≤ D the steady error is |d̃| ≲ D·c₃/ω₀, |q̇̃| ≲ D·c₂/ω₀²,
-// |p̃| ≲ D·c₁/ω₀³ (c₁ = 1, c₂ = 3, c₃ = 3 for the triple pole: a ramp disturbance gives exactly
-// p̃ = D/ω₀³, q̇̃ = 3D/ω₀², d̃ = 3D/ω₀ in the continuous limit); measurement noise of size ε enters
-// q̇ with gain ~ ω₀ ε and d with ~ ω₀² ε. The feedback delay: the state lives at the newest
+// the convergence of an extended state observer for nonlinear systems with uncertainty", Syst.
+// Control Lett. 60(6); Zheng, Gao & Gao 2012, "On validation of extended state observer through
+// analysis and experimentation", JDSMC 134(2)): with |ḋ| ≤ D the steady error is
+// |d̃| ≲ c₃D/ω₀, |q̇̃| ≲ c₂D/ω₀², |p̃| ≲ c₁D/ω₀³; for the triple pole a ramp disturbance gives
+// exactly p̃ = D/ω₀³, q̇̃ = 3D/ω₀², d̃ = 3D/ω₀ in the continuous limit. Measurement noise of size ε
+// enters q̇ linearly in ε and growing with ω₀ (≈ ω₀^{3/2} for white noise). The feedback delay: the state lives at the newest
 // sample's time; each cycle predicts it to the cycle's time through the model with the torques
 // applied meanwhile (a Smith-predictor-like open-loop prediction, exact for the nominal model).
 class ExtendedStateObserver {
@@ -112,7 +114,8 @@ public:
     // ω₀ per channel (v, ω) [rad/s]; the second form gives both channels one.
     ExtendedStateObserver(const Model& model, double w0_v_rad_s, double w0_w_rad_s) noexcept
         : model_(model), w0_{w0_v_rad_s, w0_w_rad_s} {}
-    ExtendedStateObserver(const Model& model, double w0_rad_s) noexcept : ExtendedStateObserver(model, w0_rad_s, w0_rad_s) {}
+    ExtendedStateObserver(const Model& model, double w0_rad_s) noexcept
+        : ExtendedStateObserver(model, w0_rad_s, w0_rad_s) {}
     void reset() noexcept {
         init_ = false;
         hist_.reset();
