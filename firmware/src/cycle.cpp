@@ -21,8 +21,8 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
       clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
-      eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s), levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3),
-      sup_(cfg.dt_s, cfg.supervisor),
+      eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
+      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
@@ -30,8 +30,10 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
       kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), odo_(model.p.wheel_radius_m, model.p.half_track_m),
-      bd_(cfg.estimator.accel_filter_hz), eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
-      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor), period_ns_(std::llround(cfg.dt_s * 1e9)) {}
+      bd_(cfg.estimator.accel_filter_hz),
+      eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
+      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
+      period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 void Cycle::record_feedback(Record& r) const noexcept {
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
