@@ -24,8 +24,6 @@ DynamicController::DynamicController(DynamicLaw law, const Model& model, const D
 void DynamicController::reset() noexcept {
     e_.setZero();
     u_n_.setZero();
-    qdd_est_.setZero();
-    first_ = true;
 }
 
 // The e that puts (e, ė) on the law's own sliding-phase trajectory (dynamic.hpp, anti-windup):
@@ -52,24 +50,11 @@ Vec2 DynamicController::surface_e(const Vec2& ed) const noexcept {
     return e;
 }
 
-DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const Vec2& qdd_r,
-                                        const int saturated[2], double dt, double sample_dt_s) noexcept {
+DynamicOutput DynamicController::update(const StateEstimate& est, const Vec2& qd_r, const Vec2& qdd_r,
+                                        const int saturated[2], double dt) noexcept {
     DynamicOutput o;
-    if (dt != accel_dt_) {
-        accel_a_ = std::exp(-2.0 * 3.14159265358979323846 * g_.accel_filter_hz * dt);
-        accel_dt_ = dt;
-    }
-    // q̈ estimate (N5): the velocity difference over the samples' own interval, low-passed.
-    if (first_) {
-        qd_prev_ = qd;
-        first_ = false;
-    }
-    if (sample_dt_s != 0.0) {  // 0: no new sample, hold
-        const double h = sample_dt_s > 0.0 ? sample_dt_s : dt;
-        const Vec2 diff = (qd - qd_prev_) / h;
-        qd_prev_ = qd;
-        qdd_est_ = accel_a_ * qdd_est_ + (1.0 - accel_a_) * diff;
-    }
+    const Vec2& qd = est.qd;
+    const Vec2& qdd = est.qdd;
 
     const Vec2 ed = qd - qd_r;
     // Anti-windup of e = ∫ė (dynamic.hpp): last cycle's torque was clamped (magnitude or slew) on
@@ -77,11 +62,11 @@ DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const 
     const bool clamped = saturated[0] != 0 || saturated[1] != 0;
     if (!clamped) e_ += ed * dt;
     else if (law_ != DynamicLaw::pi) e_ = surface_e(ed);  // PI: e holds (conditional integration)
-    const Vec2 edd = qdd_est_ - qdd_r;
+    const Vec2 edd = qdd - qdd_r;
     o.e = e_;
     o.ed = ed;
     o.edd = edd;
-    o.qdd = qdd_est_;
+    o.qdd = qdd;
 
     const Vec2 ff = -model_.M_inv * model_.V(qd) + qdd_r;  // −M⁻¹V + q̈_r
     const double ks = g_.k + g_.mu;

@@ -135,7 +135,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         g.alpha = d.number("alpha", g.alpha);
         g.pi_kp = d.number("pi_kp", g.pi_kp);
         g.pi_ki = d.number("pi_ki", g.pi_ki);
-        g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz);
+        c.cycle.estimator.accel_filter_hz = d.number("accel_filter_hz", c.cycle.estimator.accel_filter_hz);
         g.un_limit_nm = d.number("un_limit_nm", g.un_limit_nm);
         d.finish();
     }
@@ -147,6 +147,11 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         value_in(kInnerEstimatorNames,
                  e.choice("inner", to_string(c.cycle.inner_estimator)),
                  c.cycle.inner_estimator);
+        fw::EstimatorGains& eg = c.cycle.estimator;  // the observers' gains (estimator.hpp, docs/estimation.md)
+        eg.eso_bandwidth_v_rad_s = e.number("eso_bandwidth_v_rad_s", eg.eso_bandwidth_v_rad_s);
+        eg.eso_bandwidth_w_rad_s = e.number("eso_bandwidth_w_rad_s", eg.eso_bandwidth_w_rad_s);
+        eg.levant_l_v_m_s3 = e.number("levant_l_v_m_s3", eg.levant_l_v_m_s3);
+        eg.levant_l_w_rad_s3 = e.number("levant_l_w_rad_s3", eg.levant_l_w_rad_s3);
         e.finish();
     }
     {

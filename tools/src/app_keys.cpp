@@ -89,7 +89,11 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("dynamic.un_limit_nm", "100", kPos, "Nm", "2TSM: |u_n| bound per wheel (anti-windup of the integrated switching term)"));
     // estimator
     t.push_back(bool_key("estimator.latency_compensation", "true", "the control law sees the reference at the cycle's actual time and the pose predicted by each wheel sample's age"));
-    t.push_back(choice_key("estimator.inner", "backward_difference", names_in(kInnerEstimatorNames), "the inner loop's q̇, q̈ estimator (estimator.hpp)"));
+    t.push_back(choice_key("estimator.inner", "backward_difference", names_in(kInnerEstimatorNames), "the inner loop's q̇, q̈ estimator: backward_difference (the drives' velocity, q̈ low-passed), eso (extended-state observer on the encoder angles), levant (Levant's differentiator) (docs/estimation.md)"));
+    t.push_back(num_key("estimator.eso_bandwidth_v_rad_s", "30", Range::closed(0.1, 1e4), "rad/s", "eso: observer bandwidth ω₀ of the v channel (all three poles at −ω₀; docs/estimation.md)"));
+    t.push_back(num_key("estimator.eso_bandwidth_w_rad_s", "40", Range::closed(0.1, 1e4), "rad/s", "eso: observer bandwidth ω₀ of the ω channel"));
+    t.push_back(num_key("estimator.levant_l_v_m_s3", "500", Range::closed(1e-3, 1e6), "m/s³", "levant: L, the bound on the v channel's jerk (Levant's differentiator gain)"));
+    t.push_back(num_key("estimator.levant_l_w_rad_s3", "500", Range::closed(1e-3, 1e6), "rad/s³", "levant: L, the bound on the ω channel's angular jerk"));
     // reference
     t.push_back(bool_key("reference.start_from_rest", "false", "the path time is ramped in from rest (jerk-limited; the 2TSM's v_r', ω_r' by the chain rule)"));
     t.back().def_can = "true";
