@@ -127,7 +127,7 @@ TEST(DynamicAntiWindup, ClampedEIsOnTheLawsOwnTrajectoryNotTheIntegral) {
     for (DynamicLaw law : {DynamicLaw::lsm, DynamicLaw::tsm, DynamicLaw::twotsm}) {
         DynamicController c(law, m, g);
         DynamicOutput o;
-        for (int k = 0; k < 2000; ++k) o = c.update(qd, qd_r, Vec2::Zero(), sat, 1e-3);  // 2 s clamped
+        for (int k = 0; k < 2000; ++k) o = c.update(est(qd), qd_r, Vec2::Zero(), sat, 1e-3);  // 2 s clamped
         // Without anti-windup e would be ∫ė = (1.0, −0.4) by now.
         switch (law) {
             case DynamicLaw::lsm:  // e = −ė/λ, s = 0
@@ -151,8 +151,8 @@ TEST(DynamicAntiWindup, ClampedEIsOnTheLawsOwnTrajectoryNotTheIntegral) {
     }
     // PI keeps its conditional integration: e holds at the value before the clamp.
     DynamicController pi(DynamicLaw::pi, m, g);
-    pi.update(qd, qd_r, Vec2::Zero(), kNoSat, 1e-3);
-    const DynamicOutput o = pi.update(qd, qd_r, Vec2::Zero(), sat, 1e-3);
+    pi.update(est(qd), qd_r, Vec2::Zero(), kNoSat, 1e-3);
+    const DynamicOutput o = pi.update(est(qd), qd_r, Vec2::Zero(), sat, 1e-3);
     EXPECT_NEAR(o.e[0], 0.5e-3, 1e-15);
 }
 
@@ -176,8 +176,9 @@ StepResult clamped_step(DynamicLaw law, double limit_nm) {
     int sat[2] = {0, 0};
     StepResult r;
     bool released = false;
+    BackwardDifference bd;  // q̈ as the paper scenario estimates it
     for (int k = 0; k < 10000; ++k) {
-        const DynamicOutput o = c.update(qd, qd_r, Vec2::Zero(), sat, dt);
+        const DynamicOutput o = c.update(StateEstimate{qd, bd.update(qd, dt)}, qd_r, Vec2::Zero(), sat, dt);
         Vec2 tau;
         for (int w = 0; w < 2; ++w) {
             tau[w] = std::clamp(o.tau[w], -limit_nm, limit_nm);
