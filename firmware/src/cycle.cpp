@@ -22,7 +22,7 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
+      clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m), odo_est_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
       levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
@@ -32,7 +32,7 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
       kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m),
-      bd_(cfg.estimator.accel_filter_hz),
+      odo_est_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
       levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
@@ -62,6 +62,7 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
     ref_stop_sent_ = false;
     saturated_[0] = saturated_[1] = 0;
     odo_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
+    odo_est_.reset(cfg_.initial_pose, fb_.wheel[hal::kRight].angle_rad, fb_.wheel[hal::kLeft].angle_rad);
     sup_.arming(k_);
     if (!sup_.check_link(k_, link) || !sup_.check_feedback(k_, fb_)) {
         // Tripped before the first cycle (e.g. the first sample is already stale): torque 0 goes
@@ -148,13 +149,16 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
         const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
         est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
                                                           : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
+        // The pose integrated from the estimator's positions (filtered and, with latency
+        // compensation, predicted to now), not from the raw counts: the kinematic law sees neither
+        // the encoders' quantisation steps nor the delay, and the heading that turns each arc is
+        // the filtered one, so its quantisation error (a sawtooth that the filter averages over the
+        // many counts of its time constant) does not accumulate into x, y.
         if (fb_ok) {
-            // The pose from the estimator's positions: the odometry's arc advanced by the filtered
-            // (and, with latency compensation, predicted to now) positions minus the raw sample's,
-            // so the kinematic law sees neither the encoders' quantisation steps nor the delay.
-            const Vec2 w = eso_.model().body_to_wheels(est.pos - body);
-            pose = odo_.predicted(w[0], w[1]);
+            const Vec2 w = eso_.model().body_to_wheels(est.pos);
+            odo_est_.update(w[0], w[1], 0.0, 0.0);
         }
+        pose = odo_est_.pose();
     }
     const Vec2& qd = est.qd;
 

@@ -202,6 +202,7 @@ private:
     hal::Clock* clock_;  // only to time the cycle's I/O and compute parts (may be null)
     const hal::GroundTruth* truth_;  // the backend's true state (null: none; metrics only)
     Odometry odo_;
+    Odometry odo_est_;  // eso / levant: the pose integrated from the estimator's filtered positions
     // the estimate step's q̇, q̈ (estimator.hpp): the configured one runs, the others stay idle
     BackwardDifference bd_;
     ExtendedStateObserver eso_;
