@@ -47,6 +47,14 @@ dynamic:
   tsm_power: 0.6
   gamma1: 4              # γ2 = 3.4972 from Theorem 1 (N4), computed
   alpha: 0.6             # β = 3/7
+  # Fast terminal form (docs/paper-notes.md N7, N4): s = ë + γ1 sig(ė)^α + κ1 dz(ė) + γ2 sig(e)^β + κ2 e,
+  # dz(ė) = ė less the dead band. Linear terms that dominate far from the origin (exponential, not
+  # slow terminal, convergence from large errors: 2 m off the path, a 20 Nm clamp) and vanish
+  # against the terminal terms near it (finite time kept). 0, 0 = the paper's law exactly.
+  kappa1: 4              # [1/s]  in [0, 1e4]; 4, 4 = a double pole at -2 (κ1 = 2p, κ2 = p²)
+  kappa2: 4              # [1/s²] in [0, 1e6]
+  kappa1_deadband: 0.02  # [m/s, rad/s] in [0, 10]: κ1 acts on |ė| beyond it only, so encoder
+                         # noise on ė (mm/s) is not amplified by κ1
   accel_filter_hz: 100
 
 # The control law sees the pose and the reference at the cycle's actual time: reference at

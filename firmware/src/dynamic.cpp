@@ -18,8 +18,22 @@ double theorem1_convergence_time(double gamma1, double alpha, double x0) noexcep
     return alpha / (alpha - b) * std::pow(c, -b / alpha) * std::pow(std::fabs(x0), (alpha - b) / alpha);
 }
 
+// The linear part ë + κ1 ė + κ2 e = 0 alone: its slow root λ_s = κ1/2 − √(κ1²/4 − κ2), whose
+// eigen-direction ė = −λ_s e is the invariant line the fast form approaches far from the origin
+// (critically damped κ1 = 2p, κ2 = p²: λ_s = p). Complex roots have no invariant line: the
+// envelope's rate κ1/2. κ2 = 0: λ_s = 0 (no linear term on e, nothing to add to the trajectory).
+double fast_terminal_rate(double kappa1, double kappa2) noexcept {
+    const double h = 0.5 * kappa1, d = h * h - kappa2;
+    return d >= 0.0 ? h - std::sqrt(d) : h;
+}
+
 DynamicController::DynamicController(DynamicLaw law, const Model& model, const DynamicGains& g) noexcept
-    : law_(law), model_(model), g_(g), beta_(theorem1_beta(g.alpha)), gamma2_(theorem1_gamma2(g.gamma1, g.alpha)) {}
+    : law_(law),
+      model_(model),
+      g_(g),
+      beta_(theorem1_beta(g.alpha)),
+      gamma2_(theorem1_gamma2(g.gamma1, g.alpha)),
+      fast_rate_(fast_terminal_rate(g.kappa1, g.kappa2)) {}
 
 void DynamicController::reset() noexcept {
     e_.setZero();
@@ -33,6 +47,15 @@ void DynamicController::reset() noexcept {
 //  - TSM  (s = ė + λ sig(e)^p = 0):   e = −sig(ė/λ)^(1/p)
 //  - 2TSM: Theorem 1's trajectory ė = −c^r sig(e)^r, c = γ1 α/(β+1), r = 1/(2−α) (N4), so
 //          e = −sig(ė)^(2−α) / c: the theorem's own initial condition (x0 = e, ẋ0 = ė).
+//          Fast form (κ1, κ2 > 0): ė = −(c^r sig(e)^r + λ_s e), Theorem 1's trajectory near the
+//          origin (the terminal part dominates there) and the linear part's invariant line
+//          ė = −λ_s e far from it, along which ė keeps its sign. Not an exact trajectory of the
+//          sum (the sum of the two fields is not the field of the sum), but it has the property the
+//          back-calculation needs: e opposes ė, |e| ≤ both curves' |e|, so nothing is stored that
+//          the release would pay back. |e| = a solves h(a) = c^r a^r + λ_s a = |ė|: h is
+//          increasing and concave, so Newton from a point below the root climbs monotonically to
+//          it; the first step from the larger bound (above the root) lands below it. Six steps:
+//          relative error < 1e-12 over |ė| ∈ [1e-9, 10] (dynamic_test.cpp). Bounded, no loop on data.
 Vec2 DynamicController::surface_e(const Vec2& ed) const noexcept {
     Vec2 e = Vec2::Zero();
     for (int i = 0; i < 2; ++i) {
@@ -43,7 +66,18 @@ Vec2 DynamicController::surface_e(const Vec2& ed) const noexcept {
             case DynamicLaw::tsm: e[i] = sg * std::pow(a / g_.tsm_lambda, 1.0 / g_.tsm_power); break;
             case DynamicLaw::twotsm: {
                 const double c = g_.gamma1 * g_.alpha / (beta_ + 1.0);
-                e[i] = sg * std::pow(a, 2.0 - g_.alpha) / c;
+                const double x = std::pow(a, 2.0 - g_.alpha) / c;  // the terminal curve alone
+                if (fast_rate_ <= 0.0 || a == 0.0) {
+                    e[i] = sg * x;
+                    break;
+                }
+                const double r = 1.0 / (2.0 - g_.alpha), cr = std::pow(c, r), l = fast_rate_;
+                double z = std::min(x, a / l);  // both bounds lie above the root
+                for (int k = 0; k < 6; ++k) {
+                    const double zr = std::pow(z, r);
+                    z += (a - cr * zr - l * z) / (r * cr * zr / z + l);
+                }
+                e[i] = sg * z;
                 break;
             }
             case DynamicLaw::pi: e[i] = e_[i]; break;
@@ -112,8 +146,14 @@ DynamicOutput DynamicController::update(const Vec2& qd, const Vec2& qd_r, const 
             break;
         }
         case DynamicLaw::twotsm: {
-            o.s = edd + g_.gamma1 * sig(ed, g_.alpha) + gamma2_ * sig(e_, beta_);
-            const Vec2 eq = -g_.gamma1 * sig(ed, g_.alpha) - gamma2_ * sig(e_, beta_);
+            // κ1 = κ2 = 0: the paper's law exactly (the linear terms add 0).
+            Vec2 linear = g_.kappa2 * e_;
+            for (int i = 0; i < 2; ++i) {  // κ1 beyond the dead band only (dynamic.hpp)
+                const double x = std::fabs(ed[i]) - g_.kappa1_deadband;
+                if (x > 0.0) linear[i] += g_.kappa1 * std::copysign(x, ed[i]);
+            }
+            o.s = edd + g_.gamma1 * sig(ed, g_.alpha) + gamma2_ * sig(e_, beta_) + linear;
+            const Vec2 eq = -g_.gamma1 * sig(ed, g_.alpha) - gamma2_ * sig(e_, beta_) - linear;
             o.u_eq = model_.C_inv_M * (ff + eq);
             const Vec2 dun = -model_.C_inv_M * (ks * sign(o.s));  // u̇_n [Nm/s]
             for (int i = 0; i < 2; ++i) {

@@ -120,6 +120,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
         g.tsm_e_floor = d.number("tsm_e_floor", g.tsm_e_floor, Range::positive());
         g.gamma1 = d.number("gamma1", g.gamma1, Range::positive());
         g.alpha = d.number("alpha", g.alpha, Range::open(0.0, 1.0));
+        g.kappa1 = d.number("kappa1", g.kappa1, Range::closed(0.0, 1e4));
+        g.kappa2 = d.number("kappa2", g.kappa2, Range::closed(0.0, 1e6));
+        g.kappa1_deadband = d.number("kappa1_deadband", g.kappa1_deadband, Range::closed(0.0, 10.0));
         g.pi_kp = d.number("pi_kp", g.pi_kp, Range::positive());
         g.pi_ki = d.number("pi_ki", g.pi_ki, Range::non_negative());
         g.accel_filter_hz = d.number("accel_filter_hz", g.accel_filter_hz, Range::positive());

@@ -6,8 +6,22 @@
 //  - TSM:  s = ė + λ sig(e)^p (p=3/5),  a = −λ p |e|^(p−1) ė − (k+μ) sign(s)
 //          |e|^(p−1) is singular at e = 0: |e| is floored at e_floor and every floored cycle is
 //          counted (guard_hits). (paper prints −4e^(3/5) in u_eq: N7)
-//  - 2TSM: s = ë + γ1 sig(ė)^α + γ2 sig(e)^β,  β = α/(2−α), γ2 from Theorem 1 (N4),
-//          u_eq = C⁻¹M(−M⁻¹V + q̈_r − γ1 sig(ė)^α − γ2 sig(e)^β)  (paper §5 prints ė in the last term: N7)
+//  - 2TSM: s = ë + γ1 sig(ė)^α + κ1 ė + γ2 sig(e)^β + κ2 e,  β = α/(2−α), γ2 from Theorem 1 (N4),
+//          u_eq = C⁻¹M(−M⁻¹V + q̈_r − γ1 sig(ė)^α − κ1 ė − γ2 sig(e)^β − κ2 e)  (paper §5 prints ė in
+//          the last term: N7). κ1 = κ2 = 0 is the paper's law. κ1, κ2 > 0 is the "fast terminal"
+//          form (Yu & Man 2002): the sliding phase ë + γ1 sig(ė)^α + κ1 ė + γ2 sig(e)^β + κ2 e = 0
+//          keeps finite-time convergence and converges exponentially (not slower) far from the
+//          origin, where the powers < 1 are weaker than linear (docs/paper-notes.md N4, N7):
+//          * global asymptotic stability: V = ė²/2 + γ2|e|^(β+1)/(β+1) + κ2 e²/2 is radially
+//            unbounded, V̇ = −γ1|ė|^(α+1) − κ1 ė² ≤ 0, and V̇ = 0 only on ė = 0, where ë ≠ 0 unless
+//            e = 0 (LaSalle);
+//          * local finite time: with weights r_e = 2−α, r_ė = 1 the terminal part is homogeneous of
+//            degree k = α−1 < 0 (ė: r_e + k = r_ė; sig(ė)^α and sig(e)^β both of weight α = r_ė + k,
+//            which is what β = α/(2−α) ensures), its origin finite-time stable (Theorem 1, N4);
+//            κ1 ė and κ2 e have weights 1 and 2−α, both above α: higher-degree perturbations,
+//            which keep the origin locally finite-time stable (Bhat & Bernstein, "Geometric
+//            homogeneity with applications to finite-time stability", MCSS 17, 2005, §7);
+//          * both together: every trajectory enters the finite-time region in finite time.
 //          u̇_n = −C⁻¹M (k+μ) sign(s)   (Theorem 2 drops the minus: N7), integrated every step,
 //          so τ = u_eq + u_n is continuous. Anti-windup: u_n of a wheel whose torque was clamped
 //          last cycle is not integrated further into the clamp, and |u_n| ≤ un_limit.
@@ -54,6 +68,8 @@ double theorem1_beta(double alpha) noexcept;
 double theorem1_gamma2(double gamma1, double alpha) noexcept;
 // Convergence time of ẍ + γ1 sig(ẋ)^α + γ2 sig(x)^β = 0 from x0 on the closed-form trajectory (N4, eq. 21).
 double theorem1_convergence_time(double gamma1, double alpha, double x0) noexcept;
+// The fast form's linear rate λ_s [1/s]: the slow root of x² − κ1 x + κ2 (κ1/2 if complex; dynamic.cpp).
+double fast_terminal_rate(double kappa1, double kappa2) noexcept;
 
 struct DynamicGains {
     double k = 0.8;             // disturbance bound (N7: ‖M⁻¹ρ‖ for LSM/TSM, ‖M⁻¹ρ̇‖ for 2TSM)
@@ -64,6 +80,9 @@ struct DynamicGains {
     double tsm_e_floor = 1e-4;  // singularity guard on |e|
     double gamma1 = 4.0;
     double alpha = 0.6;         // 3/5; β and γ2 derived (N4)
+    double kappa1 = 0.0;        // [1/s]  2TSM fast-terminal linear gain on ė (0 = the paper's form; N7)
+    double kappa2 = 0.0;        // [1/s²] 2TSM fast-terminal linear gain on e
+    double kappa1_deadband = 0.0;  // [m/s, rad/s] κ1 acts on |ė| beyond this only
     double pi_kp = 20.0;        // [1/s]
     double pi_ki = 100.0;       // [1/s²]
     double accel_filter_hz = 100.0;  // q̈ estimator cut-off
@@ -100,6 +119,8 @@ public:
     DynamicLaw law() const noexcept { return law_; }
     double beta() const noexcept { return beta_; }
     double gamma2() const noexcept { return gamma2_; }
+    // The 2TSM's anti-windup trajectory's linear rate [1/s] (surface_e(); 0 for the paper's form).
+    double fast_rate() const noexcept { return fast_rate_; }
     std::uint64_t guard_hits() const noexcept { return guard_hits_; }
 
 private:
@@ -109,6 +130,7 @@ private:
     DynamicGains g_;
     double beta_;
     double gamma2_;
+    double fast_rate_;  // λ_s: slow root of x² − κ1 x + κ2 (κ1/2 if complex)
     double accel_dt_ = 0.0;  // [s] the dt accel_a_ belongs to (0: none yet)
     double accel_a_ = 0.0;   // exp(−2π f_c dt)
     Vec2 e_ = Vec2::Zero();
