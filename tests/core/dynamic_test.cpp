@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include <Eigen/LU>
 #include <gtest/gtest.h>
 
 #include "ddmr/firmware/dynamic.hpp"
@@ -210,5 +211,92 @@ TEST(DynamicAntiWindup, AClampedStepIsNotPaidBackByAnOvershoot) {
         if (law != DynamicLaw::pi) {
             EXPECT_LT(r.overshoot, 0.02);  // no payback (< 2 % of the step)
         }
+    }
+}
+
+// The fast terminal form (issue 14, dynamic.hpp, docs/paper-notes.md N4/N7) on the model plant:
+// the controller's own model, no disturbance, q̈ = (C⁻¹M)⁻¹ τ − M⁻¹ V(q̇) (so the closed loop is
+// ë = −γ1 sig(ė)^α − κ1 dz(ė) − γ2 sig(e)^β − κ2 e + (C⁻¹M)⁻¹ u_n exactly), explicit Euler at 1 kHz.
+namespace {
+struct PlantRun {
+    double settle_s = -1.0;  // first time max(|ė|) and max(|e|) stay below the floor to the end (−1: never)
+    double ed_at_1s = 0.0;   // max |ė| at 1 s
+    double e_l1 = 0.0;       // ∫ max|e| dt: the position error the lag leaves [m s, rad s]
+};
+PlantRun run_model_plant(const DynamicGains& g, const Vec2& ed0, double floor, double duration_s) {
+    const Model m(RobotParams::paper());
+    DynamicController c(DynamicLaw::twotsm, m, g);
+    const double dt = 1e-3;
+    const Eigen::Matrix2d B = m.C_inv_M.inverse();
+    Vec2 qd = ed0;  // q̇_r = 0: ė = q̇
+    PlantRun r;
+    const int n = static_cast<int>(duration_s / dt + 0.5);
+    for (int k = 0; k < n; ++k) {
+        const DynamicOutput o = c.update(qd, Vec2::Zero(), Vec2::Zero(), kNoSat, dt);
+        qd += dt * (B * o.tau - m.M_inv * m.V(qd));
+        const double t = (k + 1) * dt;
+        const bool below = o.ed.cwiseAbs().maxCoeff() < floor && o.e.cwiseAbs().maxCoeff() < floor;
+        if (!below) r.settle_s = -1.0;
+        else if (r.settle_s < 0.0) r.settle_s = t;
+        r.e_l1 += dt * o.e.cwiseAbs().maxCoeff();
+        if (k + 1 == 1000) r.ed_at_1s = o.ed.cwiseAbs().maxCoeff();
+    }
+    return r;
+}
+DynamicGains fast_gains() {
+    DynamicGains g;
+    g.kappa1 = 4.0;  // config/paper.yaml
+    g.kappa2 = 4.0;
+    g.kappa1_deadband = 0.02;
+    return g;
+}
+}  // namespace
+
+TEST(DynamicFastTerminal, ConvergesFromALargeErrorWhereThePaperFormIsSlow) {
+    // Kanayama's law 2 m off the path asks for ω_r ≈ 8 rad/s at once (docs/results.md): ė_ω = 8.
+    const Vec2 ed0(0.0, 8.0);
+    const PlantRun paper = run_model_plant(DynamicGains{}, ed0, 1e-3, 10.0);
+    const PlantRun fast = run_model_plant(fast_gains(), ed0, 1e-3, 10.0);
+    std::printf("settle to 1e-3: paper %.3f s, fast %.3f s; |ė| at 1 s: paper %.4g, fast %.4g; ∫|e|: paper %.4g, fast %.4g\n",
+                paper.settle_s, fast.settle_s, paper.ed_at_1s, fast.ed_at_1s, paper.e_l1, fast.e_l1);
+    ASSERT_GT(fast.settle_s, 0.0);
+    ASSERT_GT(paper.settle_s, 0.0);
+    // Measured: settle 3.88 s vs 4.46 s, |ė| at 1 s 0.59 vs 0.77, ∫|e| 1.08 vs 2.94. ∫|e| is the lag
+    // the outer loop sees as position error (the 2 m off-path case: 0.065 mm vs 2.8 mm RMS).
+    EXPECT_LT(fast.settle_s, 0.9 * paper.settle_s);
+    EXPECT_LT(fast.ed_at_1s, 0.8 * paper.ed_at_1s);
+    EXPECT_LT(fast.e_l1, 0.4 * paper.e_l1);
+}
+
+TEST(DynamicFastTerminal, NearTheOriginTheTerminalTermsDominateFiniteTimeNotAnExponentialTail) {
+    // Exponential convergence at rate λ costs the same time per decade of the floor (ln 10 / λ;
+    // the linear part alone: λ_s = 2 1/s, 1.15 s per decade). Finite time: the time to reach a floor
+    // tends to the convergence time as the floor → 0, the last decades cost (almost) nothing.
+    const Vec2 ed0(0.01, -0.01);
+    double t[4];
+    const double floors[4] = {1e-3, 1e-4, 1e-5, 1e-6};  // 1e-7: below the 1 kHz discretisation's floor
+    for (int i = 0; i < 4; ++i) t[i] = run_model_plant(fast_gains(), ed0, floors[i], 5.0).settle_s;
+    std::printf("time to |e|, |ė| < 1e-3..1e-6: %.3f %.3f %.3f %.3f s\n", t[0], t[1], t[2], t[3]);
+    for (double x : t) ASSERT_GT(x, 0.0);
+    EXPECT_LT(t[3] - t[1], 0.1 * 2.0 * std::log(10.0) / fast_terminal_rate(4.0, 4.0));
+    EXPECT_LT(t[3] - t[2], t[2] - t[1]);  // each decade cheaper than the last (measured 0.04 s, 0.02 s)
+}
+
+TEST(DynamicFastTerminal, AntiWindupSolvesTheFastTrajectory) {
+    // Clamped: e = −sig(a) with c^r a^r + λ_s a = |ė| (dynamic.cpp, surface_e()); κ = 4, 4: λ_s = 2.
+    EXPECT_DOUBLE_EQ(fast_terminal_rate(4.0, 4.0), 2.0);
+    EXPECT_NEAR(fast_terminal_rate(10.0, 16.0), 2.0, 1e-12);  // roots 2 and 8: the slow one
+    EXPECT_DOUBLE_EQ(fast_terminal_rate(2.0, 4.0), 1.0);        // complex: κ1/2
+    const Model m(RobotParams::paper());
+    const int sat[2] = {1, -1};
+    const double c = 1.68, r = 1.0 / 1.4, cr = std::pow(c, r);
+    for (double a : {1e-9, 1e-4, 0.02, 0.5, 8.0}) {
+        DynamicController ctl(DynamicLaw::twotsm, m, fast_gains());
+        const DynamicOutput o = ctl.update(Vec2(a, -a), Vec2::Zero(), Vec2::Zero(), sat, 1e-3);
+        const double z = -o.e[0];
+        EXPECT_GT(z, 0.0);
+        EXPECT_DOUBLE_EQ(o.e[1], z);  // odd in ė
+        EXPECT_NEAR(cr * std::pow(z, r) + 2.0 * z, a, 1e-12 * a) << a;
+        EXPECT_LT(z, std::pow(a, 1.4) / c);  // inside the paper curve's |e|
     }
 }

@@ -6,22 +6,26 @@
 //  - TSM:  s = ė + λ sig(e)^p (p=3/5),  a = −λ p |e|^(p−1) ė − (k+μ) sign(s)
 //          |e|^(p−1) is singular at e = 0: |e| is floored at e_floor and every floored cycle is
 //          counted (guard_hits). (paper prints −4e^(3/5) in u_eq: N7)
-//  - 2TSM: s = ë + γ1 sig(ė)^α + κ1 ė + γ2 sig(e)^β + κ2 e,  β = α/(2−α), γ2 from Theorem 1 (N4),
-//          u_eq = C⁻¹M(−M⁻¹V + q̈_r − γ1 sig(ė)^α − κ1 ė − γ2 sig(e)^β − κ2 e)  (paper §5 prints ė in
-//          the last term: N7). κ1 = κ2 = 0 is the paper's law. κ1, κ2 > 0 is the "fast terminal"
-//          form (Yu & Man 2002): the sliding phase ë + γ1 sig(ė)^α + κ1 ė + γ2 sig(e)^β + κ2 e = 0
+//  - 2TSM: s = ë + γ1 sig(ė)^α + κ1 dz(ė) + γ2 sig(e)^β + κ2 e,  β = α/(2−α), γ2 from Theorem 1
+//          (N4), dz(ė) = sign(ė) max(|ė| − δ, 0) (δ = kappa1_deadband; δ = 0: dz(ė) = ė),
+//          u_eq = C⁻¹M(−M⁻¹V + q̈_r − γ1 sig(ė)^α − κ1 dz(ė) − γ2 sig(e)^β − κ2 e)  (paper §5 prints
+//          ė in the last term: N7). κ1 = κ2 = 0 is the paper's law. κ1, κ2 > 0 is the "fast terminal"
+//          form (Yu & Man 2002): the sliding phase ë + γ1 sig(ė)^α + κ1 dz(ė) + γ2 sig(e)^β + κ2 e = 0
 //          keeps finite-time convergence and converges exponentially (not slower) far from the
 //          origin, where the powers < 1 are weaker than linear (docs/paper-notes.md N4, N7):
 //          * global asymptotic stability: V = ė²/2 + γ2|e|^(β+1)/(β+1) + κ2 e²/2 is radially
-//            unbounded, V̇ = −γ1|ė|^(α+1) − κ1 ė² ≤ 0, and V̇ = 0 only on ė = 0, where ë ≠ 0 unless
+//            unbounded, V̇ = −γ1|ė|^(α+1) − κ1 ė dz(ė) ≤ 0, and V̇ = 0 only on ė = 0, where ë ≠ 0 unless
 //            e = 0 (LaSalle);
 //          * local finite time: with weights r_e = 2−α, r_ė = 1 the terminal part is homogeneous of
 //            degree k = α−1 < 0 (ė: r_e + k = r_ė; sig(ė)^α and sig(e)^β both of weight α = r_ė + k,
 //            which is what β = α/(2−α) ensures), its origin finite-time stable (Theorem 1, N4);
-//            κ1 ė and κ2 e have weights 1 and 2−α, both above α: higher-degree perturbations,
+//            κ1 ė and κ2 e have weights 1 and 2−α, both above α: higher-degree perturbations
+//            (κ1 dz(ė) is even 0 for |ė| ≤ δ),
 //            which keep the origin locally finite-time stable (Bhat & Bernstein, "Geometric
 //            homogeneity with applications to finite-time stability", MCSS 17, 2005, §7);
 //          * both together: every trajectory enters the finite-time region in finite time.
+//          The dead band keeps κ1 off the encoders' velocity noise (mm/s, N9: it enters ė) near the
+//          origin, where the terminal terms act alone; it does not touch κ2 e (e is integrated, smooth).
 //          u̇_n = −C⁻¹M (k+μ) sign(s)   (Theorem 2 drops the minus: N7), integrated every step,
 //          so τ = u_eq + u_n is continuous. Anti-windup: u_n of a wheel whose torque was clamped
 //          last cycle is not integrated further into the clamp, and |u_n| ≤ un_limit.
