@@ -48,7 +48,10 @@ TEST(OdriveClosedLoop, PaperCircleOverCoSimulatedCanMatchesTheInProcessRun) {
     EXPECT_GT(can.metrics.samples_after_transient, 14000u);
     EXPECT_LE(rms_can, 0.010);
     EXPECT_LE(rms_can, 2.0 * rms_ref);
-    EXPECT_EQ(can.metrics.saturated_cycles, 0u);
+    // The fast terminal 2TSM of config/paper.yaml (docs/paper-notes.md N7) clamps at 100 Nm for
+    // 62 cycles of the off-path start (the paper form: 0); over CAN exactly as in-process.
+    EXPECT_EQ(can.metrics.saturated_cycles, ref.metrics.saturated_cycles);
+    EXPECT_LE(can.metrics.saturated_cycles, 100u);
     // Every torque command after start-up was taken by the drives (only the 2 sent before arming were refused).
     EXPECT_EQ(can.drives.refused_torque, 2u);
     EXPECT_EQ(can.drives.rx_ignored, 0u);

@@ -368,7 +368,12 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
               << "ė^(2−α)/c = " << fmt("%.1f", x0) << ") needs t_c = "
               << fmt("%.2f", fw::theorem1_convergence_time(base.dynamic.gamma1, base.dynamic.alpha, x0))
               << " s — about the whole transient; PI (double pole at −p) settles in tenths of a second. The gains "
-              << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors.\n\n";
+              << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors";
+            if (base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0)
+                o << "; the fast terminal form's linear terms (κ1 = " << base.dynamic.kappa1 << ", κ2 = " << base.dynamic.kappa2
+                  << ", dead band " << base.dynamic.kappa1_deadband << "; docs/paper-notes.md N4, N7) take over there: "
+                  << "this study's 2TSM has them (the paper form, κ = 0, measured 2.8 mm here and 0.097 mm at 20 Nm)";
+            o << ".\n\n";
         }
     }
     // the explanation of the encoder case, from the first estimator's runs
