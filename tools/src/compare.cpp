@@ -358,21 +358,29 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
             const double ed0 = base.kinematic.K_y * base.trajectory.circle_speed_m_s * 2.0;  // Kanayama's ω_r step [rad/s]
             const double c = base.dynamic.gamma1 * base.dynamic.alpha / (fw::theorem1_beta(base.dynamic.alpha) + 1.0);
             const double x0 = std::pow(ed0, 2.0 - base.dynamic.alpha) / c;
+            const bool fast = base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0;  // fast terminal form (N7)
+            const double tc = fw::theorem1_convergence_time(base.dynamic.gamma1, base.dynamic.alpha, x0);
             o << "- 20 Nm: the 2TSM clamps on " << t2->saturated_cycles << " cycles; with the anti-windup of e "
-              << "(dynamic.hpp: e back-calculated onto Theorem 1's trajectory while clamped) its error is "
+              << "(dynamic.hpp: e back-calculated onto the sliding-phase trajectory while clamped) its error is "
               << fmt("%.2f", t2->best_rms_distance() / std::max(tp->best_rms_distance(), 1e-12))
-              << "× PI's (issue 14 measured 24 mm before the anti-windup).\n"
-              << "- 2 m off the path: the 2TSM clamps on " << o2->saturated_cycles << " cycle(s) only, so what remains is "
-              << "not wind-up but the law's own large-signal speed: Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = "
-              << fmt("%.0f", ed0) << " rad/s, and from that velocity error the sliding phase of Theorem 1 (eq. 21, x0 = "
-              << "ė^(2−α)/c = " << fmt("%.1f", x0) << ") needs t_c = "
-              << fmt("%.2f", fw::theorem1_convergence_time(base.dynamic.gamma1, base.dynamic.alpha, x0))
-              << " s — about the whole transient; PI (double pole at −p) settles in tenths of a second. The gains "
-              << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors";
-            if (base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0)
-                o << "; the fast terminal form's linear terms (κ1 = " << base.dynamic.kappa1 << ", κ2 = " << base.dynamic.kappa2
-                  << ", dead band " << base.dynamic.kappa1_deadband << "; docs/paper-notes.md N4, N7) take over there: "
-                  << "this study's 2TSM has them (the paper form, κ = 0, measured 2.8 mm here and 0.097 mm at 20 Nm)";
+              << "× PI's (issue 14 measured 24 mm before the anti-windup).\n";
+            if (!fast) {
+                o << "- 2 m off the path: the 2TSM clamps on " << o2->saturated_cycles << " cycle(s) only, so what remains is "
+                  << "not wind-up but the law's own large-signal speed: Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = "
+                  << fmt("%.0f", ed0) << " rad/s, and from that velocity error the sliding phase of Theorem 1 (eq. 21, x0 = "
+                  << "ė^(2−α)/c = " << fmt("%.1f", x0) << ") needs t_c = " << fmt("%.2f", tc)
+                  << " s — about the whole transient; PI (double pole at −p) settles in tenths of a second. The gains "
+                  << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors";
+            } else {
+                o << "- 2 m off the path: " << fmt("%.2f", o2->best_rms_distance() / std::max(op->best_rms_distance(), 1e-12))
+                  << "× PI's. Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = " << fmt("%.0f", ed0)
+                  << " rad/s; from that error the paper's sliding phase alone (κ = 0) needs Theorem 1's t_c = " << fmt("%.2f", tc)
+                  << " s (x0 = ė^(2−α)/c = " << fmt("%.1f", x0) << "; issue 14 measured 2.8 mm RMS here, 0.097 mm at 20 Nm): "
+                  << "its powers < 1 are weaker than linear far from the origin. This study's 2TSM is the fast terminal "
+                  << "form, ë + γ1 sig(ė)^α + κ1 dz(ė) + γ2 sig(e)^β + κ2 e = 0 with κ1 = " << base.dynamic.kappa1
+                  << ", κ2 = " << base.dynamic.kappa2 << ", dead band " << base.dynamic.kappa1_deadband
+                  << " (docs/paper-notes.md N4, N7): linear far from the origin, still finite-time near it";
+            }
             o << ".\n\n";
         }
     }
