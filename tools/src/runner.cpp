@@ -467,6 +467,11 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         std::snprintf(b, sizeof b, "  2TSM gains              gamma1 %.4f, gamma2 %.4f (Theorem 1), alpha %.4f, beta %.4f\n",
                       cfg.dynamic.gamma1, r.gamma2, cfg.dynamic.alpha, r.beta);
         o << b;
+        if (cfg.dynamic.kappa1 > 0.0 || cfg.dynamic.kappa2 > 0.0) {  // fast terminal form (docs/paper-notes.md N7)
+            std::snprintf(b, sizeof b, "  2TSM fast terminal      kappa1 %.4g 1/s (dead band %.4g), kappa2 %.4g 1/s^2\n",
+                          cfg.dynamic.kappa1, cfg.dynamic.kappa1_deadband, cfg.dynamic.kappa2);
+            o << b;
+        }
     }
     if (cfg.backend == "can") {
         // The stop's total includes what the last cycle (a fault's zero torque) could not send.
