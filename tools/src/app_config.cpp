@@ -133,6 +133,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         g.tsm_e_floor = d.number("tsm_e_floor", g.tsm_e_floor);
         g.gamma1 = d.number("gamma1", g.gamma1);
         g.alpha = d.number("alpha", g.alpha);
+        g.kappa1 = d.number("kappa1", g.kappa1);
+        g.kappa2 = d.number("kappa2", g.kappa2);
+        g.kappa1_deadband = d.number("kappa1_deadband", g.kappa1_deadband);
         g.pi_kp = d.number("pi_kp", g.pi_kp);
         g.pi_ki = d.number("pi_ki", g.pi_ki);
         c.cycle.estimator.accel_filter_hz = d.number("accel_filter_hz", c.cycle.estimator.accel_filter_hz);

@@ -83,6 +83,9 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("dynamic.tsm_e_floor", "0.0001", kPos, "m, rad", "TSM: |e| below this is held at it in p|e|^(p-1) (the singularity guard, counted in the summary)"));
     t.push_back(num_key("dynamic.gamma1", "4", kPos, "", "2TSM: γ1; γ2 follows from Theorem 1 (N4)"));
     t.push_back(num_key("dynamic.alpha", "0.6", Range::open(0.0, 1.0), "", "2TSM: α; β = α/(2-α) (N4)"));
+    t.push_back(num_key("dynamic.kappa1", "0", Range::closed(0.0, 1e4), "1/s", "2TSM fast-terminal linear gain on ė beyond the dead band (0 with kappa2 0: the paper's law; config/paper.yaml: 4; docs/paper-notes.md N7)"));
+    t.push_back(num_key("dynamic.kappa2", "0", Range::closed(0.0, 1e6), "1/s²", "2TSM fast-terminal linear gain on e (config/paper.yaml: 4; κ1 = 2p, κ2 = p² is a double pole at −p)"));
+    t.push_back(num_key("dynamic.kappa1_deadband", "0", Range::closed(0.0, 10.0), "m/s, rad/s", "κ1 acts on |ė| beyond this only, so encoder noise on ė is not amplified (config/paper.yaml: 0.02)"));
     t.push_back(num_key("dynamic.pi_kp", "40", kPos, "1/s", "PI velocity loop: q̈ command −K_p ė − K_i e on top of the model feed-forward (K_p = 2p, K_i = p², p = 20 rad/s: fw::DynamicGains)"));
     t.push_back(num_key("dynamic.pi_ki", "400", kNonNeg, "1/s²", "PI velocity loop: integral gain K_i"));
     t.push_back(num_key("dynamic.accel_filter_hz", "100", kPos, "Hz", "cut-off of the low-pass on the q̈ estimate (N5)"));
