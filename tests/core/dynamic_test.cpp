@@ -234,8 +234,9 @@ PlantRun run_model_plant(const DynamicGains& g, const Vec2& ed0, double floor, d
     Vec2 qd = ed0;  // q̇_r = 0: ė = q̇
     PlantRun r;
     const int n = static_cast<int>(duration_s / dt + 0.5);
+    BackwardDifference bd;  // q̈ as the paper scenario estimates it
     for (int k = 0; k < n; ++k) {
-        const DynamicOutput o = c.update(qd, Vec2::Zero(), Vec2::Zero(), kNoSat, dt);
+        const DynamicOutput o = c.update(StateEstimate{qd, bd.update(qd, dt)}, Vec2::Zero(), Vec2::Zero(), kNoSat, dt);
         qd += dt * (B * o.tau - m.M_inv * m.V(qd));
         const double t = (k + 1) * dt;
         const bool below = o.ed.cwiseAbs().maxCoeff() < floor && o.e.cwiseAbs().maxCoeff() < floor;
@@ -295,7 +296,7 @@ TEST(DynamicFastTerminal, AntiWindupSolvesTheFastTrajectory) {
     const double c = 1.68, r = 1.0 / 1.4, cr = std::pow(c, r);
     for (double a : {1e-9, 1e-4, 0.02, 0.5, 8.0}) {
         DynamicController ctl(DynamicLaw::twotsm, m, fast_gains());
-        const DynamicOutput o = ctl.update(Vec2(a, -a), Vec2::Zero(), Vec2::Zero(), sat, 1e-3);
+        const DynamicOutput o = ctl.update(est(Vec2(a, -a)), Vec2::Zero(), Vec2::Zero(), sat, 1e-3);
         const double z = -o.e[0];
         EXPECT_GT(z, 0.0);
         EXPECT_DOUBLE_EQ(o.e[1], z);  // odd in ė
