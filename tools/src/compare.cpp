@@ -427,6 +427,22 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
       << "command. The firmware's own view — its odometry's distance and that odometry's error against the truth, its "
       << "measured (drive-estimated) velocity errors — and the true velocities against the trajectory's are in the "
       << "tables' own columns (issue 14).\n\n"
+      << "The 2TSM of every case is config/paper.yaml's: the paper's law (γ1 = " << base.dynamic.gamma1 << ", α = "
+      << base.dynamic.alpha << ", γ2 from Theorem 1)"
+      << (base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0
+              ? " in its fast terminal form, κ1 = " + fmt("%g", base.dynamic.kappa1) + " on ė beyond a dead band of " +
+                    fmt("%g", base.dynamic.kappa1_deadband) + ", κ2 = " + fmt("%g", base.dynamic.kappa2) +
+                    " on e (`dynamic.kappa1`, `kappa2`, `kappa1_deadband`; docs/paper-notes.md N7): linear terms "
+                    "that give exponential convergence from large errors and vanish against the terminal terms near "
+                    "the origin, so finite-time convergence is kept. κ = 0 is the paper's form exactly; before issue 14 "
+                    "it gave 0.0555 mm and 62.14 Nm/s on the paper circle with Kanayama's law"
+              : std::string())
+      << ".\n\n"
+      << "With quantised encoders every law's true distance has a floor that no controller removes: the odometry's "
+      << "own error. The drives report floor(angle) (the simulated encoder's counts), so once the wheels turn the "
+      << "odometry runs on average half a count behind, R·π/N at the rim (" << fmt("%.3g", base.model.wheel_radius_m * M_PI / 4096 * 1e3)
+      << " mm at 4096 counts/rev), the `odometry error` column; the distance the firmware itself controls is the "
+      << "`odometry's distance` column.\n\n"
       << "The paper's claim (Section 5): its 2TSM controller tracks at least as well as LSM and TSM while its torque "
       << "is continuous and free of chattering.\n\n";
 
