@@ -145,7 +145,14 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
             est_seq_[0] = fr.sequence;
             est_seq_[1] = fl.sequence;
         }
-        const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad, fl.angle_rad);
+        // Both wheels at the one sample time t_sample_ns: each angle moved by its own drive's
+        // velocity over the difference of its age from the mean (the drives' frames arrive per
+        // wheel, so one may be a cycle newer than the other; 0 when the ages agree, as in the
+        // simulation), so ψ does not carry R·φ̇·Δt/(2L) each time only one wheel is new.
+        const double shift_r = static_cast<double>(fr.age_ns - (now_ns - t_sample_ns)) * 1e-9;  // [s]
+        const double shift_l = static_cast<double>(fl.age_ns - (now_ns - t_sample_ns)) * 1e-9;
+        const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad + fr.velocity_rad_s * shift_r,
+                                                      fl.angle_rad + fl.velocity_rad_s * shift_l);
         const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
         est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
                                                           : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);

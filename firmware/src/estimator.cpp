@@ -137,7 +137,16 @@ StateEstimate LevantDifferentiator::update(const Vec2& pos, std::int64_t sample_
         // interval): the state is one interval ahead of the newest sample.
         const std::int64_t h = sample_ns - t_sample_ns_;
         const double tau = static_cast<double>(h) * 1e-9;
-        for (int c = 0; c < 2; ++c) step(z_[c], pos[c], L_[c], tau);
+        // The state is at t_ns_ (the time the last interval predicted); this sample is at
+        // sample_ns. Any difference (a missed sample, receive-time jitter) is taken out by the
+        // state's own Taylor step first, so the correction compares z₀ and f at the same time
+        // (0 in step with the schedule: the lock-step figures are unchanged).
+        const double shift = static_cast<double>(sample_ns - t_ns_) * 1e-9;
+        for (int c = 0; c < 2; ++c) {
+            z_[c][0] += z_[c][1] * shift + 0.5 * z_[c][2] * shift * shift;
+            z_[c][1] += z_[c][2] * shift;
+            step(z_[c], pos[c], L_[c], tau);
+        }
         t_sample_ns_ = sample_ns;
         t_ns_ = sample_ns + h;
     }

@@ -243,4 +243,25 @@ TEST(LevantDifferentiator, BodyChannelsPredictTheVelocityToNow) {
     EXPECT_NEAR(e.qd[1], 0.0, 1e-9);
 }
 
+TEST(LevantDifferentiator, AMissedSampleDoesNotKickTheEstimate) {
+    // A ramp s = v·t at 1 m/s sampled every 1 ms, one sample missing at 2 s. The state belongs to
+    // one interval past the newest sample; the sample after the gap is 2 ms later. Compared at the
+    // wrong time, z₀ would be off by v·1 ms = 1 mm and z₁, z₂ kicked by it (measured without the
+    // Taylor step: 5.0 mm/s, 0.24 m/s²); compared at the right time only the one double-length step
+    // of the discrete sliding mode remains (measured 0.066 mm/s, 0.044 m/s²).
+    LevantDifferentiator lev(20.0, 20.0);
+    double worst_v = 0.0, worst_a = 0.0;
+    for (int k = 0; k < 3000; ++k) {
+        if (k == 2000) continue;  // the missed sample
+        const double t = k * 1e-3;
+        const StateEstimate e = lev.update(Vec2(t, 0.0), k * kMs, true, k * kMs, Vec2(1.0, 0.0));
+        if (k > 1000) {
+            worst_v = std::max(worst_v, std::fabs(e.qd[0] - 1.0));
+            worst_a = std::max(worst_a, std::fabs(e.qdd[0]));
+        }
+    }
+    EXPECT_LT(worst_v, 5e-4);
+    EXPECT_LT(worst_a, 0.1);
+}
+
 }  // namespace

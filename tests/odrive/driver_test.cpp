@@ -211,14 +211,15 @@ TEST(OdriveStart, InvalidConfigurationIsRefusedAtConstruction) {
 
 // ---------------- the enable mask (`ddmr check --enable`: one wheel at a time) ----------------
 
-TEST(OdriveMask, RightAloneTheLeftIsOnlySentIdleAndConfirmedIdle) {
+TEST(OdriveMask, RightAloneTheLeftIsOnlySentIdleAndConfirmedIdleBeforeTheRightIsEnabled) {
     Rig r;
     r.cfg.enable_mask = 1;
     OdriveWheelDrives d(r.cfg, r.bus, r.clock);
     const hal::StartResult res = d.start();
     ASSERT_TRUE(res.ok) << res.message;
     ASSERT_EQ(r.bus.sent_count(), 5u);
-    const can::CanFrame want[5] = {kClear0, kMode0, kZero0, kClosed0, kIdle1};
+    // the held-off axis first (its idle heartbeat answers before anything else is sent)
+    const can::CanFrame want[5] = {kIdle1, kClear0, kMode0, kZero0, kClosed0};
     for (int i = 0; i < 5; ++i) EXPECT_TRUE(same_frame(r.bus.sent(i), want[i])) << "frame " << i;
     EXPECT_NE(msg(res).find("left (node 1) held idle (confirmed)"), std::string::npos) << res.message;
     EXPECT_TRUE(d.enabled(0));
@@ -243,6 +244,9 @@ TEST(OdriveMask, AHeldOffAxisThatIsNotIdleFailsTheStart) {
     const hal::StartResult res = d.start();
     EXPECT_FALSE(res.ok);
     EXPECT_NE(msg(res).find("left wheel (node 1, held off): not confirmed idle: state 8"), std::string::npos) << res.message;
+    EXPECT_NE(msg(res).find("right wheel (node 0): not asked for closed loop"), std::string::npos) << res.message;
+    // the right axis was never asked for closed loop beside a left one that may still be in it
+    for (std::size_t i = 0; i < r.bus.sent_count(); ++i) EXPECT_FALSE(same_frame(r.bus.sent(i), kClosed0)) << "frame " << i;
     EXPECT_FALSE(d.running());
 }
 

@@ -113,6 +113,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"trajectory: {type: waypoints}", "trajectory.waypoints.file: missing"},
         BadCase{"trajectory: {circle: {radius_m: 0}}", "trajectory.circle.radius_m = 0: must be > 0"},
         BadCase{"backend: serial", "backend = 'serial': must be one of sim, can"},
+        BadCase{"estimator: {inner: eso}\nsupervisor: {feedback_timeout_cycles: 32}",
+                "supervisor.feedback_timeout_cycles = 32: must be below 32 with estimator.inner = eso"},
         BadCase{"estimator: {inner: kalman}", "estimator.inner = 'kalman': must be one of backward_difference, eso, levant"},
         BadCase{"estimator: {eso_bandwidth_v_rad_s: 0}", "estimator.eso_bandwidth_v_rad_s = 0: must be in [0.1, 10000]"},
         BadCase{"estimator: {eso_bandwidth_w_rad_s: fast}", "estimator.eso_bandwidth_w_rad_s = 'fast'"},

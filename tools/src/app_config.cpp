@@ -271,6 +271,16 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
             throw ConfigError(file + ": sim.substep_s = " + std::to_string(p.substep_s) +
                               ": must not exceed the loop period 1/loop.rate_hz = " + std::to_string(c.dt_s()));
     }
+    // The observer predicts a delayed sample to now with the torques written since (estimator.hpp):
+    // it keeps TorqueHistory::kCapacity cycles of them, so a sample the supervisor still accepts
+    // must not be older.
+    if (c.cycle.inner_estimator == fw::InnerEstimator::eso &&
+        c.cycle.supervisor.feedback_timeout_cycles >= static_cast<int>(fw::TorqueHistory::kCapacity))
+        throw ConfigError(file + ": supervisor.feedback_timeout_cycles = " +
+                          std::to_string(c.cycle.supervisor.feedback_timeout_cycles) +
+                          ": must be below " + std::to_string(fw::TorqueHistory::kCapacity) +
+                          " with estimator.inner = eso (the observer keeps the torques of the last " +
+                          std::to_string(fw::TorqueHistory::kCapacity) + " cycles to predict a delayed sample)");
     c.plant.initial_pose = c.cycle.initial_pose;
     // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the
     // plant's start reads it resolved; a waypoint file only when the run is made (run() resolves

@@ -648,7 +648,9 @@ int run_check(const CheckOptions& opt) {
                sr.confirmed ? 0 : 2);
         en.print(mask == 3 ? "enable (both wheels):" : ("enable (" + label + " wheel alone):").c_str());
         failures += en.failures();
-        go_on = ok;  // a fault or a signal ends the check; a mismatch (direction) goes on to the next wheel
+        // A fault, a signal or a stop the drives did not confirm ends the check (the next wheel is
+        // never enabled beside one that may still be); a mismatch (direction) goes on to the next wheel.
+        go_on = ok && sr.confirmed;
     }
     std::printf("\n%s\n", failures == 0 ? "check: everything matches the configuration"
                                         : "check: MISMATCH (the FAIL rows above)");

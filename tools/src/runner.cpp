@@ -477,18 +477,18 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (true - kinematic command)\n",
                       m.rms(m.ev_true), m.rms(m.ew_true));
         o << b;
-        std::snprintf(b, sizeof b, "  measured velocity errs  v %.6f m/s, omega %.6f rad/s (drives' estimates - command: what the loop sees)\n",
-                      m.rms_ev(), m.rms_ew());
+        std::snprintf(b, sizeof b, "  measured velocity errs  v %.6f m/s, omega %.6f rad/s (estimated by %s - command: what the loop sees)\n",
+                      m.rms_ev(), m.rms_ew(), to_string(cfg.cycle.inner_estimator));
         o << b;
         std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (true - the trajectory's)\n",
                       m.rms(m.ev_traj_true), m.rms(m.ew_traj_true));
         o << b;
     } else {
-        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (measured - kinematic command)\n",
-                      m.rms_ev(), m.rms_ew());
+        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (estimated by %s - kinematic command)\n",
+                      m.rms_ev(), m.rms_ew(), to_string(cfg.cycle.inner_estimator));
         o << b;
-        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (measured - the trajectory's)\n",
-                      m.rms(m.ev_traj), m.rms(m.ew_traj));
+        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (estimated by %s - the trajectory's)\n",
+                      m.rms(m.ev_traj), m.rms(m.ew_traj), to_string(cfg.cycle.inner_estimator));
         o << b;
     }
     std::snprintf(b, sizeof b, "  torque total variation  %.3f Nm/s (sum of both wheels)\n", m.tv_per_s());

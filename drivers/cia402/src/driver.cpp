@@ -818,7 +818,9 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
             bool done = false;
             for (int w = 0; w < kChannels; ++w) {
                 if ((layout_.node[n].wheel_mask & bit(w)) == 0 || (shared_cw && done)) continue;
-                (void)write_controlword(n, w, stop_cw);
+                // a wheel held off gets disable voltage, never the stop command (disable_operation,
+                // 0x0007, is also "switch on": it would energise a held-off wheel's power stage)
+                (void)write_controlword(n, w, enabled(w) ? stop_cw : controlword::kDisableVoltage);
                 done = true;
             }
         }

@@ -233,8 +233,8 @@ void OdriveWheelDrives::write(std::int64_t /*now_ns*/, const hal::TorqueCommand&
 }
 
 void OdriveWheelDrives::send_zero_and_idle(drivers::StopSequence& seq, const bool (&which)[2]) noexcept {
-    for (int i = 0; i < 2; ++i)
-        if (which[i]) (void)seq.send(encode_set_input_torque(cfg_.axis[i].node_id, 0.0f));
+    for (int i = 0; i < 2; ++i)  // a held-off axis (enable_mask) is only ever sent idle
+        if (which[i] && enabled(i)) (void)seq.send(encode_set_input_torque(cfg_.axis[i].node_id, 0.0f));
     for (int i = 0; i < 2; ++i)
         if (which[i]) (void)seq.send(encode_set_axis_state(cfg_.axis[i].node_id, AxisState::idle));
 }
@@ -323,30 +323,9 @@ hal::StartResult OdriveWheelDrives::start() {
     const std::int64_t t0 = clock_.now_ns();
     const std::int64_t deadline = t0 + cfg_.start_timeout_ns;
 
-    // 2. Requests, axis by axis; an axis held off (enable_mask) is only asked to be idle.
-    for (int i = 0; i < 2; ++i) {
-        const std::uint8_t n = cfg_.axis[i].node_id;
-        bool sent = true;
-        if (!enabled(i)) {
-            sent = send_startup(encode_set_axis_state(n, AxisState::idle), deadline);
-        } else {
-            if (cfg_.clear_errors_on_start) sent = sent && send_startup(encode_clear_errors(n, cfg_.firmware), deadline);
-            sent = sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
-            sent = sent && send_startup(encode_set_input_torque(n, 0.0f), deadline);
-            sent = sent && send_startup(encode_set_axis_state(n, AxisState::closed_loop_control), deadline);
-        }
-        if (!sent) {
-            std::snprintf(res.message, sizeof res.message,
-                          "odrive: %s wheel (node %u): could not send the start-up commands (CAN send failed: %s)",
-                          kWheelName[i], n, bus_.link_state() == can::LinkState::bus_off ? "bus-off" : "queue full or link error");
-            send_zero_and_idle();
-            return res;
-        }
-    }
-
-    // 3. Wait for closed loop + first encoder estimate on every axis.
-    // A held-off axis: a heartbeat after the idle request (the queue was emptied above) saying
-    // idle, with no error but its watchdog's.
+    // A held-off axis is ready when a heartbeat after the idle request (the queue was emptied
+    // above) says idle, with no error but its watchdog's; an enabled one in closed loop with an
+    // encoder estimate.
     const std::uint32_t wd = watchdog_bit(cfg_.firmware);
     auto axis_ready = [&](int i) {
         const Axis& a = axis_[i];
@@ -355,7 +334,47 @@ hal::StartResult OdriveWheelDrives::start() {
         return a.hb_seen && a.axis_error == 0 && a.axis_state == static_cast<std::uint8_t>(AxisState::closed_loop_control) &&
                a.enc_seen;
     };
+    auto send_failed = [&](int i) {
+        std::snprintf(res.message, sizeof res.message,
+                      "odrive: %s wheel (node %u): could not send the start-up commands (CAN send failed: %s)", kWheelName[i],
+                      cfg_.axis[i].node_id, bus_.link_state() == can::LinkState::bus_off ? "bus-off" : "queue full or link error");
+        send_zero_and_idle();
+        return res;
+    };
+
+    // 2. An axis held off (enable_mask) is asked to be idle, and confirmed idle by its heartbeat,
+    //    BEFORE the other is asked for closed loop: the two are never both in closed loop, even when
+    //    the held-off one was left enabled (a previous phase whose stop went unconfirmed).
     std::int64_t now = t0;
+    bool off_confirmed = true;
+    if (cfg_.enable_mask != 3) {
+        for (int i = 0; i < 2; ++i)
+            if (!enabled(i) && !send_startup(encode_set_axis_state(cfg_.axis[i].node_id, AxisState::idle), deadline))
+                return send_failed(i);
+        for (;;) {
+            drain(now, cfg_.max_rx_frames_per_read * 8);
+            if ((enabled(0) || axis_ready(0)) && (enabled(1) || axis_ready(1))) break;
+            if (now >= deadline) {
+                off_confirmed = false;  // step 3 reports it; the enabled axis is not asked
+                break;
+            }
+            now = clock_.wait_until(now + cfg_.start_poll_ns);
+            if (now > deadline) now = deadline;
+        }
+    }
+    // 2b. The enabled axes' requests.
+    for (int i = 0; i < 2 && off_confirmed; ++i) {
+        if (!enabled(i)) continue;
+        const std::uint8_t n = cfg_.axis[i].node_id;
+        bool sent = true;
+        if (cfg_.clear_errors_on_start) sent = sent && send_startup(encode_clear_errors(n, cfg_.firmware), deadline);
+        sent = sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
+        sent = sent && send_startup(encode_set_input_torque(n, 0.0f), deadline);
+        sent = sent && send_startup(encode_set_axis_state(n, AxisState::closed_loop_control), deadline);
+        if (!sent) return send_failed(i);
+    }
+
+    // 3. Wait for closed loop + first encoder estimate on every enabled axis.
     for (;;) {
         drain(now, cfg_.max_rx_frames_per_read * 8);
         if (axis_ready(0) && axis_ready(1)) break;
@@ -365,7 +384,10 @@ hal::StartResult OdriveWheelDrives::start() {
                 const Axis& a = axis_[i];
                 const unsigned node = cfg_.axis[i].node_id;
                 if (axis_ready(i)) continue;
-                if (!a.hb_seen)
+                if (enabled(i) && !off_confirmed)
+                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): not asked for closed loop (the held-off wheel first)",
+                                  kWheelName[i], node);
+                else if (!a.hb_seen)
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat within %.3f s", kWheelName[i], node,
                                   static_cast<double>(cfg_.start_timeout_ns) * 1e-9);
                 else if (!enabled(i))

@@ -72,7 +72,7 @@ private:
 // hold, as the drives apply them): the observer's input between a delayed sample and now.
 class TorqueHistory {
 public:
-    static constexpr std::size_t kCapacity = 32;  // ≥ the supervisor's feedback timeout of 10 cycles
+    static constexpr std::size_t kCapacity = 32;  // > supervisor.feedback_timeout_cycles (app_config.cpp refuses more)
     void reset() noexcept { n_ = 0; }
     void push(std::int64_t t_ns, const Vec2& tau) noexcept;
     // The torque in effect at t_ns (zero before the first entry; the oldest kept if older).
