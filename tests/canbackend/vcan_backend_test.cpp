@@ -42,6 +42,8 @@ struct PeerDrives {
     std::atomic<int> closed_loop_requests{0};
     std::atomic<int> idle_requests{0};
     std::atomic<int> torque_frames{0};
+    std::atomic<int> ticks{0};          // loop passes (a starved peer shows few)
+    std::atomic<int> send_refused{0};   // sends the socket refused (ENOBUFS / EAGAIN / error)
     std::atomic<float> last_torque_nm[2] = {0.0f, 0.0f};
     std::thread th;
 
@@ -51,7 +53,12 @@ struct PeerDrives {
             for (odrive::Cmd c : {odrive::Cmd::set_axis_state, odrive::Cmd::set_controller_mode, odrive::Cmd::set_input_torque,
                                   odrive::Cmd::clear_errors, odrive::Cmd::estop})
                 ids.push_back(odrive::make_id(n, c));
-        socketcan::SocketCanBus bus(iface(), ids);
+        // No kernel stamps (the peer does not need them), and received in batches of at most 32
+        // per pass: like a real drive, the peer sends its periodic messages every tick however
+        // many commands wait. (Seen in UML on a loaded host: a frame-at-a-time drain with a clock
+        // read per frame cost more than the 1 ms the host takes to send the next one, and the
+        // peer made 60 passes in 24 s.)
+        socketcan::SocketCanBus bus(iface(), ids, socketcan::RxTimestamps::none);
         std::uint8_t state[2] = {1, 1};
         float pos[2] = {0.0f, 0.0f};
         int tick = 0;
@@ -60,8 +67,11 @@ struct PeerDrives {
         while (!quit.load()) {
             next += 1'000'000;  // 1 kHz, paced on the clock (a late wake-up catches up)
             clk.wait_until(next);
-            can::CanFrame f;
-            while (bus.receive(f) == can::RecvResult::frame) {
+            can::CanFrame batch[can::kBatchFrames];
+            can::RecvResult end = can::RecvResult::empty;
+            const std::size_t got = bus.receive_batch(batch, can::kBatchFrames, end);
+            for (std::size_t k = 0; k < got; ++k) {
+                const can::CanFrame& f = batch[k];
                 const int a = odrive::node_of(f.id);
                 if (a > 1) continue;
                 if (auto s = odrive::decode_set_axis_state(f); s.ok()) {
@@ -75,14 +85,16 @@ struct PeerDrives {
                 }
             }
             for (std::uint8_t a = 0; a < 2; ++a) {
-                if (state[a] == 8) bus.send(odrive::encode_encoder_estimates(a, pos[a], 0.0f));
+                if (state[a] == 8 && bus.send(odrive::encode_encoder_estimates(a, pos[a], 0.0f)) != can::SendResult::ok)
+                    ++send_refused;
                 if (tick % 10 == 0) {
                     odrive::Heartbeat hb;
                     hb.axis_state = state[a];
-                    bus.send(odrive::encode_heartbeat(a, hb, odrive::Firmware::v0_5));
+                    if (bus.send(odrive::encode_heartbeat(a, hb, odrive::Firmware::v0_5)) != can::SendResult::ok) ++send_refused;
                 }
             }
             ++tick;
+            ++ticks;
         }
     }
     void start() { th = std::thread([this] { run(); }); }
@@ -132,10 +144,12 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
     std::uint32_t accepted = 0;
     ASSERT_TRUE(test::alloc_counter_active());
     const std::uint64_t allocs_before = test::allocations_this_thread();
-    // 300 cycles of 1 ms, longer (up to 5 s) until more than 100 frames have come: inside UML on
+    // 300 cycles of 1 ms, longer (up to 15 s) until more than 100 frames have come: inside UML on
     // a loaded host the peer thread (normal priority, 2 system calls per frame) falls behind, and
-    // this test is about the path, not the rate (seen: 10 and 50 frames in the first 300 ms).
-    for (int i = 0; i < 300 || ((accepted <= 100 || peer.torque_frames.load() <= 100) && i < 5000); ++i) {
+    // this test is about the path, not the rate (seen: 10 and 50 frames in the first 300 ms; once
+    // in CI, 6 frames in 5 s while the peer still took >100 torque frames: hence the peer's tick
+    // and refused-send counts in the failure message).
+    for (int i = 0; i < 300 || ((accepted <= 100 || peer.torque_frames.load() <= 100) && i < 15000); ++i) {
         next += 1'000'000;
         const std::int64_t now = clk.wait_until(next);
         ls = drives->read(now, fb);
@@ -146,7 +160,8 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
     EXPECT_EQ(test::allocations_this_thread() - allocs_before, 0u);
     EXPECT_TRUE(ls.ok);
     EXPECT_EQ(ls.rx_ignored, 0u);  // the kernel filters let only the drives' messages through
-    EXPECT_GT(accepted, 100u);
+    EXPECT_GT(accepted, 100u) << "peer: " << peer.ticks.load() << " loop passes, " << peer.send_refused.load()
+                              << " sends refused, " << peer.torque_frames.load() << " torque frames taken";
     auto* od = dynamic_cast<odrive::OdriveWheelDrives*>(&cw->protocol_driver());
     ASSERT_NE(od, nullptr);
     EXPECT_FALSE(od->any_fault()) << "right: " << odrive::fault_name(od->fault(0)) << ", left: " << odrive::fault_name(od->fault(1));
