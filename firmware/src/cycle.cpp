@@ -55,8 +55,8 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
     bd_.reset();
     eso_.reset();
     levant_.reset();
-    est_seq_[0] = fb_.wheel[hal::kRight].sequence;
-    est_seq_[1] = fb_.wheel[hal::kLeft].sequence;
+    seen_seq_[0] = fb_.wheel[hal::kRight].sequence;
+    seen_seq_[1] = fb_.wheel[hal::kLeft].sequence;
     have_prev_sample_ = false;
     have_prev_tau_ = false;
     ref_stop_sent_ = false;
@@ -110,22 +110,26 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     if (fb_ok) odo_.update(fr.angle_rad, fl.angle_rad, fr.velocity_rad_s, fl.velocity_rad_s);
     double t_ref = t;
     Pose pose = odo_.pose();
+    // The sample: its time on the cycle's clock (the mean of the wheels' ages) and whether either
+    // wheel has a new one since the last good read.
+    const std::int64_t t_sample_ns = now_ns - (fr.age_ns + fl.age_ns) / 2;
+    const bool fresh = fb_ok && (fr.sequence != seen_seq_[0] || fl.sequence != seen_seq_[1]);
+    if (fb_ok) {
+        seen_seq_[0] = fr.sequence;
+        seen_seq_[1] = fl.sequence;
+    }
     double sample_dt_s = -1.0;  // q̈ estimate: nominal dt
     if (cfg_.latency_compensation) {  // state and reference at the cycle's actual time (cycle.hpp)
         if (lateness_ns > 0) t_ref += static_cast<double>(lateness_ns) * 1e-9;
         if (fb_ok) {
             pose = odo_.predicted(fr.velocity_rad_s * r.feedback_age_r, fl.velocity_rad_s * r.feedback_age_l);
             // The samples' own interval for the q̈ estimate: 0 when neither wheel has a new one.
-            const std::int64_t t_sample = now_ns - (fr.age_ns + fl.age_ns) / 2;
-            const bool fresh = fr.sequence != prev_seq_[0] || fl.sequence != prev_seq_[1];
             if (have_prev_sample_) {
-                const std::int64_t h = t_sample - prev_sample_ns_;
+                const std::int64_t h = t_sample_ns - prev_sample_ns_;
                 // in step with the schedule (lock-step, constant delay): exactly the nominal dt
                 sample_dt_s = !fresh ? 0.0 : (std::llabs(h - period_ns_) < 1000 || h <= 0) ? -1.0 : static_cast<double>(h) * 1e-9;
             }
-            if (fresh || !have_prev_sample_) prev_sample_ns_ = t_sample;
-            prev_seq_[0] = fr.sequence;
-            prev_seq_[1] = fl.sequence;
+            if (fresh || !have_prev_sample_) prev_sample_ns_ = t_sample_ns;
             have_prev_sample_ = true;
         }
     }
@@ -138,13 +142,6 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
         est.qd = qd_drives;
         est.qdd = bd_.update(qd_drives, cfg_.dt_s, sample_dt_s);
     } else {
-        // the sample's time on the cycle's clock; without latency compensation no prediction past it
-        const std::int64_t t_sample_ns = now_ns - (fr.age_ns + fl.age_ns) / 2;
-        const bool fresh = fb_ok && (fr.sequence != est_seq_[0] || fl.sequence != est_seq_[1]);
-        if (fb_ok) {
-            est_seq_[0] = fr.sequence;
-            est_seq_[1] = fl.sequence;
-        }
         // Both wheels at the one sample time t_sample_ns: each angle moved by its own drive's
         // velocity over the difference of its age from the mean (the drives' frames arrive per
         // wheel, so one may be a cycle newer than the other; 0 when the ages agree, as in the
@@ -153,6 +150,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
         const double shift_l = static_cast<double>(fl.age_ns - (now_ns - t_sample_ns)) * 1e-9;
         const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad + fr.velocity_rad_s * shift_r,
                                                       fl.angle_rad + fl.velocity_rad_s * shift_l);
+        // without latency compensation no prediction past the sample's time
         const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
         est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
                                                           : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);

@@ -207,7 +207,7 @@ private:
     BackwardDifference bd_;
     ExtendedStateObserver eso_;
     LevantDifferentiator levant_;
-    std::uint32_t est_seq_[2] = {0, 0};  // the sequence numbers the estimator last saw
+    std::uint32_t seen_seq_[2] = {0, 0};  // the wheels' sequence numbers at the last good read
     hal::DriveFeedback fb_{};
     hal::TorqueCommand cmd_{};
     Record rec_{};
@@ -218,10 +218,9 @@ private:
     int saturated_[2] = {0, 0};
     double prev_tau_[2] = {0.0, 0.0};
     bool have_prev_tau_ = false;
-    // latency compensation: the previous velocity sample's time and sequence numbers
+    // latency compensation: the previous velocity sample's time
     std::int64_t period_ns_ = 0;
     std::int64_t prev_sample_ns_ = 0;
-    std::uint32_t prev_seq_[2] = {0, 0};
     bool have_prev_sample_ = false;
     bool ref_stop_sent_ = false;  // the source was told of the decelerating stop
 };
