@@ -86,6 +86,7 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
 }
 
 SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept {
+    if (hook_ != nullptr) hook_->before_step(*this);  // operator commands (live.hpp)
     const double t = static_cast<double>(k_) * cfg_.dt_s;
     Record& r = rec_;
     r = Record{};

@@ -130,6 +130,20 @@ struct RunMetrics {
     double tv_per_s() const noexcept { return tv_time_s > 0.0 ? tv_nm / tv_time_s : 0.0; }
 };
 
+class Cycle;
+
+// Inputs applied at the start of every step, before the read (operator commands of the live
+// interface, live.hpp): a stop or an e-stop applied there already shapes that step's torque.
+// Called on the cycle's thread: noexcept, allocation-free, bounded. Null: none (the default).
+class StepHook {
+public:
+    virtual void before_step(Cycle& cycle) noexcept = 0;
+
+protected:
+    StepHook() = default;
+    ~StepHook() = default;
+};
+
 class Cycle {
 public:
     // The reference from `reference` (must outlive the Cycle). `model` is read here only (the
@@ -180,6 +194,8 @@ public:
     // Arming: the drives are being brought up (before begin()).
     void arming() noexcept { sup_.arming(k_); }
     const Supervisor& supervisor() const noexcept { return sup_; }
+    // The step hook (StepHook above; must outlive the Cycle; null: none).
+    void set_step_hook(StepHook* hook) noexcept { hook_ = hook; }
 
     const RunMetrics& metrics() const noexcept { return m_; }
     SupervisorState state() const noexcept { return sup_.state(); }
@@ -224,6 +240,7 @@ private:
     std::uint32_t prev_seq_[2] = {0, 0};
     bool have_prev_sample_ = false;
     bool ref_stop_sent_ = false;  // the source was told of the decelerating stop
+    StepHook* hook_ = nullptr;
 };
 
 }  // namespace ddmr::fw
