@@ -8,6 +8,7 @@ add_executable(core_tests
   spsc_ring_test.cpp
   supervisor_test.cpp
   time_scaling_test.cpp
+  live_test.cpp
 )
 target_link_libraries(core_tests PRIVATE ddmr_firmware GTest::gtest_main)
 gtest_discover_tests(core_tests)

@@ -5,6 +5,7 @@ add_executable(sim_tests
   latency_compensation_test.cpp
   reference_source_test.cpp
   stop_start_test.cpp
+  live_closed_loop_test.cpp
 )
 target_link_libraries(sim_tests PRIVATE ddmr_sim ddmr_app GTest::gtest_main)
 target_compile_definitions(sim_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

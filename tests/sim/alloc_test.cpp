@@ -3,12 +3,15 @@
 #include <atomic>
 #include <chrono>
 #include <thread>
+#include <vector>
+#include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "alloc_counter.hpp"
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/executive.hpp"
+#include "ddmr/firmware/live.hpp"
 #include "ddmr/firmware/time_scaling.hpp"
 #include "ddmr/sim/sim_drives.hpp"
 #include "velocity_command_source.hpp"
@@ -151,4 +154,66 @@ TEST(ZeroAllocation, TheTimeScaledSourceThroughStartRunDeceleratingStopAndHold) 
     EXPECT_GT(st.cycles, 5000u + 200u);
     EXPECT_EQ(cycle.state(), fw::SupervisorState::safe);
     EXPECT_EQ(after - before, 0u) << "heap allocations during the time-scaled run and its stop";
+}
+
+TEST(ZeroAllocation, TheLiveSourceWithAProducerPostingCommandsPathsAndOperatorCommands) {
+    // The live reference (live.hpp) fed by a producer thread while the cycle runs: velocity
+    // commands (some beyond the limits, some non-finite), paths (accepted, superseding one another
+    // and ended by commands), operator commands (refused while running); then an operator stop:
+    // the decelerating stop, the hold, safe. Zero allocations on the cycle's thread throughout.
+    ASSERT_TRUE(test::alloc_counter_active());
+    const fw::Model model(fw::RobotParams::paper());
+    const fw::KinematicController kin(fw::KinematicLaw::kanayama, {});
+    fw::DynamicController dyn(fw::DynamicLaw::twotsm, model, {});
+    sim::SimRobot robot({}, {});
+    sim::SimWheelDrives drives(robot);
+    auto ring = std::make_unique<fw::TelemetryRing>();
+    sim::LockStepClock clock;
+    auto in = std::make_unique<fw::LiveInputs>();
+    fw::LiveConfig lc;
+    lc.limits = {1.0, 1.0, 0.5, 1.0, 1.0, 2.0};
+    lc.path_join_max_m = 100.0;  // every path joins, wherever the reference is
+    fw::LiveSource source(*in, lc);
+    fw::LiveOperatorHook hook(*in);
+    fw::CycleConfig cc;
+    cc.supervisor.stop_decelerates = true;
+    cc.supervisor.stop_hold_s = 0.2;
+    cc.supervisor.max_tracking_error_m = 0.0;
+    fw::Cycle cycle(cc, model, drives, source, kin, dyn, ring.get(), &clock);
+    cycle.set_step_hook(&hook);
+    std::vector<fw::PathPoint> path;
+    for (int i = 0; i < 20; ++i) path.push_back({false, 0.0, 0.2 * i, 0.1 * std::sin(0.2 * i), 0.0});
+    ASSERT_TRUE(drives.start().ok);
+    ASSERT_TRUE(cycle.begin(clock.now_ns()));
+    std::atomic<bool> done{false};
+    std::atomic<int> paths_posted{0};
+    std::thread producer([&] {
+        fw::LiveEvent e;
+        for (int i = 0; !done.load(std::memory_order_relaxed); ++i) {
+            const std::int64_t now = static_cast<std::int64_t>(in->counters.cycles.load()) * 1'000'000;
+            in->post_velocity({i % 7 == 0 ? 3.0 : 0.4, i % 11 == 0 ? std::nan("") : 0.1, false, 0, now});
+            if (i % 40 == 0 && in->post_path(path, lc, 1e-3, now).ok()) ++paths_posted;
+            if (i % 25 == 0) in->post_operator({i % 50 == 0 ? fw::OperatorAction::reset : fw::OperatorAction::arm, now});
+            while (in->pop_event(e)) {
+            }
+            std::this_thread::sleep_for(std::chrono::microseconds(200));
+        }
+    });
+    const std::uint64_t before = test::allocations_this_thread();
+    fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, 10000);
+    const bool ran = cycle.state() == fw::SupervisorState::run;
+    ASSERT_TRUE(in->post_operator({fw::OperatorAction::stop, 0}));
+    const fw::ExecutiveStats st2 = fw::run_fixed_rate(clock, cycle, 10000);
+    const std::uint64_t after = test::allocations_this_thread();
+    done = true;
+    producer.join();
+    EXPECT_EQ(st.cycles, 10000u);
+    EXPECT_TRUE(ran);
+    EXPECT_EQ(cycle.state(), fw::SupervisorState::safe);
+    EXPECT_LT(st2.cycles, 10000u);
+    EXPECT_GE(in->counters.velocity_taken.load(), 10u);
+    EXPECT_GE(in->counters.velocity_clamped.load(), 1u);
+    EXPECT_GE(paths_posted.load(), 1);
+    EXPECT_GE(in->counters.operator_refused.load(), 1u);
+    EXPECT_EQ(after - before, 0u) << "heap allocations on the cycle's thread with live inputs arriving";
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <utility>
 
 #include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/runner.hpp"
@@ -191,6 +192,18 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         l.finish();
     }
     {
+        // The live reference (docs/live.md); its bounds are limits: (checked below).
+        YamlMap l = top.map("live");
+        LiveAppConfig& lc = c.live;
+        lc.enabled = l.boolean("enabled", lc.enabled);
+        lc.command_timeout_s = l.number("command_timeout_s", lc.command_timeout_s);
+        lc.path_speed_m_s = l.number("path_speed_m_s", lc.path_speed_m_s);
+        lc.path_join_max_m = l.number("path_join_max_m", lc.path_join_max_m);
+        lc.path_max_slowdown = l.number("path_max_slowdown", lc.path_max_slowdown);
+        lc.start_disarmed = l.boolean("start_disarmed", lc.start_disarmed);
+        l.finish();
+    }
+    {
         YamlMap s = top.map("supervisor");
         fw::SupervisorConfig& sc = c.cycle.supervisor;
         sc.feedback_timeout_cycles =
@@ -281,6 +294,24 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
                           ": must be below " + std::to_string(fw::TorqueHistory::kCapacity) +
                           " with estimator.inner = eso (the observer keeps the torques of the last " +
                           std::to_string(fw::TorqueHistory::kCapacity) + " cycles to predict a delayed sample)");
+    if (c.live.enabled) {
+        // The live reference's bounds are the limits: a velocity-commanded robot without them
+        // would take any command (docs/live.md).
+        const MotionLimits& ml = c.motion;
+        const std::pair<const char*, double> need[] = {{"v_m_s", ml.v_m_s}, {"omega_rad_s", ml.omega_rad_s},
+                                                       {"accel_m_s2", ml.accel_m_s2}, {"alpha_rad_s2", ml.alpha_rad_s2},
+                                                       {"jerk_m_s3", ml.jerk_m_s3}, {"angular_jerk_rad_s3", ml.angular_jerk_rad_s3}};
+        for (const auto& [key, value] : need)
+            if (!(value > 0.0))
+                throw ConfigError(file + ": limits." + key + " = " + std::to_string(value) +
+                                  ": live.enabled needs every motion limit > 0 (the live reference's bounds)");
+        if (c.live.path_speed_m_s > ml.v_m_s)
+            throw ConfigError(file + ": live.path_speed_m_s = " + std::to_string(c.live.path_speed_m_s) +
+                              ": must not exceed limits.v_m_s = " + std::to_string(ml.v_m_s));
+        if (!c.cycle.supervisor.stop_decelerates)
+            throw ConfigError(file + ": supervisor.stop_mode is torque_ramp: live.enabled needs decelerate (the live "
+                                     "reference brings itself to rest on a stop)");
+    }
     c.plant.initial_pose = c.cycle.initial_pose;
     // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the
     // plant's start reads it resolved; a waypoint file only when the run is made (run() resolves

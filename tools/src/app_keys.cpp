@@ -123,6 +123,13 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("limits.alpha_rad_s2", "0", kNonNeg, "rad/s²", "|ω̇_r| limit"));
     t.push_back(num_key("limits.jerk_m_s3", "0", kNonNeg, "m/s³", "bounds the start / stop ramps' jerk (exact for line, circle; sampled for the others)"));
     t.push_back(num_key("limits.angular_jerk_rad_s3", "0", kNonNeg, "rad/s³", "bounds the ramps' angular jerk"));
+    // live (docs/live.md): the live reference, bounded by limits.* above
+    t.push_back(bool_key("live.enabled", "false", "the reference comes from live inputs (velocity commands, paths, operator commands: DDS or `ddmr run --commands`) instead of trajectory.*; starts at rest at initial_pose (left out: the origin); needs all six limits.v_m_s ... angular_jerk_rad_s3 > 0 and supervisor.stop_mode decelerate"));
+    t.push_back(num_key("live.command_timeout_s", "0.5", Range::closed(0.01, 60.0), "s", "a velocity command older than this (from its receive time, on the cycle's clock) is replaced by 0: the reference decelerates to rest within the limits"));
+    t.push_back(num_key("live.path_speed_m_s", "0.5", kPos, "m/s", "peak speed of a path whose poses have no stamps (within limits.v_m_s)"));
+    t.push_back(num_key("live.path_join_max_m", "0.5", kPos, "m", "a path whose first point is farther than this from the current reference is refused (start_too_far)"));
+    t.push_back(num_key("live.path_max_slowdown", "2", Range::closed(1.0, 100.0), "", "a path beyond the limits is slowed to fit; slowed by more than this factor it is refused (beyond_limits)"));
+    t.push_back(bool_key("live.start_disarmed", "true", "wait with the drives not started until an operator `arm` (a restarted process never moves by itself)"));
     // supervisor (docs/safety.md: every trip and its default)
     t.push_back(int_key("supervisor.feedback_timeout_cycles", "10", 1, 100000, "cycles", "feedback older than this trips (feedback_stale)"));
     t.push_back(bool_key("supervisor.trip_on_error_passive", "true", "CAN error-passive trips (bus-off always does)"));

@@ -190,6 +190,10 @@ void add_run(CLI::App& app, RunOptions& o, const CliDefaults& d) {
     run->add_flag("--realtime", o.realtime, "real-time clock (CLOCK_MONOTONIC, absolute sleeps); needed by backend: can");
     value(*run, "--seed", o.seed, "disturbance noise seed", "N", integer_in(0, std::numeric_limits<long long>::max()));
     value(*run, "--out", o.out_dir, "output folder (default ./out)", "DIR", kNonEmpty);
+    value(*run, "--commands", o.commands_file,
+          "live inputs played from a CSV (rows: time_s, velocity|path|arm|stop|estop|reset, values; docs/live.md); "
+          "needs live.enabled",
+          "FILE.csv", kNonEmpty);
 }
 
 void add_compare(CLI::App& app, CompareOptions& o, const CliDefaults& d) {
@@ -530,6 +534,7 @@ void apply_overrides(const RunOptions& o, AppConfig& cfg) {
     if (o.seed) cfg.plant.seed = *o.seed;
     if (o.out_dir) cfg.out_dir = *o.out_dir;
     if (o.realtime) cfg.realtime = true;
+    if (o.commands_file) cfg.live_commands_file = *o.commands_file;
 }
 
 }  // namespace ddmr::tools

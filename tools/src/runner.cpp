@@ -7,6 +7,8 @@
 #include <optional>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
+#include <chrono>
 
 #include "ddmr/firmware/executive.hpp"
 #include "ddmr/linux/monotonic_clock.hpp"
@@ -80,7 +82,7 @@ void resolve_initial_pose(AppConfig& cfg) {
     fw::Pose d{};  // the default
     const ReferenceConfig& rc = cfg.reference;
     const TrajectoryConfig& t = cfg.trajectory;
-    if (rc.relative_to_start) {
+    if (cfg.live.enabled || rc.relative_to_start) {  // the live reference starts at the robot's pose
         d = {};
     } else if (rc.max_start_offset_m > 0.0) {
         d = make_trajectory(t)->sample(0.0).pose;
@@ -261,11 +263,45 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     RunResult res;
     // --- initialisation: every object the cycle touches, before the first cycle ---
     const fw::Model model(cfg.model);
-    ReferencePlan plan = plan_reference(cfg);  // checked against the limits and the start pose
+    ReferencePlan plan;
+    if (!cfg.live.enabled) plan = plan_reference(cfg);  // checked against the limits and the start pose
     const std::unique_ptr<fw::Trajectory> traj = std::move(plan.trajectory);
     res.reference_note = plan.note;
     std::optional<fw::TimeScaledSource> scaled;
     if (plan.time_scaled) scaled.emplace(*traj, plan.scaling);
+    // The live inputs (docs/live.md): every mailbox and path slot made here, before the first
+    // cycle; the producer (the script of --commands, or the hook's: DDS) fills them from its thread.
+    std::unique_ptr<fw::LiveInputs> live_in;
+    std::optional<fw::LiveSource> live_src;
+    std::optional<fw::LiveOperatorHook> live_hook;
+    std::unique_ptr<LiveClock> live_clock;
+    std::unique_ptr<ScriptedProducer> script;
+    LiveProducer* producer = nullptr;
+    fw::LiveConfig live_cfg;
+    if (cfg.live.enabled) {
+        std::vector<ScriptRow> rows;
+        if (!cfg.live_commands_file.empty()) rows = load_live_script(cfg.live_commands_file);  // bad row: exit 2
+        if (!cfg.live_commands_file.empty() && hooks.live_producer != nullptr)
+            throw ConfigError("--commands " + cfg.live_commands_file +
+                              ": the live inputs already have a producer (one per run: the mailboxes are single-producer)");
+        live_in = std::make_unique<fw::LiveInputs>();
+        live_cfg = make_live_config(cfg);
+        live_src.emplace(*live_in, live_cfg);
+        live_hook.emplace(*live_in);
+        live_clock = std::make_unique<LiveClock>(cfg.realtime, std::llround(cfg.dt_s() * 1e9), *live_in);
+        if (!cfg.live_commands_file.empty()) {
+            script = std::make_unique<ScriptedProducer>(std::move(rows));
+            producer = script.get();
+        } else {
+            producer = hooks.live_producer;
+        }
+        res.live = true;
+        res.reference_note = fmt("live: starts at rest at (%.3f m, %.3f m, %.3f rad), command timeout %.3g s", cfg.cycle.initial_pose.x_m,
+                                 cfg.cycle.initial_pose.y_m, cfg.cycle.initial_pose.theta_rad, cfg.live.command_timeout_s) +
+                             (cfg.live.start_disarmed ? ", started disarmed (waits for arm)" : "");
+    } else if (!cfg.live_commands_file.empty()) {
+        throw ConfigError("--commands " + cfg.live_commands_file + ": needs live.enabled: true in the configuration");
+    }
     const fw::KinematicController kin(cfg.kinematic_law, cfg.kinematic);
     fw::DynamicController dyn(cfg.dynamic_law, model, cfg.dynamic);
     res.gamma2 = dyn.gamma2();
@@ -295,12 +331,16 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     linux_clock::MonotonicClock monotonic;
     hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic) : static_cast<hal::Clock&>(lockstep);
     std::optional<fw::Cycle> cycle_store;
-    if (scaled)
+    if (live_src)
+        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live_src), kin, dyn, ring_ptr,
+                            cfg.realtime ? &clock : nullptr);
+    else if (scaled)
         cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*scaled), kin, dyn, ring_ptr,
                             cfg.realtime ? &clock : nullptr);
     else
         cycle_store.emplace(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, cfg.realtime ? &clock : nullptr);
     fw::Cycle& cycle = *cycle_store;
+    if (live_hook) cycle.set_step_hook(&*live_hook);
 
     const auto n_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
     fw::ExecutiveConfig ec;  // the period is the cycle's (cfg.cycle.dt_s)
@@ -322,6 +362,53 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         if (!sr.ok) throw std::runtime_error(std::string("backend start-up failed: ") + sr.message);
         started = true;
     };
+    // Live, started disarmed (docs/safety.md, "Live commands"): wait here, the drives not started
+    // (no enable, no torque, nothing read), until an operator arm; stop / e-stop (or a signal, or a
+    // script with nothing more to send) end the run without the drives ever started.
+    const auto emit_verdict = [&](const fw::OperatorCommand& c, fw::LiveReason r) {
+        fw::LiveEvent e;
+        e.kind = r == fw::LiveReason::none ? fw::LiveEventKind::operator_accepted : fw::LiveEventKind::operator_refused;
+        e.reason = r;
+        e.action = c.action;
+        live_in->emit(e);
+        (r == fw::LiveReason::none ? live_in->counters.operator_accepted : live_in->counters.operator_refused)
+            .fetch_add(1, std::memory_order_relaxed);
+    };
+    const auto wait_armed = [&]() -> bool {
+        if (!cfg.live.enabled || !cfg.live.start_disarmed) return true;
+        for (;;) {
+            if (hooks.stop != nullptr && hooks.stop->load()) {
+                cycle.request_stop(fw::FaultReason::stop_request);  // init → safe
+                return false;
+            }
+            fw::OperatorCommand c;
+            while (live_in->operator_commands.pop(c)) {
+                const fw::LiveReason r = fw::operator_verdict(cycle.state(), c.action);
+                emit_verdict(c, r);
+                if (r != fw::LiveReason::none) continue;
+                if (c.action == fw::OperatorAction::arm) return true;
+                if (c.action == fw::OperatorAction::stop) cycle.request_stop(fw::FaultReason::stop_request);
+                if (c.action == fw::OperatorAction::estop) cycle.request_estop();
+                return false;
+            }
+            if (producer != nullptr && producer->exhausted() && live_in->operator_commands.size() == 0) {
+                cycle.request_stop(fw::FaultReason::stop_request);  // nothing will arm it
+                return false;
+            }
+            std::this_thread::sleep_for(std::chrono::milliseconds(1));
+        }
+    };
+    struct ProducerGuard {  // the producer stops on every way out
+        LiveProducer* p = nullptr;
+        ~ProducerGuard() {
+            if (p != nullptr) p->stop();
+        }
+    } producer_guard;
+    if (producer != nullptr) {
+        producer->start(*live_in, live_cfg, cfg.dt_s(), *live_clock);
+        producer_guard.p = producer;
+    }
+
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
     auto loop = [&] {
         const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
@@ -330,6 +417,10 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         const bool armed = cycle.begin(clock.now_ns());
         res.t0_clock_ns = clock.now_ns();
         ec.start_ns = res.t0_clock_ns;
+        if (live_src) {  // receive times are on the cycle's clock from here (t = 0: t0)
+            live_src->set_time_origin_ns(res.t0_clock_ns);
+            live_clock->set_origin_ns(res.t0_clock_ns);
+        }
         if (armed) res.exec = fw::run_fixed_rate(clock, cycle, ec);
         const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
         res.allocations_counted = hooks.allocations_this_thread != nullptr;
@@ -340,6 +431,8 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         RtSystem& sys = hooks.rt_system != nullptr ? *hooks.rt_system : linux_rt_system();
         // The thread is set up first (settings, pre-faulted stack); it starts the drives itself.
         const auto body = [&] {
+            if (!wait_armed()) return;  // never armed: the drives never started
+            res.live_armed = res.live;
             start_drives();
             loop();
         };
@@ -359,22 +452,47 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         }
         res.timing = timing;
     } else {
-        try {
-            start_drives();
-        } catch (...) {
-            if (writer) writer->stop();
-            throw;
+        const bool armed = wait_armed();
+        res.live_armed = res.live && armed;
+        if (armed) {
+            try {
+                start_drives();
+            } catch (...) {
+                if (writer) writer->stop();
+                throw;
+            }
+            loop();  // lock-step: virtual time, as fast as possible, on the calling thread
         }
-        loop();  // lock-step: virtual time, as fast as possible, on the calling thread
     }
 
     res.state = cycle.state();
     // Every way out of the loop (its end, a fault, a signal) comes here: zero torque and disable,
     // retried and confirmed by the drives within the backend's stop timeout. Only a confirmed
     // stop marks the supervisor safe; an unconfirmed one is the summary's NOT CONFIRMED (exit 1).
-    res.stop = drives->stop();
-    res.stop_ran = true;
-    if (res.stop.confirmed) cycle.drives_disabled();
+    // A live run that was never armed never started its drives: nothing to stop.
+    if (started) {
+        res.stop = drives->stop();
+        res.stop_ran = true;
+        if (res.stop.confirmed) cycle.drives_disabled();
+    }
+    if (producer != nullptr) {
+        producer->stop();
+        producer_guard.p = nullptr;
+        res.live_log = producer->log();
+    }
+    if (live_in) {
+        fw::LiveEvent e;
+        while (live_in->pop_event(e)) res.live_log.push_back(format_live_event(e, cfg.dt_s()));
+        const fw::LiveCounters& k = live_in->counters;
+        char b[400];
+        std::snprintf(b, sizeof b,
+                      "velocity commands %u taken (%u clamped, %u dropped), %u timeouts; paths %u accepted, %u refused; "
+                      "operator commands %u accepted, %u refused; %u events dropped",
+                      k.velocity_taken.load(), k.velocity_clamped.load(), k.velocity_dropped.load(), k.timeouts.load(),
+                      k.paths_accepted.load(), k.paths_refused.load(), k.operator_accepted.load(),
+                      k.operator_refused.load(), k.events_dropped.load());
+        res.live_counters = b;
+    }
     if (writer) {
         writer->stop();
         res.telemetry_written = writer->written();
@@ -427,7 +545,7 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
     char b[4096];
     std::ostringstream o;
     std::snprintf(b, sizeof b, "ddmr run: %s + %s on %s, backend %s, %.0f Hz, %s\n", to_string(cfg.dynamic_law),
-                  to_string(cfg.kinematic_law), to_string(cfg.trajectory.type), cfg.backend.c_str(), cfg.rate_hz,
+                  to_string(cfg.kinematic_law), cfg.live.enabled ? "live inputs" : to_string(cfg.trajectory.type), cfg.backend.c_str(), cfg.rate_hz,
                   cfg.realtime ? "real time" : "lock-step (as fast as possible)");
     o << b;
     std::snprintf(b, sizeof b, "  cycles run              %llu (overruns %llu, skipped slots %llu)\n",
@@ -461,6 +579,13 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         o << " (+" << (r.supervisor.transitions() - r.supervisor.log_size()) << " more)";
     o << "\n";
     if (!r.reference_note.empty()) o << "  reference               " << r.reference_note << "\n";
+    if (r.live) {  // docs/live.md
+        if (!r.live_armed) o << "  live                    NEVER ARMED: the drives were not started\n";
+        o << "  live inputs             " << r.live_counters << "\n";
+        constexpr std::size_t kShown = 40;
+        for (std::size_t i = 0; i < r.live_log.size() && i < kShown; ++i) o << "    " << r.live_log[i] << "\n";
+        if (r.live_log.size() > kShown) o << "    (+" << r.live_log.size() - kShown << " more)\n";
+    }
     // The robot's figures where the backend knows its true state (the simulated robot), else the
     // firmware's estimates; each line says which (cycle.hpp, RunMetrics).
     std::snprintf(b, sizeof b, "  distance error (t>%.1fs) RMS %.6f m, max %.6f m (%s)\n", cfg.cycle.transient_s,

@@ -72,6 +72,18 @@ struct ReferenceConfig {
     RampConfig stop{};
 };
 
+// `live:` — the live reference: velocity commands, paths and operator commands from a producer
+// thread (DDS, or `ddmr run --commands`) instead of the configured trajectory (docs/live.md).
+// Its bounds are `limits:` (all six must be set when it is on).
+struct LiveAppConfig {
+    bool enabled = false;
+    double command_timeout_s = 0.5;  // [s] a velocity command older than this: decelerate to rest
+    double path_speed_m_s = 0.5;     // [m/s] peak speed of a path without stamps
+    double path_join_max_m = 0.5;    // [m] a path starting farther from the reference is refused
+    double path_max_slowdown = 2.0;  // a path slower than its stamps by more is refused
+    bool start_disarmed = true;      // wait, drives off, for an operator `arm`
+};
+
 struct AppConfig {
     std::string source;  // file the configuration came from ("" = built-in defaults)
     double rate_hz = 1000.0;
@@ -94,6 +106,8 @@ struct AppConfig {
     fw::DynamicGains dynamic{};
     MotionLimits motion{};             // limits.v_m_s, ... (the torque limits are in cycle)
     ReferenceConfig reference{};
+    LiveAppConfig live{};
+    std::string live_commands_file;    // `ddmr run --commands FILE.csv` (the scripted producer; not a key)
 
     sim::PlantConfig plant{};    // true robot, disturbance, payload, seed
     sim::SensorConfig sensors{};

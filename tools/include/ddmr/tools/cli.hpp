@@ -46,6 +46,7 @@ struct RunOptions {
     std::optional<std::uint64_t> seed;
     std::optional<std::string> out_dir;
     bool realtime = false;
+    std::optional<std::string> commands_file;  // --commands: the scripted live producer (docs/live.md)
 };
 
 // `ddmr config`: the key table (config_keys.hpp).

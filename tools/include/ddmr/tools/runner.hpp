@@ -18,6 +18,7 @@
 #include "ddmr/firmware/trajectory.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 #include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/live.hpp"
 #include "ddmr/tools/realtime.hpp"
 
 namespace ddmr::tools {
@@ -81,6 +82,12 @@ struct RunResult {
     std::shared_ptr<const fw::CycleTiming> timing;
     RealtimeReport realtime;
     std::string reference_note;  // ReferencePlan::note
+    // live.enabled (docs/live.md): the counters, and what the producer and the cycle reported
+    // (accepted / refused commands and paths, timeouts), in order.
+    bool live = false;
+    bool live_armed = false;         // the run was armed (not: it ended in the disarmed wait)
+    std::string live_counters;
+    std::vector<std::string> live_log;
 };
 
 struct RunHooks {
@@ -94,6 +101,9 @@ struct RunHooks {
     RtSystem* rt_system = nullptr;
     // Called once at start-up with a warning to show (a refused real-time setting).
     std::function<void(const std::string&)> warn;
+    // The live inputs' producer (the DDS communication thread; live.hpp), with live.enabled. One
+    // producer per run: with `--commands` too it is a ConfigError. Must outlive run().
+    LiveProducer* live_producer = nullptr;
 };
 
 // Throws std::runtime_error / ConfigError for start-up failures (bad waypoint file, backend
