@@ -6,3 +6,4 @@
 add_executable(exec_tests histogram_test.cpp executive_test.cpp realtime_test.cpp alloc_test.cpp monotonic_clock_test.cpp)
 target_link_libraries(exec_tests PRIVATE ddmr_app ddmr_alloc_counter GTest::gtest_main)
 gtest_discover_tests(exec_tests)
+target_compile_definitions(exec_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

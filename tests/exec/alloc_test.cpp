@@ -3,6 +3,8 @@
 // monotonic clock (a short run whose timing figures are not checked).
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <memory>
 
 #include "alloc_counter.hpp"
@@ -10,6 +12,8 @@
 #include "ddmr/firmware/executive.hpp"
 #include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/sim/sim_drives.hpp"
+#include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/runner.hpp"
 
 using namespace ddmr;
 
@@ -55,4 +59,30 @@ TEST(ZeroAllocationWithTiming, RealMonotonicClock) {
     ASSERT_TRUE(test::alloc_counter_active());
     linux_clock::MonotonicClock clock;
     expect_no_allocation(clock, 100'000, 500);  // 50 ms of real time at 10 kHz (overruns allowed)
+}
+
+TEST(ZeroAllocationWithTiming, ALiveRunThroughTheRunnerWithTheScriptedProducer) {
+    // The whole `ddmr run` path with live.enabled (tools/runner.cpp): the disarmed wait, then the
+    // loop while the scripted producer's thread posts velocity commands (one beyond the limits),
+    // a path and operator commands (a refused reset, the stop that ends the run). The cycle's
+    // thread allocates nothing from the first cycle to the last.
+    ASSERT_TRUE(test::alloc_counter_active());
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "ddmr_exec_live_alloc";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "p.csv") << "x,y\n0,0\n1,0.3\n2,0.2\n";
+    std::ofstream(dir / "c.csv") << "0, arm\n0.2, velocity, 0.5, 0.1\n0.6, velocity, 3, 0.1\n1.0, path, p.csv\n"
+                                    "2, reset\n3, velocity, 0.3, -0.2\n5, stop\n";
+    tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live.yaml");
+    cfg.live_commands_file = (dir / "c.csv").string();
+    cfg.telemetry = false;
+    cfg.duration_s = 20.0;
+    tools::RunHooks hooks;
+    hooks.allocations_this_thread = &test::allocations_this_thread;
+    const tools::RunResult r = tools::run(cfg, hooks);
+    EXPECT_TRUE(r.live_armed);
+    EXPECT_TRUE(r.allocations_counted);
+    EXPECT_GT(r.exec.cycles, 1000u);
+    EXPECT_EQ(r.state, fw::SupervisorState::safe);
+    EXPECT_EQ(r.cycle_allocations, 0u) << "heap allocations on the cycle's thread in a live run";
 }
