@@ -78,7 +78,11 @@ void JerkShaper::step(double target, double h) noexcept {
     a1 = std::clamp(a1, -A_, A_);
     x_ = std::clamp(x_ + (a_ + a1) * h / 2.0, -X_, X_);
     a_ = a1;
-    if (x_ == target && std::fabs(a_) < 1e-12) a_ = 0.0;
+    // The dead-beat landing is exact up to rounding: snap the last ulps (a jerk of < 1e-9/h).
+    if (std::fabs(target - x_) <= 1e-12 && std::fabs(a_) <= 1e-9) {
+        x_ = target;
+        a_ = 0.0;
+    }
 }
 
 double JerkShaper::stop_time(double x, double a_max, double j_max) noexcept {

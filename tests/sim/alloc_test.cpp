@@ -189,28 +189,28 @@ TEST(ZeroAllocation, TheLiveSourceWithAProducerPostingCommandsPathsAndOperatorCo
     std::atomic<int> paths_posted{0};
     std::thread producer([&] {
         fw::LiveEvent e;
+        bool stop_sent = false;
         for (int i = 0; !done.load(std::memory_order_relaxed); ++i) {
             const std::int64_t now = static_cast<std::int64_t>(in->counters.cycles.load()) * 1'000'000;
             in->post_velocity({i % 7 == 0 ? 3.0 : 0.4, i % 11 == 0 ? std::nan("") : 0.1, false, 0, now});
             if (i % 40 == 0 && in->post_path(path, lc, 1e-3, now).ok()) ++paths_posted;
             if (i % 25 == 0) in->post_operator({i % 50 == 0 ? fw::OperatorAction::reset : fw::OperatorAction::arm, now});
+            if (!stop_sent && in->counters.cycles.load() >= 6000) stop_sent = in->post_operator({fw::OperatorAction::stop, now});
             while (in->pop_event(e)) {
             }
             std::this_thread::sleep_for(std::chrono::microseconds(200));
         }
     });
     const std::uint64_t before = test::allocations_this_thread();
-    fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, 10000);
-    const bool ran = cycle.state() == fw::SupervisorState::run;
-    ASSERT_TRUE(in->post_operator({fw::OperatorAction::stop, 0}));
-    const fw::ExecutiveStats st2 = fw::run_fixed_rate(clock, cycle, 10000);
+    const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, 20000);
     const std::uint64_t after = test::allocations_this_thread();
     done = true;
     producer.join();
-    EXPECT_EQ(st.cycles, 10000u);
-    EXPECT_TRUE(ran);
+    EXPECT_FALSE(st.stopped_at_duration_end);  // the operator's stop ended it
+    EXPECT_GT(st.cycles, 6000u);
+    EXPECT_LT(st.cycles, 20000u);
     EXPECT_EQ(cycle.state(), fw::SupervisorState::safe);
-    EXPECT_LT(st2.cycles, 10000u);
+    EXPECT_EQ(cycle.fault(), fw::FaultReason::stop_request);
     EXPECT_GE(in->counters.velocity_taken.load(), 10u);
     EXPECT_GE(in->counters.velocity_clamped.load(), 1u);
     EXPECT_GE(paths_posted.load(), 1);

@@ -5,6 +5,7 @@
 // commands refused where they make no sense, with the reason.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <vector>
 
@@ -101,8 +102,8 @@ TEST(LiveClosedLoop, APathSentLiveIsTrackedAndTheRobotEndsOnItsLastPoint) {
     std::vector<fw::PathPoint> pts;
     for (int i = 0; i <= 10; ++i) {
         fw::PathPoint p;
-        p.x_m = 0.4 * i;
-        p.y_m = 0.8 * std::sin(0.4 * i / 2.0);
+        p.x_m = 0.4 * i;  // leaves the robot's pose along its heading (as a planner's path does), then curves
+        p.y_m = 0.6 * (1.0 - std::cos(0.4 * i / 2.0));
         pts.push_back(p);
     }
     const fw::PathStatus st = rig.in->post_path(pts, rig.lc, 1e-3, rig.now_ns());
@@ -125,6 +126,7 @@ TEST(LiveClosedLoop, APathSentLiveIsTrackedAndTheRobotEndsOnItsLastPoint) {
         ++n;
     }
     // Stated: RMS distance of the true robot to the path's curve within 5 mm, worst 2 cm.
+    std::printf("live path: true robot to the path's curve RMS %.5f m, worst %.5f m\n", std::sqrt(sum2 / n), worst);
     EXPECT_LT(std::sqrt(sum2 / n), 0.005);
     EXPECT_LT(worst, 0.02);
     const hal::TrueState end = rig.truth();

@@ -20,11 +20,12 @@ std::int64_t LiveClock::now_ns() const noexcept {
     return static_cast<std::int64_t>(in_.counters.cycles.load(std::memory_order_relaxed)) * period_ns_;
 }
 
-double LiveClock::cycle_time_s() const noexcept {
+std::int64_t LiveClock::cycle_time_ns() const noexcept {
     const std::int64_t o = origin_ns_.load(std::memory_order_acquire);
-    if (realtime_ && o == kNotStarted) return -1.0;
-    return static_cast<double>(now_ns() - (realtime_ ? o : 0)) * 1e-9;
+    if (realtime_ && o == kNotStarted) return -1;
+    return now_ns() - (realtime_ ? o : 0);
 }
+double LiveClock::cycle_time_s() const noexcept { return static_cast<double>(cycle_time_ns()) * 1e-9; }
 
 fw::LiveConfig make_live_config(const AppConfig& cfg) {
     fw::LiveConfig lc;
@@ -147,9 +148,16 @@ void ScriptedProducer::run(fw::LiveInputs& in, const fw::LiveConfig& cfg, double
         while (in.pop_event(e)) log_.push_back(format_live_event(e, dt_s));
     };
     std::size_t i = 0;
+    const auto publish_due = [&] {
+        const std::int64_t due = i < rows_.size() ? std::llround(rows_[i].t_s * 1e9) : std::numeric_limits<std::int64_t>::max();
+        next_due_ns_.store(due, std::memory_order_release);
+    };
+    publish_due();
     while (!done_.load()) {
         // The rows due: t ≤ 0 at once (before the first cycle), later ones on the cycle's clock.
-        while (i < rows_.size() && (rows_[i].t_s <= 0.0 || (clock.loop_started() && clock.cycle_time_s() >= rows_[i].t_s))) {
+        // (in integer ns, the pacing's own comparison: no rounding can make the two disagree)
+        while (i < rows_.size() && (rows_[i].t_s <= 0.0 || (clock.loop_started() &&
+                                                          clock.cycle_time_ns() >= std::llround(rows_[i].t_s * 1e9)))) {
             const ScriptRow& r = rows_[i];
             const std::int64_t now = clock.now_ns();
             switch (r.kind) {
@@ -177,12 +185,21 @@ void ScriptedProducer::run(fw::LiveInputs& in, const fw::LiveConfig& cfg, double
                 }
             }
             ++i;
+            publish_due();
         }
         if (i == rows_.size()) exhausted_ = true;
         drain();
         std::this_thread::sleep_for(std::chrono::microseconds(200));
     }
     drain();
+}
+
+std::int64_t LockStepPacing::wait_until(std::int64_t deadline_ns) noexcept {
+    // Rows at t are played once the cycle's count reaches t (cycle_time_s() >= t): before the cycle
+    // at deadline d runs, every row with t <= d must have been played.
+    while (p_.hold_until_ns() <= deadline_ns && !p_.exhausted())
+        std::this_thread::sleep_for(std::chrono::microseconds(50));
+    return inner_.wait_until(deadline_ns);
 }
 
 std::string format_live_event(const fw::LiveEvent& e, double dt_s) {

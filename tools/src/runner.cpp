@@ -329,7 +329,11 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
 
     sim::LockStepClock lockstep(ring_ptr, 1);
     linux_clock::MonotonicClock monotonic;
-    hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic) : static_cast<hal::Clock&>(lockstep);
+    std::optional<LockStepPacing> paced;  // lock-step with a pacing producer: the script's times exactly
+    if (!cfg.realtime && producer != nullptr) paced.emplace(lockstep, *producer);
+    hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic)
+                        : paced      ? static_cast<hal::Clock&>(*paced)
+                                     : static_cast<hal::Clock&>(lockstep);
     std::optional<fw::Cycle> cycle_store;
     if (live_src)
         cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live_src), kin, dyn, ring_ptr,

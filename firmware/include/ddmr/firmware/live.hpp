@@ -175,8 +175,10 @@ struct LiveConfig {
 
 // One channel: the state x (v or ω) and its derivative a, driven towards a target with
 // |x| ≤ X, |a| ≤ A, |ȧ| ≤ J. Each step picks the acceleration that would, braking at jerk J
-// afterwards, just reach the target (the time-optimal jerk-limited law in discrete form, exact
-// for the trapezoid integration used): no overshoot on a constant target and no chatter at it.
+// afterwards, just reach the target (the time-optimal jerk-limited law in discrete form, for the
+// trapezoid integration used), and in its last two steps lands on the target dead-beat: on a
+// constant target no overshoot beyond J·h² (rounding of the switching instant to the grid; |x| ≤ X
+// always) and, once there, no chatter: x = target, a = 0 exactly.
 class JerkShaper {
 public:
     JerkShaper() = default;

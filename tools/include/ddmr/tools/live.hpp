@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "ddmr/firmware/live.hpp"
+#include "ddmr/hal/clock.hpp"
 
 namespace ddmr::tools {
 
@@ -31,6 +32,7 @@ public:
     std::int64_t now_ns() const noexcept;
     // The cycle's time [s] (negative before the first cycle in real time).
     double cycle_time_s() const noexcept;
+    std::int64_t cycle_time_ns() const noexcept;  // the same in [ns] (−1 before the first cycle in real time)
     bool loop_started() const noexcept { return origin_ns_.load(std::memory_order_acquire) != kNotStarted; }
     void set_origin_ns(std::int64_t t0) noexcept { origin_ns_.store(t0, std::memory_order_release); }
     bool realtime() const noexcept { return realtime_; }
@@ -54,6 +56,9 @@ public:
     virtual void start(fw::LiveInputs& inputs, const fw::LiveConfig& cfg, double dt_s, const LiveClock& clock) = 0;
     virtual void stop() = 0;
     virtual bool exhausted() const { return false; }
+    // Lock-step pacing: the cycle's clock must not pass this time [ns on the cycle's clock] before
+    // the producer has played what is due by then (LockStepPacing below). Default: never holds.
+    virtual std::int64_t hold_until_ns() const { return std::numeric_limits<std::int64_t>::max(); }
     virtual std::vector<std::string> log() const { return {}; }
 };
 
@@ -81,6 +86,7 @@ public:
     void start(fw::LiveInputs& inputs, const fw::LiveConfig& cfg, double dt_s, const LiveClock& clock) override;
     void stop() override;
     bool exhausted() const override { return exhausted_.load(); }
+    std::int64_t hold_until_ns() const override { return next_due_ns_.load(std::memory_order_acquire); }
     std::vector<std::string> log() const override { return log_; }
 
 private:
@@ -89,7 +95,23 @@ private:
     std::thread thread_;
     std::atomic<bool> done_{false};
     std::atomic<bool> exhausted_{false};
+    std::atomic<std::int64_t> next_due_ns_{std::numeric_limits<std::int64_t>::min()};  // the next row's time
     std::vector<std::string> log_;  // the producer's thread's until joined
+};
+
+// The lock-step clock of a live run with a producer that paces (hold_until_ns()): the cycle at
+// deadline d waits (sleeping 50 µs at a time, lock-step only) until the producer has played every
+// row due by d, so a scripted run takes its inputs at exactly the rows' times, and is
+// reproducible like any lock-step run. Real time never waits for the producer.
+class LockStepPacing final : public hal::Clock {
+public:
+    LockStepPacing(hal::Clock& inner, const LiveProducer& producer) noexcept : inner_(inner), p_(producer) {}
+    std::int64_t now_ns() noexcept override { return inner_.now_ns(); }
+    std::int64_t wait_until(std::int64_t deadline_ns) noexcept override;
+
+private:
+    hal::Clock& inner_;
+    const LiveProducer& p_;
 };
 
 // "t 3.000 s (cycle 3000): path 2 accepted (12.5 s)" and the like.
