@@ -87,13 +87,18 @@ TEST(LatestValue, TwoThreadsNoTornReadAndNeverOlder) {
         std::array<std::uint64_t, 16> w{};
     };
     auto m = std::make_unique<fw::LatestValue<Big>>();
-    constexpr std::uint64_t kN = 300000;
+    // The producer runs until the consumer has taken many values while it was writing (on a loaded
+    // machine the threads may otherwise barely overlap).
+    constexpr std::uint64_t kN = 300000, kTakes = 2000;
     std::atomic<bool> done{false};
+    std::atomic<std::uint64_t> taken{0};
+    std::uint64_t published = 0;
     std::thread producer([&] {
         Big b;
-        for (std::uint64_t i = 1; i <= kN; ++i) {
+        for (std::uint64_t i = 1; i <= kN || taken.load(std::memory_order_relaxed) < kTakes; ++i) {
             b.w.fill(i);
             m->publish(b);
+            published = i;
         }
         done = true;
     });
@@ -103,6 +108,7 @@ TEST(LatestValue, TwoThreadsNoTornReadAndNeverOlder) {
         const bool finished = done.load();
         while (m->take(b)) {
             ++takes;
+            taken.store(takes, std::memory_order_relaxed);
             for (std::uint64_t x : b.w) torn += x != b.w[0] ? 1 : 0;
             older += b.w[0] <= last ? 1 : 0;
             last = b.w[0];
@@ -112,8 +118,8 @@ TEST(LatestValue, TwoThreadsNoTornReadAndNeverOlder) {
     producer.join();
     EXPECT_EQ(torn, 0u);
     EXPECT_EQ(older, 0u);
-    EXPECT_EQ(last, kN);  // the last value always arrives
-    EXPECT_GT(takes, 1u);
+    EXPECT_EQ(last, published);  // the last value always arrives
+    EXPECT_GE(takes, kTakes);
 }
 
 TEST(SlotExchange, ProducerNeverWritesASlotTheConsumerHolds) {
@@ -122,10 +128,12 @@ TEST(SlotExchange, ProducerNeverWritesASlotTheConsumerHolds) {
         std::array<std::uint32_t, 512> data{};
     };
     auto x = std::make_unique<fw::SlotExchange<Payload, 3>>();
-    constexpr std::uint32_t kN = 20000;
+    constexpr std::uint32_t kN = 20000, kTakes = 500;
     std::atomic<bool> done{false};
+    std::atomic<std::uint32_t> taken{0};
+    std::uint32_t published = 0;
     std::thread producer([&] {
-        for (std::uint32_t i = 1; i <= kN;) {
+        for (std::uint32_t i = 1; i <= kN || taken.load(std::memory_order_relaxed) < kTakes;) {
             Payload* p = x->acquire();
             if (p == nullptr) {
                 std::this_thread::yield();
@@ -134,6 +142,7 @@ TEST(SlotExchange, ProducerNeverWritesASlotTheConsumerHolds) {
             p->seq = i;
             p->data.fill(i);
             EXPECT_EQ(x->publish(), i);
+            published = i;
             ++i;
             if (i % 4 == 0) std::this_thread::yield();  // let the consumer in now and then
         }
@@ -153,6 +162,7 @@ TEST(SlotExchange, ProducerNeverWritesASlotTheConsumerHolds) {
         if (p == nullptr && finished) break;  // all published, the last one taken
         if (p != nullptr) {
             ++takes;
+            taken.store(takes, std::memory_order_relaxed);
             bad += intact(p, p->seq) ? 0 : 1;
             older += p->seq <= held_seq ? 1 : 0;
             if (held != nullptr) {
@@ -167,9 +177,9 @@ TEST(SlotExchange, ProducerNeverWritesASlotTheConsumerHolds) {
     producer.join();
     EXPECT_EQ(bad, 0u);
     EXPECT_EQ(older, 0u);
-    EXPECT_EQ(held_seq, kN);
-    EXPECT_GT(takes, 10u);
-    EXPECT_EQ(x->superseded() + takes, kN);  // each published value taken or superseded
+    EXPECT_EQ(held_seq, published);
+    EXPECT_GE(takes, kTakes);
+    EXPECT_EQ(x->superseded() + takes, published);  // each published value taken or superseded
 }
 
 // ---- shaper ----

@@ -93,7 +93,7 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
     EXPECT_NE(log.find("operator_accepted arm"), std::string::npos) << log;
     EXPECT_NE(log.find("path of 3 points posted"), std::string::npos) << log;
     EXPECT_NE(log.find("path_accepted path 1"), std::string::npos) << log;
-    EXPECT_NE(log.find("path_finished path 1"), std::string::npos) << log;
+    EXPECT_NE(log.find("path_aborted path 1 (superseded_by_velocity)"), std::string::npos) << log;  // the newest input wins
     EXPECT_NE(log.find("operator_refused reset (not_latched)"), std::string::npos) << log;
     EXPECT_NE(log.find("velocity_clamped"), std::string::npos) << log;
     EXPECT_NE(log.find("operator_accepted stop"), std::string::npos) << log;
