@@ -215,6 +215,7 @@ void LiveSource::emit(LiveEventKind k, LiveReason r, double value, std::uint32_t
     e.value = value;
     e.seq = seq;
     e.cycle = k_;
+    e.t_s = t_prev_;
     in_.emit(e);
 }
 
@@ -384,6 +385,7 @@ void LiveOperatorHook::before_step(Cycle& cycle) noexcept {
         e.reason = r;
         e.action = c.action;
         e.cycle = cycle.cycle_index();
+        e.t_s = static_cast<double>(e.cycle) * cycle.dt_s();
         in_.emit(e);
         (r == LiveReason::none ? in_.counters.operator_accepted : in_.counters.operator_refused)
             .fetch_add(1, std::memory_order_relaxed);

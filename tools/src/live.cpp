@@ -145,7 +145,7 @@ void ScriptedProducer::stop() {
 void ScriptedProducer::run(fw::LiveInputs& in, const fw::LiveConfig& cfg, double dt_s, const LiveClock& clock) {
     const auto drain = [&] {
         fw::LiveEvent e;
-        while (in.pop_event(e)) log_.push_back(format_live_event(e, dt_s));
+        while (in.pop_event(e)) log_.push_back(format_live_event(e));
     };
     std::size_t i = 0;
     const auto publish_due = [&] {
@@ -202,9 +202,9 @@ std::int64_t LockStepPacing::wait_until(std::int64_t deadline_ns) noexcept {
     return inner_.wait_until(deadline_ns);
 }
 
-std::string format_live_event(const fw::LiveEvent& e, double dt_s) {
+std::string format_live_event(const fw::LiveEvent& e) {
     char b[200];
-    const double t = static_cast<double>(e.cycle) * dt_s;
+    const double t = e.t_s;
     int n = std::snprintf(b, sizeof b, "t %.3f s: %s", t, fw::to_string(e.kind));
     const auto more = [&](const char* f, auto... a) {
         if (n > 0 && static_cast<std::size_t>(n) < sizeof b) n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), f, a...);

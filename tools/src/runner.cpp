@@ -486,7 +486,7 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     }
     if (live_in) {
         fw::LiveEvent e;
-        while (live_in->pop_event(e)) res.live_log.push_back(format_live_event(e, cfg.dt_s()));
+        while (live_in->pop_event(e)) res.live_log.push_back(format_live_event(e));
         const fw::LiveCounters& k = live_in->counters;
         char b[400];
         std::snprintf(b, sizeof b,

@@ -128,7 +128,8 @@ struct LiveEvent {
     LiveReason reason = LiveReason::none;
     OperatorAction action = OperatorAction::arm;
     std::uint32_t seq = 0;     // path sequence number (path events)
-    std::uint64_t cycle = 0;   // the cycle it happened in
+    std::uint64_t cycle = 0;   // the cycle it happened in (LiveSource: its step count)
+    double t_s = 0.0;          // [s] the cycle's time it happened at
     double value = 0.0;
 };
 
@@ -264,7 +265,6 @@ public:
     // The receive times' clock at t = 0 of the cycle ([ns]; the loop's t0 on CLOCK_MONOTONIC in
     // real time, 0 in lock-step). Set before the first cycle.
     void set_time_origin_ns(std::int64_t t0_ns) noexcept { origin_ns_ = t0_ns; }
-    // Next step's cycle index, for the events (the hook sets it; else next()'s own count).
     LiveMode mode() const noexcept { return mode_; }
     const Reference& last() const noexcept { return ref_; }
     const LiveConfig& config() const noexcept { return cfg_; }

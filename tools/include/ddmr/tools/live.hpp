@@ -114,8 +114,8 @@ private:
     const LiveProducer& p_;
 };
 
-// "t 3.000 s (cycle 3000): path 2 accepted (12.5 s)" and the like.
-std::string format_live_event(const fw::LiveEvent& e, double dt_s);
+// "t 3.000 s: path_accepted path 2 (12.500 s)", "t 9.000 s: operator_refused reset (not_latched)", ...
+std::string format_live_event(const fw::LiveEvent& e);
 
 // The firmware's LiveConfig from the application's (limits:, live:) and the robot's start pose.
 fw::LiveConfig make_live_config(const AppConfig& cfg);
