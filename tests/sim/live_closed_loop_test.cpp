@@ -85,6 +85,8 @@ TEST(LiveClosedLoop, VelocityCommandsDriveTheRobotAtTheCommandedSpeedsThenItStop
             t_still = rig.t();
     }
     // Stated tolerance: RMS of (true − commanded) within 5 mm/s and 5 mrad/s in steady state.
+    std::printf("live velocity commands: true - commanded RMS v %.6f m/s, omega %.6f rad/s; at rest %.3f s after the last command\n",
+                std::sqrt(sum_ev2 / n), std::sqrt(sum_ew2 / n), t_still - t_last);
     EXPECT_LT(std::sqrt(sum_ev2 / n), 0.005);
     EXPECT_LT(std::sqrt(sum_ew2 / n), 0.005);
     EXPECT_NEAR(v_at_timeout, v_cmd, 0.01) << "still driving just before the timeout";
