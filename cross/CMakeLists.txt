@@ -17,32 +17,8 @@ if(NOT CMAKE_CROSSCOMPILING)
   message(FATAL_ERROR "cross/ builds the core for the target: configure with -DCMAKE_TOOLCHAIN_FILE=cmake/arm-none-eabi.cmake")
 endif()
 
-set(CMAKE_CXX_STANDARD 20)
-set(CMAKE_CXX_STANDARD_REQUIRED ON)
-set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE)
-  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
-endif()
-add_compile_options(-Wall -Wextra -Wpedantic -Werror)
-# -Wpsabi notes that GCC 7.1 changed how std::span of Eigen vectors is passed on ARM: the whole
-# image is built by one compiler, so there is no old ABI to be compatible with.
-add_compile_options(-Wno-psabi)
-
-# Eigen is header-only: the host's headers serve the target (fixed-size types only in the core).
-# EIGEN_NO_MALLOC makes any dynamic allocation inside Eigen an assertion (where asserts are on);
-# the symbol check below proves it for the whole image in every build type.
-find_path(DDMR_EIGEN_INCLUDE_DIR Eigen/Core PATHS /usr/include/eigen3 /usr/local/include/eigen3
-          NO_CMAKE_FIND_ROOT_PATH REQUIRED)
-add_library(Eigen3::Eigen INTERFACE IMPORTED)
-set_target_properties(Eigen3::Eigen PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${DDMR_EIGEN_INCLUDE_DIR}"
-                                               INTERFACE_COMPILE_DEFINITIONS "EIGEN_NO_MALLOC")
-
 get_filename_component(DDMR_ROOT "${CMAKE_CURRENT_SOURCE_DIR}/.." ABSOLUTE)
-add_subdirectory(${DDMR_ROOT}/hal hal)
-add_subdirectory(${DDMR_ROOT}/firmware firmware)
-
-# The telemetry ring in RAM: 64 records (24 KB) instead of the Linux build's 32768 (12 MB).
-target_compile_definitions(ddmr_firmware PUBLIC DDMR_TELEMETRY_RING_CAPACITY=64)
+include(${DDMR_ROOT}/cmake/arm-core.cmake)  # flags, Eigen, hal + firmware (shared with boards/)
 
 add_executable(ddmr_core_check link_check.cpp)
 target_link_libraries(ddmr_core_check PRIVATE ddmr_firmware m)

@@ -6,6 +6,7 @@ add_library(ddmr_app STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/runner.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/compare.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/realtime.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/board_header.cpp
 )
 target_include_directories(ddmr_app PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 target_link_libraries(ddmr_app PUBLIC ddmr_firmware ddmr_sim ddmr_yaml ddmr_linux_clock Threads::Threads)

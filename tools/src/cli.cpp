@@ -274,7 +274,7 @@ void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
         ->group(faults);
 }
 
-void add_config(CLI::App& app, ConfigOptions& o) {
+void add_config(CLI::App& app, ConfigOptions& o, const CliDefaults& d) {
     CLI::App* c = add_command(
         app, "config", "the configuration keys: every key of the YAML file, its type, default, range and meaning",
         "The one table of configuration keys (tools/src/app_keys.cpp, the CAN protocols' descriptors), which the\n"
@@ -283,6 +283,13 @@ void add_config(CLI::App& app, ConfigOptions& o) {
         "exit codes: 0 done, 2 bad input");
     c->add_flag("--list", o.list, "print the table of every key (the default action)");
     c->add_flag("--markdown", o.markdown, "as a Markdown document (docs/config.md)");
+    // The board images' scenario (boards/mps2-an500/): the parsed file as constexpr initialisers.
+    o.config_file = d.config_dir + "/paper.yaml";
+    value(*c, "--config", o.config_file, "with --emit-header: the YAML file (default config/paper.yaml)", "FILE");
+    value(*c, "--emit-header", o.emit_header,
+          "write the --config file's values, as `ddmr run` resolves them, as a C++ header of constexpr "
+          "initialisers to FILE (a board image's scenario: boards/mps2-an500/)",
+          "FILE");
 }
 
 void add_check(CLI::App& app, CheckOptions& o, const CliDefaults& d) {
@@ -458,7 +465,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     add_sim_node(app, out.sim_node, defaults);
     add_bench(app, out.bench, defaults);
     add_check(app, out.check, defaults);
-    add_config(app, out.config);
+    add_config(app, out.config, defaults);
 
     std::vector<std::string> given = args;
     if (!given.empty() && given.front() == "help") {  // `ddmr help [command]` = `ddmr [command] --help`

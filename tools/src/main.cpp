@@ -24,6 +24,7 @@
 #include <vector>
 
 #include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/board_header.hpp"
 #include "ddmr/tools/cli.hpp"
 #include "ddmr/tools/can_config.hpp"
 #include "ddmr/tools/compare.hpp"
@@ -74,6 +75,7 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::bench: return ddmr::tools::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
         case ddmr::tools::Command::config: {
+            if (!cl.config.emit_header.empty()) return ddmr::tools::emit_board_header(cl.config.config_file, cl.config.emit_header);
             ddmr::tools::KeyTable keys = ddmr::tools::app_key_table();
             const ddmr::tools::KeyTable can = ddmr::tools::can_key_table();
             for (const ddmr::tools::ConfigKey& k : can.rows()) keys.add(k);

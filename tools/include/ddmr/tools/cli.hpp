@@ -52,6 +52,8 @@ struct RunOptions {
 struct ConfigOptions {
     bool list = false;      // the only action today (also without the flag)
     bool markdown = false;  // docs/config.md
+    std::string emit_header;  // --emit-header FILE: the parsed --config as a C++ header (board_header.hpp)
+    std::string config_file;  // for --emit-header (default config/paper.yaml)
 };
 
 enum class Command { run, compare, sim_node, bench, check, config };
