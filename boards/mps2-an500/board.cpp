@@ -34,6 +34,27 @@ void systick_start() noexcept {
     st[0] = 0x5;          // SYST_CSR: ENABLE | CLKSOURCE (processor clock), no interrupt
 }
 
+extern "C" std::uint32_t _stack_bottom, _stack_top;
+namespace {
+constexpr std::uint32_t kPaint = 0xC0DEF00Du;
+}
+
+void paint_stack() noexcept {
+    std::uint32_t* sp;
+    asm volatile("mov %0, sp" : "=r"(sp));
+    for (std::uint32_t* w = &_stack_bottom; w < sp - 64; ++w) *w = kPaint;  // 256 bytes below sp spared
+}
+
+std::uint32_t stack_used() noexcept {
+    const std::uint32_t* w = &_stack_bottom;
+    while (w < &_stack_top && *w == kPaint) ++w;
+    return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_stack_top) - reinterpret_cast<const char*>(w));
+}
+
+std::uint32_t stack_size() noexcept {
+    return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_stack_top) - reinterpret_cast<const char*>(&_stack_bottom));
+}
+
 Line& Line::str(const char* s) noexcept {
     while (*s && n_ + 1 < sizeof buf_) buf_[n_++] = *s++;
     return *this;

@@ -40,6 +40,12 @@ inline std::uint32_t systick_elapsed(std::uint32_t earlier, std::uint32_t later)
 }
 inline constexpr std::uint32_t kInstructionsPerCount = 40;  // 25 MHz SysTick, 1 ns per instruction
 
+// Stack high-water mark: paint_stack() fills the free stack below the caller with a pattern,
+// stack_used() finds the deepest word overwritten since.
+void paint_stack() noexcept;
+std::uint32_t stack_used() noexcept;
+std::uint32_t stack_size() noexcept;
+
 // Start-up heap: served until lock_heap(), refused (and counted) after (sbrk.cpp).
 void lock_heap() noexcept;
 std::uint32_t heap_refusals() noexcept;

@@ -46,7 +46,6 @@ struct CostStat {
     }
 };
 
-std::uint32_t g_probe_counts = 0;  // SysTick counts two back-to-back readings cost (calibrated)
 
 // The wheel drives as the cycle sees them (the simulated robot), with the time spent inside them
 // measured, so the plant can be taken out of the cycle's cost.
@@ -89,9 +88,9 @@ public:
         if (open_) {
             const std::uint32_t cycle = board::systick_elapsed(start_, end);
             const std::uint32_t io = drives_.take_io();
-            // Three readings inside the window besides the two at its ends (read: 2, write: 2).
-            const std::uint32_t probes = 2 * g_probe_counts;
-            const std::uint32_t core = cycle > io + probes ? cycle - io - probes : 0;
+            // The readings' own instructions (a load each, ~3 instructions: measured at start-up
+            // and printed) stay in: below the counter's resolution of 40.
+            const std::uint32_t core = cycle > io ? cycle - io : 0;
             core_.add(core);
             plant_.add(io);
         }
@@ -247,15 +246,19 @@ extern "C" int atexit(void (*)()) { return 0; }
 extern "C" int board_main() {  // called by startup.cpp after the C++ run-time is set up
     board::systick_start();
     // The counter checked against a known instruction count (QEMU -icount shift=0: 1 ns each).
+    board::paint_stack();
+    // What one SysTick reading costs (1000 of them, in counts of 40 instructions).
     const std::uint32_t t0 = board::systick_now();
+    std::uint32_t sink = 0;
+    for (int i = 0; i < 1000; ++i) sink += board::systick_now();
     const std::uint32_t probe = board::systick_elapsed(t0, board::systick_now());
-    g_probe_counts = probe;
+    asm volatile("" : : "r"(sink));
     constexpr std::uint32_t kLoop = 500000;
     const std::uint32_t counts = counted_loop(kLoop);
     board::Line l;
     l.str("counter check: ").u64(2ull * kLoop).str(" instructions in a loop, SysTick ").u64(counts).str(" counts = ")
         .u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount).str(" instructions at ")
-        .u64(board::kInstructionsPerCount).str(" per count; two readings ").u64(probe).str(" counts\n").print();
+        .u64(board::kInstructionsPerCount).str(" per count; one reading ").fixed(probe * 40.0 / 1000.0, 1).str(" instructions\n").print();
     l.str("calibration ").u64(2ull * kLoop).str(" ").u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount)
         .str("\n").print();
 
@@ -263,6 +266,7 @@ extern "C" int board_main() {  // called by startup.cpp after the C++ run-time i
     const fw::DynamicLaw all[] = {fw::DynamicLaw::twotsm, fw::DynamicLaw::tsm, fw::DynamicLaw::lsm, fw::DynamicLaw::pi};
     for (fw::DynamicLaw law : all)
         if (law != sc::kDynamicLaw) ok = run(law) && ok;
+    l.str("stack used ").u64(board::stack_used()).str(" of ").u64(board::stack_size()).str(" bytes (painted at start-up)\n").print();
     board::write(ok ? "ddmr m7: done\n" : "ddmr m7: FAILED (a fault, or heap after start-up)\n");
     return ok ? 0 : 1;
 }
