@@ -1,8 +1,8 @@
-cmake_policy(SET CMP0057 NEW)  # if(IN_LIST)
 # cmake -DNM=<arm-none-eabi-nm> -DELF=<image> [-DALLOW=sym;...] -P no_heap_check.cmake
 # Fails when the linked image contains the heap or exception support: the core must need neither.
 # ALLOW: symbols an image defines on purpose (boards/mps2-an500: its own _sbrk, the start-up
 # heap's guard that refuses after init).
+cmake_policy(SET CMP0057 NEW)  # if(IN_LIST)
 execute_process(COMMAND ${NM} ${ELF} OUTPUT_VARIABLE syms RESULT_VARIABLE rc)
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "${NM} ${ELF} failed (${rc})")

@@ -49,6 +49,8 @@ std::uint32_t stack_size() noexcept;
 // Start-up heap: served until lock_heap(), refused (and counted) after (sbrk.cpp).
 void lock_heap() noexcept;
 std::uint32_t heap_refusals() noexcept;
+// The guard itself checked (after the runs): a request once locked is refused (ENOMEM) and counted.
+bool heap_guard_check() noexcept;
 std::uint32_t heap_bytes_at_init() noexcept;
 
 }  // namespace board

@@ -266,6 +266,9 @@ extern "C" int board_main() {  // called by startup.cpp after the C++ run-time i
     const fw::DynamicLaw all[] = {fw::DynamicLaw::twotsm, fw::DynamicLaw::tsm, fw::DynamicLaw::lsm, fw::DynamicLaw::pi};
     for (fw::DynamicLaw law : all)
         if (law != sc::kDynamicLaw) ok = run(law) && ok;
+    const bool guard = board::heap_guard_check();
+    l.str("heap guard check: a request after start-up ").str(guard ? "refused and counted" : "NOT REFUSED").str("\n").print();
+    ok = ok && guard;
     l.str("stack used ").u64(board::stack_used()).str(" of ").u64(board::stack_size()).str(" bytes (painted at start-up)\n").print();
     board::write(ok ? "ddmr m7: done\n" : "ddmr m7: FAILED (a fault, or heap after start-up)\n");
     return ok ? 0 : 1;

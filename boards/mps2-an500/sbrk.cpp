@@ -34,5 +34,12 @@ extern "C" [[gnu::used]] void* _sbrk(std::ptrdiff_t incr) {
 namespace board {
 void lock_heap() noexcept { g_locked = true; }
 std::uint32_t heap_refusals() noexcept { return g_refused; }
+bool heap_guard_check() noexcept {
+    const std::uint32_t before = g_refused;
+    const bool refused = g_locked && _sbrk(8) == reinterpret_cast<void*>(-1) && errno == ENOMEM;
+    const bool counted = g_refused == before + 1;
+    g_refused = before;  // the check's own request is not the cycle's
+    return refused && counted;
+}
 std::uint32_t heap_bytes_at_init() noexcept { return static_cast<std::uint32_t>(g_brk - &_heap_start); }
 }  // namespace board

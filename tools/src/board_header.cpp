@@ -1,6 +1,7 @@
 // `ddmr config --emit-header FILE`: the configuration as constexpr initialisers (board_header.hpp).
 #include "ddmr/tools/board_header.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>

@@ -279,7 +279,9 @@ void add_config(CLI::App& app, ConfigOptions& o, const CliDefaults& d) {
         app, "config", "the configuration keys: every key of the YAML file, its type, default, range and meaning",
         "The one table of configuration keys (tools/src/app_keys.cpp, the CAN protocols' descriptors), which the\n"
         "parser checks every key against. --list --markdown generates docs/config.md:\n"
-        "  build/tools/ddmr config --list --markdown > docs/config.md",
+        "  build/tools/ddmr config --list --markdown > docs/config.md\n"
+        "--emit-header writes a board image's scenario (boards/mps2-an500/, docs/benchmarks.md):\n"
+        "  build/tools/ddmr config --emit-header ddmr_scenario.hpp --config config/paper.yaml",
         "exit codes: 0 done, 2 bad input");
     c->add_flag("--list", o.list, "print the table of every key (the default action)");
     c->add_flag("--markdown", o.markdown, "as a Markdown document (docs/config.md)");
