@@ -116,7 +116,9 @@ int main(int argc, char** argv) {
         return 2;
     }
     std::printf("\n%-5s %-22s %-24s %-24s %-10s\n", "law", "figure", "host", "M7 (QEMU)", "rel. diff");
-    for (const auto& [name, law] : tools::kDynamicLawNames) {
+    for (const auto& entry : tools::kDynamicLawNames) {
+        const char* const name = entry.name;
+        const fw::DynamicLaw law = entry.value;
         const auto it = target.find(name);
         if (it == target.end()) {
             std::printf("FAIL: the target printed no figures for %s\n", name);

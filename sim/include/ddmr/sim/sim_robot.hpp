@@ -67,8 +67,6 @@ private:
     double pll_vel_[2] = {0.0, 0.0};
     std::array<WheelSample, kDelayLine> line_[2]{};
     std::uint64_t line_n_ = 0;  // samples written
-    std::uint64_t substeps_per_sample_ = 1;
-    std::uint64_t substep_count_ = 0;
 };
 
 }  // namespace ddmr::sim
