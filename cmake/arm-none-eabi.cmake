@@ -20,7 +20,8 @@ set(DDMR_ARM_CPU_FLAGS "-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb"
 set(CMAKE_C_FLAGS_INIT "${DDMR_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections")
 set(CMAKE_CXX_FLAGS_INIT "${DDMR_ARM_CPU_FLAGS} -ffunction-sections -fdata-sections -fno-exceptions -fno-rtti -fno-threadsafe-statics")
 # newlib-nano; the syscalls stubbed (nosys): the link check runs nowhere, it proves that the
-# core's symbols resolve without an operating system.
+# core's symbols resolve without an operating system. The board images (boards/*/) add their own
+# start-up and linker script (-nostartfiles -T) and print through semihosting.
 set(CMAKE_EXE_LINKER_FLAGS_INIT "--specs=nano.specs --specs=nosys.specs -Wl,--gc-sections")
 
 # The compiler checks cannot link a hosted program: compile them as a static library.
