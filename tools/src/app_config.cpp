@@ -31,6 +31,21 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
     return p;
 }
 
+// A ROS 2 name (topic, namespace): letters, digits, '_' and '/' between tokens; a token does not
+// start with a digit; no leading, trailing or double '/'. "" = the reason it is not.
+std::string ros_name_problem(const std::string& n) {
+    if (n.empty()) return "must not be empty";
+    if (n.front() == '/' || n.back() == '/') return "must not start or end with '/' (names are relative to dds.namespace)";
+    if (n.find("//") != std::string::npos) return "must not contain '//'";
+    for (std::size_t i = 0; i < n.size(); ++i) {
+        const char ch = n[i];
+        const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '/';
+        if (!ok) return std::string("has '") + ch + "': only letters, digits, '_' and '/' are allowed";
+        if (ch >= '0' && ch <= '9' && (i == 0 || n[i - 1] == '/')) return "a name token must not start with a digit";
+    }
+    return {};
+}
+
 }  // namespace
 
 AppConfig parse_app_config(const YAML::Node& root, const std::string& file) {
@@ -281,6 +296,63 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
                           ": must be below " + std::to_string(fw::TorqueHistory::kCapacity) +
                           " with estimator.inner = eso (the observer keeps the torques of the last " +
                           std::to_string(fw::TorqueHistory::kCapacity) + " cycles to predict a delayed sample)");
+    {
+        // The ROS 2 interface over DDS (tools/dds, docs/ros2.md).
+        YamlMap d = top.map("dds");
+        dds::Settings& ds = c.dds;
+        ds.enabled = d.boolean("enabled", ds.enabled);
+#if !DDMR_HAVE_DDS
+        if (ds.enabled)
+            d.fail("enabled", " = true: this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS "
+                              "not found: Debian cyclonedds-dev); set it false or rebuild with Cyclone DDS");
+#endif
+        ds.domain_id = static_cast<std::uint32_t>(d.integer("domain_id", ds.domain_id));
+        ds.ns = d.string("namespace", ds.ns);
+        if (!ds.ns.empty())
+            if (const std::string why = ros_name_problem(ds.ns); !why.empty()) d.fail("namespace", " = '" + ds.ns + "': " + why);
+        ds.interface = d.string("interface", ds.interface);
+        if (ds.interface.empty() || ds.interface.size() > 15)
+            d.fail("interface", " = '" + ds.interface + "': must be a network interface name of 1 to 15 characters");
+        ds.peers = d.string("peers", ds.peers);
+        ds.multicast = d.boolean("multicast", ds.multicast);
+        {
+            YamlMap t = d.map("topic");
+            const auto topic = [&t](const char* key, std::string& v) {
+                v = t.string(key, v);
+                if (const std::string why = ros_name_problem(v); !why.empty()) t.fail(key, " = '" + v + "': " + why);
+            };
+            topic("cmd_vel", ds.cmd_vel_topic);
+            topic("path", ds.path_topic);
+            topic("command", ds.command_topic);
+            topic("odom", ds.odom_topic);
+            topic("tf", ds.tf_topic);
+            topic("joint_states", ds.joint_states_topic);
+            topic("diagnostics", ds.diagnostics_topic);
+            topic("record", ds.record_topic);
+            t.finish();
+        }
+        const auto frame = [&d](const char* key, std::string& v) {
+            v = d.string(key, v);
+            if (v.empty()) d.fail(key, ": must not be empty");
+        };
+        frame("odom_frame", ds.odom_frame);
+        frame("base_frame", ds.base_frame);
+        frame("right_wheel_joint", ds.right_wheel_joint);
+        frame("left_wheel_joint", ds.left_wheel_joint);
+        if (ds.odom_frame == ds.base_frame) d.fail("base_frame", " = '" + ds.base_frame + "': must differ from odom_frame");
+        ds.cmd_vel_stamped = d.boolean("cmd_vel_stamped", ds.cmd_vel_stamped);
+        ds.publish_tf = d.boolean("publish_tf", ds.publish_tf);
+        ds.odom_rate_hz = d.number("odom_rate_hz", ds.odom_rate_hz);
+        ds.diagnostics_rate_hz = d.number("diagnostics_rate_hz", ds.diagnostics_rate_hz);
+        ds.record_decimation = static_cast<std::uint32_t>(d.integer("record_decimation", ds.record_decimation));
+        ds.stamp_past_s = d.number("stamp_past_s", ds.stamp_past_s);
+        ds.stamp_future_s = d.number("stamp_future_s", ds.stamp_future_s);
+        ds.path_future_s = d.number("path_future_s", ds.path_future_s);
+        ds.path_max_poses = static_cast<std::uint32_t>(d.integer("path_max_poses", ds.path_max_poses));
+        ds.max_string_bytes = static_cast<std::uint32_t>(d.integer("max_string_bytes", ds.max_string_bytes));
+        ds.check_frames = d.boolean("check_frames", ds.check_frames);
+        d.finish();
+    }
     c.plant.initial_pose = c.cycle.initial_pose;
     // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the
     // plant's start reads it resolved; a waypoint file only when the run is made (run() resolves

@@ -167,6 +167,36 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("sim.encoder.feedback_delay_s", "0", Range::closed(0.0, 0.05), "s", "age of the wheel feedback the firmware reads"));
     t.push_back(num_key("sim.payload.time_s", "-1", Range::at_least(-1.0), "s", "when the payload changes (< 0: never)"));
     t.push_back(num_key("sim.payload.mass_factor", "1", Range::closed(0.1, 10.0), "", "the true robot's mass and inertia are multiplied by this from payload.time_s on"));
+    // dds (ROS 2 topics over Cyclone DDS: tools/dds, docs/ros2.md)
+    t.push_back(bool_key("dds.enabled", "false", "the DDS interface: ROS 2 topics cmd_vel, path, command in; odom, tf, joint_states, diagnostics, the record out (a build without Cyclone DDS refuses true)"));
+    t.push_back(int_key("dds.domain_id", "0", 0, 232, "", "the DDS domain (ROS_DOMAIN_ID)"));
+    t.push_back(str_key("dds.namespace", "", "ROS namespace of every topic (\"robot1\": /robot1/cmd_vel, DDS rt/robot1/cmd_vel); \"\" = none"));
+    t.push_back(str_key("dds.interface", "lo", "the network interface DDS uses: lo (loopback, nothing leaves the machine) unless another is named explicitly"));
+    t.push_back(str_key("dds.peers", "127.0.0.1", "unicast discovery peers, comma-separated addresses (with interface lo: loopback addresses only)"));
+    t.push_back(bool_key("dds.multicast", "false", "multicast discovery and data (off: the peers only)"));
+    t.push_back(str_key("dds.topic.cmd_vel", "cmd_vel", "velocity commands in (geometry_msgs/TwistStamped, or Twist when cmd_vel_stamped is false)"));
+    t.push_back(str_key("dds.topic.path", "path", "timed paths in (nav_msgs/Path)"));
+    t.push_back(str_key("dds.topic.command", "command", "operator commands in (std_msgs/String: arm, stop, estop, reset)"));
+    t.push_back(str_key("dds.topic.odom", "odom", "odometry out (nav_msgs/Odometry)"));
+    t.push_back(str_key("dds.topic.tf", "tf", "odom -> base_link out (tf2_msgs/TFMessage)"));
+    t.push_back(str_key("dds.topic.joint_states", "joint_states", "wheel angles, velocities, torques out (sensor_msgs/JointState)"));
+    t.push_back(str_key("dds.topic.diagnostics", "diagnostics", "supervisor, cycle, bus, refusals out (diagnostic_msgs/DiagnosticArray)"));
+    t.push_back(str_key("dds.topic.record", "ddmr/record", "the per-cycle record out (std_msgs/Float64MultiArray; column names latched on <record>/columns)"));
+    t.push_back(str_key("dds.odom_frame", "odom", "frame of odom and of paths (header.frame_id)"));
+    t.push_back(str_key("dds.base_frame", "base_link", "the robot's frame (odom child_frame_id, cmd_vel header.frame_id)"));
+    t.push_back(str_key("dds.right_wheel_joint", "right_wheel_joint", "joint_states name of the right wheel"));
+    t.push_back(str_key("dds.left_wheel_joint", "left_wheel_joint", "joint_states name of the left wheel"));
+    t.push_back(bool_key("dds.cmd_vel_stamped", "true", "cmd_vel is geometry_msgs/TwistStamped (false: Twist), as diff_drive_controller's use_stamped_vel"));
+    t.push_back(bool_key("dds.publish_tf", "true", "publish odom -> base_link on tf (false: another node, e.g. an EKF, does)"));
+    t.push_back(num_key("dds.odom_rate_hz", "50", Range::closed(0.1, 1000.0), "Hz", "rate of odom, tf and joint_states"));
+    t.push_back(num_key("dds.diagnostics_rate_hz", "1", Range::closed(0.01, 100.0), "Hz", "rate of diagnostics"));
+    t.push_back(int_key("dds.record_decimation", "10", 0, 1000000, "cycles", "one per-cycle record in N on the record topic (0 = no record topic)"));
+    t.push_back(num_key("dds.stamp_past_s", "0.5", Range{0.0, 3600.0, true, false}, "s", "a cmd_vel stamp, or a timed path's first pose, older than now minus this is refused (stamp_past)"));
+    t.push_back(num_key("dds.stamp_future_s", "0.25", Range::closed(0.0, 3600.0), "s", "a cmd_vel stamp later than now plus this is refused (stamp_future; clock skew between machines)"));
+    t.push_back(num_key("dds.path_future_s", "10", Range::closed(0.0, 86400.0), "s", "a timed path whose first pose is later than now plus this is refused (stamp_future)"));
+    t.push_back(int_key("dds.path_max_poses", "256", 1, 65536, "poses", "a longer path is refused (oversize)"));
+    t.push_back(int_key("dds.max_string_bytes", "256", 16, 65536, "bytes", "a longer frame id or command word is refused (oversize)"));
+    t.push_back(bool_key("dds.check_frames", "true", "frame ids must be \"\" or the configured frames (cmd_vel: base_frame; path: odom_frame), else refused (frame_id)"));
     // can
     ConfigKey can;
     can.path = "can";

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -416,6 +417,90 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
     value(*c, "--out", co.out, "can.txt, can.csv and the sim-node's output", "DIR", kNonEmpty, kShowDefault);
 }
 
+// ---- the DDS tools (dds_cli.hpp, docs/ros2.md): the same dds settings from --config or options ----
+
+void add_dds_options(CLI::App& c, DdsToolOptions& o) {
+    const char* g = "DDS settings (override the --config file's dds.* keys)";
+    value(c, "--config", o.config_file, "a configuration whose dds.* keys are used (default: their defaults)", "FILE")->group(g);
+    value(c, "--domain", o.domain_id, "DDS domain id (dds.domain_id, ROS_DOMAIN_ID)", "N", integer_in(0, 232))->group(g);
+    const CLI::Validator ros_ns(
+        [](std::string& v) -> std::string {
+            for (char ch : v)
+                if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/'))
+                    return "'" + v + "' may hold only letters, digits, '_' and '/'";
+            if (!v.empty() && (v.front() == '/' || v.back() == '/')) return "'" + v + "' must not start or end with '/'";
+            return {};
+        },
+        "");
+    value(c, "--namespace", o.ns, "ROS namespace (dds.namespace; \"\" = none)", "NS", ros_ns)->group(g);
+    const CLI::Validator if_name(
+        [](std::string& v) -> std::string {
+            return v.empty() || v.size() > 15 ? "'" + v + "' must be 1 to 15 characters" : std::string();
+        },
+        "");
+    value(c, "--interface", o.interface, "network interface (dds.interface; default lo)", "IF", if_name)->group(g);
+    value(c, "--peers", o.peers, "discovery peers, comma-separated (dds.peers)", "ADDR[,ADDR]", kNonEmpty)->group(g);
+    value(c, "--wait", o.wait_s, "wait this long for the other side to be discovered [s]", "S", number_in(0.0, 600.0), kShowDefault)
+        ->group(g);
+}
+
+const char* kDdsExitCodes = "exit codes: 0 done, 1 DDS failed or nothing was discovered / received in time, 2 bad input (nothing sent)";
+
+void add_teleop(CLI::App& app, TeleopOptions& o) {
+    CLI::App* c = add_command(
+        app, "teleop", "publish velocity commands on cmd_vel: fixed v and omega, or from the keyboard",
+        "Publishes geometry_msgs/TwistStamped (Twist when dds.cmd_vel_stamped is false) on cmd_vel at --rate:\n"
+        "--v and --omega for --duration, then one zero command. --keyboard: w/x faster/slower, a/d more left/right,\n"
+        "s or space stop, q quit (stdin; a terminal is put in raw mode).",
+        kDdsExitCodes);
+    add_dds_options(*c, o.dds);
+    value(*c, "--v", o.v_m_s, "linear velocity [m/s]", "M/S", number_in(-20.0, 20.0), kShowDefault);
+    value(*c, "--omega", o.omega_rad_s, "angular velocity [rad/s]", "RAD/S", number_in(-50.0, 50.0), kShowDefault);
+    value(*c, "--duration", o.duration_s, "how long [s] (default 1; --keyboard: until q or the end of the input)", "S",
+          number_in(0.0, 86400.0));
+    value(*c, "--rate", o.rate_hz, "publishing rate [Hz]", "HZ", number_in(0.1, 1000.0), kShowDefault);
+    c->add_flag("--keyboard", o.keyboard, "keys change v and omega (see above)");
+    value(*c, "--v-step", o.v_step_m_s, "keyboard: v step [m/s]", "M/S", number_in(0.0, 5.0, true), kShowDefault);
+    value(*c, "--omega-step", o.omega_step_rad_s, "keyboard: omega step [rad/s]", "RAD/S", number_in(0.0, 10.0, true), kShowDefault);
+}
+
+void add_send_path(CLI::App& app, SendPathOptions& o) {
+    CLI::App* c = add_command(
+        app, "send-path", "publish a waypoint CSV as a nav_msgs/Path (timed by a speed or a column of times)",
+        "Reads FILE.csv (rows x,y [m], as `ddmr run --trajectory FILE.csv`; with --times rows x,y,t [s]) and\n"
+        "publishes it once as nav_msgs/Path on the path topic, in the odom frame, each pose heading to the next.\n"
+        "Stamps: --speed: now + --start-delay + distance / speed; --times: now + --start-delay + t; neither: none\n"
+        "(the robot uses its configured speed).",
+        kDdsExitCodes);
+    add_dds_options(*c, o.dds);
+    c->add_option("FILE", o.file, "the waypoint CSV")->required()->type_name("FILE.csv")->check(kNonEmpty);
+    CLI::Option* sp = value(*c, "--speed", o.speed_m_s, "stamps at this speed along the path [m/s]", "M/S", number_in(0.0, 20.0, true));
+    CLI::Option* tm = c->add_flag("--times", o.times, "stamps from the CSV's third column t [s] (increasing, from 0)");
+    sp->excludes(tm);
+    value(*c, "--start-delay", o.start_delay_s, "the first pose's stamp is now + this [s]", "S", number_in(0.0, 3600.0), kShowDefault);
+}
+
+void add_echo(CLI::App& app, EchoOptions& o) {
+    CLI::App* c = add_command(app, "echo", "print a ROS 2 topic of the robot (cmd_vel, odom, tf, joint_states, diagnostics, ...)",
+                              "Subscribes to TOPIC (the configured name of that topic, under dds.namespace) with its\n"
+                              "ROS 2 QoS and prints each message as YAML, like `ros2 topic echo`.",
+                              "exit codes: 0 done (--count reached, or SIGINT), 1 DDS failed or --timeout passed first, 2 bad input");
+    add_dds_options(*c, o.dds);
+    std::vector<std::string> names(std::begin(kEchoTopics), std::end(kEchoTopics));
+    c->add_option("TOPIC", o.topic, "one of " + joined(names, ", "))
+        ->required()
+        ->type_name("TOPIC")
+        ->check(CLI::Validator(
+            [names](std::string& s) -> std::string {
+                for (const std::string& n : names)
+                    if (n == s) return {};
+                return "'" + s + "' is not one of " + joined(names, ", ");
+            },
+            ""));
+    value(*c, "--count", o.count, "exit after N messages", "N", integer_in(1, 1000000000));
+    value(*c, "--timeout", o.timeout_s, "exit 1 if --count messages (or one) have not arrived within S [s]", "S", number_in(0.0, 86400.0, true));
+}
+
 // The chain of subcommands the parse went into: `ddmr`, `ddmr bench`, `ddmr bench jitter`.
 std::vector<const CLI::App*> parsed_chain(const CLI::App& app) {
     std::vector<const CLI::App*> chain{&app};
@@ -459,6 +544,9 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     add_bench(app, out.bench, defaults);
     add_check(app, out.check, defaults);
     add_config(app, out.config);
+    add_teleop(app, out.teleop);
+    add_send_path(app, out.send_path);
+    add_echo(app, out.echo);
 
     std::vector<std::string> given = args;
     if (!given.empty() && given.front() == "help") {  // `ddmr help [command]` = `ddmr [command] --help`
@@ -505,6 +593,9 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     else if (name == "sim-node") out.command = Command::sim_node;
     else if (name == "check") out.command = Command::check;
     else if (name == "config") out.command = Command::config;
+    else if (name == "teleop") out.command = Command::teleop;
+    else if (name == "send-path") out.command = Command::send_path;
+    else if (name == "echo") out.command = Command::echo;
     else {
         out.command = Command::bench;
         if (chosen.front()->get_subcommands().empty())

@@ -73,6 +73,9 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::compare: return ddmr::tools::run_compare(cl.compare);
         case ddmr::tools::Command::bench: return ddmr::tools::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
+        case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // tools/dds (docs/ros2.md)
+        case ddmr::tools::Command::send_path: return ddmr::tools::run_send_path(cl.send_path);
+        case ddmr::tools::Command::echo: return ddmr::tools::run_echo(cl.echo);
         case ddmr::tools::Command::config: {
             ddmr::tools::KeyTable keys = ddmr::tools::app_key_table();
             const ddmr::tools::KeyTable can = ddmr::tools::can_key_table();

@@ -12,6 +12,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "ddmr/dds/settings.hpp"
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/dynamic.hpp"
 #include "ddmr/firmware/kinematic.hpp"
@@ -100,6 +101,8 @@ struct AppConfig {
 
     RealtimeConfig rt{};               // `realtime:` — the cycle thread's settings (real-time runs only)
     std::int64_t overrun_budget = -1;  // supervisor.overrun_budget: overruns tolerated, the next faults; -1 = none
+
+    dds::Settings dds{};               // `dds:` — the ROS 2 interface (tools/dds, docs/ros2.md)
 
     YAML::Node can;  // the `can:` section, parsed by the CAN backend when backend == can
 

@@ -6,6 +6,7 @@
 //   ddmr bench      micro | jitter | can (BenchOptions, bench.hpp)
 //   ddmr check      the preflight on the CAN drives (CheckOptions, check_cli.hpp)
 //   ddmr config     the key table: `--list` (text), `--list --markdown` (docs/config.md)
+//   ddmr teleop | send-path | echo   ROS 2 topics from the terminal (dds_cli.hpp, docs/ros2.md)
 //
 // One parser for all of them (tools/src/cli.cpp): subcommands, generated help (`ddmr --help`,
 // `ddmr <command> --help`), options typed (an integer option refuses 2.7) and ranged, names of
@@ -24,6 +25,7 @@
 #include "ddmr/tools/bench.hpp"
 #include "ddmr/tools/check_cli.hpp"
 #include "ddmr/tools/compare.hpp"
+#include "ddmr/tools/dds_cli.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 
@@ -54,7 +56,7 @@ struct ConfigOptions {
     bool markdown = false;  // docs/config.md
 };
 
-enum class Command { run, compare, sim_node, bench, check, config };
+enum class Command { run, compare, sim_node, bench, check, config, teleop, send_path, echo };
 
 struct CommandLine {
     Command command = Command::run;
@@ -64,6 +66,9 @@ struct CommandLine {
     BenchOptions bench;
     CheckOptions check;
     ConfigOptions config;
+    TeleopOptions teleop;
+    SendPathOptions send_path;
+    EchoOptions echo;
 };
 
 // Where the defaults live (the executable passes its source tree's folders).

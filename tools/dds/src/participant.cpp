@@ -1,0 +1,190 @@
+// Cyclone DDS plumbing (ddmr/dds/participant.hpp, docs/ros2.md "Network").
+#include "ddmr/dds/participant.hpp"
+
+#include <arpa/inet.h>
+#include <net/if.h>
+
+#include <ctime>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+
+namespace ddmr::dds {
+
+std::string dds_topic_name(const std::string& ns, const std::string& name) {
+    return ns.empty() ? "rt/" + name : "rt/" + ns + "/" + name;
+}
+
+namespace {
+std::vector<std::string> split_peers(const std::string& list) {
+    std::vector<std::string> out;
+    std::stringstream in(list);
+    for (std::string p; std::getline(in, p, ',');) {
+        const auto b = p.find_first_not_of(" \t");
+        const auto e = p.find_last_not_of(" \t");
+        if (b != std::string::npos) out.push_back(p.substr(b, e - b + 1));
+    }
+    return out;
+}
+bool is_loopback_address(const std::string& a) {
+    in_addr v4{};
+    if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+    return a == "::1" || a == "localhost";
+}
+bool is_address(const std::string& a) {
+    in_addr v4{};
+    in6_addr v6{};
+    return inet_pton(AF_INET, a.c_str(), &v4) == 1 || inet_pton(AF_INET6, a.c_str(), &v6) == 1 || a == "localhost";
+}
+std::string xml_escape(const std::string& s) {
+    std::string o;
+    for (char c : s) {
+        switch (c) {
+            case '<': o += "&lt;"; break;
+            case '>': o += "&gt;"; break;
+            case '&': o += "&amp;"; break;
+            case '"': o += "&quot;"; break;
+            default: o += c;
+        }
+    }
+    return o;
+}
+}  // namespace
+
+std::string check_network_settings(const Settings& s) {
+    if (s.interface.empty() || s.interface.size() > 15)
+        return "dds.interface = '" + s.interface + "': must be a network interface name of 1 to 15 characters";
+    if (if_nametoindex(s.interface.c_str()) == 0)
+        return "dds.interface = '" + s.interface + "': no such network interface on this machine";
+    const std::vector<std::string> peers = split_peers(s.peers);
+    for (const std::string& p : peers) {
+        if (!is_address(p)) return "dds.peers: '" + p + "' is not an IPv4 or IPv6 address";
+        // Loopback means loopback: nothing may leave the machine unless an interface is named.
+        if (s.interface == "lo" && !is_loopback_address(p))
+            return "dds.peers: '" + p + "' is not a loopback address, and dds.interface is lo (name the interface to reach it)";
+    }
+    if (peers.empty() && !s.multicast)
+        return "dds.peers: empty with dds.multicast false: nothing could be discovered";
+    if (s.domain_id > 232) return "dds.domain_id = " + std::to_string(s.domain_id) + ": must be in [0, 232]";
+    return {};
+}
+
+std::string cyclone_config_xml(const Settings& s) {
+    std::string x = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"" +
+                    xml_escape(s.interface) + "\"/></Interfaces><AllowMulticast>" + (s.multicast ? "true" : "false") +
+                    "</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
+                    "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers>";
+    for (const std::string& p : split_peers(s.peers)) x += "<Peer address=\"" + xml_escape(p) + "\"/>";
+    x += "</Peers></Discovery><Tracing><Verbosity>none</Verbosity></Tracing></Domain></CycloneDDS>";
+    return x;
+}
+
+dds_entity_t check(dds_entity_t rc, const std::string& what) {
+    if (rc < 0) throw DdsError(what + ": " + dds_strretcode(rc));
+    return rc;
+}
+
+Entity create_participant(const Settings& s) {
+    if (const std::string why = check_network_settings(s); !why.empty()) throw DdsError(why);
+    static std::mutex m;
+    static std::map<std::uint32_t, std::string> domains;  // created in this process, with their config
+    const std::string xml = cyclone_config_xml(s);
+    {
+        const std::lock_guard<std::mutex> lock(m);
+        const auto it = domains.find(s.domain_id);
+        if (it == domains.end()) {
+            check(dds_create_domain(s.domain_id, xml.c_str()), "DDS domain " + std::to_string(s.domain_id));
+            domains.emplace(s.domain_id, xml);
+        } else if (it->second != xml) {
+            throw DdsError("DDS domain " + std::to_string(s.domain_id) +
+                           ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
+        }
+    }
+    return Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+}
+
+dds_qos_t* make_qos(Profile p) {
+    dds_qos_t* q = dds_create_qos();
+    const dds_duration_t block = DDS_MSECS(100);
+    switch (p) {
+        case Profile::default_10:
+            dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, block);
+            dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 10);
+            dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+            break;
+        case Profile::tf:
+            dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, block);
+            dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 100);
+            dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+            break;
+        case Profile::diagnostics:
+            dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, block);
+            dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+            dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+            break;
+        case Profile::sensor_data:
+            dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+            dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 5);
+            dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+            break;
+        case Profile::latched:
+            dds_qset_reliability(q, DDS_RELIABILITY_RELIABLE, block);
+            dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+            dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
+            break;
+    }
+    // ROS 2 writes plain CDR (XCDR1); Cyclone 0.10 uses it for these final types by default, and
+    // says so explicitly here, so that a Fast DDS peer (XCDR1 only) and rmw_* match.
+    const dds_data_representation_id_t xcdr1 = DDS_DATA_REPRESENTATION_XCDR1;
+    dds_qset_data_representation(q, 1, &xcdr1);
+    return q;
+}
+
+Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc, const Settings& s, const std::string& name) {
+    const std::string full = dds_topic_name(s.ns, name);
+    return Entity(check(dds_create_topic(participant, desc, full.c_str(), nullptr, nullptr), "DDS topic " + full));
+}
+
+Entity create_reader(dds_entity_t participant, dds_entity_t topic, Profile p) {
+    dds_qos_t* q = make_qos(p);
+    const dds_entity_t r = dds_create_reader(participant, topic, q, nullptr);
+    dds_delete_qos(q);
+    return Entity(check(r, "DDS reader"));
+}
+
+Entity create_writer(dds_entity_t participant, dds_entity_t topic, Profile p) {
+    dds_qos_t* q = make_qos(p);
+    const dds_entity_t w = dds_create_writer(participant, topic, q, nullptr);
+    dds_delete_qos(q);
+    return Entity(check(w, "DDS writer"));
+}
+
+int wait_matched(dds_entity_t entity, bool is_writer, int n, double timeout_s) {
+    const std::int64_t end = mono_now_ns() + static_cast<std::int64_t>(timeout_s * 1e9);
+    for (;;) {
+        int count = 0;
+        if (is_writer) {
+            dds_publication_matched_status_t st{};
+            if (dds_get_publication_matched_status(entity, &st) == DDS_RETCODE_OK) count = static_cast<int>(st.current_count);
+        } else {
+            dds_subscription_matched_status_t st{};
+            if (dds_get_subscription_matched_status(entity, &st) == DDS_RETCODE_OK) count = static_cast<int>(st.current_count);
+        }
+        if (count >= n || mono_now_ns() >= end) return count;
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+}
+
+std::int64_t ros_now_ns() {
+    timespec t{};
+    clock_gettime(CLOCK_REALTIME, &t);
+    return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec;
+}
+std::int64_t mono_now_ns() {
+    timespec t{};
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return static_cast<std::int64_t>(t.tv_sec) * 1000000000 + t.tv_nsec;
+}
+
+}  // namespace ddmr::dds
