@@ -287,9 +287,13 @@ std::string stamp_text(const builtin_interfaces_msg_dds__Time_& t) {
     return "stamp: {sec: " + std::to_string(t.sec) + ", nanosec: " + std::to_string(t.nanosec) + "}";
 }
 std::string str(const char* s) { return s != nullptr ? s : ""; }
+// The shortest decimal that reads back as v (0.3, not 0.29999999999999999).
 std::string g(double v) {
     char b[40];
-    std::snprintf(b, sizeof b, "%.17g", v);
+    for (int prec = 6; prec <= 17; ++prec) {
+        std::snprintf(b, sizeof b, "%.*g", prec, v);
+        if (std::strtod(b, nullptr) == v) break;
+    }
     return b;
 }
 std::string header_text(const std_msgs_msg_dds__Header_& h, const std::string& ind) {

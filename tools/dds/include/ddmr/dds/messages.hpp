@@ -42,6 +42,9 @@ inline geometry_msgs_msg_dds__Quaternion_ quaternion_of(double yaw) {
 
 // A C string field of a message to send; Cyclone only reads it.
 inline char* c_str(const std::string& s) { return const_cast<char*>(s.c_str()); }
+// (Without it a literal would become a temporary std::string, dangling after the statement.)
+inline char* c_str(const char* s) { return const_cast<char*>(s); }
+char* c_str(std::string&&) = delete;
 
 // A C sequence over the caller's storage (not released by Cyclone).
 template <class Seq, class T>
