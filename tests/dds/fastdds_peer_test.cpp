@@ -11,6 +11,7 @@
 //   - both sides' type names are ROS 2's, and each side's view of the other's endpoint says so.
 // Encoding: Fast DDS 2.9 with Fast CDR 1 writes plain CDR (XCDR1, encapsulation CDR_LE), and both
 // sides ask for XCDR1 in their data representation QoS; Cyclone 0.10 writes XCDR1 for final types.
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <thread>
@@ -59,6 +60,7 @@ Locator_t loopback_locator(std::uint32_t port) {
 }
 
 struct FastPeer {
+    std::uint32_t domain = kDomain;
     fdds::DomainParticipant* participant = nullptr;
     fdds::Publisher* publisher = nullptr;
     fdds::Subscriber* subscriber = nullptr;
@@ -69,7 +71,7 @@ struct FastPeer {
     fdds::DataWriter* writer = nullptr;
     fdds::DataReader* reader = nullptr;
 
-    FastPeer() {
+    explicit FastPeer(std::uint32_t d = kDomain) : domain(d) {
         fdds::DomainParticipantQos pq = fdds::PARTICIPANT_QOS_DEFAULT;
         pq.name("ddmr_fastdds_peer");
         pq.transport().use_builtin_transports = false;
@@ -79,14 +81,14 @@ struct FastPeer {
         auto& b = pq.wire_protocol().builtin;
         pq.wire_protocol().participant_id = static_cast<int32_t>(kFastParticipantId);
         b.metatrafficUnicastLocatorList.clear();
-        b.metatrafficUnicastLocatorList.push_back(loopback_locator(metatraffic_unicast_port(kDomain, kFastParticipantId)));
+        b.metatrafficUnicastLocatorList.push_back(loopback_locator(metatraffic_unicast_port(domain, kFastParticipantId)));
         b.metatrafficMulticastLocatorList.clear();  // with a unicast list given: no multicast
         pq.wire_protocol().default_unicast_locator_list.clear();
-        pq.wire_protocol().default_unicast_locator_list.push_back(loopback_locator(user_unicast_port(kDomain, kFastParticipantId)));
+        pq.wire_protocol().default_unicast_locator_list.push_back(loopback_locator(user_unicast_port(domain, kFastParticipantId)));
         pq.wire_protocol().default_multicast_locator_list.clear();
         for (std::uint32_t pid = 0; pid < 10; ++pid)
-            if (pid != kFastParticipantId) b.initialPeersList.push_back(loopback_locator(metatraffic_unicast_port(kDomain, pid)));
-        participant = fdds::DomainParticipantFactory::get_instance()->create_participant(kDomain, pq);
+            if (pid != kFastParticipantId) b.initialPeersList.push_back(loopback_locator(metatraffic_unicast_port(domain, pid)));
+        participant = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, pq);
         if (participant == nullptr) return;
         twist_type.register_type(participant);
         odom_type.register_type(participant);
@@ -219,6 +221,54 @@ TEST(FastDdsInterop, CmdVelInOdomOut) {
     EXPECT_STREQ(ep->topic_name, "rt/cmd_vel");
     EXPECT_STREQ(ep->type_name, "geometry_msgs::msg::dds_::TwistStamped_");
     dds_builtintopic_free_endpoint(ep);
+}
+
+// Round trip through both implementations over UDP on loopback: the Fast DDS peer writes
+// cmd_vel, the node's sink answers from the communication thread with odom carrying the command's
+// v, the peer takes it. 200 round trips, p50 / p99 printed (docs/ros2.md "Figures"); the bound
+// (p99 below 50 ms) only catches a broken path (a lost sample waiting for a retransmission).
+struct EchoSink : test::RecordingSink {
+    cdds::Node* node = nullptr;
+    void on_velocity(const cdds::VelocityCommand& c) override {
+        cdds::RobotState st;
+        st.v_m_s = c.v_m_s;
+        node->publish_state(st);
+    }
+};
+
+TEST(FastDdsInterop, RoundTripLatency) {
+    const cdds::Settings s = test::loopback(kDomain + 1);
+    // The Fast DDS peer's ports follow its domain: a peer of its own on kDomain + 1.
+    EchoSink sink;
+    cdds::Node node(s, &sink);
+    sink.node = &node;
+    FastPeer peer(kDomain + 1);
+    ASSERT_NE(peer.reader, nullptr);
+    ASSERT_TRUE(test::wait_for([&] { return peer.writer_matched() == 1 && peer.reader_matched() == 1 &&
+                                            node.matched_cmd_vel_writers() == 1 && node.matched_odom_readers() == 1; }, 10.0));
+    std::vector<double> us;
+    for (int k = 0; k < 200; ++k) {
+        geometry_msgs::msg::dds_::TwistStamped_ m;
+        m.header().frame_id("base_link");
+        m.twist().linear().x(0.001 * (k + 1));
+        const auto t0 = std::chrono::steady_clock::now();
+        ASSERT_TRUE(peer.writer->write(&m));
+        nav_msgs::msg::dds_::Odometry_ o;
+        fdds::SampleInfo info;
+        bool got = false;
+        while (!got && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2)) {
+            if (!peer.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000))) continue;
+            got = peer.reader->take_next_sample(&o, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && info.valid_data;
+        }
+        ASSERT_TRUE(got) << "round trip " << k;
+        EXPECT_DOUBLE_EQ(o.twist().twist().linear().x(), 0.001 * (k + 1));
+        us.push_back(std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count());
+    }
+    std::sort(us.begin(), us.end());
+    const double p50 = us[us.size() / 2], p99 = us[us.size() * 99 / 100], mx = us.back();
+    std::printf("Fast DDS -> Cyclone node -> Fast DDS round trip (cmd_vel in, odom out), 200 runs: p50 %.0f us, p99 %.0f us, max %.0f us\n",
+                p50, p99, mx);
+    EXPECT_LT(p99, 50000.0);
 }
 
 }  // namespace
