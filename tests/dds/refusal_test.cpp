@@ -177,6 +177,12 @@ TEST(DdsRefusal, Command) {
     const std::string huge(100000, 'a');
     std_msgs_msg_dds__String_ big{dds::c_str(huge)};
     f.expect_refused(w, &big, InputKind::command, Refusal::oversize);
+    // Beyond Cyclone's Internal/MaxSampleSize (dds::max_sample_bytes): dropped before decoding.
+    const std::string giant(dds::max_sample_bytes(f.s) + 1000, 'a');
+    std_msgs_msg_dds__String_ too_big{dds::c_str(giant)};
+    const dds::InputCounters before = f.node->counters();
+    (void)dds_write(w, &too_big);  // (this process shares the limit: its writer may drop it already)
+    EXPECT_FALSE(test::wait_for([&] { return f.node->counters().refused[2] != before.refused[2] || f.sink.accepted() != 0; }, 0.5));
     std_msgs_msg_dds__String_ ok{dds::c_str("estop")};
     f.expect_accepted(w, &ok);
     EXPECT_EQ(f.node->counters().by_reason[static_cast<std::size_t>(Refusal::unknown_command)], 2u);

@@ -376,6 +376,8 @@ TEST(DdsRoundTrip, LoopbackConfigAndNetworkChecks) {
     EXPECT_NE(x.find("<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"), std::string::npos) << x;
     EXPECT_NE(x.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
     EXPECT_NE(x.find("<Peer address=\"127.0.0.1\"/>"), std::string::npos);
+    EXPECT_NE(x.find("<MaxSampleSize>" + std::to_string(dds::max_sample_bytes(s)) + "B</MaxSampleSize>"), std::string::npos);
+    EXPECT_EQ(dds::max_sample_bytes(s), 65536u + 256u * (96u + 256u) + 1024u);
     EXPECT_EQ(dds::check_network_settings(s), "");
     s.peers = "192.0.2.7";  // not loopback while the interface is lo: refused before anything is sent
     EXPECT_NE(dds::check_network_settings(s).find("dds.peers: '192.0.2.7' is not a loopback address"), std::string::npos);

@@ -70,13 +70,19 @@ std::string check_network_settings(const Settings& s) {
     return {};
 }
 
+std::uint64_t max_sample_bytes(const Settings& s) {
+    // The largest path the node accepts (a pose: header, 7 doubles, a frame id), with room.
+    return 65536 + static_cast<std::uint64_t>(s.path_max_poses) * (96 + s.max_string_bytes) + 4 * s.max_string_bytes;
+}
+
 std::string cyclone_config_xml(const Settings& s) {
     std::string x = "<CycloneDDS><Domain Id=\"any\"><General><Interfaces><NetworkInterface name=\"" +
                     xml_escape(s.interface) + "\"/></Interfaces><AllowMulticast>" + (s.multicast ? "true" : "false") +
                     "</AllowMulticast></General><Discovery><ParticipantIndex>auto</ParticipantIndex>"
                     "<MaxAutoParticipantIndex>20</MaxAutoParticipantIndex><Peers>";
     for (const std::string& p : split_peers(s.peers)) x += "<Peer address=\"" + xml_escape(p) + "\"/>";
-    x += "</Peers></Discovery><Tracing><Verbosity>none</Verbosity></Tracing></Domain></CycloneDDS>";
+    x += "</Peers></Discovery><Internal><MaxSampleSize>" + std::to_string(max_sample_bytes(s)) +
+         "B</MaxSampleSize></Internal><Tracing><Verbosity>none</Verbosity></Tracing></Domain></CycloneDDS>";
     return x;
 }
 

@@ -18,8 +18,11 @@ std::string dds_topic_name(const std::string& ns, const std::string& name);
 
 // The Cyclone DDS configuration (XML, Cyclone 0.10 schema) of `s`: General/Interfaces/
 // NetworkInterface = s.interface, AllowMulticast = s.multicast, Discovery/Peers = s.peers,
-// ParticipantIndex auto (so that peers are found by unicast on the well-known ports).
+// ParticipantIndex auto (so that peers are found by unicast on the well-known ports),
+// Internal/MaxSampleSize = max_sample_bytes(s): a larger sample is dropped by Cyclone before it
+// is decoded (bad input cannot make the node allocate without bound; it is not counted then).
 std::string cyclone_config_xml(const Settings& s);
+std::uint64_t max_sample_bytes(const Settings& s);
 
 // Checks the network settings (interface name, peer addresses) without creating anything.
 // Returns "" or what is wrong, naming the key ("dds.interface: ...").
