@@ -2,6 +2,9 @@
 // structs. docs/ros2.md lists the topics, types, QoS and what is refused.
 #include "ddmr/dds/node.hpp"
 
+#include <pthread.h>
+#include <sched.h>
+
 #include <algorithm>
 #include <atomic>
 #include <cctype>
@@ -170,6 +173,9 @@ int Node::matched_odom_readers() const {
 }
 
 void Node::Impl::run() {
+    // Below the cycle whatever thread made the node: a thread inherits its creator's policy.
+    sched_param normal{};
+    pthread_setschedparam(pthread_self(), SCHED_OTHER, &normal);
     dds_attach_t triggered[4];
     for (;;) {
         const dds_return_t n = dds_waitset_wait(ws, triggered, 4, DDS_INFINITY);

@@ -8,7 +8,11 @@
 // and calls the InputSink with what passed. The publish functions may be called from any
 // thread but the cycle (they serialise and send); the caller paces them: publish_state at
 // Settings::odom_rate_hz, publish_diagnostics at diagnostics_rate_hz, publish_record every
-// record_decimation-th cycle. No Cyclone DDS header here: the firmware side includes it freely.
+// record_decimation-th cycle; publish_diagnostics from one thread at a time. No Cyclone DDS
+// header here: the firmware side includes it freely.
+// Priorities: the communication thread sets itself SCHED_OTHER (below a SCHED_FIFO cycle);
+// Cyclone's own threads (receive, timed events) inherit the policy of the thread that creates
+// the node: create it before the cycle thread raises its own priority, or from a normal thread.
 #pragma once
 
 #include <cstddef>
