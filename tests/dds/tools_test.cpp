@@ -64,6 +64,61 @@ TEST(DdsTools, TeleopKeyboardFromInput) {
     });
 }
 
+TEST(DdsTools, TeleopOperatorCommand) {
+    test::RecordingSink sink;
+    dds::Node node(test::loopback(169), &sink);
+    for (const char* w : {"arm", "stop", "estop", "reset"}) {
+        const auto r = run_shell(kExe + " teleop --domain 169 --command " + w);
+        ASSERT_EQ(r.code, 0) << r.out;
+        EXPECT_NE(r.out.find(std::string("'") + w + "' on rt/command"), std::string::npos) << r.out;
+    }
+    ASSERT_TRUE(test::wait_for([&] { return sink.accepted() == 4; }));
+    sink.locked([&] {
+        EXPECT_EQ(sink.commands[0].command, dds::OperatorCommand::arm);
+        EXPECT_EQ(sink.commands[1].command, dds::OperatorCommand::stop);
+        EXPECT_EQ(sink.commands[2].command, dds::OperatorCommand::estop);
+        EXPECT_EQ(sink.commands[3].command, dds::OperatorCommand::reset);
+    });
+}
+
+TEST(DdsTools, EchoRecordPathCommand) {
+    // The record: a node with columns publishing at 20 Hz while `ddmr echo record` runs.
+    dds::Node node(test::loopback(171), nullptr, {"t", "x"});
+    std::atomic<bool> stop{false};
+    std::thread pub([&] {
+        const double v[2] = {1.0, 2.5};
+        while (!stop) {
+            node.publish_record(v, 2);
+            std::this_thread::sleep_for(std::chrono::milliseconds(50));
+        }
+    });
+    auto r = run_shell(kExe + " echo record --domain 171 --count 1 --timeout 10");
+    stop = true;
+    pub.join();
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_NE(r.out.find("data: [1, 2.5]"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("dim: [{label: 'columns', size: 2}]"), std::string::npos) << r.out;
+    // path and command: `ddmr echo` is the subscriber that send-path and teleop --command wait for.
+    const std::string f = temp_file("echo.csv", "0,0\n2,0\n");
+    std::thread echo([&] {
+        const auto e = run_shell(kExe + " echo path --domain 172 --count 1 --timeout 10");
+        EXPECT_EQ(e.code, 0) << e.out;
+        EXPECT_NE(e.out.find("position: {x: 2, y: 0, z: 0}"), std::string::npos) << e.out;
+        EXPECT_NE(e.out.find("frame_id: 'odom'"), std::string::npos) << e.out;
+    });
+    r = run_shell(kExe + " send-path " + f + " --domain 172");
+    echo.join();
+    EXPECT_EQ(r.code, 0) << r.out;
+    std::thread echo2([&] {
+        const auto e = run_shell(kExe + " echo command --domain 173 --count 1 --timeout 10");
+        EXPECT_EQ(e.code, 0) << e.out;
+        EXPECT_NE(e.out.find("data: 'estop'"), std::string::npos) << e.out;
+    });
+    r = run_shell(kExe + " teleop --domain 173 --command estop");
+    echo2.join();
+    EXPECT_EQ(r.code, 0) << r.out;
+}
+
 TEST(DdsTools, SendPathBySpeed) {
     test::RecordingSink sink;
     dds::Node node(test::loopback(163), &sink);
@@ -204,6 +259,8 @@ TEST(DdsTools, BadCommandLineExit2NamingTheOption) {
     const std::string cfg_topic = temp_file("badtopic.yaml", "dds:\n  topic:\n    cmd_vel: /cmd_vel\n");
     const BadCase cases[] = {
         {"teleop --rate 0", "--rate: 0 is not in [0.1, 1000]"},
+        {"teleop --command go", "--command: 'go' is not one of arm, stop, estop, reset"},
+        {"teleop --command arm --v 1", "excludes"},
         {"teleop --v abc", "--v: 'abc' is not a number"},
         {"teleop --v 30", "--v: 30 is not in [-20, 20]"},
         {"teleop --domain 300", "--domain: 300 is not in [0, 232]"},

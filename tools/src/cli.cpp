@@ -451,7 +451,8 @@ void add_teleop(CLI::App& app, TeleopOptions& o) {
         app, "teleop", "publish velocity commands on cmd_vel: fixed v and omega, or from the keyboard",
         "Publishes geometry_msgs/TwistStamped (Twist when dds.cmd_vel_stamped is false) on cmd_vel at --rate:\n"
         "--v and --omega for --duration, then one zero command. --keyboard: w/x faster/slower, a/d more left/right,\n"
-        "s or space stop, q quit (stdin; a terminal is put in raw mode).",
+        "s or space stop, q quit (stdin; a terminal is put in raw mode). --command arm (stop, estop, reset): the\n"
+        "operator command instead, once, acknowledged.",
         kDdsExitCodes);
     add_dds_options(*c, o.dds);
     value(*c, "--v", o.v_m_s, "linear velocity [m/s]", "M/S", number_in(-20.0, 20.0), kShowDefault);
@@ -462,6 +463,19 @@ void add_teleop(CLI::App& app, TeleopOptions& o) {
     c->add_flag("--keyboard", o.keyboard, "keys change v and omega (see above)");
     value(*c, "--v-step", o.v_step_m_s, "keyboard: v step [m/s]", "M/S", number_in(0.0, 5.0, true), kShowDefault);
     value(*c, "--omega-step", o.omega_step_rad_s, "keyboard: omega step [rad/s]", "RAD/S", number_in(0.0, 10.0, true), kShowDefault);
+    const std::vector<std::string> words{"arm", "stop", "estop", "reset"};
+    CLI::Option* cmd = c->add_option("--command", o.command,
+                                     "instead of velocities: send this operator command once on the command topic (std_msgs/String): " +
+                                         joined(words, " | "))
+                           ->type_name("WORD")
+                           ->check(CLI::Validator(
+                               [words](std::string& s) -> std::string {
+                                   for (const std::string& w : words)
+                                       if (w == s) return {};
+                                   return "'" + s + "' is not one of " + joined(words, ", ");
+                               },
+                               ""));
+    cmd->excludes("--keyboard")->excludes("--v")->excludes("--omega");
 }
 
 void add_send_path(CLI::App& app, SendPathOptions& o) {

@@ -120,8 +120,28 @@ private:
     bool active_ = false;
 };
 
+int send_command(const dds::Settings& s, const std::string& word, double wait_s) {
+    dds::Entity pp = dds::create_participant(s);
+    dds::Entity topic = dds::create_topic(pp.get(), &std_msgs_msg_dds__String__desc, s, s.command_topic);
+    dds::Entity writer = dds::create_writer(pp.get(), topic.get(), dds::Profile::default_10);
+    const std::string name = dds::dds_topic_name(s.ns, s.command_topic);
+    if (dds::wait_matched(writer.get(), true, 1, wait_s) < 1) {
+        std::fprintf(stderr, "ddmr teleop: no subscriber of %s discovered within %g s\n", name.c_str(), wait_s);
+        return 1;
+    }
+    std_msgs_msg_dds__String_ m{dds::c_str(word)};
+    dds::check(dds_write(writer.get(), &m), "DDS write " + name);
+    if (dds_wait_for_acks(writer.get(), DDS_SECS(5)) != DDS_RETCODE_OK) {
+        std::fprintf(stderr, "ddmr teleop: '%s' was not acknowledged on %s within 5 s\n", word.c_str(), name.c_str());
+        return 1;
+    }
+    std::fprintf(stderr, "ddmr teleop: '%s' on %s\n", word.c_str(), name.c_str());
+    return 0;
+}
+
 int teleop(const TeleopOptions& o) {
     const dds::Settings s = resolve(o.dds, "teleop");
+    if (o.command) return send_command(s, *o.command, o.dds.wait_s);
     dds::Entity pp = dds::create_participant(s);
     CmdVelWriter w(pp, s);
     const std::string topic = dds::dds_topic_name(s.ns, s.cmd_vel_topic);

@@ -28,6 +28,7 @@ struct TeleopOptions {
     bool keyboard = false;       // --keyboard
     double v_step_m_s = 0.05;    // keyboard steps
     double omega_step_rad_s = 0.1;
+    std::optional<std::string> command;  // --command arm|stop|estop|reset: send it once (no velocities)
 };
 
 struct SendPathOptions {
