@@ -1,4 +1,6 @@
-cmake_minimum_required(VERSION 3.25)
+# 3.18: nothing newer is used (find_path/find_program ... REQUIRED is the newest feature, in
+# cross/); Ubuntu 22.04's 3.22 and Debian 12's 3.25 build it.
+cmake_minimum_required(VERSION 3.18)
 project(ddmr_2tsm LANGUAGES CXX C VERSION 0.1.0)
 
 # Firmware core of a differential-drive robot: kinematic + 2TSM cascade behind a HAL,
@@ -14,8 +16,33 @@ endif()
 
 option(DDMR_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(DDMR_WERROR "Treat warnings as errors" ON)
-option(DDMR_BUILD_TESTS "Build the tests" ON)
-option(DDMR_BUILD_BENCH "Build the benchmarks" ON)
+# Tests need GoogleTest (Debian libgtest-dev libgmock-dev), benchmarks Google Benchmark
+# (libbenchmark-dev). AUTO (the default): built when found, else left out with a message, so a
+# plain `cmake -S . -B build` on a robot computer builds `ddmr`; ON: required; OFF: left out.
+set(DDMR_BUILD_TESTS AUTO CACHE STRING "Build the tests: ON (needs GoogleTest), OFF, AUTO (if GoogleTest is found)")
+set(DDMR_BUILD_BENCH AUTO CACHE STRING "Build the benchmarks: ON (needs Google Benchmark), OFF, AUTO (if found)")
+set_property(CACHE DDMR_BUILD_TESTS PROPERTY STRINGS ON OFF AUTO)
+set_property(CACHE DDMR_BUILD_BENCH PROPERTY STRINGS ON OFF AUTO)
+foreach(_what TESTS BENCH)
+  if(_what STREQUAL "TESTS")
+    set(_pkg GTest)
+    set(_deb "libgtest-dev libgmock-dev")
+  else()
+    set(_pkg benchmark)
+    set(_deb "libbenchmark-dev")
+  endif()
+  if(DDMR_BUILD_${_what} STREQUAL "AUTO")
+    find_package(${_pkg} QUIET)
+    if(${_pkg}_FOUND)
+      set(DDMR_BUILD_${_what} ON)
+    else()
+      set(DDMR_BUILD_${_what} OFF)
+      message(STATUS "ddmr: ${_pkg} not found (Debian ${_deb}): DDMR_BUILD_${_what} is OFF")
+    endif()
+  elseif(DDMR_BUILD_${_what})
+    find_package(${_pkg} REQUIRED)
+  endif()
+endforeach()
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(DDMR_WERROR)
@@ -42,6 +69,21 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
+# The installed layout (cmake/install.cmake): bin -> share/ddmr, relative, compiled into ddmr
+# (tools/paths.hpp); the build tree mirrors it (build/tools/ddmr -> build/share/ddmr, a copy of
+# config/ and tools/plot_compare.py, refreshed when they change).
+include(GNUInstallDirs)
+set(DDMR_INSTALL_SHAREDIR ${CMAKE_INSTALL_DATADIR}/ddmr)
+set(DDMR_INSTALL_DOCDIR ${CMAKE_INSTALL_DATAROOTDIR}/doc/ddmr)
+file(RELATIVE_PATH DDMR_BIN_TO_SHARE /p/${CMAKE_INSTALL_BINDIR} /p/${DDMR_INSTALL_SHAREDIR})
+get_filename_component(_ddmr_stage ${CMAKE_BINARY_DIR}/tools/${DDMR_BIN_TO_SHARE} ABSOLUTE)
+file(GLOB _ddmr_stage_configs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/config/*.yaml)
+foreach(_f ${_ddmr_stage_configs})
+  get_filename_component(_n ${_f} NAME)
+  configure_file(${_f} ${_ddmr_stage}/config/${_n} COPYONLY)
+endforeach()
+configure_file(tools/plot_compare.py ${_ddmr_stage}/plot_compare.py COPYONLY)
+
 # Test support that the executable can link too (allocation counter).
 add_library(ddmr_alloc_counter STATIC tests/support/alloc_counter.cpp)
 target_include_directories(ddmr_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
@@ -57,11 +99,10 @@ if(DDMR_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()
 if(DDMR_BUILD_TESTS)
-  find_package(GTest REQUIRED)
   enable_testing()
   add_subdirectory(tests)
 endif()
 if(DDMR_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+include(cmake/install.cmake)

@@ -6,8 +6,10 @@ add_executable(ddmr_bench_micro micro_bench.cpp)
 target_link_libraries(ddmr_bench_micro PRIVATE ddmr_app ddmr_odrive_protocol ddmr_cia402 ddmr_alloc_counter
                       benchmark::benchmark)
 
-# `ddmr bench micro` runs this binary.
-target_compile_definitions(ddmr PRIVATE DDMR_BENCH_MICRO_EXE="$<TARGET_FILE:ddmr_bench_micro>")
+# `ddmr bench micro` runs this binary, found relative to ddmr (build/tools/ddmr ->
+# build/bench/ddmr_bench_micro): no path of the build tree is compiled in. It is not installed.
+file(RELATIVE_PATH _bench_rel ${CMAKE_BINARY_DIR}/tools ${CMAKE_CURRENT_BINARY_DIR}/ddmr_bench_micro)
+target_compile_definitions(ddmr PRIVATE DDMR_BENCH_MICRO_EXE="${_bench_rel}")
 add_dependencies(ddmr ddmr_bench_micro)
 
 # Benchmarks are not timed tests: these entries only prove that each one builds and runs (one

@@ -1,4 +1,16 @@
 # The application library (config, runner, I/O) and the `ddmr` executable.
+
+# `ddmr --version`: the project version and the git revision, regenerated at every build (the
+# file is rewritten only when the revision changes). -DDDMR_GIT_REVISION=... gives it where there
+# is no git checkout (a source tarball).
+find_program(DDMR_GIT git)
+set(DDMR_GIT_REVISION "" CACHE STRING "the revision `ddmr --version` prints (empty: git describe of the source tree)")
+set(DDMR_VERSION_CPP ${CMAKE_CURRENT_BINARY_DIR}/generated/version.cpp)
+set(_ddmr_version_cmd ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${DDMR_VERSION_CPP}
+    -DVERSION=${PROJECT_VERSION} -DREVISION=${DDMR_GIT_REVISION} -DGIT=${DDMR_GIT}
+    -P ${PROJECT_SOURCE_DIR}/cmake/git_revision.cmake)
+execute_process(COMMAND ${_ddmr_version_cmd})
+add_custom_target(ddmr_version COMMAND ${_ddmr_version_cmd} BYPRODUCTS ${DDMR_VERSION_CPP} VERBATIM)
 add_library(ddmr_app STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/app_config.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/app_keys.cpp
@@ -6,8 +18,14 @@ add_library(ddmr_app STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/runner.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/compare.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/realtime.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/paths.cpp
+  ${DDMR_VERSION_CPP}
 )
+add_dependencies(ddmr_app ddmr_version)
 target_include_directories(ddmr_app PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
+# The shipped files relative to the executable (tools/paths.hpp, cmake/install.cmake): no path
+# of this machine is compiled in.
+target_compile_definitions(ddmr_app PRIVATE DDMR_BIN_TO_SHARE="${DDMR_BIN_TO_SHARE}")
 target_link_libraries(ddmr_app PUBLIC ddmr_firmware ddmr_sim ddmr_yaml ddmr_linux_clock Threads::Threads)
 
 # The command line of every verb (tools/cli.hpp), on CLI11 (Debian libcli11-dev, header-only):
@@ -22,7 +40,6 @@ add_executable(ddmr ${CMAKE_CURRENT_LIST_DIR}/src/main.cpp ${CMAKE_CURRENT_LIST_
   ${CMAKE_CURRENT_LIST_DIR}/src/sim_node_main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/bench_main.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/check_main.cpp)
 target_link_libraries(ddmr PRIVATE ddmr_cli ddmr_app ddmr_can_config ddmr_can_backend ddmr_sim_can)
-target_compile_definitions(ddmr PRIVATE DDMR_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config" DDMR_TOOLS_DIR="${PROJECT_SOURCE_DIR}/tools")
 if(DDMR_COUNT_ALLOCATIONS)
   target_link_libraries(ddmr PRIVATE ddmr_alloc_counter)
   target_compile_definitions(ddmr PRIVATE DDMR_WITH_ALLOC_COUNTER)

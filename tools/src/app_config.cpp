@@ -4,6 +4,7 @@
 #include <filesystem>
 
 #include "ddmr/tools/config_keys.hpp"
+#include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 
@@ -300,8 +301,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
 }
 
 namespace {
-// `base: other.yaml` (relative to the including file): the other file's keys, overridden by
-// this file's, mapping by mapping. Bounded depth; a cycle is an error.
+// `base: other.yaml` (relative to the including file, then /etc/ddmr, then the shipped
+// configurations: tools/paths.hpp): the other file's keys, overridden by this file's, mapping by
+// mapping. Bounded depth; a cycle is an error.
 YAML::Node merge(const YAML::Node& base, const YAML::Node& over) {
     if (!base.IsMap() || !over.IsMap()) return YAML::Clone(over);
     YAML::Node out = YAML::Clone(base);
@@ -318,15 +320,24 @@ YAML::Node load_with_base(const std::string& file, int depth) {
     const YAML::Node b = root["base"];
     if (!b.IsScalar() || b.Scalar().empty()) throw ConfigError(file + ": base: must be the path of a YAML file");
     if (depth >= 4) throw ConfigError(file + ": base = '" + b.Scalar() + "': too many nested base files (at most 4)");
-    std::filesystem::path bp(b.Scalar());
-    if (bp.is_relative()) bp = std::filesystem::path(file).parent_path() / bp;
-    const YAML::Node base = load_with_base(bp.string(), depth + 1);
+    std::string bp;
+    try {
+        bp = resolve_config_file(b.Scalar(), std::filesystem::path(file).parent_path().string());
+    } catch (const ConfigError& e) {
+        throw ConfigError(file + ": base = '" + b.Scalar() + "': " + e.what());
+    }
+    const YAML::Node base = load_with_base(bp, depth + 1);
     YAML::Node own = YAML::Clone(root);
     own.remove("base");
     return merge(base, own);
 }
 }  // namespace
 
-AppConfig load_app_config(const std::string& file) { return parse_app_config(load_with_base(file, 0), file); }
+// The file itself is looked up as tools/paths.hpp says (the working directory, /etc/ddmr, the
+// shipped configurations), so `--config odrive-can0.yaml` finds the shipped one from anywhere.
+AppConfig load_app_config(const std::string& file) {
+    const std::string path = resolve_config_file(file, "");
+    return parse_app_config(load_with_base(path, 0), path);
+}
 
 }  // namespace ddmr::tools

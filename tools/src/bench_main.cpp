@@ -31,6 +31,7 @@
 #include "ddmr/tools/bench.hpp"
 #include "ddmr/tools/cli.hpp"
 #include "ddmr/tools/io.hpp"
+#include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/realtime.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
@@ -640,7 +641,7 @@ int run_bench(const BenchOptions& opt) {
             case Benchmark::micro: {
 #ifdef DDMR_BENCH_MICRO_EXE
                 std::vector<char*> av;
-                std::string exe = DDMR_BENCH_MICRO_EXE;
+                std::string exe = executable_dir() + "/" DDMR_BENCH_MICRO_EXE;  // relative to ddmr (bench/CMakeLists.txt)
                 av.push_back(exe.data());
                 std::vector<std::string> copy = opt.micro_args;
                 for (std::string& a : copy) av.push_back(a.data());

@@ -1,6 +1,7 @@
 // The `ddmr` command line on CLI11 (tools/cli.hpp). Each value is checked by a validator as it is
 // read, so every error names its option ("--log-every: 2.7 is not an integer").
 #include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/paths.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -451,6 +452,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
                  "simulated robot or on CAN wheel drives, and its tools. `ddmr <command> --help` for each.",
                  "ddmr");
     app.footer(kExitCodes);
+    app.set_version_flag("--version", version_string(), "the version and the git revision it was built from");
     app.require_subcommand(0, 1);  // none: an error naming the commands, below
     app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last of a repeated option counts
     add_run(app, out.run, defaults);
@@ -472,6 +474,8 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
         return {0, app.help()};
     } catch (const CLI::CallForAllHelp&) {
         return {0, app.help("", CLI::AppFormatMode::All)};
+    } catch (const CLI::CallForVersion& v) {
+        return {0, std::string(v.what()) + "\n"};
     } catch (const CLI::ParseError& e) {
         const std::string path = command_path(app);
         std::string what = e.what();

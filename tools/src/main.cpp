@@ -29,6 +29,7 @@
 #include "ddmr/tools/compare.hpp"
 #include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/io.hpp"
+#include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
@@ -63,7 +64,7 @@ int main(int argc, char** argv) {
     const std::vector<std::string> args(argv + 1, argv + argc);
     ddmr::tools::CommandLine cl;
     const ddmr::tools::CliOutcome parsed =
-        ddmr::tools::parse_command_line(args, {DDMR_CONFIG_DIR, DDMR_TOOLS_DIR "/plot_compare.py"}, cl);
+        ddmr::tools::parse_command_line(args, {ddmr::tools::shipped_config_dir(), ddmr::tools::share_dir() + "/plot_compare.py"}, cl);
     if (parsed.exit_code >= 0) {
         std::fputs(parsed.text.c_str(), parsed.exit_code == 0 ? stdout : stderr);
         return parsed.exit_code;
@@ -89,6 +90,7 @@ int main(int argc, char** argv) {
         cfg = ddmr::tools::load_app_config(cmd.config_file);
         ddmr::tools::apply_overrides(cmd, cfg);
         ddmr::tools::validate_backend_config(cfg);
+        if (cfg.telemetry) ddmr::tools::check_output_dir(cfg.out_dir);  // before any backend opens
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 2;

@@ -1,6 +1,8 @@
 #include "ddmr/tools/yaml_reader.hpp"
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "ddmr/tools/config_keys.hpp"
@@ -267,7 +269,7 @@ void YamlMap::finish() const {
 
 YAML::Node load_yaml_file(const std::string& file) {
     std::ifstream in(file);
-    if (!in) throw ConfigError(file + ": cannot open the configuration file");
+    if (!in) throw ConfigError(file + ": cannot open the configuration file: " + std::strerror(errno));
     try {
         return YAML::Load(in);
     } catch (const YAML::Exception& e) {

@@ -66,7 +66,7 @@ struct CommandLine {
     ConfigOptions config;
 };
 
-// Where the defaults live (the executable passes its source tree's folders).
+// Where the defaults live (the executable passes its shipped files' folders: tools/paths.hpp).
 struct CliDefaults {
     std::string config_dir;   // paper.yaml (run, compare, bench jitter), odrive-vcan.yaml (sim-node)
     std::string plot_script;  // compare's figures (tools/plot_compare.py)
