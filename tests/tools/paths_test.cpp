@@ -126,9 +126,17 @@ TEST_F(ConfigSearchLayout, OutputDirMustBeWritable) {
         EXPECT_NE(std::string(e.what()).find("output.dir = '" + (root / "plain-file" / "run").string() + "': cannot create"),
                   std::string::npos) << e.what();
     }
-    tools::check_output_dir((root / "new" / "run").string());  // created, and nothing left in it
-    EXPECT_TRUE(fs::is_directory(root / "new" / "run"));
-    EXPECT_TRUE(fs::is_empty(root / "new" / "run"));
+    tools::check_output_dir((root / "new" / "run").string());  // creatable: accepted, nothing created
+    EXPECT_FALSE(fs::exists(root / "new"));
+    fs::create_directories(root / "old");
+    tools::check_output_dir((root / "old").string());  // exists: accepted, nothing left in it
+    EXPECT_TRUE(fs::is_empty(root / "old"));
+    try {
+        tools::check_output_dir((root / "plain-file").string());
+        ADD_FAILURE() << "no error";
+    } catch (const tools::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("': not a folder"), std::string::npos) << e.what();
+    }
 }
 
 TEST(Version, NamesVersionAndRevision) {

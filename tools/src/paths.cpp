@@ -84,13 +84,26 @@ std::string resolve_config_file(const std::string& name, const std::string& incl
 }
 
 void check_output_dir(const std::string& dir) {
+    // Nothing is created here (a later refusal must leave nothing behind): the folder if it
+    // exists, else the nearest existing folder above it, must take a new file (one is created
+    // and removed at once). The run creates the missing folders.
     std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw ConfigError("output.dir = '" + dir + "': cannot create the folder: " + ec.message());
-    if (!fs::is_directory(dir, ec)) throw ConfigError("output.dir = '" + dir + "': not a folder");
-    const std::string probe = (fs::path(dir) / (".ddmr-write-check-" + std::to_string(::getpid()))).string();
+    const fs::path target = fs::absolute(dir, ec).lexically_normal();
+    if (ec) throw ConfigError("output.dir = '" + dir + "': " + ec.message());
+    fs::path p = target;
+    while (!present(p) && p.has_relative_path()) p = p.parent_path();
+    const bool exists = p == target;
+    if (!fs::is_directory(p, ec))
+        throw ConfigError("output.dir = '" + dir + "': " +
+                          (exists ? std::string("not a folder")
+                                  : "cannot create the folder: " + p.string() + " is not a folder"));
+    const std::string probe = (p / (".ddmr-write-check-" + std::to_string(::getpid()))).string();
     const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
-    if (fd < 0) throw ConfigError("output.dir = '" + dir + "': cannot write in the folder: " + std::strerror(errno));
+    if (fd < 0)
+        throw ConfigError("output.dir = '" + dir + "': " +
+                          (exists ? std::string("cannot write in the folder: ")
+                                  : "cannot create the folder (in " + p.string() + "): ") +
+                          std::strerror(errno));
     ::close(fd);
     ::unlink(probe.c_str());
 }

@@ -49,10 +49,11 @@ inline std::string resolve_config_file(const std::string& name, const std::strin
     return resolve_config_file(name, including_dir, default_config_search());
 }
 
-// Creates the output folder `dir` (output.dir, --out) if needed and proves it writable (a file
-// created and removed), before anything is opened: a run whose telemetry could not be written
-// is refused at start, not found out after the drives were enabled. Throws ConfigError naming
-// the folder and the reason.
+// Proves the output folder `dir` (output.dir, --out) writable, or creatable where it does not
+// exist yet (a file created and removed in it or in the nearest folder above), before anything
+// is opened: a run whose telemetry could not be written is refused at start, not found out
+// after the drives were enabled. Creates nothing. Throws ConfigError naming the folder and the
+// reason.
 void check_output_dir(const std::string& dir);
 
 // "ddmr <version> (git <revision>)", from the build (tools/app.cmake, cmake/git_revision.cmake).
