@@ -1,6 +1,7 @@
 # 3.18: nothing newer is used (find_path/find_program ... REQUIRED is the newest feature, in
-# cross/); Ubuntu 22.04's 3.22 and Debian 12's 3.25 build it.
-cmake_minimum_required(VERSION 3.18)
+# cross/); Ubuntu 22.04's 3.22 and Debian 12's 3.25 build it. "...3.25": the policies stay those of
+# 3.25 where it runs (the behaviour this project was built with).
+cmake_minimum_required(VERSION 3.18...3.25)
 project(ddmr_2tsm LANGUAGES CXX C VERSION 0.1.0)
 
 # Firmware core of a differential-drive robot: kinematic + 2TSM cascade behind a HAL,

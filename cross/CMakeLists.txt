@@ -7,7 +7,7 @@
 #
 #   cmake -S cross -B build-arm        (the toolchain file cmake/arm-none-eabi.cmake by default)
 #   cmake --build build-arm
-cmake_minimum_required(VERSION 3.25)
+cmake_minimum_required(VERSION 3.18...3.25)  # 3.18: find_path(... REQUIRED) below
 if(NOT CMAKE_TOOLCHAIN_FILE)
   set(CMAKE_TOOLCHAIN_FILE "${CMAKE_CURRENT_SOURCE_DIR}/../cmake/arm-none-eabi.cmake")
 endif()
