@@ -25,8 +25,9 @@ set_tests_properties(install-run deb-run unit-verify PROPERTIES RESOURCE_LOCK dd
 # A plain configure without GoogleTest or Google Benchmark still builds ddmr: a second build
 # folder with both OFF (what AUTO picks where they are missing) builds the ddmr target only,
 # through ccache when the first build used it. The folder is the build folder's sibling
-# (build-without-gtest): at the same depth, its relative paths are the build's, so ccache (with
-# CCACHE_BASEDIR) hits; inside build/ every object missed (16 min on 2 busy cores, 1 when hit).
+# (build-without-gtest): at the same depth, its relative paths are the build's; with
+# CCACHE_NOHASHDIR (the script) its objects hit the cache from the second run on. The first run
+# compiles everything once (16 min on 2 busy cores).
 add_test(NAME configure-without-gtest
          COMMAND ${_inst}/configure-without-gtest ${PROJECT_SOURCE_DIR} ${CMAKE_BINARY_DIR}-without-gtest
                  "${CMAKE_CXX_COMPILER_LAUNCHER}")
