@@ -53,6 +53,8 @@ const char* to_string(LiveReason r) noexcept {
         case LiveReason::already_stopping: return "already_stopping";
         case LiveReason::already_latched: return "already_latched";
         case LiveReason::not_latched: return "not_latched";
+        case LiveReason::before_arm: return "before_arm";
+        case LiveReason::too_far_out: return "too_far_out";
     }
     return "unknown";
 }
@@ -61,6 +63,7 @@ const char* to_string(LiveReason r) noexcept {
 
 void JerkShaper::step(double target, double h) noexcept {
     if (!(h > 0.0)) return;
+    if (!std::isfinite(target)) target = 0.0;  // std::clamp keeps a NaN, which would stay in x_, a_ for good
     target = std::clamp(target, -X_, X_);
     const double jh = J_ * h;
     const double e = target - x_;
@@ -130,6 +133,11 @@ PathStatus prepare_path(LivePath& out, std::span<const PathPoint> points, const 
             st.index = idx;
             return st;
         }
+        if (!(std::fabs(p.x_m) <= kMaxLiveCoordinate_m && std::fabs(p.y_m) <= kMaxLiveCoordinate_m)) {
+            st.reason = LiveReason::too_far_out;  // finite but huge: the spline's lengths would overflow
+            st.index = idx;
+            return st;
+        }
         out.points[i] = p;
         xy[i] = Eigen::Vector2d(p.x_m, p.y_m);
     }
@@ -162,7 +170,17 @@ PathStatus prepare_path(LivePath& out, std::span<const PathPoint> points, const 
     // join's and the tracking's); slowed to fit (speeds scale with k, accelerations with k²).
     const double T = out.trajectory->duration_s();
     const double step = std::max(dt_s > 0.0 ? dt_s : 1e-3, T / 20000.0);
+    if (!std::isfinite(T) || !(T > 0.0)) {
+        st.reason = LiveReason::bad_speed;
+        out.trajectory.reset();
+        return st;
+    }
     const TrajectoryPeaks pk = sample_peaks(*out.trajectory, T, step);
+    if (!pk.finite) {
+        st.reason = LiveReason::non_finite;
+        out.trajectory.reset();
+        return st;
+    }
     const LiveLimits& l = cfg.limits;
     const double share = cfg.path_accel_share;
     double k = 1.0;
@@ -238,7 +256,11 @@ Reference LiveSource::next(double t_s) noexcept {
     if (LivePath* p = stop_requested_ ? nullptr : in_.paths.take(); p != nullptr) {
         const std::uint32_t seq = in_.paths.sequence_of(p);
         const double d = std::hypot(p->points[0].x_m - ref_.pose.x_m, p->points[0].y_m - ref_.pose.y_m);
-        if (!(d <= cfg_.path_join_max_m)) {
+        if (p->receive_ns < accept_after_ns_) {
+            emit(LiveEventKind::path_refused, LiveReason::before_arm, 0.0, seq);
+            in_.counters.paths_refused.fetch_add(1, std::memory_order_relaxed);
+            in_.paths.release(p);
+        } else if (!(d <= cfg_.path_join_max_m)) {
             emit(LiveEventKind::path_refused, LiveReason::start_too_far, d, seq);
             in_.counters.paths_refused.fetch_add(1, std::memory_order_relaxed);
             in_.paths.release(p);
@@ -256,7 +278,10 @@ Reference LiveSource::next(double t_s) noexcept {
     VelocityCommand c;
     if (in_.velocity.take(c)) {
         in_.counters.velocity_taken.fetch_add(1, std::memory_order_relaxed);
-        if (!std::isfinite(c.v_m_s) || !std::isfinite(c.w_rad_s)) {
+        if (c.receive_ns < accept_after_ns_) {
+            in_.counters.velocity_dropped.fetch_add(1, std::memory_order_relaxed);
+            emit(LiveEventKind::velocity_dropped, LiveReason::before_arm, 0.0);
+        } else if (!std::isfinite(c.v_m_s) || !std::isfinite(c.w_rad_s)) {
             in_.counters.velocity_dropped.fetch_add(1, std::memory_order_relaxed);
             emit(LiveEventKind::velocity_dropped, LiveReason::non_finite, 0.0);
         } else {
@@ -274,7 +299,8 @@ Reference LiveSource::next(double t_s) noexcept {
             cmd_ = c;
             have_cmd_ = true;
             timed_out_ = false;
-            cmd_recv_s_ = static_cast<double>(c.receive_ns - origin_ns_) * 1e-9;
+            // a receive time after now (a producer's clock error) would never time out: now at the latest
+            cmd_recv_s_ = std::min(static_cast<double>(c.receive_ns - origin_ns_) * 1e-9, t_s);
             if (!stop_requested_ && (mode_ != LiveMode::path || cmd_recv_s_ > path_recv_s_)) {
                 end_path(LiveReason::superseded_by_velocity);
                 mode_ = LiveMode::velocity;

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <thread>
 #include <vector>
@@ -477,6 +478,60 @@ TEST(LiveSource, APathStartingTooFarIsRefusedAndAVelocityCommandEndsAPath) {
     EXPECT_EQ(ev[1].reason, fw::LiveReason::superseded_by_velocity);
     EXPECT_EQ(in->counters.paths_accepted.load(), 1u);
     EXPECT_EQ(in->counters.paths_refused.load(), 1u);
+}
+
+TEST(LiveSource, WhatArrivedBeforeTheArmIsRefusedAtTheArm) {
+    // A planner's path and a teleop command sent while the robot waited disarmed: neither may
+    // run the moment the operator arms (the runner sets the arm's receive time).
+    auto in = std::make_unique<fw::LiveInputs>();
+    const fw::LiveConfig c = config();
+    fw::LiveSource src(*in, c);
+    ASSERT_TRUE(in->post_path(line_path(0.0, 0.0, 3.0, 5), c, kDt, ns(-5.0)).ok());
+    in->post_velocity({0.5, 0.1, false, 0, ns(-0.001)});
+    src.set_accept_after_ns(ns(0.0));
+    for (int k = 0; k < 200; ++k) {
+        const fw::Reference r = src.next(k * kDt);
+        ASSERT_EQ(r.v_m_s, 0.0) << k;
+        ASSERT_EQ(r.w_rad_s, 0.0) << k;
+    }
+    EXPECT_EQ(src.mode(), fw::LiveMode::hold);
+    const std::vector<fw::LiveEvent> ev = drain(*in);
+    ASSERT_EQ(ev.size(), 2u);
+    EXPECT_EQ(ev[0].kind, fw::LiveEventKind::path_refused);
+    EXPECT_EQ(ev[0].reason, fw::LiveReason::before_arm);
+    EXPECT_EQ(ev[1].kind, fw::LiveEventKind::velocity_dropped);
+    EXPECT_EQ(ev[1].reason, fw::LiveReason::before_arm);
+    EXPECT_EQ(in->counters.paths_refused.load(), 1u);
+    // what arrives at or after the arm is taken
+    in->post_velocity({0.5, 0.0, false, 0, ns(0.2)});
+    for (int k = 200; k < 400; ++k) src.next(k * kDt);
+    EXPECT_EQ(src.mode(), fw::LiveMode::velocity);
+    EXPECT_GT(src.last().v_m_s, 0.0);
+}
+
+TEST(PreparePath, HugeFiniteCoordinatesAreRefusedNotTurnedIntoNaN) {
+    // 1e200 m is finite (the network side lets it through) but overflows the spline's lengths.
+    auto slot = std::make_unique<fw::LivePath>();
+    const fw::LiveConfig c = config();
+    std::vector<fw::PathPoint> p = line_path(0, 0, 2, 5);
+    p[3].x_m = 1e200;
+    fw::PathStatus st = fw::prepare_path(*slot, p, c, kDt, 0);
+    EXPECT_EQ(st.reason, fw::LiveReason::too_far_out);
+    EXPECT_EQ(st.index, 4u);
+    p = line_path(0, 0, 2, 5);
+    p[1].y_m = -2e6;
+    EXPECT_EQ(fw::prepare_path(*slot, p, c, kDt, 0).reason, fw::LiveReason::too_far_out);
+    EXPECT_FALSE(slot->trajectory.has_value());
+}
+
+TEST(JerkShaper, ANonFiniteTargetIsTakenAsZeroAndTheShaperStaysUsable) {
+    fw::JerkShaper sh(1.0, 1.0, 2.0);
+    for (int k = 0; k < 2000; ++k) sh.step(0.5, kDt);
+    sh.step(std::numeric_limits<double>::quiet_NaN(), kDt);
+    sh.step(std::numeric_limits<double>::infinity(), kDt);
+    EXPECT_TRUE(std::isfinite(sh.x()));
+    for (int k = 0; k < 4000; ++k) sh.step(0.25, kDt);
+    EXPECT_NEAR(sh.x(), 0.25, 1e-9);
 }
 
 // ---- operator commands ----

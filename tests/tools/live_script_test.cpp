@@ -119,6 +119,23 @@ TEST(LiveScript, WithoutAnArmTheDrivesNeverStart) {
     EXPECT_NE(tools::format_summary(cfg, r).find("NEVER ARMED"), std::string::npos);
 }
 
+TEST(LiveScript, ADisarmedStartArmedByALaterRowIsRefusedNotWaitedForEver) {
+    // Rows after t = 0 play on the loop's clock, which starts only once armed: refused at start.
+    const fs::path dir = temp("latearm");
+    write(dir / "c.csv", "0, velocity, 0.2, 0
+1.5, arm
+");
+    tools::AppConfig cfg = tools::load_app_config(kLive);
+    cfg.live_commands_file = (dir / "c.csv").string();
+    cfg.telemetry = false;
+    try {
+        (void)tools::run(cfg);
+        ADD_FAILURE() << "a run armed at t = 1.5 s with a disarmed start was not refused";
+    } catch (const tools::ConfigError& e) {
+        EXPECT_NE(std::string(e.what()).find("c.csv: row 2: arm at t = 1.5 s"), std::string::npos) << e.what();
+    }
+}
+
 TEST(LiveScript, TheConfigurationRefusesALiveReferenceWithoutLimitsOrWithATorqueRampStop) {
     const auto error = [](const std::string& yaml) {
         try {

@@ -201,7 +201,7 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("dds.stamp_past_s", "0.5", Range{0.0, 3600.0, true, false}, "s", "a cmd_vel stamp, or a timed path's first pose, older than now minus this is refused (stamp_past)"));
     t.push_back(num_key("dds.stamp_future_s", "0.25", Range::closed(0.0, 3600.0), "s", "a cmd_vel stamp later than now plus this is refused (stamp_future; clock skew between machines)"));
     t.push_back(num_key("dds.path_future_s", "10", Range::closed(0.0, 86400.0), "s", "a timed path whose first pose is later than now plus this is refused (stamp_future)"));
-    t.push_back(int_key("dds.path_max_poses", "256", 1, 65536, "poses", "a longer path is refused (oversize)"));
+    t.push_back(int_key("dds.path_max_poses", "256", 2, 256, "poses", "a longer path is refused (oversize)"));
     t.push_back(int_key("dds.max_string_bytes", "256", 16, 65536, "bytes", "a longer frame id or command word is refused (oversize)"));
     t.push_back(bool_key("dds.check_frames", "true", "frame ids must be \"\" or the configured frames (cmd_vel: base_frame; path: odom_frame), else refused (frame_id)"));
     // can

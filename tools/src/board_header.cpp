@@ -1,8 +1,10 @@
 // `ddmr config --emit-header FILE`: the configuration as constexpr initialisers (board_header.hpp).
 #include "ddmr/tools/board_header.hpp"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -159,7 +161,7 @@ int emit_board_header(const std::string& config_file, const std::string& out) {
         f << text;
         f.close();
         if (!f) {
-            std::fprintf(stderr, "ddmr: --emit-header: cannot write %s\n", tmp.c_str());
+            std::fprintf(stderr, "ddmr: --emit-header: cannot write %s: %s\n", tmp.c_str(), std::strerror(errno));
             std::error_code ec;
             std::filesystem::remove(tmp, ec);
             return 2;

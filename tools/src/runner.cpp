@@ -290,6 +290,20 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         live_hook.emplace(*live_in);
         live_clock = std::make_unique<LiveClock>(cfg.realtime, std::llround(cfg.dt_s() * 1e9), *live_in);
         if (!cfg.live_commands_file.empty()) {
+            // Rows after t = 0 play on the loop's clock, and the loop starts only once armed: a
+            // disarmed start armed by a later row would wait for ever.
+            if (cfg.live.start_disarmed) {
+                bool armed_at_start = false;
+                for (const ScriptRow& r : rows) {
+                    if (r.kind != ScriptRow::Kind::op || r.action != fw::OperatorAction::arm) continue;
+                    if (r.t_s <= 0.0) armed_at_start = true;
+                    else if (!armed_at_start)
+                        throw ConfigError("--commands " + cfg.live_commands_file + ": row " + std::to_string(r.row) +
+                                          ": arm at t = " + fmt("%g", r.t_s) +
+                                          " s: with live.start_disarmed the loop starts only once armed, so the arm "
+                                          "must be at t <= 0 (rows after it play on the loop's clock)");
+                }
+            }
             script = std::make_unique<ScriptedProducer>(std::move(rows));
             producer = script.get();
         } else {
@@ -390,7 +404,11 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
                 const fw::LiveReason r = fw::operator_verdict(cycle.state(), c.action);
                 emit_verdict(c, r);
                 if (r != fw::LiveReason::none) continue;
-                if (c.action == fw::OperatorAction::arm) return true;
+                if (c.action == fw::OperatorAction::arm) {
+                    // what was sent while it waited disarmed is refused, never driven at the arm
+                    if (live_src) live_src->set_accept_after_ns(c.receive_ns);
+                    return true;
+                }
                 if (c.action == fw::OperatorAction::stop) cycle.request_stop(fw::FaultReason::stop_request);
                 if (c.action == fw::OperatorAction::estop) cycle.request_estop();
                 return false;

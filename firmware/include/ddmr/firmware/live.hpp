@@ -82,6 +82,9 @@ struct PathPoint {
 };
 
 inline constexpr std::size_t kMaxLivePathPoints = kMaxWaypoints;
+// A path point farther from the odometry origin is refused (LiveReason::too_far_out): finite
+// but huge coordinates (1e154 m) would overflow the spline's lengths into inf / NaN.
+inline constexpr double kMaxLiveCoordinate_m = 1e6;
 
 // ---- what comes back ----
 
@@ -120,6 +123,8 @@ enum class LiveReason : std::uint8_t {
     already_stopping,
     already_latched,        // e-stop in e-stop / fault (torque already 0)
     not_latched,            // reset in init / arming / run / stopping
+    before_arm,             // a path or velocity command received before the robot was armed
+    too_far_out,            // a path point beyond kMaxLiveCoordinate_m (value: the point's index)
 };
 const char* to_string(LiveReason r) noexcept;
 
@@ -265,6 +270,10 @@ public:
     // The receive times' clock at t = 0 of the cycle ([ns]; the loop's t0 on CLOCK_MONOTONIC in
     // real time, 0 in lock-step). Set before the first cycle.
     void set_time_origin_ns(std::int64_t t0_ns) noexcept { origin_ns_ = t0_ns; }
+    // Inputs received before t_ns (on the receive times' clock) are refused (LiveReason::before_arm):
+    // the runner sets it to the accepted arm's receive time, so a path or command sent while the
+    // robot waited disarmed never runs the moment it is armed. Set before the first cycle.
+    void set_accept_after_ns(std::int64_t t_ns) noexcept { accept_after_ns_ = t_ns; }
     LiveMode mode() const noexcept { return mode_; }
     const Reference& last() const noexcept { return ref_; }
     const LiveConfig& config() const noexcept { return cfg_; }
@@ -290,6 +299,7 @@ private:
     double t_prev_ = 0.0;
     bool have_t_ = false;
     std::int64_t origin_ns_ = 0;
+    std::int64_t accept_after_ns_ = INT64_MIN;
     std::uint64_t k_ = 0;
 };
 
