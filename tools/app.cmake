@@ -21,6 +21,7 @@ add_library(ddmr_app STATIC
   ${CMAKE_CURRENT_LIST_DIR}/src/live.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/board_header.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/paths.cpp
+  ${CMAKE_CURRENT_LIST_DIR}/src/calibrate.cpp
   ${DDMR_VERSION_CPP}
 )
 add_dependencies(ddmr_app ddmr_version)

@@ -22,7 +22,7 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m), odo_est_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
+      clock_(clock), truth_(drives.ground_truth()), odo_(model.p), odo_est_(model.p), bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
       levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
@@ -31,8 +31,8 @@ Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drive
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
     : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
-      kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), truth_(drives.ground_truth()), odo_(model.p.wheel_radius_m, model.p.half_track_m),
-      odo_est_(model.p.wheel_radius_m, model.p.half_track_m), bd_(cfg.estimator.accel_filter_hz),
+      kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), truth_(drives.ground_truth()), odo_(model.p),
+      odo_est_(model.p), bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
       levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}

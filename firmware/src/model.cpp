@@ -16,11 +16,12 @@ void RobotParams::derive() {
 }
 
 Model::Model(const RobotParams& params) : p(params) {
-    const double R = p.wheel_radius_m, L = p.half_track_m;
+    // Each wheel's own radius (R·1 = R exactly: equal wheels give the paper's matrices bit for bit).
+    const double Rr = p.right_radius_m(), Rl = p.left_radius_m(), L = p.half_track_m;
     M << p.A(), 0.0, 0.0, p.B();
     M_inv << 1.0 / p.A(), 0.0, 0.0, 1.0 / p.B();
-    C << 1.0 / R, 1.0 / R, L / R, -L / R;
-    C_inv << R / 2.0, R / (2.0 * L), R / 2.0, -R / (2.0 * L);
+    C << 1.0 / Rr, 1.0 / Rl, L / Rr, -L / Rl;
+    C_inv << Rr / 2.0, Rr / (2.0 * L), Rl / 2.0, -Rl / (2.0 * L);
     C_inv_M = C_inv * M;
 }
 

@@ -49,7 +49,7 @@ void Plant::substep(const double tau_nm[2]) noexcept {
         rho_[1] = base + cfg_.disturbance.noise * uniform();
     }
     const fw::Vec2 rho(rho_[0], rho_[1]);
-    const double R = m.p.wheel_radius_m, L = m.p.half_track_m;
+    const double Rr = m.p.right_radius_m(), Rl = m.p.left_radius_m(), L = m.p.half_track_m;  // unequal wheels too
 
     // State vector s = [x, y, θ, v, ω, φR, φL]; the disturbance is held over the sub-step.
     using S = Eigen::Matrix<double, 7, 1>;
@@ -62,8 +62,8 @@ void Plant::substep(const double tau_nm[2]) noexcept {
         d[2] = s[4];
         d[3] = qdd[0];
         d[4] = qdd[1];
-        d[5] = (s[3] + L * s[4]) / R;
-        d[6] = (s[3] - L * s[4]) / R;
+        d[5] = (s[3] + L * s[4]) / Rr;
+        d[6] = (s[3] - L * s[4]) / Rl;
         return d;
     };
     S s;

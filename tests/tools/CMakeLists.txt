@@ -10,6 +10,15 @@ gtest_discover_tests(tools_tests)
 # The study's claims: 16 full 40 s runs per test process. Label 'slow': the sanitizer stage of
 # tools/ddmr-test leaves them out (Debug + ASan makes each process take minutes); the normal
 # build runs them.
+# UMBmark (tools/calibrate.hpp): the formulas, the procedure on the simulated robot (4 squares, a
+# few seconds), `ddmr calibrate`'s bad input.
+add_executable(calibrate_tests calibrate_test.cpp)
+target_link_libraries(calibrate_tests PRIVATE ddmr_app GTest::gtest_main)
+target_include_directories(calibrate_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(calibrate_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}" DDMR_EXE="$<TARGET_FILE:ddmr>")
+add_dependencies(calibrate_tests ddmr)
+gtest_discover_tests(calibrate_tests)
+
 add_executable(compare_tests compare_test.cpp)
 target_link_libraries(compare_tests PRIVATE ddmr_app GTest::gtest_main)
 target_compile_definitions(compare_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -20,8 +20,33 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
     p.m_c_kg = m.number("m_c_kg", def.m_c_kg);
     p.m_a_kg = m.number("m_a_kg", def.m_a_kg);
     p.m_w_kg = m.number("m_w_kg", def.m_w_kg);
-    p.wheel_radius_m = m.number("wheel_radius_m", def.wheel_radius_m);
-    p.half_track_m = m.number("half_track_m", def.half_track_m);
+    // The wheels: one radius for both (wheel_radius_m), or each its own (a calibration result,
+    // docs/deploy.md): R their mean, each wheel R times its scale. Not both ways.
+    const bool one_r = m.has("wheel_radius_m"), right = m.has("wheel_radius_right_m"), left = m.has("wheel_radius_left_m");
+    if (one_r && (right || left))
+        m.fail(right ? "wheel_radius_right_m" : "wheel_radius_left_m",
+               ": give either wheel_radius_m (both wheels) or wheel_radius_right_m and wheel_radius_left_m, not both");
+    if (right != left)
+        m.fail(right ? "wheel_radius_right_m" : "wheel_radius_left_m",
+               std::string(": needs ") + (right ? "wheel_radius_left_m" : "wheel_radius_right_m") + " too (each wheel its own radius)");
+    const double rr = m.number("wheel_radius_right_m", def.right_radius_m());  // every key read (the key table's test)
+    const double rl = m.number("wheel_radius_left_m", def.left_radius_m());
+    const double track = m.number("track_width_m", 2.0 * def.half_track_m);
+    if (right) {
+        p.wheel_radius_m = (rr + rl) / 2.0;
+        p.right_wheel_scale = rr / p.wheel_radius_m;
+        p.left_wheel_scale = rl / p.wheel_radius_m;
+    } else {
+        p.wheel_radius_m = m.number("wheel_radius_m", def.wheel_radius_m);
+        if (one_r) p.right_wheel_scale = p.left_wheel_scale = 1.0;  // one radius given: both wheels have it
+    }
+    // The track: L = half of it (N1, the paper's), or the full width as ROS writes it. Not both.
+    if (m.has("half_track_m") && m.has("track_width_m"))
+        m.fail("track_width_m", ": give either track_width_m (the full width) or half_track_m (L, half of it), not both");
+    if (m.has("track_width_m"))
+        p.half_track_m = track / 2.0;
+    else
+        p.half_track_m = m.number("half_track_m", def.half_track_m);
     p.d_m = m.number("d_m", def.d_m);
     p.derive();
     p.mass_kg = m.number("mass_kg", p.mass_kg);

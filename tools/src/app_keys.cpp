@@ -23,7 +23,10 @@ void robot_rows(std::vector<ConfigKey>& t, const std::string& prefix, bool same)
     t.push_back(num_key(prefix + ".m_a_kg", d("m_a_kg", "5"), kPos, "kg", of + "mass of one wheel's motor (Table 1)"));
     t.push_back(num_key(prefix + ".m_w_kg", d("m_w_kg", "1"), kPos, "kg", of + "mass of one wheel (Table 1)"));
     t.push_back(num_key(prefix + ".wheel_radius_m", d("wheel_radius_m", "0.25"), kPos, "m", of + "wheel radius r (Table 1)"));
-    t.push_back(num_key(prefix + ".half_track_m", d("half_track_m", "1"), kPos, "m", of + "L, half the distance between the wheels (N1)"));
+    t.push_back(num_key(prefix + ".wheel_radius_right_m", "(= wheel_radius_m)", kPos, "m", of + "the right wheel's own radius (calibration: `ddmr calibrate umbmark`, docs/deploy.md); with wheel_radius_left_m, instead of wheel_radius_m (their mean is r)"));
+    t.push_back(num_key(prefix + ".wheel_radius_left_m", "(= wheel_radius_m)", kPos, "m", of + "the left wheel's own radius (with wheel_radius_right_m)"));
+    t.push_back(num_key(prefix + ".half_track_m", d("half_track_m", "1"), kPos, "m", of + "L, HALF the distance between the wheels' contact points (N1); or track_width_m"));
+    t.push_back(num_key(prefix + ".track_width_m", "(= 2 half_track_m)", kPos, "m", of + "the FULL distance between the wheels' contact points (ROS's wheel_separation), instead of half_track_m: L = track_width_m / 2"));
     t.push_back(num_key(prefix + ".d_m", d("d_m", "0.15"), kNonNeg, "m", of + "centre of mass ahead of the axle (Table 1)"));
     t.push_back(num_key(prefix + ".mass_kg", "(derived, N2: 80)", kPos, "kg", of + "total mass m; must be >= m_c_kg"));
     t.push_back(num_key(prefix + ".wheel_inertia_kgm2", "(derived, N2: 0.03125)", kPos, "kg m²", of + "wheel inertia I_w"));

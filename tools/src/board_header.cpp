@@ -17,7 +17,7 @@ namespace {
 // Every field of these structs is written below, by name, in declaration order (designated
 // initialisers). A new field changes the struct's size: these fail until it is added here too.
 // (x86-64 sizes; the board's ARM EABI lays these out the same: doubles 8-aligned, no pointers.)
-static_assert(sizeof(fw::RobotParams) == 72, "a field was added to fw::RobotParams: emit it below");
+static_assert(sizeof(fw::RobotParams) == 88, "a field was added to fw::RobotParams: emit it below");
 static_assert(sizeof(fw::Pose) == 24, "a field was added to fw::Pose: emit it below");
 static_assert(sizeof(fw::EstimatorGains) == 40, "a field was added to fw::EstimatorGains: emit it below");
 static_assert(sizeof(fw::SupervisorConfig) == 72, "a field was added to fw::SupervisorConfig: emit it below");
@@ -25,7 +25,7 @@ static_assert(sizeof(fw::CycleConfig) == 200, "a field was added to fw::CycleCon
 static_assert(sizeof(fw::KinematicGains) == 48, "a field was added to fw::KinematicGains: emit it below");
 static_assert(sizeof(fw::DynamicGains) == 112, "a field was added to fw::DynamicGains: emit it below");
 static_assert(sizeof(sim::DisturbanceConfig) == 32, "a field was added to sim::DisturbanceConfig: emit it below");
-static_assert(sizeof(sim::PlantConfig) == 168, "a field was added to sim::PlantConfig: emit it below");
+static_assert(sizeof(sim::PlantConfig) == 184, "a field was added to sim::PlantConfig: emit it below");
 static_assert(sizeof(sim::SensorConfig) == 24, "a field was added to sim::SensorConfig: emit it below");
 
 std::string d(double v) {
@@ -41,7 +41,8 @@ std::string b(bool v) { return v ? "true" : "false"; }
 
 std::string robot(const fw::RobotParams& p) {
     return "{.m_c_kg = " + d(p.m_c_kg) + ", .m_a_kg = " + d(p.m_a_kg) + ", .m_w_kg = " + d(p.m_w_kg) +
-           ", .wheel_radius_m = " + d(p.wheel_radius_m) + ", .half_track_m = " + d(p.half_track_m) + ", .d_m = " +
+           ", .wheel_radius_m = " + d(p.wheel_radius_m) + ", .right_wheel_scale = " + d(p.right_wheel_scale) +
+           ", .left_wheel_scale = " + d(p.left_wheel_scale) + ", .half_track_m = " + d(p.half_track_m) + ", .d_m = " +
            d(p.d_m) + ", .mass_kg = " + d(p.mass_kg) + ", .wheel_inertia_kgm2 = " + d(p.wheel_inertia_kgm2) +
            ", .body_inertia_kgm2 = " + d(p.body_inertia_kgm2) + "}";
 }

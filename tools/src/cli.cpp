@@ -280,6 +280,47 @@ void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
         ->group(faults);
 }
 
+// An end error "x,y" [m], both finite numbers.
+const CLI::Validator kEndError(
+    [](std::string& s) -> std::string {
+        const auto c = s.find(',');
+        const auto is_num = [](const std::string& t) {
+            double d = 0.0;
+            const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), d);
+            return !t.empty() && ec == std::errc() && p == t.data() + t.size() && std::isfinite(d);
+        };
+        if (c == std::string::npos || !is_num(s.substr(0, c)) || !is_num(s.substr(c + 1)))
+            return "'" + s + "' is not an end error x,y in metres (e.g. 0.12,-0.03)";
+        return {};
+    },
+    "X,Y");
+
+void add_calibrate(CLI::App& app, CalibrateOptions& o, const CliDefaults& d) {
+    CLI::App* c = add_command(
+        app, "calibrate", "UMBmark (Borenstein and Feng): corrected wheel radii and track width from a square driven both ways",
+        "Drive the square of `ddmr calibrate square` n times clockwise and n times counter-clockwise (n = 5 in the\n"
+        "paper), measure each run's end error (x forward along the first side, y to the left, in metres), then\n"
+        "  ddmr calibrate umbmark --side 4 --config my-robot.yaml --cw X,Y X,Y ... --ccw X,Y X,Y ...\n"
+        "prints the corrected robot keys (docs/deploy.md, \"Calibration\").",
+        "exit codes: 0 done, 2 bad input");
+    c->require_subcommand(0, 1);
+    CLI::App* u = c->add_subcommand("umbmark", "the corrected wheel radii and track width from the measured end errors");
+    value(*u, "--side", o.side_m, "the square's side [m] (the one driven)", "S", number_in(0.0, 1000.0, true))->required();
+    u->add_option("--cw", o.cw, "the clockwise runs' end errors x,y [m], one per run")
+        ->check(kEndError)->type_name("X,Y")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
+    u->add_option("--ccw", o.ccw, "the counter-clockwise runs' end errors x,y [m], one per run")
+        ->check(kEndError)->type_name("X,Y")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
+    o.config_file = d.config_dir + "/paper.yaml";
+    value(*u, "--config", o.config_file, "the configuration the runs were driven with (its robot: section is corrected)", "FILE");
+    u->callback([&o] { o.which = CalibrateOptions::Which::umbmark; });
+    CLI::App* q = c->add_subcommand("square", "the square as a waypoint CSV (trajectory.waypoints.file, initial_pose 0, 0, 0)");
+    value(*q, "--side", o.side_m, "the square's side [m]", "S", number_in(0.0, 1000.0, true));
+    q->add_flag_callback("--ccw", [&o] { o.clockwise = false; }, "counter-clockwise (default clockwise)");
+    value(*q, "--corner-radius", o.corner_radius_m, "the corners' rounding radius [m] (below half the side)", "M", number_in(0.0, 100.0, true));
+    value(*q, "--out", o.out_file, "the CSV file (default: stdout)", "FILE");
+    q->callback([&o] { o.which = CalibrateOptions::Which::square; });
+}
+
 void add_config(CLI::App& app, ConfigOptions& o, const CliDefaults& d) {
     CLI::App* c = add_command(
         app, "config", "the configuration keys: every key of the YAML file, its type, default, range and meaning",
@@ -573,6 +614,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     add_bench(app, out.bench, defaults);
     add_check(app, out.check, defaults);
     add_config(app, out.config, defaults);
+    add_calibrate(app, out.calibrate, defaults);
     add_teleop(app, out.teleop);
     add_send_path(app, out.send_path);
     add_echo(app, out.echo);
@@ -624,6 +666,12 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     else if (name == "sim-node") out.command = Command::sim_node;
     else if (name == "check") out.command = Command::check;
     else if (name == "config") out.command = Command::config;
+    else if (name == "calibrate") {
+        out.command = Command::calibrate;
+        if (out.calibrate.which == CalibrateOptions::Which::none)
+            return {2, "ddmr calibrate: a calibration is needed: " + subcommand_names(*chosen.front(), " or ") +
+                           "\n(see 'ddmr calibrate --help')\n"};
+    }
     else if (name == "teleop") out.command = Command::teleop;
     else if (name == "send-path") out.command = Command::send_path;
     else if (name == "echo") out.command = Command::echo;

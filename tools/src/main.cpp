@@ -75,6 +75,7 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::compare: return ddmr::tools::run_compare(cl.compare);
         case ddmr::tools::Command::bench: return ddmr::tools::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
+        case ddmr::tools::Command::calibrate: return ddmr::tools::run_calibrate(cl.calibrate);  // UMBmark (calibrate.hpp)
         case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // tools/dds (docs/ros2.md)
         case ddmr::tools::Command::send_path: return ddmr::tools::run_send_path(cl.send_path);
         case ddmr::tools::Command::echo: return ddmr::tools::run_echo(cl.echo);

@@ -4,6 +4,7 @@
 //   M = diag(A, B),  A = m + 2 I_w / R²,  B = I + 2 L² I_w / R²
 //   V(q̇) = [m_c d ω², −m_c d ω v]      (eq. 10/12 sign; eq. 24 drops the minus: docs/paper-notes.md N1)
 //   C = [[1/R, 1/R], [L/R, −L/R]],  C⁻¹ = (R/2) [[1, 1/L], [1, −1/L]]
+//   (unequal wheels: R_R = R s_R in the right column, R_L = R s_L in the left; C⁻¹ by rows)
 // L is HALF the track (wheel to the middle of the axle), N1.
 // All functions are pure, allocation-free and cheap (a few flops).
 #pragma once
@@ -16,7 +17,12 @@ struct RobotParams {
     double m_c_kg = 70.0;           // body without wheels and actuators
     double m_a_kg = 5.0;            // each wheel + motor
     double m_w_kg = 1.0;            // each wheel
-    double wheel_radius_m = 0.25;   // R
+    double wheel_radius_m = 0.25;   // R: the mean of the two wheels' radii
+    // Each wheel's radius over R (right R·s_R, left R·s_L): 1, 1 = equal wheels (exactly the paper's
+    // arithmetic). Unequal wheels are a calibration result (UMBmark's E_d = s_R/s_L, docs/deploy.md);
+    // the kinematics, C and the odometry use them, M keeps the mean R (the wheel-inertia term).
+    double right_wheel_scale = 1.0;
+    double left_wheel_scale = 1.0;
     double half_track_m = 1.0;      // L
     double d_m = 0.15;              // CoG ahead of axle point A
     double mass_kg = 80.0;          // m (total): m_c + 2 m_a (N2, chosen)
@@ -27,6 +33,8 @@ struct RobotParams {
     static RobotParams paper();
     // Recompute m, I_w, I from the primary values (N2).
     void derive();
+    double right_radius_m() const noexcept { return wheel_radius_m * right_wheel_scale; }  // [m]
+    double left_radius_m() const noexcept { return wheel_radius_m * left_wheel_scale; }    // [m]
     double A() const noexcept { return mass_kg + 2.0 * wheel_inertia_kgm2 / (wheel_radius_m * wheel_radius_m); }
     double B() const noexcept {
         return body_inertia_kgm2 +
@@ -56,12 +64,12 @@ struct Model {
     }
     // Wheel angular velocities [rad/s] (right, left) ↔ body velocities (paper eq. 5).
     Vec2 wheels_to_body(double wr_rad_s, double wl_rad_s) const noexcept {
-        const double R = p.wheel_radius_m, L = p.half_track_m;
-        return Vec2(R * (wr_rad_s + wl_rad_s) / 2.0, R * (wr_rad_s - wl_rad_s) / (2.0 * L));
+        const double R = p.wheel_radius_m, L = p.half_track_m, sr = p.right_wheel_scale, sl = p.left_wheel_scale;
+        return Vec2(R * (sr * wr_rad_s + sl * wl_rad_s) / 2.0, R * (sr * wr_rad_s - sl * wl_rad_s) / (2.0 * L));
     }
     Vec2 body_to_wheels(const Vec2& qd) const noexcept {
-        const double R = p.wheel_radius_m, L = p.half_track_m;
-        return Vec2((qd[0] + L * qd[1]) / R, (qd[0] - L * qd[1]) / R);
+        const double L = p.half_track_m;
+        return Vec2((qd[0] + L * qd[1]) / p.right_radius_m(), (qd[0] - L * qd[1]) / p.left_radius_m());
     }
 };
 

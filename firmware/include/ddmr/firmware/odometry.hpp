@@ -14,7 +14,11 @@ namespace ddmr::fw {
 class Odometry {
 public:
     Odometry() = default;
-    Odometry(double wheel_radius_m, double half_track_m) : R_(wheel_radius_m), L_(half_track_m) {}
+    // Unequal wheels: right radius R·s_R, left R·s_L (RobotParams; 1, 1 = equal, the same arithmetic).
+    Odometry(double wheel_radius_m, double half_track_m, double right_scale = 1.0, double left_scale = 1.0)
+        : R_(wheel_radius_m), L_(half_track_m), sr_(right_scale), sl_(left_scale) {}
+    explicit Odometry(const RobotParams& p)
+        : Odometry(p.wheel_radius_m, p.half_track_m, p.right_wheel_scale, p.left_wheel_scale) {}
 
     // Start at `pose` with the current wheel angles as the zero.
     void reset(const Pose& pose, double angle_r_rad, double angle_l_rad) noexcept {
@@ -29,8 +33,8 @@ public:
         last_r_ = angle_r_rad;
         last_l_ = angle_l_rad;
         pose_ = arc(pose_, dr, dl);
-        v_m_s_ = R_ * (vel_r_rad_s + vel_l_rad_s) / 2.0;
-        w_rad_s_ = R_ * (vel_r_rad_s - vel_l_rad_s) / (2.0 * L_);
+        v_m_s_ = R_ * (sr_ * vel_r_rad_s + sl_ * vel_l_rad_s) / 2.0;
+        w_rad_s_ = R_ * (sr_ * vel_r_rad_s - sl_ * vel_l_rad_s) / (2.0 * L_);
     }
 
     const Pose& pose() const noexcept { return pose_; }
@@ -43,8 +47,8 @@ public:
 
 private:
     Pose arc(const Pose& p0, double dr, double dl) const noexcept {
-        const double ds = R_ * (dr + dl) / 2.0;            // [m]
-        const double dth = R_ * (dr - dl) / (2.0 * L_);    // [rad]
+        const double ds = R_ * (sr_ * dr + sl_ * dl) / 2.0;            // [m]
+        const double dth = R_ * (sr_ * dr - sl_ * dl) / (2.0 * L_);    // [rad]
         const double th0 = p0.theta_rad;
         Pose p = p0;
         if (std::fabs(dth) < 1e-9) {
@@ -61,6 +65,8 @@ private:
     }
     double R_ = 0.25;
     double L_ = 1.0;
+    double sr_ = 1.0;
+    double sl_ = 1.0;
     Pose pose_{};
     double last_r_ = 0.0;
     double last_l_ = 0.0;

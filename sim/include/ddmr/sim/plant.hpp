@@ -51,8 +51,8 @@ public:
     const PlantState& state() const noexcept { return x_; }
     double time_s() const noexcept { return t_; }
     double substep_s() const noexcept { return h_; }
-    double wheel_rate_r() const noexcept { return (x_.v + model_.p.half_track_m * x_.w) / model_.p.wheel_radius_m; }
-    double wheel_rate_l() const noexcept { return (x_.v - model_.p.half_track_m * x_.w) / model_.p.wheel_radius_m; }
+    double wheel_rate_r() const noexcept { return (x_.v + model_.p.half_track_m * x_.w) / model_.p.right_radius_m(); }
+    double wheel_rate_l() const noexcept { return (x_.v - model_.p.half_track_m * x_.w) / model_.p.left_radius_m(); }
     const fw::Model& true_model() const noexcept { return payload_on_ ? loaded_ : model_; }
     double applied_torque(int wheel) const noexcept { return applied_[wheel]; }
     const double* last_disturbance() const noexcept { return rho_; }

@@ -5,6 +5,7 @@
 //   ddmr sim-node   the simulated robot behind emulated CAN drives (SimNodeOptions, sim_node_cli.hpp)
 //   ddmr bench      micro | jitter | can (BenchOptions, bench.hpp)
 //   ddmr check      the preflight on the CAN drives (CheckOptions, check_cli.hpp)
+//   ddmr calibrate  umbmark | square: UMBmark's corrected wheel radii and track (calibrate.hpp)
 //   ddmr config     the key table: `--list` (text), `--list --markdown` (docs/config.md)
 //   ddmr teleop | send-path | echo   ROS 2 topics from the terminal (dds_cli.hpp, docs/ros2.md)
 //
@@ -23,6 +24,7 @@
 
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/bench.hpp"
+#include "ddmr/tools/calibrate.hpp"
 #include "ddmr/tools/check_cli.hpp"
 #include "ddmr/tools/compare.hpp"
 #include "ddmr/tools/dds_cli.hpp"
@@ -59,7 +61,7 @@ struct ConfigOptions {
     std::string config_file;  // for --emit-header (default config/paper.yaml)
 };
 
-enum class Command { run, compare, sim_node, bench, check, config, teleop, send_path, echo };
+enum class Command { run, compare, sim_node, bench, check, config, calibrate, teleop, send_path, echo };
 
 struct CommandLine {
     Command command = Command::run;
@@ -69,6 +71,7 @@ struct CommandLine {
     BenchOptions bench;
     CheckOptions check;
     ConfigOptions config;
+    CalibrateOptions calibrate;
     TeleopOptions teleop;
     SendPathOptions send_path;
     EchoOptions echo;
