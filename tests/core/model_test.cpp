@@ -60,3 +60,25 @@ TEST(SignPower, OddAndNeverNaN) {
     EXPECT_DOUBLE_EQ(sig(0.0, 0.6), 0.0);
     EXPECT_FALSE(std::isnan(sig(-1e-300, 0.6)));
 }
+
+// Unequal wheels (a calibration result, docs/deploy.md "Calibration"): each wheel's own radius in
+// C, its inverse and the wheel maps; equal scales are the paper's matrices exactly.
+TEST(Model, UnequalWheelsUseEachWheelsOwnRadius) {
+    RobotParams p = RobotParams::paper();
+    p.right_wheel_scale = 1.01;  // right 0.2525 m
+    p.left_wheel_scale = 0.99;   // left 0.2475 m
+    const Model m(p);
+    EXPECT_TRUE((m.C * m.C_inv).isApprox(Mat2::Identity(), 1e-14));
+    EXPECT_DOUBLE_EQ(m.C(0, 0), 1.0 / 0.2525);  // force of the right wheel's torque
+    EXPECT_DOUBLE_EQ(m.C(0, 1), 1.0 / 0.2475);
+    // 1 m/s straight: each wheel at v / its radius, and back.
+    const Vec2 w = m.body_to_wheels(Vec2(1.0, 0.0));
+    EXPECT_NEAR(w[0], 1.0 / 0.2525, 1e-12);
+    EXPECT_NEAR(w[1], 1.0 / 0.2475, 1e-12);
+    const Vec2 q = m.wheels_to_body(w[0], w[1]);
+    EXPECT_NEAR(q[0], 1.0, 1e-12);
+    EXPECT_NEAR(q[1], 0.0, 1e-12);
+    const Model e(RobotParams::paper());
+    EXPECT_EQ(e.C(1, 1), -4.0);
+    EXPECT_EQ(e.C_inv(0, 1), 0.125);
+}

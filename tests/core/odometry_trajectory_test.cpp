@@ -39,6 +39,23 @@ TEST(Odometry, StraightLineWithEqualWheels) {
     EXPECT_NEAR(odo.pose().y_m, 1.0, 1e-12);
 }
 
+// Unequal wheels (calibrated radii, docs/deploy.md "Calibration"): the smaller left wheel turns
+// more for the same metre; the odometry that knows the radii sees a straight line, the one that
+// assumes equal wheels a left turn.
+TEST(Odometry, UnequalWheelsStraightLine) {
+    const double rr = 0.2525, rl = 0.2475, R = 0.25;
+    Odometry knows(R, 1.0, rr / R, rl / R), assumes(R, 1.0);
+    knows.reset(Pose{0, 0, 0}, 0.0, 0.0);
+    assumes.reset(Pose{0, 0, 0}, 0.0, 0.0);
+    knows.update(1.0 / rr, 1.0 / rl, 1.0 / rr, 1.0 / rl);  // 1 m of each wheel
+    assumes.update(1.0 / rr, 1.0 / rl, 1.0 / rr, 1.0 / rl);
+    EXPECT_NEAR(knows.pose().x_m, 1.0, 1e-12);
+    EXPECT_NEAR(knows.pose().y_m, 0.0, 1e-12);
+    EXPECT_NEAR(knows.pose().theta_rad, 0.0, 1e-12);
+    EXPECT_NEAR(knows.omega_rad_s(), 0.0, 1e-12);
+    EXPECT_LT(assumes.pose().theta_rad, -0.005);  // believes it turned right (the left wheel "travelled" more)
+}
+
 namespace {
 // Finite-difference check of every analytic quantity of a trajectory at time t.
 void expect_consistent(const Trajectory& tr, double t, const char* name) {

@@ -248,11 +248,12 @@ TEST(UmbmarkOnTheSimulatedRobot, CorrectsAWrongTrackAndUnequalWheels) {
     const double before = std::max(std::hypot(cw.err.x_m, cw.err.y_m), std::hypot(ccw.err.x_m, ccw.err.y_m));
     EXPECT_GT(before, 0.2);  // the error is there to be corrected
 
-    fw::RobotParams corrected = model;
-    corrected.half_track_m = r.track_width_m / 2.0;
-    corrected.wheel_radius_m = (r.right_radius_m + r.left_radius_m) / 2.0;
-    corrected.right_wheel_scale = r.right_radius_m / corrected.wheel_radius_m;
-    corrected.left_wheel_scale = r.left_radius_m / corrected.wheel_radius_m;
+    // The printed keys, pasted as they are: the corrected robot.
+    const fw::RobotParams corrected =
+        tools::parse_app_config(YAML::Load(tools::format_umbmark(4.0, 1, 1, r, model)), "pasted.yaml").model;
+    EXPECT_NEAR(corrected.right_radius_m(), r.right_radius_m, 1e-9);
+    EXPECT_NEAR(corrected.left_radius_m(), r.left_radius_m, 1e-9);
+    EXPECT_NEAR(2.0 * corrected.half_track_m, r.track_width_m, 1e-8);
     const SquareRun cw2 = drive_square(true, corrected, truth, dir), ccw2 = drive_square(false, corrected, truth, dir);
     const double after = std::max(std::hypot(cw2.err.x_m, cw2.err.y_m), std::hypot(ccw2.err.x_m, ccw2.err.y_m));
     std::printf("after: cw end error (%.4f, %.4f) m, ccw (%.4f, %.4f) m: worst %.4f m -> %.4f m (%.1fx)\n", cw2.err.x_m,
