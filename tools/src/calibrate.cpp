@@ -131,7 +131,7 @@ std::vector<std::pair<double, double>> umbmark_square(double side_m, bool clockw
     arc(2);
     straight(0.0, S - rc, 0.0, 0.0, true);
     if (clockwise)
-        for (auto& [x, y] : p) y = -y;
+        for (auto& [x, y] : p) y = 0.0 - y;  // (0 - 0 = +0: no "-0.000000" in the file)
     return p;
 }
 
