@@ -22,7 +22,7 @@ void robot_rows(std::vector<ConfigKey>& t, const std::string& prefix, bool same)
     t.push_back(num_key(prefix + ".m_c_kg", d("m_c_kg", "70"), kPos, "kg", of + "body mass without the wheels and motors (Table 1)"));
     t.push_back(num_key(prefix + ".m_a_kg", d("m_a_kg", "5"), kPos, "kg", of + "mass of one wheel's motor (Table 1)"));
     t.push_back(num_key(prefix + ".m_w_kg", d("m_w_kg", "1"), kPos, "kg", of + "mass of one wheel (Table 1)"));
-    t.push_back(num_key(prefix + ".wheel_radius_m", d("wheel_radius_m", "0.25"), kPos, "m", of + "wheel radius r (Table 1)"));
+    t.push_back(num_key(prefix + ".wheel_radius_m", d("wheel_radius_m", "0.25"), kPos, "m", of + "wheel radius r of both wheels (Table 1); or wheel_radius_right_m and wheel_radius_left_m"));
     t.push_back(num_key(prefix + ".wheel_radius_right_m", "(= wheel_radius_m)", kPos, "m", of + "the right wheel's own radius (calibration: `ddmr calibrate umbmark`, docs/deploy.md); with wheel_radius_left_m, instead of wheel_radius_m (their mean is r)"));
     t.push_back(num_key(prefix + ".wheel_radius_left_m", "(= wheel_radius_m)", kPos, "m", of + "the left wheel's own radius (with wheel_radius_right_m)"));
     t.push_back(num_key(prefix + ".half_track_m", d("half_track_m", "1"), kPos, "m", of + "L, HALF the distance between the wheels' contact points (N1); or track_width_m"));
