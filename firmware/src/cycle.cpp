@@ -273,7 +273,8 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.state = static_cast<std::uint32_t>(sup_.state());
     r.fault = static_cast<std::uint32_t>(sup_.reason());
     r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u) |
-              (truth_ != nullptr ? 8u : 0u);
+              (truth_ != nullptr ? 8u : 0u) |
+              (sup_.wheel() == 0 ? 16u : sup_.wheel() == 1 ? 32u : 0u);
     r.x_ref = ref.pose.x_m;
     r.y_ref = ref.pose.y_m;
     r.theta_ref = ref.pose.theta_rad;

@@ -1,7 +1,8 @@
 # The DDS interface on Eclipse Cyclone DDS (docs/ros2.md): Linux application only, never firmware/.
 #   ddmr_dds_api   the Cyclone-free headers (settings, the seam): every build
 #   ddmr_dds       the node, the IDL types (idlc), the participant plumbing: DDMR_DDS and Cyclone found
-#   ddmr_dds_tools `ddmr teleop / send-path / echo` (a stub that says the build has no DDS otherwise)
+#   ddmr_dds_tools `ddmr teleop / send-path / echo` and the live producer of `ddmr run`
+#                  (tools/dds_producer.hpp; a stub that says the build has no DDS otherwise)
 option(DDMR_DDS "Build the DDS interface (ROS 2 topics over Cyclone DDS; docs/ros2.md)" ON)
 
 add_library(ddmr_dds_api INTERFACE)
@@ -42,9 +43,9 @@ if(DDMR_HAVE_DDS)
   target_link_libraries(ddmr_dds PRIVATE ddmr_dds_idl PUBLIC ddmr_dds_api CycloneDDS::ddsc Threads::Threads)
   target_include_directories(ddmr_dds PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(ddmr_dds ddmr_dds_idl_generate)
-  add_library(ddmr_dds_tools STATIC src/dds_tools.cpp)
+  add_library(ddmr_dds_tools STATIC src/dds_tools.cpp src/dds_producer.cpp)
   target_link_libraries(ddmr_dds_tools PUBLIC ddmr_dds ddmr_app)
 else()
-  add_library(ddmr_dds_tools STATIC src/dds_tools_stub.cpp)
+  add_library(ddmr_dds_tools STATIC src/dds_tools_stub.cpp src/dds_producer_stub.cpp)
   target_link_libraries(ddmr_dds_tools PUBLIC ddmr_dds_api ddmr_app)
 endif()

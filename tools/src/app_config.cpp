@@ -384,6 +384,10 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         ds.max_string_bytes = static_cast<std::uint32_t>(d.integer("max_string_bytes", ds.max_string_bytes));
         ds.check_frames = d.boolean("check_frames", ds.check_frames);
         d.finish();
+        // DDS inputs reach the cycle only through the live mailboxes (docs/ros2.md).
+        if (ds.enabled && !c.live.enabled)
+            throw ConfigError(file + ": dds.enabled = true needs live.enabled: true (the DDS commands reach the cycle "
+                                     "through the live inputs, docs/live.md)");
     }
     c.plant.initial_pose = c.cycle.initial_pose;
     // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the

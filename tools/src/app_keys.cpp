@@ -175,7 +175,7 @@ std::vector<ConfigKey> rows() {
     t.push_back(num_key("sim.payload.time_s", "-1", Range::at_least(-1.0), "s", "when the payload changes (< 0: never)"));
     t.push_back(num_key("sim.payload.mass_factor", "1", Range::closed(0.1, 10.0), "", "the true robot's mass and inertia are multiplied by this from payload.time_s on"));
     // dds (ROS 2 topics over Cyclone DDS: tools/dds, docs/ros2.md)
-    t.push_back(bool_key("dds.enabled", "false", "the DDS interface: ROS 2 topics cmd_vel, path, command in; odom, tf, joint_states, diagnostics, the record out (a build without Cyclone DDS refuses true)"));
+    t.push_back(bool_key("dds.enabled", "false", "the DDS interface: ROS 2 topics cmd_vel, path, command in; odom, tf, joint_states, diagnostics, the record out; `ddmr run` makes the node the live producer (needs live.enabled and loop.realtime; a build without Cyclone DDS refuses true)"));
     t.push_back(int_key("dds.domain_id", "0", 0, 232, "", "the DDS domain (ROS_DOMAIN_ID)"));
     t.push_back(str_key("dds.namespace", "", "ROS namespace of every topic (\"robot1\": /robot1/cmd_vel, DDS rt/robot1/cmd_vel); \"\" = none"));
     t.push_back(str_key("dds.interface", "lo", "the network interface DDS uses: lo (loopback, nothing leaves the machine) unless another is named explicitly"));

@@ -1,5 +1,6 @@
 #include "ddmr/tools/io.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -114,7 +115,19 @@ TelemetryWriter::~TelemetryWriter() {
     if (th_.joinable()) stop();
 }
 
+void TelemetryWriter::set_tap(RecordTap* tap) {
+    tap_ = tap;
+    if (tap_ != nullptr) {
+        lateness_ = std::make_unique<fw::TimingHistogram>();
+        compute_ = std::make_unique<fw::TimingHistogram>();
+    }
+}
+
 void TelemetryWriter::start() {
+    if (path_.empty()) {  // the tap only
+        th_ = std::thread([this] { run(); });
+        return;
+    }
     f_ = std::fopen(path_.c_str(), "w");
     if (f_ == nullptr) throw std::runtime_error(path_ + ": cannot write the telemetry file: " + std::strerror(errno));
     // 64 KB: a write(2) per ~150 rows, not per 10; not larger: inside User-Mode Linux a write
@@ -132,11 +145,35 @@ std::size_t TelemetryWriter::drain() {
     char buf[4096];
     std::size_t n = 0;
     while (ring_.pop(r)) {
-        const std::size_t len = format_telemetry_row(r, buf, sizeof buf);
-        if (std::fwrite(buf, 1, len, f_) != len) io_error_ = true;
+        if (f_ != nullptr) {
+            const std::size_t len = format_telemetry_row(r, buf, sizeof buf);
+            if (std::fwrite(buf, 1, len, f_) != len) io_error_ = true;
+        }
+        if (tap_ != nullptr) {
+            if (tap_->decimation > 0 && r.cycle % tap_->decimation == 0 && !tap_->decimated.push(r))
+                tap_->decimated_dropped.fetch_add(1, std::memory_order_relaxed);
+            const std::int64_t late_ns = std::llround(r.lateness * 1e9);
+            lateness_->add(late_ns);
+            if (tap_->period_ns > 0 && late_ns >= tap_->period_ns) ++late_;
+            compute_->add(std::llround(r.compute_time * 1e9));
+        }
         ++n;
     }
-    written_ += n;
+    if (tap_ != nullptr && n > 0) {
+        tap_->latest.publish(r);  // the newest of this drain
+        CycleStats st;
+        st.records = lateness_->count();
+        st.late = late_;
+        const auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
+        st.lateness_p50_us = us(lateness_->percentile_ns(0.5));
+        st.lateness_p99_us = us(lateness_->percentile_ns(0.99));
+        st.lateness_max_us = us(lateness_->max_ns());
+        st.compute_p50_us = us(compute_->percentile_ns(0.5));
+        st.compute_p99_us = us(compute_->percentile_ns(0.99));
+        st.compute_max_us = us(compute_->max_ns());
+        tap_->stats.publish(st);
+    }
+    written_ += f_ != nullptr ? n : 0;
     return n;
 }
 
@@ -148,7 +185,8 @@ void TelemetryWriter::run() {
     constexpr std::size_t kBacklog = fw::kTelemetryRingCapacity / 8;
     while (!stop_.load(std::memory_order_acquire)) {
         if (drain() < kBacklog) {
-            linux_clock::sleep_for_ns(20'000'000);  // 20 ms
+            linux_clock::sleep_for_ns(tap_ != nullptr ? std::min<std::int64_t>(tap_->poll_ns, 20'000'000)
+                                                      : 20'000'000);  // 20 ms
         }
     }
     drain();

@@ -29,6 +29,7 @@
 #include "ddmr/tools/can_config.hpp"
 #include "ddmr/tools/compare.hpp"
 #include "ddmr/tools/config_keys.hpp"
+#include "ddmr/tools/dds_producer.hpp"
 #include "ddmr/tools/io.hpp"
 #include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/runner.hpp"
@@ -111,8 +112,14 @@ int main(int argc, char** argv) {
     ddmr::tools::install_backends(hooks);
     hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr: real-time: %s\n", w.c_str()); };
 
+    // dds.enabled: the DDS node is the live producer (docs/ros2.md); made in run(), before the loop.
+    std::unique_ptr<ddmr::tools::LiveProducer> dds_producer;
     ddmr::tools::RunResult res;
     try {
+        if (cfg.dds.enabled) {
+            dds_producer = ddmr::tools::make_dds_producer(cfg);
+            hooks.live_producer = dds_producer.get();
+        }
         res = ddmr::tools::run(cfg, hooks);
     } catch (const ddmr::tools::ConfigError& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());

@@ -260,6 +260,10 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     if (cfg.backend != "sim" && !cfg.realtime)
         throw ConfigError(cfg.source + ": loop.realtime is false but backend is " + cfg.backend +
                           ": real drives keep real time, set loop.realtime: true (or --realtime)");
+    // DDS peers keep wall-clock time; the lock-step clock runs as fast as it can (docs/ros2.md).
+    if (cfg.dds.enabled && !cfg.realtime)
+        throw ConfigError(cfg.source + ": dds.enabled needs loop.realtime: true (or --realtime): commands and odometry "
+                                       "on the wire are on the wall clock, the lock-step clock runs faster");
     RunResult res;
     // --- initialisation: every object the cycle touches, before the first cycle ---
     const fw::Model model(cfg.model);
@@ -319,13 +323,19 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
 
     auto ring = std::make_unique<fw::TelemetryRing>();
     std::unique_ptr<TelemetryWriter> writer;
-    if (cfg.telemetry) {
-        std::filesystem::create_directories(cfg.out_dir);
-        res.telemetry_path = (std::filesystem::path(cfg.out_dir) / "telemetry.csv").string();
+    // A producer's tap (the DDS state out) takes the records from the writer thread, also with
+    // telemetry off (the writer then writes no file).
+    RecordTap* tap = producer != nullptr ? producer->record_tap() : nullptr;
+    if (cfg.telemetry || tap != nullptr) {
+        if (cfg.telemetry) {
+            std::filesystem::create_directories(cfg.out_dir);
+            res.telemetry_path = (std::filesystem::path(cfg.out_dir) / "telemetry.csv").string();
+        }
         writer = std::make_unique<TelemetryWriter>(*ring, res.telemetry_path);
+        writer->set_tap(tap);
         writer->start();
     }
-    fw::TelemetryRing* ring_ptr = cfg.telemetry ? ring.get() : nullptr;
+    fw::TelemetryRing* ring_ptr = writer ? ring.get() : nullptr;
 
     sim::LockStepClock lockstep(ring_ptr, 1);
     linux_clock::MonotonicClock monotonic;

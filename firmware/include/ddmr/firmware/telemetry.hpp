@@ -67,7 +67,8 @@ struct Record {
     std::uint64_t cycle = 0;
     std::uint32_t state = 0;      // SupervisorState
     std::uint32_t fault = 0;      // FaultReason
-    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped, bit3 true state known
+    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped, bit3 true state known,
+                                  // bit4 / bit5 the fault's wheel is the right / left one
 #define DDMR_DECLARE_FIELD(name, unit) double name = 0.0;
     DDMR_TELEMETRY_FIELDS(DDMR_DECLARE_FIELD)
 #undef DDMR_DECLARE_FIELD

@@ -12,7 +12,9 @@
 
 #include <Eigen/Core>
 
+#include "ddmr/firmware/live_mailbox.hpp"
 #include "ddmr/firmware/telemetry.hpp"
+#include "ddmr/firmware/timing.hpp"
 #include "ddmr/firmware/trajectory.hpp"
 
 namespace ddmr::tools {
@@ -34,12 +36,39 @@ std::string telemetry_csv_header();
 // One record as a CSV line (shortest round-trip decimal: deterministic). Returns chars written.
 std::size_t format_telemetry_row(const fw::Record& r, char* buf, std::size_t cap);
 
+// The cycle's wake-up lateness and compute time over the records the writer has seen [µs].
+struct CycleStats {
+    std::uint64_t records = 0;
+    double lateness_p50_us = 0.0, lateness_p99_us = 0.0, lateness_max_us = 0.0;
+    double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
+    std::uint64_t late = 0;  // records later than tap period_ns (an overrun)
+};
+
+// The records handed on by the writer thread (the one thread that pops the telemetry ring) to a
+// live producer (the DDS node's publisher, tools/dds_producer.hpp), never by the cycle: after
+// each drain the newest record (`latest`), every `decimation`-th cycle's record (`decimated`,
+// by Record::cycle; 0 = none; a full ring drops and counts) and the timing figures (`stats`).
+// All lock-free, single producer (the writer), single consumer.
+struct RecordTap {
+    static constexpr std::size_t kDecimatedCapacity = 1024;
+    std::uint32_t decimation = 0;         // set before the writer starts
+    std::int64_t poll_ns = 20'000'000;    // [ns] the writer's wake-up period (at most 20 ms)
+    std::int64_t period_ns = 0;           // [ns] the cycle's period (CycleStats::late; 0: not counted)
+    fw::LatestValue<fw::Record> latest;
+    fw::SpscRing<fw::Record, kDecimatedCapacity> decimated;
+    fw::LatestValue<CycleStats> stats;
+    std::atomic<std::uint64_t> decimated_dropped{0};
+};
+
 // Drains a TelemetryRing to a CSV file on its own thread. start() opens the file (throws with
 // the path and the reason on failure); stop() drains everything left and closes. Every record
-// pushed before stop() is on disk after it.
+// pushed before stop() is on disk after it. An empty path: no file (the records only go to the
+// tap). With a tap (set_tap before start) the records also go there, and the writer wakes every
+// tap->poll_ns.
 class TelemetryWriter {
 public:
     TelemetryWriter(fw::TelemetryRing& ring, std::string path);
+    void set_tap(RecordTap* tap);
     ~TelemetryWriter();
     void start();
     void stop();
@@ -51,6 +80,9 @@ private:
     std::size_t drain();
     fw::TelemetryRing& ring_;
     std::string path_;
+    RecordTap* tap_ = nullptr;
+    std::unique_ptr<fw::TimingHistogram> lateness_, compute_;  // with a tap
+    std::uint64_t late_ = 0;
     std::FILE* f_ = nullptr;
     std::unique_ptr<char[]> file_buf_;  // stdio buffer, outlives f_
     std::thread th_;

@@ -21,6 +21,7 @@
 namespace ddmr::tools {
 
 struct AppConfig;
+struct RecordTap;  // io.hpp
 
 // Receive times for the live inputs, on the cycle's clock: CLOCK_MONOTONIC in a real-time run
 // (the cycle's t = 0 is `origin_ns`, set when the loop starts), k·period in lock-step (the
@@ -60,6 +61,10 @@ public:
     // the producer has played what is due by then (LockStepPacing below). Default: never holds.
     virtual std::int64_t hold_until_ns() const { return std::numeric_limits<std::int64_t>::max(); }
     virtual std::vector<std::string> log() const { return {}; }
+    // The records the producer wants handed on (the DDS state out): the runner attaches it to
+    // the telemetry writer thread (io.hpp), which fills it from the records it pops; never the
+    // cycle. Asked once, before start(). Default: none.
+    virtual RecordTap* record_tap() { return nullptr; }
 };
 
 // One row of a commands file: `time_s, kind, values...` (docs/live.md).
