@@ -161,7 +161,7 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     runner.join();
     ASSERT_EQ(error, "");
     ASSERT_TRUE(res.live_armed);
-    EXPECT_EQ(res.state, fw::SupervisorState::run);  // ran its duration out, at rest
+    EXPECT_EQ(res.state, fw::SupervisorState::safe);  // ran its duration out: the decelerating stop, at rest
     const Telemetry tm = load_telemetry(out + "/telemetry.csv");
     ASSERT_GT(tm.rows.size(), 5000u);
     const double dt = cfg.dt_s();
@@ -189,17 +189,19 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     const double t_rest = t_last + cfg.live.command_timeout_s + stop_s + 0.3;
     ASSERT_LT(t_rest + 0.2, tm.at(tm.rows.size() - 1, "t"));
     std::size_t at_rest = 0;
+    double max_v_rest = 0.0, max_w_rest = 0.0;
     for (std::size_t i = 0; i < tm.rows.size(); ++i) {
         if (tm.at(i, "t") < t_rest) continue;
         ++at_rest;
-        EXPECT_LT(std::fabs(tm.at(i, "v_true")), 0.005) << "t " << tm.at(i, "t");
-        EXPECT_LT(std::fabs(tm.at(i, "omega_true")), 0.01) << "t " << tm.at(i, "t");
-        if (::testing::Test::HasFailure()) break;
+        max_v_rest = std::max(max_v_rest, std::fabs(tm.at(i, "v_true")));
+        max_w_rest = std::max(max_w_rest, std::fabs(tm.at(i, "omega_true")));
     }
+    EXPECT_LT(max_v_rest, 0.005) << "true |v| after the stop";
+    EXPECT_LT(max_w_rest, 0.01) << "true |omega| after the stop";
     EXPECT_GT(at_rest, 100u);
-    std::printf("[ figures  ] first command at t %.3f s, last %.3f s, stop %.3f s: at rest by %.3f s; max |v - 0.3| %.4f m/s, "
-                "max |w - 0.2| %.4f rad/s\n",
-                t_first, t_last, stop_s, t_rest, max_ev, max_ew);
+    std::printf("[ figures  ] first command at t %.3f s, last %.3f s, stop %.3f s: at rest by %.3f s (|v| %.2g m/s, |w| %.2g "
+                "rad/s from then); max |v - 0.3| %.4f m/s, max |w - 0.2| %.4f rad/s\n",
+                t_first, t_last, stop_s, t_rest, max_v_rest, max_w_rest, max_ev, max_ew);
 
     // odom: at the odom rate (50 Hz, 20 % slack), each message the record of its stamp (mapped to
     // the cycle's time), against the truth of that cycle within 1 cm, 0.01 rad, 0.02 m/s.
@@ -207,7 +209,14 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     double max_dp = 0.0, max_dth = 0.0, max_dv = 0.0, max_dt = 0.0;
     for (const Peer::Odom& o : peer.odom) {
         const double t = static_cast<double>(o.stamp_ns - ros_minus_mono - res.t0_clock_ns) * 1e-9;
-        const auto i = static_cast<std::size_t>(std::llround(t / dt));
+        // The row of that cycle (in real time a late cycle may skip slots: by time, not by index).
+        std::size_t lo = 0, hi = tm.rows.size();
+        while (lo < hi) {
+            const std::size_t mid = (lo + hi) / 2;
+            if (tm.at(mid, "t") < t - 0.5 * dt) lo = mid + 1;
+            else hi = mid;
+        }
+        const std::size_t i = lo;
         if (i >= tm.rows.size()) continue;
         max_dt = std::max(max_dt, std::fabs(tm.at(i, "t") - t));
         max_dp = std::max(max_dp, std::hypot(o.x - tm.at(i, "x_true"), o.y - tm.at(i, "y_true")));
