@@ -178,6 +178,13 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
         max_ev = std::max(max_ev, std::fabs(tm.at(i, "v_true") - 0.3));
         max_ew = std::max(max_ew, std::fabs(tm.at(i, "omega_true") - 0.2));
     }
+    // Command to motion: the first cmd_vel written -> the first cycle whose reference moves.
+    double t_moves = -1.0;
+    for (std::size_t i = 0; i < tm.rows.size() && t_moves < 0.0; ++i)
+        if (tm.at(i, "v_traj") > 0.0) t_moves = tm.at(i, "t");
+    ASSERT_GE(t_moves, 0.0) << "the reference never moved";
+    EXPECT_LT(t_moves - t_first, 0.1) << "first command to the first cycle that takes it";
+    std::printf("[ figures  ] first cmd_vel written -> first cycle whose reference moves: %.2f ms\n", (t_moves - t_first) * 1e3);
     EXPECT_GT(steady, 1000u);
     EXPECT_LT(max_ev, 0.01) << "true v against the commanded 0.3 m/s";
     EXPECT_LT(max_ew, 0.01) << "true omega against the commanded 0.2 rad/s";

@@ -288,9 +288,11 @@ TEST(DdsTools, BadCommandLineExit2NamingTheOption) {
 
 TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
     const YAML::Node good = YAML::Load(
-        "dds: {enabled: true, domain_id: 7, namespace: robot1/base, interface: lo, peers: '127.0.0.1,127.0.0.2',"
+        "{live: {enabled: true}, supervisor: {stop_mode: decelerate}, limits: {v_m_s: 1, omega_rad_s: 1, accel_m_s2: 0.5,"
+        " alpha_rad_s2: 1, jerk_m_s3: 1, angular_jerk_rad_s3: 2},"  // dds.enabled needs live.enabled
+        " dds: {enabled: true, domain_id: 7, namespace: robot1/base, interface: lo, peers: '127.0.0.1,127.0.0.2',"
         " topic: {cmd_vel: nav/cmd_vel, path: plan}, odom_frame: o, base_frame: b, cmd_vel_stamped: false, odom_rate_hz: 25,"
-        " record_decimation: 0, stamp_past_s: 1.5, path_max_poses: 100, check_frames: false}");
+        " record_decimation: 0, stamp_past_s: 1.5, path_max_poses: 100, check_frames: false}}");
     const tools::AppConfig c = tools::parse_app_config(good, "t.yaml");
     EXPECT_TRUE(c.dds.enabled);
     EXPECT_EQ(c.dds.domain_id, 7u);
