@@ -53,4 +53,7 @@ set_source_files_properties(${_gen_sources} PROPERTIES COMPILE_OPTIONS "-w")  # 
 add_executable(dds_fastdds_interop_test fastdds_peer_test.cpp ${_gen_sources})
 target_include_directories(dds_fastdds_interop_test PRIVATE ${CMAKE_CURRENT_BINARY_DIR})
 target_link_libraries(dds_fastdds_interop_test PRIVATE ddmr_dds fastrtps fastcdr GTest::gtest_main)
+# The peer also drives `ddmr run` (the executable, config/live-dds.yaml).
+target_compile_definitions(dds_fastdds_interop_test PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>" DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dds_fastdds_interop_test ddmr)
 gtest_discover_tests(dds_fastdds_interop_test PROPERTIES LABELS dds TIMEOUT 60)

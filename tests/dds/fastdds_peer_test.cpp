@@ -13,8 +13,14 @@
 // sides ask for XCDR1 in their data representation QoS; Cyclone 0.10 writes XCDR1 for final types.
 #include <algorithm>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <memory>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -272,3 +278,68 @@ TEST(FastDdsInterop, RoundTripLatency) {
 }
 
 }  // namespace
+
+// The Fast DDS peer drives the simulated robot through `ddmr run` (another process, its
+// config/live-dds.yaml, started armed here: the peer has no command topic) and reads its
+// odometry: while it publishes 0.3 m/s, 0.2 rad/s, the odom it reads, once the ramp is done
+// (1.5 s after the first command), says so within 0.01, and the robot has moved.
+TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
+    constexpr std::uint32_t kRunDomain = 193;
+    const std::filesystem::path dir = std::filesystem::temp_directory_path() / "ddmr_fastdds_run";
+    std::filesystem::remove_all(dir);
+    std::filesystem::create_directories(dir);
+    std::ofstream(dir / "c.yaml") << "base: " << DDMR_SOURCE_DIR << "/config/live-dds.yaml\nloop: {duration_s: 6}\n"
+                                  << "live: {start_disarmed: false}\ndds: {domain_id: " << kRunDomain << "}\n";
+    int rc = -1;
+    std::thread run([&] {
+        const std::string cmd = std::string(DDMR_EXE) + " run --config " + (dir / "c.yaml").string() + " --out " +
+                                (dir / "out").string() + " > " + (dir / "run.log").string() + " 2>&1";
+        rc = std::system(cmd.c_str());
+    });
+    FastPeer peer(kRunDomain);
+    ASSERT_NE(peer.participant, nullptr);
+    const bool matched = test::wait_for([&] { return peer.writer_matched() == 1 && peer.reader_matched() == 1; }, 10.0);
+    if (!matched) {
+        run.join();
+        FAIL() << "ddmr run's node not matched (writer " << peer.writer_matched() << ", reader " << peer.reader_matched() << ")";
+    }
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<double> v, w;  // the odometry's twist, 1.5 s to 3 s after the first command
+    double x_last = 0.0, y_last = 0.0;
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+        geometry_msgs::msg::dds_::TwistStamped_ m;
+        const std::int64_t stamp = cdds::ros_now_ns();
+        m.header().stamp().sec(static_cast<int32_t>(stamp / 1000000000));
+        m.header().stamp().nanosec(static_cast<uint32_t>(stamp % 1000000000));
+        m.header().frame_id("base_link");
+        m.twist().linear().x(0.3);
+        m.twist().angular().z(0.2);
+        ASSERT_TRUE(peer.writer->write(&m));
+        nav_msgs::msg::dds_::Odometry_ o;
+        fdds::SampleInfo info;
+        const bool steady = std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(1500);
+        while (peer.reader->take_next_sample(&o, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
+            if (info.valid_data) {
+                if (steady) {
+                    v.push_back(o.twist().twist().linear().x());
+                    w.push_back(o.twist().twist().angular().z());
+                }
+                x_last = o.pose().pose().position().x();
+                y_last = o.pose().pose().position().y();
+            }
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    run.join();
+    std::ifstream log(dir / "run.log");
+    const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+    ASSERT_EQ(rc, 0) << text;
+    ASSERT_GT(v.size(), 40u) << "odom messages read in 1.5 s at 50 Hz";
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        EXPECT_NEAR(v[i], 0.3, 0.01);
+        EXPECT_NEAR(w[i], 0.2, 0.01);
+    }
+    EXPECT_GT(std::hypot(x_last, y_last), 0.3);
+    EXPECT_NE(text.find("velocity commands "), std::string::npos) << text;
+    std::printf("Fast DDS peer drove ddmr run: %zu odom messages read at steady speed, at (%.3f m, %.3f m)\n", v.size(),
+                x_last, y_last);
+}

@@ -127,7 +127,7 @@ double cycle_time_s(std::int64_t mono_ns, const tools::RunResult& r) { return st
 
 TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTimeout) {
     const std::string out = fresh_dir("ddmr_dds_live_drive");
-    const tools::AppConfig cfg = config(150, 6.0, out);
+    const tools::AppConfig cfg = config(190, 6.0, out);
     std::unique_ptr<tools::LiveProducer> producer = tools::make_dds_producer(cfg);
     tools::RunHooks hooks;
     hooks.live_producer = producer.get();
@@ -245,7 +245,7 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
 TEST(DdsLiveRun, AnEstopMidRunGivesZeroTorqueFromItsCycleAndTheCycleAllocatesNothing) {
     ASSERT_TRUE(test::alloc_counter_active());
     const std::string out = fresh_dir("ddmr_dds_live_estop");
-    const tools::AppConfig cfg = config(151, 4.0, out);
+    const tools::AppConfig cfg = config(191, 4.0, out);
     std::unique_ptr<tools::LiveProducer> producer = tools::make_dds_producer(cfg);
     tools::RunHooks hooks;
     hooks.live_producer = producer.get();
@@ -311,7 +311,7 @@ TEST(DdsLiveRun, DdsNeedsLiveInputsAndRealTime) {
     } catch (const tools::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("dds.enabled = true needs live.enabled: true"), std::string::npos) << e.what();
     }
-    tools::AppConfig cfg = config(152, 1.0, dir);
+    tools::AppConfig cfg = config(192, 1.0, dir);
     cfg.realtime = false;
     try {
         (void)tools::run(cfg, {});
