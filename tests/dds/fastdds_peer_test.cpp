@@ -18,6 +18,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -288,7 +289,7 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
     const std::filesystem::path dir = std::filesystem::temp_directory_path() / "ddmr_fastdds_run";
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
-    std::ofstream(dir / "c.yaml") << "base: " << DDMR_SOURCE_DIR << "/config/live-dds.yaml\nloop: {duration_s: 6}\n"
+    std::ofstream(dir / "c.yaml") << "base: " << DDMR_SOURCE_DIR << "/config/live-dds.yaml\nloop: {duration_s: 8}\n"
                                   << "live: {start_disarmed: false}\ndds: {domain_id: " << kRunDomain << "}\n";
     int rc = -1;
     std::thread run([&] {
@@ -304,9 +305,13 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
         FAIL() << "ddmr run's node not matched (writer " << peer.writer_matched() << ", reader " << peer.reader_matched() << ")";
     }
     const auto t0 = std::chrono::steady_clock::now();
-    std::vector<double> v, w;  // the odometry's twist, 1.5 s to 3 s after the first command
+    // The odometry's twist from 1.3 s after the robot began to move (the ramp to 0.3 m/s takes
+    // 1.1 s; when the first commands arrive depends on discovery finishing on the node's side)
+    // to the end of the commands.
+    std::vector<double> v, w;
     double x_last = 0.0, y_last = 0.0;
-    while (std::chrono::steady_clock::now() - t0 < std::chrono::seconds(3)) {
+    std::optional<std::chrono::steady_clock::time_point> moving;
+    while (std::chrono::steady_clock::now() - t0 < std::chrono::milliseconds(4500)) {
         geometry_msgs::msg::dds_::TwistStamped_ m;
         const std::int64_t stamp = cdds::ros_now_ns();
         m.header().stamp().sec(static_cast<int32_t>(stamp / 1000000000));
@@ -317,9 +322,11 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
         ASSERT_TRUE(peer.writer->write(&m));
         nav_msgs::msg::dds_::Odometry_ o;
         fdds::SampleInfo info;
-        const bool steady = std::chrono::steady_clock::now() - t0 > std::chrono::milliseconds(1500);
+        const auto now = std::chrono::steady_clock::now();
+        const bool steady = moving && now - *moving > std::chrono::milliseconds(1300);
         while (peer.reader->take_next_sample(&o, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK)
             if (info.valid_data) {
+                if (!moving && o.twist().twist().linear().x() > 0.01) moving = now;
                 if (steady) {
                     v.push_back(o.twist().twist().linear().x());
                     w.push_back(o.twist().twist().angular().z());
@@ -333,13 +340,15 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
     std::ifstream log(dir / "run.log");
     const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
     ASSERT_EQ(rc, 0) << text;
-    ASSERT_GT(v.size(), 40u) << "odom messages read in 1.5 s at 50 Hz";
+    ASSERT_TRUE(moving) << "the robot never moved";
+    ASSERT_GT(v.size(), 40u) << "odom messages read at steady speed (50 Hz)";
     for (std::size_t i = 0; i < v.size(); ++i) {
         EXPECT_NEAR(v[i], 0.3, 0.01);
         EXPECT_NEAR(w[i], 0.2, 0.01);
     }
     EXPECT_GT(std::hypot(x_last, y_last), 0.3);
     EXPECT_NE(text.find("velocity commands "), std::string::npos) << text;
-    std::printf("Fast DDS peer drove ddmr run: %zu odom messages read at steady speed, at (%.3f m, %.3f m)\n", v.size(),
-                x_last, y_last);
+    std::printf("Fast DDS peer drove ddmr run: moving %.0f ms after the match, %zu odom messages read at steady speed, at "
+                "(%.3f m, %.3f m)\n",
+                std::chrono::duration<double, std::milli>(*moving - t0).count(), v.size(), x_last, y_last);
 }
