@@ -122,9 +122,7 @@ TEST(LiveScript, WithoutAnArmTheDrivesNeverStart) {
 TEST(LiveScript, ADisarmedStartArmedByALaterRowIsRefusedNotWaitedForEver) {
     // Rows after t = 0 play on the loop's clock, which starts only once armed: refused at start.
     const fs::path dir = temp("latearm");
-    write(dir / "c.csv", "0, velocity, 0.2, 0
-1.5, arm
-");
+    write(dir / "c.csv", "0, velocity, 0.2, 0\n1.5, arm\n");
     tools::AppConfig cfg = tools::load_app_config(kLive);
     cfg.live_commands_file = (dir / "c.csv").string();
     cfg.telemetry = false;
