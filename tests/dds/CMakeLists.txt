@@ -56,4 +56,8 @@ target_link_libraries(dds_fastdds_interop_test PRIVATE ddmr_dds fastrtps fastcdr
 # The peer also drives `ddmr run` (the executable, config/live-dds.yaml).
 target_compile_definitions(dds_fastdds_interop_test PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>" DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dds_fastdds_interop_test ddmr)
-gtest_discover_tests(dds_fastdds_interop_test PROPERTIES LABELS dds TIMEOUT 60)
+# Under AddressSanitizer: Debian's libfastrtps 2.9.1 deletes its own RTPSReader through a base of
+# another size (new-delete-type-mismatch inside the library, at ~DataReaderImpl). That check is off
+# for this test alone; leaks and every other check stay on, and the Cyclone-side tests keep all.
+gtest_discover_tests(dds_fastdds_interop_test PROPERTIES LABELS dds TIMEOUT 60
+  ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1:new_delete_type_mismatch=0")

@@ -18,6 +18,12 @@ add_test(NAME prune-runs COMMAND ${_inst}/prune-runs-test ${PROJECT_SOURCE_DIR}/
 set_tests_properties(install-run unit-verify prune-runs PROPERTIES LABELS install TIMEOUT 300)
 set_tests_properties(deb-run PROPERTIES LABELS "install;slow" TIMEOUT 600)
 set_tests_properties(unit-verify PROPERTIES SKIP_RETURN_CODE 77)
+# The sanitizer build's ddmr carries its source file names in ASan's instrumentation, so
+# install-run's "no source-tree path in the binary" cannot hold there; it is a check of the
+# release binary, which the first stage of tools/ddmr-test runs.
+if(DDMR_SANITIZE)
+  set_tests_properties(install-run PROPERTIES DISABLED TRUE)
+endif()
 # install-run and unit-verify install the build tree; the .deb is built from it: the build must
 # be whole (ctest runs after `cmake --build`), and the three must not install at once.
 set_tests_properties(install-run deb-run unit-verify PROPERTIES RESOURCE_LOCK ddmr_install_tree)
