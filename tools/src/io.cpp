@@ -14,13 +14,13 @@
 
 namespace ddmr::tools {
 
-namespace {
 std::string trim(const std::string& s) {
     const auto a = s.find_first_not_of(" \t\r");
     if (a == std::string::npos) return "";
     const auto b = s.find_last_not_of(" \t\r");
     return s.substr(a, b - a + 1);
 }
+
 bool parse_double(const std::string& s, double& out) {
     const std::string t = trim(s);
     if (t.empty()) return false;
@@ -30,7 +30,6 @@ bool parse_double(const std::string& s, double& out) {
     auto [p, ec] = std::from_chars(b, e, out);
     return ec == std::errc() && p == e;
 }
-}  // namespace
 
 std::vector<Eigen::Vector2d> parse_waypoints_csv(const std::string& text, const std::string& name) {
     std::vector<Eigen::Vector2d> pts;

@@ -1,7 +1,6 @@
 // The live interface's application side (ddmr/tools/live.hpp, docs/live.md).
 #include "ddmr/tools/live.hpp"
 
-#include <charconv>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -42,20 +41,8 @@ fw::LiveConfig make_live_config(const AppConfig& cfg) {
 // ---- the commands file ----
 
 namespace {
-std::string trim(const std::string& s) {
-    const auto a = s.find_first_not_of(" \t\r");
-    if (a == std::string::npos) return "";
-    const auto b = s.find_last_not_of(" \t\r");
-    return s.substr(a, b - a + 1);
-}
-bool number(const std::string& s, double& out) {
-    const std::string t = trim(s);
-    if (t.empty()) return false;
-    const char* b = t.data();
-    if (*b == '+') ++b;
-    const auto [p, ec] = std::from_chars(b, t.data() + t.size(), out);
-    return ec == std::errc() && p == t.data() + t.size() && std::isfinite(out);
-}
+// a cell of the commands file: a whole finite number (io.hpp's CSV cell parser)
+bool number(const std::string& s, double& out) { return parse_double(s, out) && std::isfinite(out); }
 }  // namespace
 
 std::vector<ScriptRow> parse_live_script(const std::string& text, const std::string& name, const std::string& dir) {

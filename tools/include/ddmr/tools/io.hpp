@@ -28,6 +28,11 @@ public:
 // Waypoints from CSV text: one "x,y" row per point [m]; an optional header row "x,y"; '#'
 // comments and blank lines are skipped. Errors (InputError) name `name` and the row:
 // a malformed row, a non-finite number, fewer than 2 points, more than fw::kMaxWaypoints.
+// The CSV readers' cells: s without leading and trailing blanks (space, tab, CR), and s (trimmed,
+// a leading '+' allowed) as a whole decimal number, nothing after it.
+std::string trim(const std::string& s);
+bool parse_double(const std::string& s, double& out);
+
 std::vector<Eigen::Vector2d> parse_waypoints_csv(const std::string& text, const std::string& name);
 std::vector<Eigen::Vector2d> load_waypoints_csv(const std::string& path);
 
