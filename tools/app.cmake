@@ -38,6 +38,7 @@ target_compile_definitions(ddmr_app PRIVATE DDMR_HAVE_DDS=$<BOOL:${DDMR_HAVE_DDS
 find_package(CLI11 2.1 REQUIRED CONFIG)
 add_library(ddmr_cli STATIC ${CMAKE_CURRENT_LIST_DIR}/src/cli.cpp)
 target_link_libraries(ddmr_cli PUBLIC ddmr_app ddmr_can_backend PRIVATE CLI11::CLI11)
+target_compile_definitions(ddmr_cli PRIVATE DDMR_HAVE_DDS=$<BOOL:${DDMR_HAVE_DDS}>)  # bench jitter --dds-traffic
 
 option(DDMR_COUNT_ALLOCATIONS "Build the allocation counter into ddmr (the summary reports allocations per run)" ON)
 add_executable(ddmr ${CMAKE_CURRENT_LIST_DIR}/src/main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/backends.cpp

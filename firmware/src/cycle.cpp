@@ -103,6 +103,10 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     const bool fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
     m_.bus_rx_ignored = link.rx_ignored;
     m_.bus_tx_dropped = link.tx_dropped;
+    r.overruns = overruns_;
+    r.bus_rx_ignored = link.rx_ignored;
+    r.bus_tx_dropped = link.tx_dropped;
+    r.bus_state = (link.ok ? 0u : 1u) | (link.error_passive ? 2u : 0u) | (link.bus_off ? 4u : 0u);
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
     const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
     record_feedback(r);

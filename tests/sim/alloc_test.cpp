@@ -59,6 +59,34 @@ TEST(ZeroAllocation, CounterIsActive) {
     EXPECT_EQ(test::allocations_this_thread() - before, 1u);
 }
 
+TEST(ZeroAllocation, TheMirrorCountsAnotherThreadsAllocationsAsTheyHappen) {
+    // RunHooks::mirror_allocations: the cycle thread's count, read from another thread (the DDS
+    // diagnostics) while it runs; only that thread's allocations, none after the mirror ends.
+    ASSERT_TRUE(test::alloc_counter_active());
+    std::atomic<std::uint64_t> mirror{0};
+    std::atomic<int> phase{0};
+    std::thread t([&] {
+        test::mirror_this_thread(&mirror);
+        for (int i = 0; i < 5; ++i) {
+            void* volatile p = ::operator new(32);
+            ::operator delete(p);
+        }
+        phase = 1;
+        while (phase.load() != 2) std::this_thread::yield();
+        test::mirror_this_thread(nullptr);
+        void* volatile p = ::operator new(32);  // after the mirror ended: not counted in it
+        ::operator delete(p);
+    });
+    while (phase.load() != 1) std::this_thread::yield();
+    EXPECT_EQ(mirror.load(), 5u) << "read while the thread still runs";
+    void* volatile p = ::operator new(32);  // this thread's: not the mirrored one's
+    ::operator delete(p);
+    EXPECT_EQ(mirror.load(), 5u);
+    phase = 2;
+    t.join();
+    EXPECT_EQ(mirror.load(), 5u);
+}
+
 TEST(ZeroAllocation, FullLoopOnTheSimulatedRobotTwoTsmKanayama) {
     ASSERT_TRUE(test::alloc_counter_active());
     run_cycles(fw::DynamicLaw::twotsm, fw::KinematicLaw::kanayama, {});

@@ -15,16 +15,19 @@
 namespace {
 std::atomic<std::uint64_t> g_total{0};
 thread_local std::uint64_t t_count = 0;  // constant-initialised, no TLS allocation
+thread_local std::atomic<std::uint64_t>* t_mirror = nullptr;
 std::atomic<bool> g_active{false};
 
 inline void count_one() noexcept {
     ++t_count;
+    if (t_mirror != nullptr) t_mirror->fetch_add(1, std::memory_order_relaxed);
     g_total.fetch_add(1, std::memory_order_relaxed);
 }
 }  // namespace
 
 namespace ddmr::test {
 std::uint64_t allocations_this_thread() noexcept { return t_count; }
+void mirror_this_thread(std::atomic<std::uint64_t>* mirror) noexcept { t_mirror = mirror; }
 std::uint64_t allocations_total() noexcept { return g_total.load(std::memory_order_relaxed); }
 bool alloc_counter_active() noexcept {
     // Probe: one malloc must move the counter. Called through volatile pointers so the
@@ -36,6 +39,7 @@ bool alloc_counter_active() noexcept {
     do_free(p);
     const bool moved = t_count != before;
     t_count = before;
+    if (moved && t_mirror != nullptr) t_mirror->fetch_sub(1, std::memory_order_relaxed);  // the probe's own
     g_total.fetch_sub(moved ? 1 : 0, std::memory_order_relaxed);
     return moved && g_active.load();
 }

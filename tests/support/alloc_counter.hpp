@@ -7,6 +7,7 @@
 // Used to prove the cycle's contract: after initialisation, zero allocations per cycle.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 
 namespace ddmr::test {
@@ -15,6 +16,11 @@ namespace ddmr::test {
 std::uint64_t allocations_this_thread() noexcept;
 // Allocations made by all threads.
 std::uint64_t allocations_total() noexcept;
+// From now on every allocation of the calling thread also adds 1 to *mirror (relaxed, lock-free),
+// which any other thread may read while this one runs; null ends it. The runner points the cycle
+// thread's allocations at the live diagnostics' counter this way (RunHooks::mirror_allocations);
+// the caller keeps *mirror alive until it has ended the mirroring.
+void mirror_this_thread(std::atomic<std::uint64_t>* mirror) noexcept;
 // True when the counter is linked in and hooked (a sanity check a test must assert first,
 // so that a zero count can never come from a counter that is not counting).
 bool alloc_counter_active() noexcept;

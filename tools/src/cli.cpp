@@ -449,6 +449,48 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
     value(*j, "--config", jo.config, "the loop's configuration (default config/paper.yaml)", "FILE");
     value(*j, "--cyclictest", jo.cyclictest, "the cyclictest executable (Debian rt-tests)", "PATH", kAny, kShowDefault);
     value(*j, "--out", jo.out, "jitter.txt and jitter-<rate>.csv (histograms) go here", "DIR", kNonEmpty, kShowDefault);
+    // With DDS traffic (docs/benchmarks.md, "Jitter with DDS traffic"); the other --dds-* options need it.
+    const char* dg = "DDS traffic (a build with the DDS interface)";
+    CLI::Option* traffic = j->add_flag_callback(
+        "--dds-traffic",
+        [&jo] {
+#if DDMR_HAVE_DDS
+            jo.dds_traffic = true;
+#else
+            throw CLI::ValidationError("--dds-traffic", "this ddmr was built without the DDS interface (CMake option DDMR_DDS off, "
+                                                        "or Cyclone DDS not found): there is no DDS to load the loop with");
+#endif
+        },
+        "also the loop without and with the DDS interface under traffic (a peer on loopback), side by\n"
+        "side, and the command-to-torque latency; --config then defaults to config/live-dds.yaml");
+    traffic->group(dg);
+    value(*j, "--dds-cmd-rate", jo.dds_cmd_hz, "the peer's cmd_vel rate [Hz]", "HZ", number_in(1.0, 5000.0), kShowDefault)
+        ->needs(traffic)
+        ->group(dg);
+    value(*j, "--dds-path-rate", jo.dds_path_hz, "the peer's path rate [Hz] (256 poses each; 0 = none)", "HZ", number_in(0.0, 50.0),
+          kShowDefault)
+        ->needs(traffic)
+        ->group(dg);
+    value(*j, "--dds-domain", jo.dds_domain, "the DDS domain id of the benchmark (loopback only)", "N", integer_in(0, 232), kShowDefault)
+        ->needs(traffic)
+        ->group(dg);
+    j->callback([&o, &jo, j, d] {
+        o.which = Benchmark::jitter;
+        if (jo.dds_traffic && j->count("--config") == 0) jo.config = d.config_dir + "/live-dds.yaml";
+    });
+
+    // The peer process of jitter --dds-traffic (started by it; not in the help).
+    CLI::App* peer = add_benchmark(*b, o, Benchmark::dds_peer, "dds-peer", "the DDS peer of bench jitter --dds-traffic",
+                                   "The DDS peer process of `ddmr bench jitter --dds-traffic` (it starts this itself).", codes);
+    peer->group("");
+    BenchDdsPeerOptions& po = o.dds_peer;
+    value(*peer, "--domain", po.domain, "DDS domain id", "N", integer_in(0, 232), kShowDefault);
+    value(*peer, "--cmd-rate", po.cmd_hz, "cmd_vel rate [Hz]", "HZ", number_in(1.0, 5000.0), kShowDefault);
+    value(*peer, "--path-rate", po.path_hz, "path rate [Hz] (0 = none)", "HZ", number_in(0.0, 50.0), kShowDefault);
+    value(*peer, "--step", po.step_v_m_s, "v alternates between 0 and this [m/s]", "V", number_in(0.0, 1.0, true), kShowDefault);
+    value(*peer, "--hold", po.hold_s, "each v held this long [s]", "S", number_in(0.001, 10.0), kShowDefault);
+    value(*peer, "--hold-jitter", po.hold_jitter_s, "plus up to this, uniform [s]", "S", number_in(0.0, 10.0), kShowDefault);
+    value(*peer, "--seconds", po.seconds, "the longest it runs [s]", "S", number_in(0.1, 86400.0), kShowDefault);
 
     CLI::App* c = add_benchmark(
         *b, o, Benchmark::can, "can", "torque frames out to both wheels' feedback back, over CAN",

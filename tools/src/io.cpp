@@ -153,7 +153,6 @@ std::size_t TelemetryWriter::drain() {
                 tap_->decimated_dropped.fetch_add(1, std::memory_order_relaxed);
             const std::int64_t late_ns = std::llround(r.lateness * 1e9);
             lateness_->add(late_ns);
-            if (tap_->period_ns > 0 && late_ns >= tap_->period_ns) ++late_;
             compute_->add(std::llround(r.compute_time * 1e9));
         }
         ++n;
@@ -162,7 +161,6 @@ std::size_t TelemetryWriter::drain() {
         tap_->latest.publish(r);  // the newest of this drain
         CycleStats st;
         st.records = lateness_->count();
-        st.late = late_;
         const auto us = [](std::int64_t ns) { return static_cast<double>(ns) * 1e-3; };
         st.lateness_p50_us = us(lateness_->percentile_ns(0.5));
         st.lateness_p99_us = us(lateness_->percentile_ns(0.99));

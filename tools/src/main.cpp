@@ -109,6 +109,7 @@ int main(int argc, char** argv) {
     hooks.stop_now = &g_stop_now;
 #ifdef DDMR_WITH_ALLOC_COUNTER
     hooks.allocations_this_thread = &ddmr::test::allocations_this_thread;
+    hooks.mirror_allocations = &ddmr::test::mirror_this_thread;
 #endif
     ddmr::tools::install_backends(hooks);
     hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr: real-time: %s\n", w.c_str()); };

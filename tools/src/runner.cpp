@@ -444,6 +444,14 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     // --- the loop: no allocation from here to the end of run_fixed_rate ---
     auto loop = [&] {
         const std::uint64_t alloc0 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
+        // The live count for the diagnostics (no cost per cycle: the counter adds to it only when
+        // this thread allocates).
+        const bool mirrored = hooks.mirror_allocations != nullptr && tap != nullptr;
+        if (mirrored) {
+            tap->cycle_allocations.store(0, std::memory_order_relaxed);
+            tap->allocations_counted.store(true, std::memory_order_relaxed);
+            hooks.mirror_allocations(&tap->cycle_allocations);
+        }
         // begin() first (its read takes time: 0.2-0.4 ms inside UML), then t0: slot 0 of the schedule
         // is exactly the summary's "t0 CLOCK_MONOTONIC", and begin() cannot make cycle 0 late.
         const bool armed = cycle.begin(clock.now_ns());
@@ -454,6 +462,7 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
             live_clock->set_origin_ns(res.t0_clock_ns);
         }
         if (armed) res.exec = fw::run_fixed_rate(clock, cycle, ec);
+        if (mirrored) hooks.mirror_allocations(nullptr);
         const std::uint64_t alloc1 = hooks.allocations_this_thread ? hooks.allocations_this_thread() : 0;
         res.allocations_counted = hooks.allocations_this_thread != nullptr;
         res.cycle_allocations = alloc1 - alloc0;

@@ -68,7 +68,6 @@ public:
         // Twice the state rate (a state is never older than half its period plus the writer's
         // wake-up), at most the writer's own 20 ms.
         tap_.poll_ns = std::min<std::int64_t>(20'000'000, std::llround(0.5e9 / settings_.odom_rate_hz));
-        tap_.period_ns = std::llround(cfg.dt_s() * 1e9);
     }
     ~DdsProducer() override { stop(); }
 
@@ -191,6 +190,13 @@ private:
         s.supervisor_state = fw::to_string(static_cast<fw::SupervisorState>(r.state));
         s.last_fault = fw::to_string(static_cast<fw::FaultReason>(r.fault));
         s.last_fault_wheel = (r.flags & 16u) ? 0 : (r.flags & 32u) ? 1 : -1;
+        // The backend's link counters and the executive's overruns, as the cycle recorded them.
+        s.bus_counters = {{"rx_ignored", r.bus_rx_ignored},
+                          {"tx_dropped", r.bus_tx_dropped},
+                          {"link_down", r.bus_state & 1u},
+                          {"error_passive", (r.bus_state >> 1) & 1u},
+                          {"bus_off", (r.bus_state >> 2) & 1u}};
+        s.overruns = r.overruns;
         return s;
     }
 
@@ -282,7 +288,10 @@ private:
                 s.cycle_p50_us = stats.lateness_p50_us;
                 s.cycle_p99_us = stats.lateness_p99_us;
                 s.cycle_max_us = stats.lateness_max_us;
-                s.overruns = stats.late;
+                // Overruns: the records' (the executive's count); the cycle thread's allocations: the
+                // counter's live mirror (RunHooks::mirror_allocations).
+                s.allocations = tap_.cycle_allocations.load(std::memory_order_relaxed);
+                s.allocations_counted = tap_.allocations_counted.load(std::memory_order_relaxed);
                 publish([&] { node_->publish_diagnostics(s, report()); });
                 next_diag += diag_period;
                 if (next_diag < now) next_diag = now + diag_period;

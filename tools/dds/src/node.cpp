@@ -412,20 +412,26 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
         DiagnosticsReport::Status c;
         c.name = "ddmr: cycle";
         c.level = st.allocations > 0 || st.overruns > 0 ? L::warn : L::ok;
+        const std::string allocs = st.allocations_counted ? std::to_string(st.allocations) : std::string("not counted");
         c.message = "latency p50 " + num(st.cycle_p50_us) + " us, p99 " + num(st.cycle_p99_us) + " us, " +
-                    std::to_string(st.overruns) + " overruns, " + std::to_string(st.allocations) + " allocations";
+                    std::to_string(st.overruns) + " overruns, " + allocs + " allocations";
         c.values = {{"latency_p50_us", num(st.cycle_p50_us)},
                     {"latency_p99_us", num(st.cycle_p99_us)},
                     {"latency_max_us", num(st.cycle_max_us)},
                     {"overruns", std::to_string(st.overruns)},
-                    {"allocations", std::to_string(st.allocations)}};
+                    {"allocations", allocs}};
         r.status.push_back(c);
     }
     if (!st.bus_counters.empty()) {
         DiagnosticsReport::Status b;
         b.name = "ddmr: bus";
-        b.message = std::to_string(st.bus_counters.size()) + " counters";
-        for (const auto& [k, v] : st.bus_counters) b.values.emplace_back(k, std::to_string(v));
+        std::uint64_t bad = 0;
+        for (const auto& [k, v] : st.bus_counters) {
+            b.values.emplace_back(k, std::to_string(v));
+            bad += v;
+            b.message += (b.message.empty() ? "" : ", ") + k + " " + std::to_string(v);
+        }
+        b.level = bad > 0 ? L::warn : L::ok;
         r.status.push_back(b);
     }
     {

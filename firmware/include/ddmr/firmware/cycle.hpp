@@ -177,6 +177,9 @@ public:
 
     // Skip `n` periods of the schedule (overrun re-phasing): the reference time moves on.
     void skip(std::uint64_t n) noexcept { k_ += n; }
+    // The executive's overrun count so far (run_fixed_rate, at each overrun): carried in every
+    // later Record (Record::overruns) for the live diagnostics.
+    void set_overruns(std::uint32_t n) noexcept { overruns_ = n; }
     // The executive's overrun budget is spent: latch the fault (code = overruns so far). From the
     // next step on the cycle writes zero torque.
     void trip_overrun_budget(std::uint32_t overruns) noexcept {
@@ -232,6 +235,7 @@ private:
     Supervisor sup_;
     void record_feedback(Record& r) const noexcept;  // the read's wheel fields into the record
     int saturated_[2] = {0, 0};
+    std::uint32_t overruns_ = 0;  // set_overruns
     double prev_tau_[2] = {0.0, 0.0};
     bool have_prev_tau_ = false;
     // latency compensation: the previous velocity sample's time

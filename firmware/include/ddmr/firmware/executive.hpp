@@ -95,6 +95,7 @@ inline ExecutiveStats run_fixed_rate(hal::Clock& clock, Cycle& cycle, const Exec
         if (late >= period_ns) {
             const std::int64_t missed = late / period_ns;
             ++st.overruns;
+            cycle.set_overruns(static_cast<std::uint32_t>(st.overruns));  // into the records (diagnostics)
             if (cfg.overrun_budget >= 0 && !st.overrun_budget_tripped &&
                 st.overruns > static_cast<std::uint64_t>(cfg.overrun_budget)) {
                 st.overrun_budget_tripped = true;

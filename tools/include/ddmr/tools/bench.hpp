@@ -25,6 +25,16 @@ struct BenchJitterOptions {
     std::string config;                                 // the loop's configuration
     std::string cyclictest = "/usr/bin/cyclictest";
     std::string out = "out/bench";
+    // --dds-traffic (a build with the DDS interface only): per slice the loop runs twice more,
+    // both as live runs of the same configuration (default config/live-dds.yaml): without the DDS
+    // interface, and with dds.enabled while a peer in this process (its own Cyclone participant,
+    // loopback, domain dds_domain) publishes cmd_vel at dds_cmd_hz, far-away paths of 256 poses at
+    // dds_path_hz and reads odom, tf, joint_states, diagnostics and the record; the velocity steps
+    // in its cmd_vel give the command-to-torque latency (docs/benchmarks.md).
+    bool dds_traffic = false;
+    double dds_cmd_hz = 1000.0;    // [Hz] cmd_vel
+    double dds_path_hz = 2.0;      // [Hz] paths (0 = none)
+    int dds_domain = 230;          // DDS domain id of the benchmark (loopback)
 };
 
 struct BenchCanOptions {
@@ -38,14 +48,32 @@ struct BenchCanOptions {
     std::string out = "out/bench";
 };
 
-enum class Benchmark { micro, jitter, can };
+// `ddmr bench dds-peer` (hidden): the DDS peer process of `bench jitter --dds-traffic`, started by
+// it (tools/dds/src/dds_bench_peer.cpp). Prints "ready" once its entities exist, "armed" once it
+// has matched the node and sent arm; on SIGTERM (or after `seconds`) the velocity steps it wrote
+// ("step <CLOCK_MONOTONIC ns> <v>") and its counts, then exits.
+struct BenchDdsPeerOptions {
+    int domain = 230;
+    double cmd_hz = 1000.0;      // [Hz] cmd_vel
+    double path_hz = 2.0;        // [Hz] paths of 256 poses, 100 m away (refused by the join check)
+    double step_v_m_s = 0.002;   // [m/s] cmd_vel's v alternates between 0 and this
+    double hold_s = 0.12;        // [s] each value held this long, plus up to hold_jitter_s (uniform)
+    double hold_jitter_s = 0.02;
+    double seconds = 600.0;      // [s] the longest it runs
+};
+
+enum class Benchmark { micro, jitter, can, dds_peer };
 
 struct BenchOptions {
     Benchmark which = Benchmark::micro;
     std::vector<std::string> micro_args;  // passed to Google Benchmark as given
     BenchJitterOptions jitter;
     BenchCanOptions can;
+    BenchDdsPeerOptions dds_peer;
 };
+
+// The peer's main (a build without the DDS interface: says so, returns 1).
+int run_dds_bench_peer(const BenchDdsPeerOptions& o);
 
 // Runs the benchmark; returns the exit code: 0 it ran, 1 it could not (cyclictest missing or
 // failing, a backend that would not start), 2 bad input found late (a configuration).

@@ -46,7 +46,6 @@ struct CycleStats {
     std::uint64_t records = 0;
     double lateness_p50_us = 0.0, lateness_p99_us = 0.0, lateness_max_us = 0.0;
     double compute_p50_us = 0.0, compute_p99_us = 0.0, compute_max_us = 0.0;
-    std::uint64_t late = 0;  // records later than tap period_ns (an overrun)
 };
 
 // The records handed on by the writer thread (the one thread that pops the telemetry ring) to a
@@ -58,11 +57,14 @@ struct RecordTap {
     static constexpr std::size_t kDecimatedCapacity = 1024;
     std::uint32_t decimation = 0;         // set before the writer starts
     std::int64_t poll_ns = 20'000'000;    // [ns] the writer's wake-up period (at most 20 ms)
-    std::int64_t period_ns = 0;           // [ns] the cycle's period (CycleStats::late; 0: not counted)
     fw::LatestValue<fw::Record> latest;
     fw::SpscRing<fw::Record, kDecimatedCapacity> decimated;
     fw::LatestValue<CycleStats> stats;
     std::atomic<std::uint64_t> decimated_dropped{0};
+    // The cycle thread's heap allocations since its loop began, counted by the allocation counter
+    // (RunHooks::mirror_allocations) as they happen: 0 on a healthy run. Not by the writer.
+    std::atomic<std::uint64_t> cycle_allocations{0};
+    std::atomic<bool> allocations_counted{false};  // the counter is built in and mirrors into it
 };
 
 // Drains a TelemetryRing to a CSV file on its own thread. start() opens the file (throws with
@@ -87,7 +89,6 @@ private:
     std::string path_;
     RecordTap* tap_ = nullptr;
     std::unique_ptr<fw::TimingHistogram> lateness_, compute_;  // with a tap
-    std::uint64_t late_ = 0;
     std::FILE* f_ = nullptr;
     std::unique_ptr<char[]> file_buf_;  // stdio buffer, outlives f_
     std::thread th_;

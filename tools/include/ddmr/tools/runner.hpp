@@ -93,6 +93,10 @@ struct RunResult {
 struct RunHooks {
     // Counts the calling thread's allocations (set when the counter is built in).
     std::uint64_t (*allocations_this_thread)() = nullptr;
+    // Mirrors the calling thread's allocations into an atomic another thread reads (null: end).
+    // With it and a producer's RecordTap, the cycle thread's allocations during the loop are
+    // counted live into RecordTap::cycle_allocations (the DDS diagnostics).
+    void (*mirror_allocations)(std::atomic<std::uint64_t>*) = nullptr;
     const std::atomic<bool>* stop = nullptr;       // set: controlled stop (ramp), then the drives' stop()
     const std::atomic<bool>* stop_now = nullptr;   // set: no further cycle, the drives' stop() at once
     // Makes the CAN backend (set by the executable when CAN drivers are built in).

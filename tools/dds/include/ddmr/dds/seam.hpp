@@ -111,10 +111,13 @@ struct RobotState {
     std::string supervisor_state;               // "run", "safe", "fault", ... (fw::to_string)
     std::string last_fault;                     // "" or "none" = no fault
     int last_fault_wheel = -1;                  // 0 right, 1 left, -1 none / not a wheel's
-    std::vector<std::pair<std::string, std::uint64_t>> bus_counters;  // ("tx_frames", n), ...
-    double cycle_p50_us = 0.0, cycle_p99_us = 0.0, cycle_max_us = 0.0;  // cycle wake-up latency
-    std::uint64_t overruns = 0;
-    std::uint64_t allocations = 0;              // heap allocations in the cycle since start
+    // The backend's link counters of the latest cycle (Record::bus_*): ("rx_ignored", n),
+    // ("tx_dropped", n), ("link_down", 0/1), ("error_passive", 0/1), ("bus_off", 0/1).
+    std::vector<std::pair<std::string, std::uint64_t>> bus_counters;
+    double cycle_p50_us = 0.0, cycle_p99_us = 0.0, cycle_max_us = 0.0;  // cycle lateness (the records')
+    std::uint64_t overruns = 0;                 // as the executive counts them (wake-ups >= 1 period late)
+    std::uint64_t allocations = 0;              // heap allocations on the cycle's thread since its loop began
+    bool allocations_counted = false;           // the allocation counter is built in (else "not counted")
 };
 
 // Further diagnostics statuses (diagnostic_msgs/DiagnosticStatus), e.g. the firmware side's
