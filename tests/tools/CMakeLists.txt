@@ -1,7 +1,7 @@
 add_executable(tools_tests config_test.cpp config_keys_test.cpp reference_config_test.cpp cli_test.cpp cli_parse_test.cpp csv_test.cpp live_script_test.cpp paths_test.cpp)
 target_link_libraries(tools_tests PRIVATE ddmr_cli ddmr_app ddmr_can_config GTest::gtest_main)
 target_include_directories(tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)  # run_shell.hpp
-target_compile_definitions(tools_tests PRIVATE
+target_compile_definitions(tools_tests PRIVATE DDMR_HAVE_DDS=$<BOOL:${DDMR_HAVE_DDS}>
   DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   DDMR_EXE="$<TARGET_FILE:ddmr>")
 add_dependencies(tools_tests ddmr)

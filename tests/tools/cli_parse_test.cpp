@@ -156,6 +156,35 @@ TEST(CliParse, CompareAndBenchOptions) {
     EXPECT_TRUE(parsed("bench micro").bench.micro_args.empty());
 }
 
+TEST(CliParse, BenchJitterDdsTraffic) {
+    // The --dds-* options need --dds-traffic, are range-checked, and a build without the DDS
+    // interface refuses --dds-traffic itself.
+    CommandLine cl;
+    const CliOutcome lone = parse("bench jitter --dds-domain 7", cl);
+    EXPECT_EQ(lone.exit_code, 2);
+    EXPECT_NE(lone.text.find("--dds-domain requires --dds-traffic"), std::string::npos) << lone.text;
+#if DDMR_HAVE_DDS
+    const CommandLine j = parsed("bench jitter --dds-traffic --dds-cmd-rate 500 --dds-path-rate 0 --dds-domain 7");
+    EXPECT_TRUE(j.bench.jitter.dds_traffic);
+    EXPECT_EQ(j.bench.jitter.dds_cmd_hz, 500.0);
+    EXPECT_EQ(j.bench.jitter.dds_path_hz, 0.0);
+    EXPECT_EQ(j.bench.jitter.dds_domain, 7);
+    EXPECT_EQ(j.bench.jitter.config, "/cfg/live-dds.yaml") << "the live configuration unless --config";
+    EXPECT_EQ(parsed("bench jitter --dds-traffic --config x.yaml").bench.jitter.config, "x.yaml");
+    EXPECT_FALSE(parsed("bench jitter").bench.jitter.dds_traffic);
+    for (const char* bad : {"bench jitter --dds-traffic --dds-domain 233", "bench jitter --dds-traffic --dds-cmd-rate 0",
+                            "bench jitter --dds-traffic --dds-path-rate 51"}) {
+        const CliOutcome r = parse(bad, cl);
+        EXPECT_EQ(r.exit_code, 2) << bad;
+        EXPECT_NE(r.text.find("is not in"), std::string::npos) << r.text;
+    }
+#else
+    const CliOutcome r = parse("bench jitter --dds-traffic", cl);
+    EXPECT_EQ(r.exit_code, 2);
+    EXPECT_NE(r.text.find("built without the DDS interface"), std::string::npos) << r.text;
+#endif
+}
+
 TEST(CliParse, ARepeatedOptionTakesTheLastValue) {
     EXPECT_EQ(parsed("run --seed 1 --seed 2").run.seed, 2u);
     EXPECT_EQ(parsed("sim-node --rate 100 --rate 200").sim_node.rate_hz, 200.0);
