@@ -20,4 +20,10 @@ if(DDMR_BUILD_TESTS)
   add_test(NAME bench-jitter-runs
            COMMAND ddmr bench jitter --seconds 1 --out ${CMAKE_BINARY_DIR}/bench-smoke)
   set_tests_properties(bench-micro-runs bench-jitter-runs PROPERTIES LABELS bench RUN_SERIAL TRUE TIMEOUT 120)
+  if(DDMR_HAVE_DDS)  # the DDS case: its peer process, the two loops, the command-to-torque matching (DDS domain 212)
+    add_test(NAME bench-jitter-dds-runs
+             COMMAND ddmr bench jitter --dds-traffic --rate 1000 --seconds 1 --slices 1 --dds-domain 212
+                     --out ${CMAKE_BINARY_DIR}/bench-smoke-dds)
+    set_tests_properties(bench-jitter-dds-runs PROPERTIES LABELS "bench;dds" RUN_SERIAL TRUE TIMEOUT 120)
+  endif()
 endif()

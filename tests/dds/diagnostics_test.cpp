@@ -1,5 +1,5 @@
 // The diagnostics topic carries the real figures (docs/ros2.md, "diagnostics"): `ddmr run` with
-// dds.enabled in-process, a Cyclone DDS reader of rt/diagnostics on loopback (domain 193), and a
+// dds.enabled in-process, a Cyclone DDS reader of rt/diagnostics on loopback (domain 211), and a
 // backend of the test's own around the simulated robot whose read() (on the cycle's thread) makes
 // the figures known in advance:
 //  - bus counters: rx_ignored = reads / 100, tx_dropped = reads / 250 (the read count is the clock);
@@ -71,7 +71,7 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
     const std::filesystem::path out = std::filesystem::temp_directory_path() / "ddmr_dds_diagnostics";
     std::filesystem::remove_all(out);
     tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
-    cfg.dds.domain_id = 193;
+    cfg.dds.domain_id = 211;
     cfg.dds.diagnostics_rate_hz = 5.0;
     cfg.duration_s = 4.0;
     cfg.out_dir = out.string();

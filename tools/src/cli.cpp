@@ -633,7 +633,8 @@ std::string command_path(const CLI::App& app) {
 
 std::string subcommand_names(const CLI::App& app, const char* last_sep) {
     std::vector<std::string> n;
-    for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; })) n.push_back(s->get_name());
+    for (const CLI::App* s : app.get_subcommands([](const CLI::App*) { return true; }))
+        if (!s->get_group().empty()) n.push_back(s->get_name());  // a hidden one (group "") is not offered
     std::string out;
     for (std::size_t i = 0; i < n.size(); ++i) out += (i == 0 ? "" : i + 1 == n.size() ? last_sep : ", ") + n[i];
     return out;
