@@ -84,6 +84,18 @@ foreach(p ${_hil_protocols})
            --out ${_logs}/hil-${p}-host-kill)
 endforeach()
 
+# Driven over DDS (issue 15): `ddmr run` (backend can, live + dds on lo) against the sim-node, in
+# the same guest `ddmr teleop` arms it, sends cmd_vel 0.3 m/s, 0.2 rad/s for 4 s, then stop;
+# disarmed before the arm, the true v / omega after the ramp, rest, the confirmed stop (~25 s
+# with the boot). Only when the DDS interface is built (ddmr teleop).
+if(DDMR_HAVE_DDS)
+  foreach(p ${_hil_protocols})
+    hil_test(hil-${p}-dds 120
+             ${_hil}/dds-run --ddmr ${_ddmr} --protocol ${p} --uml-rate-hz 100 --rt-sim 80
+             --out ${_logs}/hil-${p}-dds)
+  endforeach()
+endif()
+
 # hil-run's retry rule (a failed attempt runs again only when the simulated drives themselves
 # stood still): pure Python, no CAN stack, so not under the label hil.
 add_test(NAME hil-run-selftest COMMAND ${_hil}/hil-run-selftest WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
