@@ -86,7 +86,7 @@ endforeach()
 
 # Driven over DDS (issue 15): `ddmr run` (backend can, live + dds on lo) against the sim-node, in
 # the same guest `ddmr teleop` arms it, sends cmd_vel 0.3 m/s, 0.2 rad/s for 4 s, then stop;
-# disarmed before the arm, the true v / omega after the ramp, rest, the confirmed stop (~25 s
+# disarmed before the arm, the true v / omega after the ramp, rest, the confirmed stop (35-60 s
 # with the boot). Only when the DDS interface is built (ddmr teleop).
 if(DDMR_HAVE_DDS)
   foreach(p ${_hil_protocols})
