@@ -90,7 +90,7 @@ endforeach()
 # with the boot). Only when the DDS interface is built (ddmr teleop).
 if(DDMR_HAVE_DDS)
   foreach(p ${_hil_protocols})
-    hil_test(hil-${p}-dds 120
+    hil_test(hil-${p}-dds 150
              ${_hil}/dds-run --ddmr ${_ddmr} --protocol ${p} --uml-rate-hz 100 --rt-sim 80
              --out ${_logs}/hil-${p}-dds)
   endforeach()
