@@ -33,7 +33,7 @@ using dds::Profile;
 namespace {
 
 // Bounds: about twice what was measured (docs/ros2.md "Tests"; the 2-core build machine, under
-// other sessions' builds). The true robot to the first path: RMS (while it moves) 3.57 mm (4
+// other sessions' builds). The true robot to the first path: RMS (while it moves) 3.57 mm (3
 // runs), max 8.7 mm, end 1.8 mm from the last point; to the second path: RMS 2.2-2.3 mm, max 5.1-5.2
 // mm, end 3.1-3.2 mm; the largest torque change per cycle around the join 0.06-0.08 Nm (A followed:
 // p99 0.17-0.19 Nm; single late cycles of the loaded real-time loop reach 1.2-1.8 Nm, hence the join's
