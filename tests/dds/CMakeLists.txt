@@ -12,7 +12,7 @@ gtest_discover_tests(dds_tests PROPERTIES LABELS dds TIMEOUT 60)
 add_executable(dds_tools_tests tools_test.cpp)
 target_link_libraries(dds_tools_tests PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
 target_include_directories(dds_tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
-target_compile_definitions(dds_tools_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>")
+target_compile_definitions(dds_tools_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>" DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dds_tools_tests ddmr)
 gtest_discover_tests(dds_tools_tests PROPERTIES LABELS dds TIMEOUT 120)
 

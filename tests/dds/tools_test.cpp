@@ -46,6 +46,8 @@ TEST(DdsTools, TeleopFixed) {
         EXPECT_DOUBLE_EQ(v.back().omega_rad_s, 0.0);
     });
     EXPECT_NE(r.out.find("commands on rt/cmd_vel"), std::string::npos) << r.out;
+    // The start-up line: the interface, loopback only (docs/safety.md "The network").
+    EXPECT_NE(r.out.find("ddmr teleop: dds: domain 161, interface lo, peers 127.0.0.1: loopback only"), std::string::npos) << r.out;
 }
 
 TEST(DdsTools, TeleopKeyboardFromInput) {
@@ -265,7 +267,8 @@ TEST(DdsTools, BadCommandLineExit2NamingTheOption) {
         {"teleop --v 30", "--v: 30 is not in [-20, 20]"},
         {"teleop --domain 300", "--domain: 300 is not in [0, 232]"},
         {"teleop --peers 192.0.2.1", "--peers: '192.0.2.1' is not a loopback address"},
-        {"echo odom --interface nosuchif0", "--interface = 'nosuchif0': no such network interface"},
+        {"echo odom --interface nosuchif0", "--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"},
+        {"echo odom --interface nosuchif0 --allow-insecure-network", "--interface = 'nosuchif0': no such network interface"},
         {"echo nosuch", "'nosuch' is not one of cmd_vel"},
         {"echo", "TOPIC is required"},
         {"echo odom --count 0", "--count: 0 is not in [1, 1000000000]"},
@@ -333,6 +336,91 @@ TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
             EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << yaml << ": " << e.what();
         }
     }
+}
+
+// ---- safe by default (docs/safety.md "The network"): off loopback only with the explicit key ----
+// No test sends on another interface: the refusals stop before any participant, and the allowed
+// cases name an interface that does not exist (the participant is never made: no such interface).
+
+TEST(DdsNetwork, OffLoopbackNeedsTheExplicitKey) {
+    const std::pair<const char*, const char*> refused[] = {
+        {"dds: {interface: eth7}", "dds.interface = 'eth7' is not the loopback interface (lo), and DDS security is off"},
+        {"dds: {interface: eth7, peers: '192.0.2.7'}", "dds.interface = 'eth7' is not the loopback interface (lo)"},
+        {"dds: {peers: '127.0.0.1,192.0.2.7'}", "dds.peers: '192.0.2.7' is not a loopback address, and DDS security is off"},
+        {"dds: {peers: '::1,2001:db8::1'}", "dds.peers: '2001:db8::1' is not a loopback address"},
+        {"dds: {interface: eth7, allow_insecure_network: false}", "set dds.allow_insecure_network: true to accept that"},
+    };
+    for (const auto& [yaml, says] : refused) {
+        try {
+            (void)tools::parse_app_config(YAML::Load(yaml), "n.yaml");
+            ADD_FAILURE() << yaml << ": accepted";
+        } catch (const tools::ConfigError& e) {
+            const std::string w = e.what();
+            EXPECT_NE(w.find(says), std::string::npos) << yaml << ": " << w;
+            EXPECT_NE(w.find("dds.allow_insecure_network"), std::string::npos) << yaml << ": " << w;  // names both keys
+        }
+    }
+    // With the key: accepted, and the start-up line says INSECURE.
+    const tools::AppConfig a = tools::parse_app_config(YAML::Load("dds: {interface: eth7, peers: '192.0.2.7', allow_insecure_network: true}"), "a.yaml");
+    EXPECT_TRUE(a.dds.allow_insecure_network);
+    EXPECT_TRUE(tools::dds_leaves_loopback(a.dds));
+    EXPECT_EQ(tools::dds_network_refusal(a.dds), "");
+    const std::string line = tools::dds_network_line(a.dds);
+    EXPECT_NE(line.find("interface eth7, peers 192.0.2.7: INSECURE"), std::string::npos) << line;
+    EXPECT_EQ(line.find("loopback only"), std::string::npos) << line;
+    // The default: loopback, said so; every loopback form of a peer stays loopback.
+    const tools::AppConfig d = tools::parse_app_config(YAML::Load("dds: {peers: '127.0.0.1, 127.3.4.5,::1,localhost'}"), "d.yaml");
+    EXPECT_FALSE(d.dds.allow_insecure_network);
+    EXPECT_FALSE(tools::dds_leaves_loopback(d.dds));
+    EXPECT_NE(tools::dds_network_line(d.dds).find("interface lo, peers 127.0.0.1, 127.3.4.5,::1,localhost: loopback only"), std::string::npos)
+        << tools::dds_network_line(d.dds);
+    EXPECT_EQ(tools::dds_network_line(d.dds).find("INSECURE"), std::string::npos);
+}
+
+// `ddmr run` and the tools: refused with exit 2 before anything starts; with the key, the
+// configuration passes and the (non-existent) interface is what stops it, before any participant.
+TEST(DdsNetwork, RunAndToolsRefuseAnotherInterfaceWithoutTheKey) {
+    const std::string src = DDMR_SOURCE_DIR;
+    const auto dir = std::filesystem::temp_directory_path() / ("ddmr-dds-net-" + std::to_string(getpid()));
+    std::filesystem::remove_all(dir);
+    const std::string base = "base: " + src + "/config/live-dds.yaml\nloop: {duration_s: 2}\n";
+    const std::string refused = temp_file("net-refused.yaml", base + "dds: {domain_id: 190, interface: nosuchif0}\n");
+    const std::string allowed =
+        temp_file("net-allowed.yaml", base + "dds: {domain_id: 190, interface: nosuchif0, allow_insecure_network: true}\n");
+    {
+        const auto r = run_shell(kExe + " run --config " + refused + " --out " + (dir / "refused").string());
+        EXPECT_EQ(r.code, 2) << r.out;
+        EXPECT_NE(r.out.find("dds.interface = 'nosuchif0' is not the loopback interface (lo)"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("dds.allow_insecure_network: true"), std::string::npos) << r.out;
+        EXPECT_EQ(r.out.find("dds: domain"), std::string::npos) << r.out;  // no start-up line: nothing started
+        EXPECT_FALSE(std::filesystem::exists(dir / "refused")) << "a refused run wrote its output folder";
+    }
+    {
+        const auto r = run_shell(kExe + " run --config " + allowed + " --out " + (dir / "allowed").string());
+        EXPECT_NE(r.code, 0) << r.out;
+        EXPECT_EQ(r.out.find("is not the loopback interface"), std::string::npos) << r.out;  // the key let it through
+        EXPECT_NE(r.out.find("dds: domain 190, interface nosuchif0, peers 127.0.0.1: INSECURE"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("dds.interface = 'nosuchif0': no such network interface"), std::string::npos) << r.out;
+    }
+    const std::string path = temp_file("net-path.csv", "0,0\n1,0\n");
+    for (const std::string& tool : {std::string("teleop --v 0.1 --duration 0.1"), "send-path " + path, std::string("echo odom --count 1")}) {
+        const auto r = run_shell(kExe + " " + tool + " --domain 190 --interface nosuchif0 --wait 0");
+        EXPECT_EQ(r.code, 2) << tool << "\n" << r.out;
+        EXPECT_NE(r.out.find("--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"), std::string::npos)
+            << tool << "\n" << r.out;
+        EXPECT_NE(r.out.find("dds.allow_insecure_network: true (--allow-insecure-network)"), std::string::npos) << tool << "\n" << r.out;
+    }
+    {
+        const auto r = run_shell(kExe + " teleop --v 0.1 --duration 0.1 --config " + refused + " --wait 0");
+        EXPECT_EQ(r.code, 2) << r.out;
+        EXPECT_NE(r.out.find("dds.interface = 'nosuchif0' is not the loopback interface"), std::string::npos) << r.out;
+    }
+    {
+        const auto r = run_shell(kExe + " teleop --v 0.1 --duration 0.1 --domain 190 --interface nosuchif0 --allow-insecure-network --wait 0");
+        EXPECT_EQ(r.code, 2) << r.out;
+        EXPECT_NE(r.out.find("--interface = 'nosuchif0': no such network interface"), std::string::npos) << r.out;
+    }
+    std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -1,6 +1,9 @@
 #include "ddmr/tools/app_config.hpp"
 
+#include <arpa/inet.h>
+
 #include <cmath>
+#include <sstream>
 #include <filesystem>
 #include <utility>
 
@@ -408,7 +411,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         ds.path_max_poses = static_cast<std::uint32_t>(d.integer("path_max_poses", ds.path_max_poses));
         ds.max_string_bytes = static_cast<std::uint32_t>(d.integer("max_string_bytes", ds.max_string_bytes));
         ds.check_frames = d.boolean("check_frames", ds.check_frames);
+        ds.allow_insecure_network = d.boolean("allow_insecure_network", ds.allow_insecure_network);
         d.finish();
+        if (const std::string why = dds_network_refusal(ds); !why.empty()) throw ConfigError(file + ": " + why);
         // DDS inputs reach the cycle only through the live mailboxes (docs/ros2.md).
         if (ds.enabled && !c.live.enabled)
             throw ConfigError(file + ": dds.enabled = true needs live.enabled: true (the DDS commands reach the cycle "
@@ -470,6 +475,57 @@ YAML::Node load_with_base(const std::string& file, int depth) {
 AppConfig load_app_config(const std::string& file) {
     const std::string path = resolve_config_file(file, "");
     return parse_app_config(load_with_base(path, 0), path);
+}
+
+// ---- safe by default: the DDS network (docs/safety.md "The network") ----
+
+namespace {
+std::vector<std::string> dds_peer_list(const std::string& list) {
+    std::vector<std::string> out;
+    std::stringstream in(list);
+    for (std::string p; std::getline(in, p, ',');) {
+        const auto b = p.find_first_not_of(" \t");
+        const auto e = p.find_last_not_of(" \t");
+        if (b != std::string::npos) out.push_back(p.substr(b, e - b + 1));
+    }
+    return out;
+}
+// 127.0.0.0/8, ::1, "localhost"; anything else (a name, another address) leaves the machine.
+bool loopback_address(const std::string& a) {
+    in_addr v4{};
+    if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
+    in6_addr v6{};
+    if (inet_pton(AF_INET6, a.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
+    return a == "localhost";
+}
+std::string first_remote_peer(const dds::Settings& s) {
+    for (const std::string& p : dds_peer_list(s.peers))
+        if (!loopback_address(p)) return p;
+    return {};
+}
+}  // namespace
+
+// The loopback interface is "lo" (Linux's name for it; the participant binds it by name).
+bool dds_leaves_loopback(const dds::Settings& s) { return s.interface != "lo" || !first_remote_peer(s).empty(); }
+
+// DDS Security (the dds.security section) is not in this build yet: every network is insecure.
+bool dds_security_on(const dds::Settings&) { return false; }
+
+std::string dds_network_refusal(const dds::Settings& s) {
+    if (!dds_leaves_loopback(s) || dds_security_on(s) || s.allow_insecure_network) return {};
+    const std::string what = s.interface != "lo"
+                                 ? "dds.interface = '" + s.interface + "' is not the loopback interface (lo)"
+                                 : "dds.peers: '" + first_remote_peer(s) + "' is not a loopback address";
+    return what + ", and DDS security is off: anyone on that network could command the robot; set "
+                  "dds.allow_insecure_network: true to accept that (docs/safety.md \"The network\")";
+}
+
+std::string dds_network_line(const dds::Settings& s) {
+    std::string l = "dds: domain " + std::to_string(s.domain_id) + ", interface " + s.interface + ", peers " + s.peers;
+    if (!dds_leaves_loopback(s)) return l + (dds_security_on(s) ? ": loopback only, DDS security on" : ": loopback only, DDS security off");
+    if (dds_security_on(s)) return l + ": leaves this machine, DDS security on";
+    return l + ": INSECURE, leaves this machine without DDS security (dds.allow_insecure_network): anyone on that "
+               "network can command the robot";
 }
 
 }  // namespace ddmr::tools

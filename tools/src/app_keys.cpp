@@ -184,6 +184,7 @@ std::vector<ConfigKey> rows() {
     t.push_back(str_key("dds.interface", "lo", "the network interface DDS uses: lo (loopback, nothing leaves the machine) unless another is named explicitly"));
     t.push_back(str_key("dds.peers", "127.0.0.1", "unicast discovery peers, comma-separated addresses (with interface lo: loopback addresses only)"));
     t.push_back(bool_key("dds.multicast", "false", "multicast discovery and data (off: the peers only)"));
+    t.push_back(bool_key("dds.allow_insecure_network", "false", "without DDS security, an interface other than lo or a non-loopback peer is refused unless this is true; true: anyone on that network can command the robot, and the start-up line says INSECURE (docs/safety.md)"));
     t.push_back(str_key("dds.topic.cmd_vel", "cmd_vel", "velocity commands in (geometry_msgs/TwistStamped, or Twist when cmd_vel_stamped is false)"));
     t.push_back(str_key("dds.topic.path", "path", "timed paths in (nav_msgs/Path)"));
     t.push_back(str_key("dds.topic.command", "command", "operator commands in (std_msgs/String: arm, stop, estop, reset)"));

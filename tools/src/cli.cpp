@@ -495,6 +495,10 @@ void add_dds_options(CLI::App& c, DdsToolOptions& o) {
         "");
     value(c, "--interface", o.interface, "network interface (dds.interface; default lo)", "IF", if_name)->group(g);
     value(c, "--peers", o.peers, "discovery peers, comma-separated (dds.peers)", "ADDR[,ADDR]", kNonEmpty)->group(g);
+    c.add_flag("--allow-insecure-network", o.allow_insecure_network,
+               "accept an interface other than lo or a non-loopback peer without DDS security (dds.allow_insecure_network:\n"
+               "anyone on that network can command the robot)")
+        ->group(g);
     value(c, "--wait", o.wait_s, "wait this long for the other side to be discovered [s]", "S", number_in(0.0, 600.0), kShowDefault)
         ->group(g);
 }

@@ -79,6 +79,13 @@ public:
         cfg_ = cfg;
         dt_s_ = dt_s;
         clock_ = &clock;
+        {
+            // The start-up line (docs/safety.md "The network"): loopback only, or INSECURE.
+            const std::string line = dds_network_line(settings_);
+            std::fprintf(stderr, "ddmr: %s\n", line.c_str());
+            const std::lock_guard<std::mutex> l(m_);
+            log_.push_back(line);
+        }
         try {
             node_ = std::make_unique<dds::Node>(settings_, this, record_columns());
         } catch (const dds::DdsError& e) {

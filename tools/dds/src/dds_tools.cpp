@@ -54,7 +54,12 @@ dds::Settings resolve(const DdsToolOptions& o, const char* cmd) {
     if (o.ns) s.ns = *o.ns;
     if (o.interface) s.interface = *o.interface;
     if (o.peers) s.peers = *o.peers;
-    std::string why = dds::check_network_settings(s);
+    if (o.allow_insecure_network) s.allow_insecure_network = true;
+    // Safe by default (docs/safety.md "The network"): off loopback only with security or the key.
+    std::string why = dds_network_refusal(s);
+    if (const auto at = why.find("dds.allow_insecure_network: true"); at != std::string::npos)
+        why.insert(at + std::strlen("dds.allow_insecure_network: true"), " (--allow-insecure-network)");
+    if (why.empty()) why = dds::check_network_settings(s);
     if (!why.empty()) {
         const auto named = [&](const char* key, const char* opt, bool given) {
             if (given && why.rfind(key, 0) == 0) why = opt + why.substr(std::strlen(key));
@@ -63,6 +68,7 @@ dds::Settings resolve(const DdsToolOptions& o, const char* cmd) {
         named("dds.peers", "--peers", o.peers.has_value());
         throw Usage{std::string("ddmr ") + cmd + ": " + why};
     }
+    std::fprintf(stderr, "ddmr %s: %s\n", cmd, dds_network_line(s).c_str());
     return s;
 }
 

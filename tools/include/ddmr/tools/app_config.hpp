@@ -133,6 +133,17 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
 // of the base file and overrides it with this file's, mapping by mapping.
 AppConfig load_app_config(const std::string& file);
 
+// Safe by default (docs/safety.md "The network", docs/ros2.md "Network"). DDS leaves the
+// machine when dds.interface is not lo or a peer is not a loopback address. Without DDS security
+// that needs dds.allow_insecure_network: true; dds_network_refusal() is then "", else the reason
+// (naming dds.interface or dds.peers, and dds.allow_insecure_network). The parser applies it to
+// the file; `ddmr teleop / send-path / echo` again after their options.
+bool dds_leaves_loopback(const dds::Settings& s);
+bool dds_security_on(const dds::Settings& s);
+std::string dds_network_refusal(const dds::Settings& s);
+// The start-up line of the DDS interface: the interface, "loopback only" or "INSECURE", security.
+std::string dds_network_line(const dds::Settings& s);
+
 // The names of the laws and trajectory types, spelled here once: the YAML parser's choices, the
 // command line's (tools/cli.hpp), the summaries and the case names of `ddmr compare` use them.
 template <class E>

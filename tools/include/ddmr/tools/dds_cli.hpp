@@ -16,6 +16,7 @@ struct DdsToolOptions {
     std::optional<std::string> ns;           // --namespace
     std::optional<std::string> interface;    // --interface
     std::optional<std::string> peers;        // --peers
+    bool allow_insecure_network = false;     // --allow-insecure-network (dds.allow_insecure_network)
     double wait_s = 5.0;                     // --wait: discovery of the other side [s]
 };
 

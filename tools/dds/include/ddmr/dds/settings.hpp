@@ -17,6 +17,10 @@ struct Settings {
     std::string interface = "lo";
     std::string peers = "127.0.0.1";
     bool multicast = false;
+    // Safe by default (docs/safety.md "The network"): without DDS security, an interface other
+    // than lo or a non-loopback peer is refused unless this is true (then the start-up line says
+    // the interface is insecure: anyone on that network can command the robot).
+    bool allow_insecure_network = false;
     // Topic names (ROS 2 names relative to the namespace) and frames, as diff_drive_controller.
     std::string cmd_vel_topic = "cmd_vel";
     std::string path_topic = "path";
