@@ -4,6 +4,11 @@
 #include <cmath>
 #include <string>
 
+#include <filesystem>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <gtest/gtest.h>
 
 #include "dds_test_util.hpp"
@@ -388,6 +393,37 @@ TEST(DdsRoundTrip, LoopbackConfigAndNetworkChecks) {
     s.interface = "lo";
     s.peers = "not an address";
     EXPECT_NE(dds::check_network_settings(s).find("is not an IPv4 or IPv6 address"), std::string::npos);
+}
+
+// Loopback means loopback on the receiving side too (docs/safety.md "The network"): Cyclone binds
+// its receiving sockets to any address; create_participant restricts them to lo. Read back here
+// from the sockets themselves (/proc/self/fd): every UDP socket on the domain's ports is bound to
+// the device lo or to a 127/8 address, and there are some (discovery and data, unicast).
+TEST(DdsNetwork, ReceivingSocketsBoundToLoopback) {
+    const std::uint32_t domain = 191;
+    const dds::Entity pp = dds::create_participant(test::loopback(domain));
+    const unsigned first = 7400 + 250 * domain, last = first + 249;
+    int found = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+        const int fd = std::atoi(e.path().filename().c_str());
+        int type = 0;
+        socklen_t len = sizeof type;
+        if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+        sockaddr_in a{};
+        socklen_t alen = sizeof a;
+        if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &alen) != 0 || a.sin_family != AF_INET) continue;
+        const unsigned port = ntohs(a.sin_port);
+        if (port < first || port > last) continue;
+        ++found;
+        char dev[IFNAMSIZ] = {};
+        socklen_t dlen = sizeof dev;
+        ASSERT_EQ(getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, dev, &dlen), 0);
+        const bool on_lo = dlen > 0 && std::string(dev) == "lo";
+        const bool to_127 = (ntohl(a.sin_addr.s_addr) >> 24) == 127;
+        EXPECT_TRUE(on_lo || to_127) << "UDP port " << port << " bound to any address on device '" << dev << "'";
+    }
+    EXPECT_GE(found, 2) << "no receiving socket of domain " << domain << " found (ports " << first << ".." << last << ")";
+    EXPECT_GE(dds::pin_domain_sockets_to_loopback(domain), 2);  // idempotent: already on lo
 }
 
 }  // namespace

@@ -2,8 +2,14 @@
 #include "ddmr/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <dirent.h>
 #include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
 
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -107,7 +113,54 @@ Entity create_participant(const Settings& s) {
                            ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
         }
     }
-    return Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    Entity pp(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    if (s.interface == "lo") {
+        const int n = pin_domain_sockets_to_loopback(s.domain_id);
+        if (n < 0) throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": cannot restrict its sockets to lo: " + std::strerror(-n));
+    }
+    return pp;
+}
+
+// Cyclone DDS 0.10 binds its receiving sockets (discovery and data, unicast and multicast) to
+// INADDR_ANY whatever General/Interfaces says (ddsi_udp.c: bind_to_any for the receive
+// purposes); only its transmit socket is bound to the interface's address (127.0.0.1 here, so
+// nothing is ever sent elsewhere). Bound to any address, a datagram sent to this machine's
+// network address on one of the domain's ports would still be read. SO_BINDTODEVICE "lo" on
+// each of those sockets makes the kernel deliver them only what arrived on lo (allowed without
+// privilege on a socket not yet bound to a device, Linux >= 5.7). The window between Cyclone
+// creating a socket and this call is the domain's start, before any reader exists.
+int pin_domain_sockets_to_loopback(std::uint32_t domain_id) {
+    // Every port of the domain: 7400 + 250 d + [0, 250) (the RTPS port mapping, docs/ros2.md).
+    const unsigned first = 7400 + 250 * domain_id, last = first + 249;
+    DIR* d = opendir("/proc/self/fd");
+    if (d == nullptr) return -errno;
+    int pinned = 0, error = 0;
+    while (const dirent* e = readdir(d)) {
+        if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+        const int fd = std::atoi(e->d_name);
+        int type = 0;
+        socklen_t len = sizeof type;
+        if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+        sockaddr_storage a{};
+        socklen_t alen = sizeof a;
+        if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &alen) != 0) continue;
+        unsigned port = 0;
+        if (a.ss_family == AF_INET) port = ntohs(reinterpret_cast<const sockaddr_in*>(&a)->sin_port);
+        else if (a.ss_family == AF_INET6) port = ntohs(reinterpret_cast<const sockaddr_in6*>(&a)->sin6_port);
+        else continue;
+        if (port < first || port > last) continue;
+        char dev[IFNAMSIZ] = {};
+        socklen_t dlen = sizeof dev;
+        if (getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, dev, &dlen) == 0 && dlen > 0 && dev[0] != '\0') {
+            if (std::strcmp(dev, "lo") == 0) ++pinned;  // done by an earlier participant
+            else error = EADDRINUSE;                     // bound elsewhere: refuse
+            continue;
+        }
+        if (setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, "lo", 3) != 0) error = errno;
+        else ++pinned;
+    }
+    closedir(d);
+    return error != 0 ? -error : pinned;
 }
 
 dds_qos_t* make_qos(Profile p) {

@@ -68,7 +68,13 @@ private:
 // A participant on s.domain_id with cyclone_config_xml(s). The domain is created once per
 // process and domain id; a second participant with other network settings on the same domain
 // in one process is a DdsError. Throws DdsError (with Cyclone's reason).
+// With dds.interface lo, the domain's receiving sockets are then restricted to lo
+// (pin_domain_sockets_to_loopback): Cyclone binds them to any address.
 Entity create_participant(const Settings& s);
+
+// SO_BINDTODEVICE "lo" on every UDP socket of this process bound to a port of `domain_id`
+// (7400 + 250 d + [0, 250)). Returns how many are bound to lo now, or -errno.
+int pin_domain_sockets_to_loopback(std::uint32_t domain_id);
 
 // Throws DdsError("what: <Cyclone's error text>") when rc < 0; returns rc.
 dds_entity_t check(dds_entity_t rc, const std::string& what);
