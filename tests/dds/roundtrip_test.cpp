@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include "dds_test_util.hpp"
+#include "ddmr/dds/audit.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 
@@ -178,7 +179,7 @@ TEST(DdsRoundTrip, Diagnostics) {
     node.publish_diagnostics(some_state(), extra);
     ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& a) {
         EXPECT_EQ(a.header.stamp.sec, 1700000000);
-        ASSERT_EQ(a.status._length, 5u);  // supervisor, cycle, bus, dds inputs, the extra one
+        ASSERT_EQ(a.status._length, 6u);  // supervisor, cycle, bus, dds inputs, dds security, the extra one
         const auto& sup = a.status._buffer[0];
         EXPECT_STREQ(sup.name, "ddmr: supervisor");
         EXPECT_EQ(sup.level, 2);  // ERROR: faulted
@@ -196,7 +197,10 @@ TEST(DdsRoundTrip, Diagnostics) {
         EXPECT_STREQ(bus.values._buffer[1].value, "5678");
         EXPECT_STREQ(a.status._buffer[3].name, "ddmr: dds inputs");
         EXPECT_STREQ(a.status._buffer[3].message, "nothing refused");
-        const auto& x = a.status._buffer[4];
+        EXPECT_STREQ(a.status._buffer[4].name, "ddmr: dds security");
+        EXPECT_STREQ(a.status._buffer[4].message, "nothing refused");
+        EXPECT_EQ(a.status._buffer[4].level, 0);
+        const auto& x = a.status._buffer[5];
         EXPECT_EQ(x.level, 1);
         EXPECT_STREQ(x.message, "arm refused: not in safe");
         EXPECT_STREQ(x.values._buffer[0].value, "1");
@@ -424,6 +428,77 @@ TEST(DdsNetwork, ReceivingSocketsBoundToLoopback) {
     }
     EXPECT_GE(found, 2) << "no receiving socket of domain " << domain << " found (ports " << first << ".." << last << ")";
     EXPECT_GE(dds::pin_domain_sockets_to_loopback(domain), 2);  // idempotent: already on lo
+}
+
+// The DDS Security audit (dds/audit.hpp): Cyclone 0.10.2's warnings, as its format strings make
+// them (PGUIDFMT "%x:%x:%x:%x"; the sink's message carries a header before), classified.
+TEST(DdsAudit, ClassifiesCycloneSecurityWarnings) {
+    using K = dds::SecurityRefusalKind;
+    const std::string hdr = "1702847000.123456 [191]    dq.builtin: ";
+    struct Case {
+        std::string line;
+        K kind;
+        std::string who, topic;
+    };
+    const Case cases[] = {
+        {hdr + "Access control does not allow remote writer 1a2b3c4d:5e6f7081:92a3b4c5:103\n", K::writer, "1a2b3c4d:5e6f7081:92a3b4c5", ""},
+        {hdr + "Access control does not allow remote reader 10f:2:3:4 on rt/cmd_vel\n", K::reader, "10f:2:3", "rt/cmd_vel"},
+        {hdr + "Access control does not allow remote topic rt/command\n", K::topic, "", "rt/command"},
+        {hdr + "Non secure remote writer 1:2:3:c03 is not allowed.", K::writer, "1:2:3", ""},
+        {hdr + "Non secure remote reader ab:cd:ef:4 is not allowed.", K::reader, "ab:cd:ef", ""},
+        {hdr + "FSM: handshake failed (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n", K::participant, "aa:bb:cc", ""},
+        {hdr + "Begin handshake reply failed\n", K::participant, "", ""},
+        {hdr + "validate_remote_identity: Certificate verification failed (code 134)\n", K::participant, "", ""},
+    };
+    for (const Case& c : cases) {
+        const auto r = dds::classify_security_log(c.line);
+        ASSERT_TRUE(r.has_value()) << c.line;
+        EXPECT_EQ(r->kind, c.kind) << c.line;
+        EXPECT_EQ(r->who, c.who) << c.line;
+        EXPECT_EQ(r->topic, c.topic) << c.line;
+    }
+    for (const char* other : {"FSM: handshake succeeded (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n",
+                              "ddsi_udp_create_conn: failed to bind to ANY:7410: address in use\n",
+                              "Access control does allow remote writer 1:2:3:4\n", ""})
+        EXPECT_FALSE(dds::classify_security_log(other).has_value()) << other;
+}
+
+// Counted, in bounded storage, and on diagnostics (status "ddmr: dds security").
+TEST(DdsAudit, CountsInBoundedStorageAndOnDiagnostics) {
+    dds::SecurityAudit& audit = dds::SecurityAudit::instance();
+    const dds::AuditSnapshot before = audit.snapshot();
+    const std::size_t room = dds::SecurityAudit::kEntries - before.entries.size();
+    for (std::size_t k = 0; k < room + 4; ++k) audit.record({dds::SecurityRefusalKind::writer, "ab:cd:" + std::to_string(k), "rt/cmd_vel"});
+    audit.record({dds::SecurityRefusalKind::writer, "ab:cd:0", "rt/cmd_vel"});  // the same again: one entry, count 2
+    audit.record({dds::SecurityRefusalKind::participant, std::string(500, 'f'), ""});
+    const dds::AuditSnapshot a = audit.snapshot();
+    EXPECT_EQ(a.endpoints - before.endpoints, room + 5);
+    EXPECT_EQ(a.participants - before.participants, 1u);
+    EXPECT_EQ(a.entries.size(), dds::SecurityAudit::kEntries);
+    EXPECT_EQ(a.dropped_entries - before.dropped_entries, room > 0 ? 5u : room + 5);  // 4 new ones + the participant
+    for (const dds::AuditEntry& e : a.entries) EXPECT_LE(e.refusal.who.size(), dds::SecurityAudit::kFieldChars);
+
+    const dds::Settings s = test::loopback(196);
+    dds::Node node(s, nullptr);
+    const Entity pp = dds::create_participant(s);
+    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s, "diagnostics",
+                                                           Profile::diagnostics);
+    ASSERT_EQ(dds::wait_matched(diag.reader.get(), false, 1, 5.0), 1);
+    node.publish_diagnostics(some_state(), {});
+    ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& m) {
+        const diagnostic_msgs_msg_dds__DiagnosticStatus_* sec = nullptr;
+        for (std::uint32_t k = 0; k < m.status._length; ++k)
+            if (std::string(m.status._buffer[k].name) == "ddmr: dds security") sec = &m.status._buffer[k];
+        ASSERT_NE(sec, nullptr);
+        EXPECT_EQ(sec->level, 1);  // WARN: refusals
+        EXPECT_STREQ(sec->values._buffer[0].key, "refused_participants");
+        EXPECT_EQ(std::string(sec->values._buffer[0].value), std::to_string(a.participants));
+        EXPECT_EQ(std::string(sec->values._buffer[1].value), std::to_string(a.endpoints));
+        bool seen = false;
+        for (std::uint32_t k = 3; k < sec->values._length; ++k)
+            seen = seen || std::string(sec->values._buffer[k].value) == "ab:cd:0 rt/cmd_vel x2";
+        EXPECT_TRUE(seen) << "the entry ab:cd:0 on rt/cmd_vel, twice";
+    }));
 }
 
 }  // namespace

@@ -39,7 +39,7 @@ if(DDMR_HAVE_DDS)
                 DEFAULT_EXTENSIBILITY final)
   # The generated C is compiled once, into ddmr_dds (the idlc target's sources are INTERFACE:
   # linked PRIVATE, so that its consumers get the headers only).
-  add_library(ddmr_dds STATIC src/node.cpp src/participant.cpp)
+  add_library(ddmr_dds STATIC src/node.cpp src/participant.cpp src/audit.cpp)
   target_link_libraries(ddmr_dds PRIVATE ddmr_dds_idl PUBLIC ddmr_dds_api CycloneDDS::ddsc Threads::Threads)
   target_include_directories(ddmr_dds PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(ddmr_dds ddmr_dds_idl_generate)

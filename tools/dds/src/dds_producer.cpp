@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "ddmr/dds/audit.hpp"
 #include "ddmr/dds/node.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/firmware/supervisor.hpp"
@@ -108,6 +109,15 @@ public:
             const std::lock_guard<std::mutex> l(m_);
             log_.push_back(b);
             if (!k.last_refusal.empty()) log_.push_back("dds: last refusal: " + k.last_refusal);
+            // DDS Security's refusals (dds/audit.hpp: counted from Cyclone's log).
+            const dds::AuditSnapshot a = dds::SecurityAudit::instance().snapshot();
+            log_.push_back("dds security: refused participants " + std::to_string(a.participants) + ", endpoints " +
+                           std::to_string(a.endpoints));
+            for (const dds::AuditEntry& e : a.entries)
+                log_.push_back(std::string("dds security: refused ") + dds::to_string(e.refusal.kind) + " " +
+                               (e.refusal.who.empty() ? "?" : e.refusal.who) + (e.refusal.topic.empty() ? "" : " on " + e.refusal.topic) +
+                               " x" + std::to_string(e.count));
+            if (a.dropped_entries > 0) log_.push_back("dds security: " + std::to_string(a.dropped_entries) + " more refusals not kept");
         }
     }
 

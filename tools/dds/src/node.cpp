@@ -14,6 +14,7 @@
 #include <mutex>
 #include <thread>
 
+#include "ddmr/dds/audit.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 
@@ -102,6 +103,7 @@ struct Node::Impl {
 };
 
 Node::Node(const Settings& s, InputSink* sink, std::vector<std::string> record_columns) : impl_(std::make_unique<Impl>()) {
+    SecurityAudit::instance().install();  // Cyclone's log sink, before the participant (audit.hpp)
     Impl& i = *impl_;
     i.s = s;
     i.sink = sink;
@@ -389,6 +391,27 @@ void Node::publish_state(const RobotState& st) {
     check(dds_write(i.w_js.get(), &js), "DDS write joint_states");
 }
 
+// ---- the DDS Security audit on diagnostics (audit.hpp; docs/ros2.md "Audit: what was refused") ----
+// One status, "ddmr: dds security": the refused participants and endpoints counted from
+// Cyclone's log, the kept entries (who, which topic, how often). Warn when any.
+static void append_security_audit(DiagnosticsReport& r) {
+    const AuditSnapshot a = SecurityAudit::instance().snapshot();
+    DiagnosticsReport::Status s;
+    s.name = "ddmr: dds security";
+    s.level = a.participants + a.endpoints > 0 ? DiagnosticsReport::Level::warn : DiagnosticsReport::Level::ok;
+    s.message = a.participants + a.endpoints == 0 ? std::string("nothing refused")
+                                                  : std::to_string(a.participants) + " participants, " +
+                                                        std::to_string(a.endpoints) + " endpoints refused";
+    s.values = {{"refused_participants", std::to_string(a.participants)},
+                {"refused_endpoints", std::to_string(a.endpoints)},
+                {"refused_not_kept", std::to_string(a.dropped_entries)}};
+    for (const AuditEntry& e : a.entries)
+        s.values.emplace_back(std::string("refused_") + to_string(e.refusal.kind),
+                              (e.refusal.who.empty() ? std::string("?") : e.refusal.who) +
+                                  (e.refusal.topic.empty() ? std::string() : " " + e.refusal.topic) + " x" + std::to_string(e.count));
+    r.status.push_back(std::move(s));
+}
+
 void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& extra) {
     Impl& i = *impl_;
     using L = DiagnosticsReport::Level;
@@ -448,6 +471,7 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
         d.values.emplace_back("last_refusal", ic.last_refusal);
         r.status.push_back(d);
     }
+    append_security_audit(r);
     r.status.insert(r.status.end(), extra.status.begin(), extra.status.end());
 
     static const std::string hw = "ddmr";
