@@ -29,7 +29,7 @@ target_include_directories(ddmr_app PUBLIC ${CMAKE_CURRENT_LIST_DIR}/include)
 # The shipped files relative to the executable (tools/paths.hpp, cmake/install.cmake): no path
 # of this machine is compiled in.
 target_compile_definitions(ddmr_app PRIVATE DDMR_BIN_TO_SHARE="${DDMR_BIN_TO_SHARE}")
-target_link_libraries(ddmr_app PUBLIC ddmr_firmware ddmr_sim ddmr_yaml ddmr_linux_clock Threads::Threads ddmr_dds_api)
+target_link_libraries(ddmr_app PUBLIC ddmr_firmware ddmr_sim ddmr_yaml ddmr_linux_clock Threads::Threads ddmr_dds_api ddmr_dds_security)
 target_compile_definitions(ddmr_app PRIVATE DDMR_HAVE_DDS=$<BOOL:${DDMR_HAVE_DDS}>)  # dds.enabled refused without it
 
 # The command line of every verb (tools/cli.hpp), on CLI11 (Debian libcli11-dev, header-only):
@@ -42,7 +42,7 @@ target_link_libraries(ddmr_cli PUBLIC ddmr_app ddmr_can_backend PRIVATE CLI11::C
 option(DDMR_COUNT_ALLOCATIONS "Build the allocation counter into ddmr (the summary reports allocations per run)" ON)
 add_executable(ddmr ${CMAKE_CURRENT_LIST_DIR}/src/main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/backends.cpp
   ${CMAKE_CURRENT_LIST_DIR}/src/sim_node_main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/bench_main.cpp
-  ${CMAKE_CURRENT_LIST_DIR}/src/check_main.cpp)
+  ${CMAKE_CURRENT_LIST_DIR}/src/check_main.cpp ${CMAKE_CURRENT_LIST_DIR}/src/keys_main.cpp)
 target_link_libraries(ddmr PRIVATE ddmr_cli ddmr_app ddmr_can_config ddmr_can_backend ddmr_sim_can ddmr_dds_tools)
 if(DDMR_COUNT_ALLOCATIONS)
   target_link_libraries(ddmr PRIVATE ddmr_alloc_counter)

@@ -16,6 +16,14 @@ target_compile_definitions(dds_tools_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>
 add_dependencies(dds_tools_tests ddmr)
 gtest_discover_tests(dds_tools_tests PROPERTIES LABELS dds TIMEOUT 120)
 
+# DDS Security's files: `ddmr keys`, the validation's every refusal (files made in the test).
+add_executable(dds_security_tests security_test.cpp)
+target_link_libraries(dds_security_tests PRIVATE ddmr_dds_security ddmr_app GTest::gtest_main)
+target_include_directories(dds_security_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(dds_security_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>")
+add_dependencies(dds_security_tests ddmr)
+gtest_discover_tests(dds_security_tests PROPERTIES LABELS dds TIMEOUT 60)
+
 # `ddmr run` with dds.enabled in-process: the simulated robot in real time driven over DDS (a few
 # seconds each), the e-stop, no allocation on the cycle's thread (tools/dds_producer.hpp).
 add_executable(dds_live_run_tests live_run_test.cpp)

@@ -8,6 +8,12 @@ option(DDMR_DDS "Build the DDS interface (ROS 2 topics over Cyclone DDS; docs/ro
 add_library(ddmr_dds_api INTERFACE)
 target_include_directories(ddmr_dds_api INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 
+# DDS Security's files: validation (the configuration parser) and `ddmr keys`, on libcrypto
+# (Debian libssl-dev; docs/ros2.md "Security"). Every build: no Cyclone DDS header.
+find_package(OpenSSL 3.0 REQUIRED)
+add_library(ddmr_dds_security STATIC src/security.cpp)
+target_link_libraries(ddmr_dds_security PUBLIC ddmr_dds_api PRIVATE OpenSSL::Crypto)
+
 set(DDMR_HAVE_DDS OFF)
 if(DDMR_DDS)
   find_package(CycloneDDS QUIET CONFIG)
@@ -40,7 +46,7 @@ if(DDMR_HAVE_DDS)
   # The generated C is compiled once, into ddmr_dds (the idlc target's sources are INTERFACE:
   # linked PRIVATE, so that its consumers get the headers only).
   add_library(ddmr_dds STATIC src/node.cpp src/participant.cpp)
-  target_link_libraries(ddmr_dds PRIVATE ddmr_dds_idl PUBLIC ddmr_dds_api CycloneDDS::ddsc Threads::Threads)
+  target_link_libraries(ddmr_dds PRIVATE ddmr_dds_idl PUBLIC ddmr_dds_api ddmr_dds_security CycloneDDS::ddsc Threads::Threads)
   target_include_directories(ddmr_dds PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
   add_dependencies(ddmr_dds ddmr_dds_idl_generate)
   add_library(ddmr_dds_tools STATIC src/dds_tools.cpp src/dds_producer.cpp)

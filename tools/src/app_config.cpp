@@ -1,9 +1,11 @@
 #include "ddmr/tools/app_config.hpp"
 
 #include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <utility>
 
+#include "ddmr/dds/security.hpp"
 #include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/runner.hpp"
@@ -408,6 +410,23 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         ds.path_max_poses = static_cast<std::uint32_t>(d.integer("path_max_poses", ds.path_max_poses));
         ds.max_string_bytes = static_cast<std::uint32_t>(d.integer("max_string_bytes", ds.max_string_bytes));
         ds.check_frames = d.boolean("check_frames", ds.check_frames);
+        {
+            // DDS Security (docs/ros2.md "Security"): every file checked now, before anything starts.
+            YamlMap sec = d.map("security");
+            dds::SecuritySettings& ss = ds.security;
+            ss.keystore = sec.string("keystore", ss.keystore);
+            ss.enclave = sec.string("enclave", ss.enclave);
+            ss.plugin_dir = sec.string("plugin_dir", ss.plugin_dir);
+            sec.finish();
+            if (ss.enabled()) {
+                if (const std::string why = dds::enclave_problem(ss.enclave); !why.empty())
+                    throw ConfigError(file + ": dds.security.enclave = '" + ss.enclave + "': " + why);
+                if (const std::string why = dds::check_security(ss, std::time(nullptr)); !why.empty())
+                    throw ConfigError(file + ": dds.security: " + why);
+            } else if (!ss.enclave.empty()) {
+                throw ConfigError(file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");
+            }
+        }
         d.finish();
         // DDS inputs reach the cycle only through the live mailboxes (docs/ros2.md).
         if (ds.enabled && !c.live.enabled)

@@ -207,6 +207,9 @@ std::vector<ConfigKey> rows() {
     t.push_back(int_key("dds.path_max_poses", "256", 2, 256, "poses", "a longer path is refused (oversize)"));
     t.push_back(int_key("dds.max_string_bytes", "256", 16, 65536, "bytes", "a longer frame id or command word is refused (oversize)"));
     t.push_back(bool_key("dds.check_frames", "true", "frame ids must be \"\" or the configured frames (cmd_vel: base_frame; path: odom_frame), else refused (frame_id)"));
+    t.push_back(str_key("dds.security.keystore", "", "DDS Security on: an SROS2 keystore folder (`ddmr keys`, or `ros2 security create_keystore`; relative to the working directory): public/identity_ca.cert.pem, public/permissions_ca.cert.pem, enclaves/<enclave>/{cert.pem,key.pem,governance.p7s,permissions.p7s}; every file checked at start-up (docs/ros2.md, Security); \"\" = no security"));
+    t.push_back(str_key("dds.security.enclave", "", "this node's enclave in the keystore (`ddmr run`: /ddmr/firmware; the tools: /ddmr/operator, /ddmr/planner, /ddmr/viewer); required with a keystore"));
+    t.push_back(str_key("dds.security.plugin_dir", "", "folder of Cyclone DDS's security plugins libdds_security_{auth,ac,crypto}.so (\"\": Cyclone's own search, which finds Debian's)"));
     // can
     ConfigKey can;
     can.path = "can";

@@ -495,6 +495,9 @@ void add_dds_options(CLI::App& c, DdsToolOptions& o) {
         "");
     value(c, "--interface", o.interface, "network interface (dds.interface; default lo)", "IF", if_name)->group(g);
     value(c, "--peers", o.peers, "discovery peers, comma-separated (dds.peers)", "ADDR[,ADDR]", kNonEmpty)->group(g);
+    value(c, "--keystore", o.keystore, "DDS Security: the SROS2 keystore (dds.security.keystore; `ddmr keys`)", "DIR", kNonEmpty)->group(g);
+    value(c, "--enclave", o.enclave, "DDS Security: this tool's enclave (dds.security.enclave), e.g. /ddmr/operator", "PATH", kNonEmpty)
+        ->group(g);
     value(c, "--wait", o.wait_s, "wait this long for the other side to be discovered [s]", "S", number_in(0.0, 600.0), kShowDefault)
         ->group(g);
 }
@@ -570,6 +573,24 @@ void add_echo(CLI::App& app, EchoOptions& o) {
     value(*c, "--timeout", o.timeout_s, "exit 1 if --count messages (or one) have not arrived within S [s]", "S", number_in(0.0, 86400.0, true));
 }
 
+void add_keys(CLI::App& app, KeysOptions& o) {
+    CLI::App* c = add_command(
+        app, "keys", "create a DDS Security keystore (SROS2 layout): CAs, enclaves, governance, permissions",
+        "Creates DIR (it must not exist; nothing is ever overwritten): public/identity_ca.cert.pem and\n"
+        "permissions_ca.cert.pem (two CAs, ECDSA P-256; their keys in private/), enclaves/governance.p7s\n"
+        "(authentication required, access control on every topic, everything encrypted), and the enclaves\n"
+        "/ddmr/firmware (publishes the state topics, subscribes to the commands), /ddmr/operator (cmd_vel,\n"
+        "path, command), /ddmr/planner (cmd_vel, path), /ddmr/viewer (nothing), everyone reading the state\n"
+        "topics: each cert.pem, key.pem, permissions.p7s. Topic names, namespace and domain from --config\n"
+        "(its dds.* keys) or the options. Use with dds.security.keystore / --keystore (docs/ros2.md, Security).",
+        "exit codes: 0 created, 2 bad input or DIR exists (nothing written)");
+    c->add_option("DIR", o.dir, "the keystore folder to create")->required()->type_name("DIR")->check(kNonEmpty);
+    value(*c, "--config", o.config_file, "a configuration whose dds.* keys (domain, namespace, topics) are used", "FILE");
+    value(*c, "--domain", o.domain_id, "DDS domain id the governance and permissions name (dds.domain_id)", "N", integer_in(0, 232));
+    value(*c, "--namespace", o.ns, "ROS namespace of the topics (dds.namespace)", "NS", kNonEmpty);
+    value(*c, "--days", o.days, "validity of the certificates and permissions from now [days]", "DAYS", number_in(0.001, 36500.0), kShowDefault);
+}
+
 // The chain of subcommands the parse went into: `ddmr`, `ddmr bench`, `ddmr bench jitter`.
 std::vector<const CLI::App*> parsed_chain(const CLI::App& app) {
     std::vector<const CLI::App*> chain{&app};
@@ -618,6 +639,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     add_teleop(app, out.teleop);
     add_send_path(app, out.send_path);
     add_echo(app, out.echo);
+    add_keys(app, out.keys);
 
     std::vector<std::string> given = args;
     if (!given.empty() && given.front() == "help") {  // `ddmr help [command]` = `ddmr [command] --help`
@@ -675,6 +697,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
     else if (name == "teleop") out.command = Command::teleop;
     else if (name == "send-path") out.command = Command::send_path;
     else if (name == "echo") out.command = Command::echo;
+    else if (name == "keys") out.command = Command::keys;
     else {
         out.command = Command::bench;
         if (chosen.front()->get_subcommands().empty())

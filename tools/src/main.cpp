@@ -80,6 +80,7 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // tools/dds (docs/ros2.md)
         case ddmr::tools::Command::send_path: return ddmr::tools::run_send_path(cl.send_path);
         case ddmr::tools::Command::echo: return ddmr::tools::run_echo(cl.echo);
+        case ddmr::tools::Command::keys: return ddmr::tools::run_keys(cl.keys);  // DDS Security keystore
         case ddmr::tools::Command::config: {
             if (!cl.config.emit_header.empty()) return ddmr::tools::emit_board_header(cl.config.config_file, cl.config.emit_header);
             ddmr::tools::KeyTable keys = ddmr::tools::app_key_table();

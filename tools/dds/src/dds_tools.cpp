@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -17,6 +18,7 @@
 
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
+#include "ddmr/dds/security.hpp"
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/dds_cli.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
@@ -54,6 +56,15 @@ dds::Settings resolve(const DdsToolOptions& o, const char* cmd) {
     if (o.ns) s.ns = *o.ns;
     if (o.interface) s.interface = *o.interface;
     if (o.peers) s.peers = *o.peers;
+    if (o.keystore) s.security.keystore = *o.keystore;
+    if (o.enclave) s.security.enclave = *o.enclave;
+    if (s.security.enabled()) {
+        // The files checked before anything is created (docs/ros2.md "Security").
+        if (const std::string why = dds::check_security(s.security, std::time(nullptr)); !why.empty())
+            throw Usage{std::string("ddmr ") + cmd + ": DDS Security: " + why};
+    } else if (!s.security.enclave.empty()) {
+        throw Usage{std::string("ddmr ") + cmd + ": --enclave needs --keystore (or dds.security.keystore)"};
+    }
     std::string why = dds::check_network_settings(s);
     if (!why.empty()) {
         const auto named = [&](const char* key, const char* opt, bool given) {

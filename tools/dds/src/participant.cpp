@@ -1,6 +1,8 @@
 // Cyclone DDS plumbing (ddmr/dds/participant.hpp, docs/ros2.md "Network").
 #include "ddmr/dds/participant.hpp"
 
+#include <dds/security/dds_security_api_defs.h>
+
 #include <arpa/inet.h>
 #include <net/if.h>
 
@@ -9,6 +11,8 @@
 #include <mutex>
 #include <sstream>
 #include <thread>
+
+#include "ddmr/dds/security.hpp"
 
 namespace ddmr::dds {
 
@@ -107,7 +111,44 @@ Entity create_participant(const Settings& s) {
                            ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
         }
     }
-    return Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    if (!s.security.enabled()) return Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    dds_qos_t* q = dds_create_qos();
+    add_security_properties(q, s);
+    const dds_entity_t pp = dds_create_participant(s.domain_id, q, nullptr);
+    dds_delete_qos(q);
+    return Entity(check(pp, "DDS participant with DDS Security (keystore " + s.security.keystore + ", enclave " + s.security.enclave + ")"));
+}
+
+std::vector<std::pair<std::string, std::string>> security_properties(const Settings& s) {
+    std::vector<std::pair<std::string, std::string>> p;
+    if (!s.security.enabled()) return p;
+    const SecurityFiles f = security_files(s.security);
+    const auto uri = [](const std::string& file) { return "file:" + file; };
+    // The plugins: Cyclone translates a bare name to lib<name>.so on its search path (Debian's
+    // build looks in its private libddsc0debian folder); a plugin_dir gives the full path.
+    const auto lib = [&s](const char* name) {
+        return s.security.plugin_dir.empty() ? std::string(name) : s.security.plugin_dir + "/lib" + name + ".so";
+    };
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_PATH, lib("dds_security_auth"));
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication");
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication");
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_PATH, lib("dds_security_crypto"));
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto");
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto");
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_PATH, lib("dds_security_ac"));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control");
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control");
+    p.emplace_back(DDS_SEC_PROP_AUTH_IDENTITY_CA, uri(f.identity_ca));
+    p.emplace_back(DDS_SEC_PROP_AUTH_IDENTITY_CERT, uri(f.certificate));
+    p.emplace_back(DDS_SEC_PROP_AUTH_PRIV_KEY, uri(f.private_key));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, uri(f.permissions_ca));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_GOVERNANCE, uri(f.governance));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_PERMISSIONS, uri(f.permissions));
+    return p;
+}
+
+void add_security_properties(dds_qos_t* qos, const Settings& s) {
+    for (const auto& [name, value] : security_properties(s)) dds_qset_prop(qos, name.c_str(), value.c_str());
 }
 
 dds_qos_t* make_qos(Profile p) {

@@ -8,6 +8,7 @@
 //   ddmr calibrate  umbmark | square: UMBmark's corrected wheel radii and track (calibrate.hpp)
 //   ddmr config     the key table: `--list` (text), `--list --markdown` (docs/config.md)
 //   ddmr teleop | send-path | echo   ROS 2 topics from the terminal (dds_cli.hpp, docs/ros2.md)
+//   ddmr keys       a DDS Security keystore (keys_cli.hpp, docs/ros2.md "Security")
 //
 // One parser for all of them (tools/src/cli.cpp): subcommands, generated help (`ddmr --help`,
 // `ddmr <command> --help`), options typed (an integer option refuses 2.7) and ranged, names of
@@ -28,6 +29,7 @@
 #include "ddmr/tools/check_cli.hpp"
 #include "ddmr/tools/compare.hpp"
 #include "ddmr/tools/dds_cli.hpp"
+#include "ddmr/tools/keys_cli.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 
@@ -61,7 +63,7 @@ struct ConfigOptions {
     std::string config_file;  // for --emit-header (default config/paper.yaml)
 };
 
-enum class Command { run, compare, sim_node, bench, check, config, calibrate, teleop, send_path, echo };
+enum class Command { run, compare, sim_node, bench, check, config, calibrate, teleop, send_path, echo, keys };
 
 struct CommandLine {
     Command command = Command::run;
@@ -75,6 +77,7 @@ struct CommandLine {
     TeleopOptions teleop;
     SendPathOptions send_path;
     EchoOptions echo;
+    KeysOptions keys;
 };
 
 // Where the defaults live (the executable passes its shipped files' folders: tools/paths.hpp).

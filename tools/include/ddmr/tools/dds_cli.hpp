@@ -16,6 +16,8 @@ struct DdsToolOptions {
     std::optional<std::string> ns;           // --namespace
     std::optional<std::string> interface;    // --interface
     std::optional<std::string> peers;        // --peers
+    std::optional<std::string> keystore;     // --keystore (dds.security.keystore)
+    std::optional<std::string> enclave;      // --enclave (dds.security.enclave)
     double wait_s = 5.0;                     // --wait: discovery of the other side [s]
 };
 

@@ -5,6 +5,8 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <dds/dds.h>
 
@@ -68,7 +70,14 @@ private:
 // A participant on s.domain_id with cyclone_config_xml(s). The domain is created once per
 // process and domain id; a second participant with other network settings on the same domain
 // in one process is a DdsError. Throws DdsError (with Cyclone's reason).
+// With s.security enabled, the participant's QoS carries add_security_properties(s) (the files
+// are checked before, by the configuration parser or the tool: check_security, security.hpp).
 Entity create_participant(const Settings& s);
+
+// DDS Security (docs/ros2.md "Security"): Cyclone's dds.sec.* properties for s.security: the
+// three plugins (auth, ac, crypto) and the six files as file: URIs. None when security is off.
+std::vector<std::pair<std::string, std::string>> security_properties(const Settings& s);
+void add_security_properties(dds_qos_t* qos, const Settings& s);
 
 // Throws DdsError("what: <Cyclone's error text>") when rc < 0; returns rc.
 dds_entity_t check(dds_entity_t rc, const std::string& what);

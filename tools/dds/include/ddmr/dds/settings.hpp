@@ -8,6 +8,17 @@
 
 namespace ddmr::dds {
 
+// DDS Security (docs/ros2.md "Security"): an SROS2 keystore (`ddmr keys`, or `ros2 security
+// create_keystore` + `create_enclave`). Off while keystore is "". The files, under the keystore:
+//   public/identity_ca.cert.pem, public/permissions_ca.cert.pem                 the two CAs
+//   enclaves/<enclave>/cert.pem, key.pem, governance.p7s, permissions.p7s       this node's
+struct SecuritySettings {
+    std::string keystore;    // the keystore folder (relative to the working directory); "" = no security
+    std::string enclave;     // the enclave path, e.g. "/ddmr/firmware" (required with a keystore)
+    std::string plugin_dir;  // folder of libdds_security_{auth,ac,crypto}.so ("" = Cyclone's own search)
+    bool enabled() const { return !keystore.empty(); }
+};
+
 struct Settings {
     bool enabled = false;          // the interface runs (`ddmr run`)
     std::uint32_t domain_id = 0;   // ROS_DOMAIN_ID
@@ -42,6 +53,7 @@ struct Settings {
     std::uint32_t path_max_poses = 256;    // longer paths are refused (fw::kMaxWaypoints)
     std::uint32_t max_string_bytes = 256;  // frame ids and command words longer are refused
     bool check_frames = true;      // frame ids must be "" or the configured ones
+    SecuritySettings security;     // dds.security.*
 };
 
 }  // namespace ddmr::dds

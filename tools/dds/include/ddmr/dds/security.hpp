@@ -1,0 +1,88 @@
+// ddmr/dds/security.hpp — DDS Security's files (docs/ros2.md "Security"): where they are in an
+// SROS2 keystore, their validation before anything starts, and `ddmr keys`, which makes a
+// keystore. On OpenSSL's libcrypto; no Cyclone DDS header (the configuration parser uses it).
+// Start-up only.
+#pragma once
+
+#include <cstdint>
+#include <ctime>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "ddmr/dds/settings.hpp"
+
+namespace ddmr::dds {
+
+// The six files of one enclave, absolute paths.
+struct SecurityFiles {
+    std::string identity_ca;     // <keystore>/public/identity_ca.cert.pem
+    std::string permissions_ca;  // <keystore>/public/permissions_ca.cert.pem
+    std::string certificate;     // <keystore>/enclaves/<enclave>/cert.pem
+    std::string private_key;     // <keystore>/enclaves/<enclave>/key.pem
+    std::string governance;      // <keystore>/enclaves/<enclave>/governance.p7s
+    std::string permissions;     // <keystore>/enclaves/<enclave>/permissions.p7s
+};
+
+// "" or what is wrong with the enclave path ("/ddmr/firmware": '/'-separated names of letters,
+// digits and '_', starting with '/').
+std::string enclave_problem(const std::string& enclave);
+
+// The files of s (keystore made absolute against the working directory).
+SecurityFiles security_files(const SecuritySettings& s);
+
+// Each returns "" or "<file>: <reason>" (the reason as a reader can act on it). `now` is the
+// time the validity periods are checked at.
+//   readable: the file exists, is a regular file and can be read
+std::string check_readable(const std::string& file);
+//   the certificate (PEM) chains to the CA (PEM, self-signed) and both are valid at `now`
+std::string check_certificate(const std::string& ca_file, const std::string& cert_file, std::time_t now);
+//   the private key (PEM, unencrypted) is the certificate's
+std::string check_private_key(const std::string& cert_file, const std::string& key_file);
+//   the S/MIME document's signature verifies against the CA, the signer's certificate valid at `now`
+std::string check_signed_document(const std::string& ca_file, const std::string& p7s_file, std::time_t now);
+
+// All of the above on the files of s, in that order; the first problem ("" = none).
+std::string check_security(const SecuritySettings& s, std::time_t now);
+
+// ---- `ddmr keys` ----
+
+class KeysError : public std::runtime_error {
+public:
+    using std::runtime_error::runtime_error;
+};
+
+// One enclave of the keystore and the topics its permissions allow (DDS names, "rt/...").
+struct EnclaveGrant {
+    std::string enclave;                 // "/ddmr/planner"
+    std::vector<std::string> publish;
+    std::vector<std::string> subscribe;
+};
+
+struct KeystoreSpec {
+    std::string dir;                     // must not exist yet
+    std::uint32_t domain_id = 0;
+    std::time_t not_before = 0;          // certificates and permissions valid from ...
+    std::time_t not_after = 0;           // ... to
+    std::vector<EnclaveGrant> enclaves;
+    // The governance: authentication required (no unauthenticated participant), access control
+    // on join and on every topic, these topics' data and metadata encrypted (the rest signed).
+    std::vector<std::string> protected_topics;
+    std::string ca_name = "ddmr";        // the CAs' common names: "<ca_name> identity CA", "... permissions CA"
+};
+
+// The keystore ddmr uses (docs/ros2.md "Security"): enclaves /ddmr/firmware, /ddmr/operator,
+// /ddmr/planner, /ddmr/viewer with the topics of `s` (namespace, topic names), valid `days` from
+// `now`.
+KeystoreSpec default_keystore(const std::string& dir, const Settings& s, std::time_t now, double days);
+
+// Writes the keystore (SROS2's layout; CA keys under private/, mode 0600) into a new folder next
+// to spec.dir and renames it to spec.dir: all of it or nothing. Throws KeysError (spec.dir
+// exists, a file cannot be written, OpenSSL fails).
+void create_keystore(const KeystoreSpec& spec);
+
+// The documents themselves (unsigned XML), for the tests and docs/ros2.md.
+std::string governance_xml(const KeystoreSpec& spec);
+std::string permissions_xml(const KeystoreSpec& spec, const EnclaveGrant& g);
+
+}  // namespace ddmr::dds
