@@ -14,6 +14,7 @@
 
 #include "ddmr/dds/security.hpp"
 #include "ddmr/tools/app_config.hpp"
+#include "ddmr/tools/yaml_reader.hpp"
 #include "run_shell.hpp"
 
 using namespace ddmr;
@@ -178,7 +179,7 @@ TEST(DdsSecurity, ExpiredAndNotYetValidRefused) {
     fs::create_directories(leaf);
     const std::string L = leaf.string();
     const auto r = run_shell("cd " + L + " && openssl ecparam -name prime256v1 -genkey -noout -out k.pem 2>&1 && "
-                             "openssl req -new -key k.pem -subj /CN=/ddmr/shortlived -out r.csr 2>&1 && "
+                             "openssl req -new -key k.pem -subj /CN=shortlived -out r.csr 2>&1 && "
                              "openssl x509 -req -in r.csr -CA " + ca + " -CAkey " + (a / "private/identity_ca.key.pem").string() +
                              " -CAcreateserial -days 1 -out c.pem 2>&1");
     ASSERT_EQ(r.code, 0) << r.out;
