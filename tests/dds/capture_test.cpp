@@ -2,8 +2,8 @@
 // the ports of this test's domain only, while an operator tool drives the simulated robot; the
 // capture is searched for the command payloads as they are serialized (CDR, little-endian):
 // the cmd_vel value 0.2345 m/s (its 8 bytes) and the command word "stop" (std_msgs/String: the
-// length 5, then "stop\0"). Without DDS security both are found in clear text: that is what this
-// test shows (and that the search can find them). tcpdump needs CAP_NET_RAW: not root, or no
+// length 5, then "stop\0"). Without DDS security both are found in clear text (which shows the
+// search can find them); with it, in a run driven the same way, neither is. tcpdump needs CAP_NET_RAW: not root, or no
 // tcpdump, and the test is skipped (exit 77, ctest SKIP_RETURN_CODE), never passed.
 // Loopback only (tcpdump -i lo; the run's dds.interface lo).
 #include <sys/wait.h>
@@ -85,6 +85,32 @@ TEST(DdsCapture, InsecureRunShowsTheCommandsInClearText) {
     EXPECT_NE(c.pcap.find(kCmdVel), std::string::npos) << "cmd_vel 0.2345 not found in the capture";
     EXPECT_NE(c.pcap.find(kStop), std::string::npos) << "the command word 'stop' not found in the capture";
     EXPECT_EQ(c.pcap.find(bytes_of(0.2346)), std::string::npos);  // the search finds what was sent, not anything
+}
+
+// With DDS Security (`ddmr keys`' keystore: governance encrypting every topic; the robot as
+// /ddmr/firmware, teleop as /ddmr/operator): the same run is driven (the commands arrived), and
+// the capture holds neither payload.
+TEST(DdsCapture, SecuredRunShowsNoCommandPayload) {
+    const auto ks = std::filesystem::temp_directory_path() / ("ddmr-capture-keys-" + std::to_string(getpid()));
+    std::filesystem::remove_all(ks);
+    const auto k = ddmr::test::run_shell(std::string(DDMR_EXE) + " keys " + ks.string() + " --domain " + std::to_string(kDomain) + " --days 1");
+    ASSERT_EQ(k.code, 0) << k.out;
+    const Capture c = capture_run("secured", "dds: {security: {keystore: " + ks.string() + ", enclave: /ddmr/firmware}}\n",
+                                  "--keystore " + ks.string() + " --enclave /ddmr/operator");
+    std::filesystem::remove_all(ks);
+    ASSERT_EQ(c.run_code, 0) << c.run_log << c.tool_log;
+    EXPECT_NE(c.run_log.find("DDS security on"), std::string::npos) << c.run_log;
+    ASSERT_GT(c.pcap.size(), 10000u) << "the capture holds (almost) nothing: tcpdump did not see the run";
+    EXPECT_NE(c.tool_log.find("ddmr teleop: 'stop' on "), std::string::npos) << c.tool_log;
+    EXPECT_NE(c.run_log.find("received cmd_vel"), std::string::npos) << c.run_log;
+    EXPECT_EQ(c.run_log.find("received cmd_vel 0,"), std::string::npos) << "the secured commands did not arrive\n" << c.run_log;
+    EXPECT_EQ(c.pcap.find(kCmdVel), std::string::npos) << "cmd_vel 0.2345 in clear text in the capture of a secured run";
+    EXPECT_EQ(c.pcap.find(kStop), std::string::npos) << "the command word 'stop' in clear text in the capture of a secured run";
+    // Not a secret under DDS Security: the topic names (each side's permissions document, which
+    // names them, is sent in the authentication handshake unencrypted, as the standard has it).
+    const bool topic = c.pcap.find("rt/cmd_vel") != std::string::npos, grant = c.pcap.find("<grant") != std::string::npos;
+    std::printf("secured capture: %zu bytes; in clear: the topic name rt/cmd_vel %s, a permissions <grant> %s; the payloads not\n",
+                c.pcap.size(), topic ? "yes" : "no", grant ? "yes" : "no");
 }
 
 }  // namespace

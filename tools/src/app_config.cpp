@@ -3,10 +3,12 @@
 #include <arpa/inet.h>
 
 #include <cmath>
+#include <ctime>
 #include <sstream>
 #include <filesystem>
 #include <utility>
 
+#include "ddmr/dds/security.hpp"
 #include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/paths.hpp"
 #include "ddmr/tools/runner.hpp"
@@ -411,6 +413,23 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         ds.path_max_poses = static_cast<std::uint32_t>(d.integer("path_max_poses", ds.path_max_poses));
         ds.max_string_bytes = static_cast<std::uint32_t>(d.integer("max_string_bytes", ds.max_string_bytes));
         ds.check_frames = d.boolean("check_frames", ds.check_frames);
+        {
+            // DDS Security (docs/ros2.md "Security"): every file checked now, before anything starts.
+            YamlMap sec = d.map("security");
+            dds::SecuritySettings& ss = ds.security;
+            ss.keystore = sec.string("keystore", ss.keystore);
+            ss.enclave = sec.string("enclave", ss.enclave);
+            ss.plugin_dir = sec.string("plugin_dir", ss.plugin_dir);
+            sec.finish();
+            if (ss.enabled()) {
+                if (const std::string why = dds::enclave_problem(ss.enclave); !why.empty())
+                    throw ConfigError(file + ": dds.security.enclave = '" + ss.enclave + "': " + why);
+                if (const std::string why = dds::check_security(ss, std::time(nullptr)); !why.empty())
+                    throw ConfigError(file + ": dds.security: " + why);
+            } else if (!ss.enclave.empty()) {
+                throw ConfigError(file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");
+            }
+        }
         ds.allow_insecure_network = d.boolean("allow_insecure_network", ds.allow_insecure_network);
         d.finish();
         if (const std::string why = dds_network_refusal(ds); !why.empty()) throw ConfigError(file + ": " + why);
@@ -508,8 +527,8 @@ std::string first_remote_peer(const dds::Settings& s) {
 // The loopback interface is "lo" (Linux's name for it; the participant binds it by name).
 bool dds_leaves_loopback(const dds::Settings& s) { return s.interface != "lo" || !first_remote_peer(s).empty(); }
 
-// DDS Security (the dds.security section) is not in this build yet: every network is insecure.
-bool dds_security_on(const dds::Settings&) { return false; }
+// DDS Security is on when dds.security names a keystore (its files checked by the parser).
+bool dds_security_on(const dds::Settings& s) { return s.security.enabled(); }
 
 std::string dds_network_refusal(const dds::Settings& s) {
     if (!dds_leaves_loopback(s) || dds_security_on(s) || s.allow_insecure_network) return {};
