@@ -24,6 +24,15 @@ target_compile_definitions(dds_security_tests PRIVATE DDMR_EXE="$<TARGET_FILE:dd
 add_dependencies(dds_security_tests ddmr)
 gtest_discover_tests(dds_security_tests PROPERTIES LABELS dds TIMEOUT 60)
 
+# DDS Security end to end: `ddmr run` secured, intruders (no certificate, another CA, no cmd_vel
+# permission) do not move it, the keystore's planner does (child processes, about 14 s).
+add_executable(dds_secure_run_tests secure_run_test.cpp)
+target_link_libraries(dds_secure_run_tests PRIVATE GTest::gtest_main)
+target_include_directories(dds_secure_run_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(dds_secure_run_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>" DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dds_secure_run_tests ddmr)
+gtest_discover_tests(dds_secure_run_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SERIAL TRUE)
+
 # `ddmr run` with dds.enabled in-process: the simulated robot in real time driven over DDS (a few
 # seconds each), the e-stop, no allocation on the cycle's thread (tools/dds_producer.hpp).
 add_executable(dds_live_run_tests live_run_test.cpp)

@@ -6,6 +6,7 @@
 #include <arpa/inet.h>
 #include <net/if.h>
 
+#include <cstdlib>
 #include <ctime>
 #include <map>
 #include <mutex>
@@ -95,8 +96,17 @@ dds_entity_t check(dds_entity_t rc, const std::string& what) {
     return rc;
 }
 
+namespace {
+// The domains (dds_create_domain) outlive the participants; their threads must stop before the
+// process unloads its libraries: with DDS Security the handshake's timers otherwise run into
+// the unloaded plugins at exit (a crash in 1 of ~10 `ddmr teleop` runs against a secured peer).
+extern "C" void delete_all_dds() { dds_delete(DDS_CYCLONEDDS_HANDLE); }
+}  // namespace
+
 Entity create_participant(const Settings& s) {
     if (const std::string why = check_network_settings(s); !why.empty()) throw DdsError(why);
+    static const bool at_exit = std::atexit(delete_all_dds) == 0;
+    (void)at_exit;
     static std::mutex m;
     static std::map<std::uint32_t, std::string> domains;  // created in this process, with their config
     const std::string xml = cyclone_config_xml(s);
