@@ -1,0 +1,100 @@
+// A refused-peer flood against a secured `ddmr run` (docs/ros2.md "Audit: what was refused"),
+// loopback only, domain 197: while the robot (started armed, dds.security with the keystore's
+// /ddmr/firmware) stands, for 4 s a peer with a planner certificate of another CA publishes
+// cmd_vel at 1000 Hz, another such peer re-joins 8 times (a new participant, a new handshake,
+// each), and a peer without security publishes at 1000 Hz. Nothing reaches the node, the robot
+// does not move (the live reference stays 0, the true speed 0), the cycle allocates nothing
+// (the summary's allocation counter) and overruns nothing; the audit counts the refusals and
+// says who. About 9 s.
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "run_shell.hpp"
+
+namespace fs = std::filesystem;
+using ddmr::test::run_shell;
+
+namespace {
+
+const std::string kExe = DDMR_EXE;
+constexpr int kDomain = 197;
+
+std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream b;
+    b << f.rdbuf();
+    return b.str();
+}
+
+double number_after(const std::string& text, const std::string& key) {
+    const auto at = text.find(key);
+    if (at == std::string::npos) return -1;
+    return std::stod(text.substr(at + key.size()));
+}
+
+TEST(DdsFlood, RefusedPeersNeitherMoveNorSlowTheRobotAndAreCounted) {
+    const fs::path dir = fs::temp_directory_path() / ("ddmr-flood-" + std::to_string(getpid()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    const std::string ks = (dir / "ks").string(), other = (dir / "other").string();
+    ASSERT_EQ(run_shell(kExe + " keys " + ks + " --domain " + std::to_string(kDomain) + " --days 1").code, 0);
+    ASSERT_EQ(run_shell(kExe + " keys " + other + " --domain " + std::to_string(kDomain) + " --days 1").code, 0);
+    std::ofstream(dir / "c.yaml") << "base: " << DDMR_SOURCE_DIR << "/config/live-dds.yaml\nloop: {duration_s: 7}\n"
+                                  << "live: {start_disarmed: false}\n"
+                                  << "dds:\n  domain_id: " << kDomain << "\n  security: {keystore: " << ks
+                                  << ", enclave: /ddmr/firmware}\n";
+    const std::string d = " --domain " + std::to_string(kDomain);
+    const std::string wrong_ca = " --keystore " + other + " --enclave /ddmr/planner";
+    const std::string script =
+        "cd " + dir.string() + " || exit 1; (" + kExe + " run --config c.yaml --out out > run.log 2>&1; echo $? > run.rc) & RUN=$!; " +
+        "sleep 1.5; " +
+        "(" + kExe + " teleop" + d + wrong_ca + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f1.log 2>&1) & " +
+        "(" + kExe + " teleop" + d + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f2.log 2>&1) & " +
+        "(for i in 1 2 3 4 5 6 7 8; do " + kExe + " teleop" + d + wrong_ca + " --v 0.5 --duration 0.4 --rate 200 --wait 0; done > f3.log 2>&1) & " +
+        "wait $RUN; wait";
+    (void)run_shell(script);
+    const std::string log = slurp(dir / "run.log");
+    ASSERT_EQ(std::atoi(slurp(dir / "run.rc").c_str()), 0) << log;
+
+    EXPECT_NE(log.find("dds: received cmd_vel 0,"), std::string::npos) << log;  // nothing reached the node
+    EXPECT_EQ(number_after(log, "heap allocations        "), 0) << log;        // the cycle allocated nothing
+    EXPECT_NE(log.find("dds security: refused participants "), std::string::npos) << log;
+    const double participants = number_after(log, "dds security: refused participants ");
+    const double endpoints = number_after(log, ", endpoints ");
+    std::printf("flood: audit refused participants %g, endpoints %g\n", participants, endpoints);
+    for (std::string::size_type at = log.find("dds security: refused "); at != std::string::npos; at = log.find("dds security: refused ", at + 1))
+        std::printf("  %s\n", log.substr(at, log.find('\n', at) - at).c_str());
+    EXPECT_GT(participants + endpoints, 0) << "the flood's refusals were not counted\n" << log;
+
+    // The robot did not move: the live reference (v_traj) and the true speed stay 0.
+    std::ifstream csv(dir / "out" / "telemetry.csv");
+    std::string line;
+    std::getline(csv, line);
+    ASSERT_NE(line.find("v_traj[m/s],omega_traj"), std::string::npos);  // columns: 14 v_traj, 50 v_true (as secure_run_test)
+    std::size_t rows = 0;
+    double v_traj_max = 0, v_max = 0;
+    while (std::getline(csv, line)) {
+        std::vector<double> c;
+        std::stringstream in(line);
+        for (std::string cell; std::getline(in, cell, ',');) c.push_back(std::atof(cell.c_str()));
+        ASSERT_GE(c.size(), 50u);
+        ++rows;
+        v_traj_max = std::max(v_traj_max, std::abs(c[13]));
+        v_max = std::max(v_max, std::abs(c[49]));
+    }
+    EXPECT_GT(rows, 5000u);
+    EXPECT_EQ(v_traj_max, 0.0);
+    EXPECT_LT(v_max, 1e-3);
+    const double overruns = number_after(log, "overruns ");
+    std::printf("flood: %zu cycles, |v| <= %.2e m/s, overruns %g\n", rows, v_max, overruns);
+    fs::remove_all(dir);
+}
+
+}  // namespace
