@@ -100,6 +100,8 @@ TEST(DdsCapture, SecuredRunShowsNoCommandPayload) {
     std::filesystem::remove_all(ks);
     ASSERT_EQ(c.run_code, 0) << c.run_log << c.tool_log;
     EXPECT_NE(c.run_log.find("DDS security on"), std::string::npos) << c.run_log;
+    // Only authorised peers: the audit stays at 0 (dds/audit.hpp).
+    EXPECT_NE(c.run_log.find("dds security: refused participants 0, endpoints 0"), std::string::npos) << c.run_log;
     ASSERT_GT(c.pcap.size(), 10000u) << "the capture holds (almost) nothing: tcpdump did not see the run";
     EXPECT_NE(c.tool_log.find("ddmr teleop: 'stop' on "), std::string::npos) << c.tool_log;
     EXPECT_NE(c.run_log.find("received cmd_vel"), std::string::npos) << c.run_log;

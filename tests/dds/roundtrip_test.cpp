@@ -448,6 +448,9 @@ TEST(DdsAudit, ClassifiesCycloneSecurityWarnings) {
         {hdr + "Non secure remote reader ab:cd:ef:4 is not allowed.", K::reader, "ab:cd:ef", ""},
         {hdr + "FSM: handshake failed (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n", K::participant, "aa:bb:cc", ""},
         {hdr + "Begin handshake reply failed\n", K::participant, "", ""},
+        {hdr + "Begin handshake reply failed: Certificate not valid: error: unable to get local issuer certificate; subject: "
+               "/CN=\\/ddmr\\/planner(code: 200)",
+         K::participant, "/CN=/ddmr/planner", ""},
         {hdr + "validate_remote_identity: Certificate verification failed (code 134)\n", K::participant, "", ""},
     };
     for (const Case& c : cases) {

@@ -109,12 +109,22 @@ std::optional<SecurityRefusal> classify_security_log(std::string_view line) {
     // Authentication (ddsi_handshake.c): "Begin handshake request failed", "Begin handshake
     // reply failed", "Process handshake failed", "FSM: handshake failed (lguid=... rguid=...)",
     // and the plugin's exception on validate_remote_identity / begin / process handshake.
+    // The plugin's exception names the certificate's subject: "Begin handshake reply failed:
+    // Certificate not valid: error: unable to get local issuer certificate; subject:
+    // /CN=\/ddmr\/planner(code: 200)" — then that is who (its "\/" unescaped), else the rguid.
     const bool handshake = has(line, "handshake") || has(line, "validate_remote_identity");
     if (handshake && (has(line, "failed") || has(line, "Failed") || has(line, "invalid"))) {
         r.kind = SecurityRefusalKind::participant;
+        if (const std::size_t sj = line.find("subject: "); sj != std::string_view::npos) {
+            std::size_t e = line.find("(code", sj);
+            if (e == std::string_view::npos) e = line.find('\n', sj);
+            if (e == std::string_view::npos) e = line.size();
+            for (std::size_t k = sj + 9; k < e; ++k)
+                if (!(line[k] == '\\' && k + 1 < e && line[k + 1] == '/')) r.who += line[k];
+            return r;
+        }
         const std::size_t rg = line.find("rguid=");
-        r.who = guid_prefix_after(line, rg == std::string_view::npos ? 0 : rg);
-        if (rg == std::string_view::npos && line.find("lguid=") != std::string_view::npos) r.who.clear();
+        if (rg != std::string_view::npos) r.who = guid_prefix_after(line, rg);
         return r;
     }
     return std::nullopt;

@@ -10,12 +10,13 @@
 // What it counts: one per warning Cyclone writes. A refused remote writer or reader ("Access
 // control does not allow remote writer/reader <guid>", "... remote topic <name>", "Non secure
 // remote writer/reader <guid> is not allowed") is one each time it is discovered, so a peer that
-// re-joins counts again. A participant whose authentication fails ("... handshake ... failed",
-// the plugin's validation exception) is one per failed handshake step Cyclone reports.
-// What it cannot: a peer without any certificate whose participant Cyclone drops without a
-// warning (only its endpoints, if they are discovered, are counted); the remote's certificate
-// subject (Cyclone does not log it on a failure; the GUID prefix is what it gives); a datagram
-// dropped before discovery (a bad signature or MAC) — Cyclone counts nothing there.
+// re-joins counts again. A participant whose authentication fails ("Begin handshake reply
+// failed: Certificate not valid: ...; subject: /CN=...") is one per failed handshake step
+// Cyclone reports — Cyclone retries, so one peer gives one or more (2 seen per wrong-CA peer);
+// who is the subject of the certificate it presented (the entry counts them per subject).
+// What it cannot: a peer without any certificate (no security at all) — Cyclone ignores such
+// a participant without a warning, and its endpoints are never matched, so nothing is counted;
+// a datagram dropped before discovery (a bad signature or MAC) — Cyclone counts nothing there.
 #pragma once
 
 #include <array>
@@ -32,7 +33,8 @@ const char* to_string(SecurityRefusalKind k);
 
 struct SecurityRefusal {
     SecurityRefusalKind kind = SecurityRefusalKind::participant;
-    std::string who;    // the remote's GUID prefix "xxxxxxxx:xxxxxxxx:xxxxxxxx" ("" = not in the line)
+    std::string who;    // a participant: its certificate's subject ("/CN=/ddmr/planner") or GUID prefix;
+                        // an endpoint: the GUID prefix "xxxxxxxx:xxxxxxxx:xxxxxxxx" ("" = not in the line)
     std::string topic;  // the DDS topic ("rt/cmd_vel"), "" = not in the line
 };
 
