@@ -229,7 +229,7 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
     fs::copy(keystore("a"), ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
     fs::copy_file(keystore("a") / "enclaves/ddmr/viewer/key.pem", ks / "enclaves/ddmr/firmware/key.pem", fs::copy_options::overwrite_existing);
     const fs::path cfg = temp_dir() / "bad.yaml";
-    std::ofstream(cfg) << "dds:\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
+    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
     try {
         tools::load_app_config(cfg.string());
         FAIL() << "no ConfigError";
@@ -239,7 +239,7 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
             << e.what();
     }
     const fs::path ok = temp_dir() / "ok.yaml";
-    std::ofstream(ok) << "dds:\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: /ddmr/firmware\n";
+    std::ofstream(ok) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: /ddmr/firmware\n";
     EXPECT_EQ(tools::load_app_config(ok.string()).dds.security.enclave, "/ddmr/firmware");
     const fs::path noks = temp_dir() / "noks.yaml";
     std::ofstream(noks) << "dds:\n  security:\n    enclave: /ddmr/firmware\n";
@@ -267,4 +267,25 @@ TEST(DdsSecurity, ToolsRefuseBadKeystoreBeforeSending) {
     r = run_shell(kExe + " echo odom --domain 174 --enclave /ddmr/viewer 2>&1");
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_TRUE(contains(r.out, "--enclave needs --keystore")) << r.out;
+}
+
+TEST(DdsSecurity, DocumentsMustNameTheDomain) {
+    const fs::path a = keystore("a");  // domain 7
+    EXPECT_EQ(dds::check_security(sec(a, "/ddmr/planner"), std::time(nullptr), 7u), "");
+    const std::string why = dds::check_security(sec(a, "/ddmr/planner"), std::time(nullptr), 8u);
+    EXPECT_EQ(why, (a / "enclaves/ddmr/planner/governance.p7s").lexically_normal().string() +
+                       ": names no rule for DDS domain 8 (dds.domain_id; `ddmr keys --domain`)");
+    // SROS2's default governance names a range.
+    const std::string sros2 = "<domains>\n  <id_range>\n    <min>0</min>\n    <max>230</max>\n  </id_range>\n</domains>";
+    EXPECT_TRUE(dds::names_domain(sros2, 0));
+    EXPECT_TRUE(dds::names_domain(sros2, 230));
+    EXPECT_FALSE(dds::names_domain(sros2, 231));
+    EXPECT_TRUE(dds::names_domain("<domains><id_range><min>5</min></id_range></domains>", 200));
+    EXPECT_FALSE(dds::names_domain("<domains><id>3</id><id>4</id></domains>", 5));
+    EXPECT_TRUE(dds::names_domain("<domains><id>3</id><id> 5 </id></domains>", 5));
+    EXPECT_FALSE(dds::names_domain("<id>5</id>", 5));  // outside <domains>
+    // The tools: exit 2 before anything is created.
+    const auto r = run_shell(kExe + " echo odom --domain 8 --keystore " + a.string() + " --enclave /ddmr/viewer 2>&1");
+    EXPECT_EQ(r.code, 2) << r.out;
+    EXPECT_TRUE(contains(r.out, "names no rule for DDS domain 8")) << r.out;
 }

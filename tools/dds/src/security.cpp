@@ -18,6 +18,7 @@
 #include <fstream>
 #include <memory>
 #include <random>
+#include <regex>
 #include <sstream>
 
 namespace ddmr::dds {
@@ -192,6 +193,12 @@ std::string check_private_key(const std::string& cert_file, const std::string& k
 }
 
 std::string check_signed_document(const std::string& ca_file, const std::string& p7s_file, std::time_t now) {
+    std::string content;
+    return signed_document_content(ca_file, p7s_file, now, content);
+}
+
+std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now, std::string& content_out) {
+    content_out.clear();
     std::string why;
     Store st = ca_store(ca_file, now, why);
     if (!st) return why;
@@ -205,18 +212,48 @@ std::string check_signed_document(const std::string& ca_file, const std::string&
     Bio out(BIO_new(BIO_s_mem()));
     if (PKCS7_verify(p7.get(), nullptr, st.get(), content, out.get(), PKCS7_TEXT) != 1)
         return p7s_file + ": the signature does not verify against the permissions CA " + ca_file + " (" + openssl_errors() + ")";
+    char* d = nullptr;
+    const long n = BIO_get_mem_data(out.get(), &d);
+    content_out.assign(d, static_cast<std::size_t>(n));
     return {};
 }
 
-std::string check_security(const SecuritySettings& s, std::time_t now) {
+bool names_domain(const std::string& xml, std::uint32_t domain) {
+    // <domains> holds <id>N</id> and <id_range><min>A</min><max>B</max></id_range> (either bound
+    // may be left out), per the DDS Security schema.
+    static const std::regex block("<domains>([\\s\\S]*?)</domains>");
+    static const std::regex id("<id>\\s*([0-9]+)\\s*</id>");
+    static const std::regex range("<id_range>([\\s\\S]*?)</id_range>");
+    static const std::regex lo("<min>\\s*([0-9]+)\\s*</min>");
+    static const std::regex hi("<max>\\s*([0-9]+)\\s*</max>");
+    for (std::sregex_iterator b(xml.begin(), xml.end(), block), e; b != e; ++b) {
+        const std::string in = (*b)[1].str();
+        for (std::sregex_iterator i(in.begin(), in.end(), id); i != e; ++i)
+            if (std::stoull((*i)[1].str()) == domain) return true;
+        for (std::sregex_iterator r(in.begin(), in.end(), range); r != e; ++r) {
+            const std::string rr = (*r)[1].str();
+            std::smatch m;
+            const unsigned long long a = std::regex_search(rr, m, lo) ? std::stoull(m[1].str()) : 0;
+            const unsigned long long z = std::regex_search(rr, m, hi) ? std::stoull(m[1].str()) : ~0ULL;
+            if (domain >= a && domain <= z) return true;
+        }
+    }
+    return false;
+}
+
+std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id) {
     if (const std::string why = enclave_problem(s.enclave); !why.empty()) return "dds.security.enclave = '" + s.enclave + "': " + why;
     const SecurityFiles f = security_files(s);
     for (const std::string* file : {&f.identity_ca, &f.permissions_ca, &f.certificate, &f.private_key, &f.governance, &f.permissions})
         if (std::string why = check_readable(*file); !why.empty()) return why;
     if (std::string why = check_certificate(f.identity_ca, f.certificate, now); !why.empty()) return why;
     if (std::string why = check_private_key(f.certificate, f.private_key); !why.empty()) return why;
-    if (std::string why = check_signed_document(f.permissions_ca, f.governance, now); !why.empty()) return why;
-    if (std::string why = check_signed_document(f.permissions_ca, f.permissions, now); !why.empty()) return why;
+    for (const std::string* doc : {&f.governance, &f.permissions}) {
+        std::string content;
+        if (std::string why = signed_document_content(f.permissions_ca, *doc, now, content); !why.empty()) return why;
+        if (domain_id && !names_domain(content, *domain_id))
+            return *doc + ": names no rule for DDS domain " + std::to_string(*domain_id) + " (dds.domain_id; `ddmr keys --domain`)";
+    }
     return {};
 }
 

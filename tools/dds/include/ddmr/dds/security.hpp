@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <ctime>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -42,8 +43,14 @@ std::string check_private_key(const std::string& cert_file, const std::string& k
 //   the S/MIME document's signature verifies against the CA, the signer's certificate valid at `now`
 std::string check_signed_document(const std::string& ca_file, const std::string& p7s_file, std::time_t now);
 
-// All of the above on the files of s, in that order; the first problem ("" = none).
-std::string check_security(const SecuritySettings& s, std::time_t now);
+//   the same, and the signed content (the XML) into content_out
+std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now, std::string& content_out);
+// Whether a governance or permissions document's <domains> name the domain (<id>, <id_range>).
+bool names_domain(const std::string& xml, std::uint32_t domain);
+
+// All of the above on the files of s, in that order, then (domain_id given) that the governance
+// and the permissions name the domain; the first problem ("" = none).
+std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id = std::nullopt);
 
 // ---- `ddmr keys` ----
 
