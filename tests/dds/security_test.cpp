@@ -25,14 +25,21 @@ namespace {
 
 const std::string kExe = DDMR_EXE;
 
-fs::path temp_dir() {
-    static const fs::path d = [] {
-        const fs::path p = fs::temp_directory_path() / ("ddmr-sec-test-" + std::to_string(getpid()));
+// This process's folder (keystores hold private keys: removed at the end).
+struct TempDir {
+    fs::path p = fs::temp_directory_path() / ("ddmr-sec-test-" + std::to_string(getpid()));
+    TempDir() {
         fs::remove_all(p);
         fs::create_directories(p);
-        return p;
-    }();
-    return d;
+    }
+    ~TempDir() {
+        std::error_code ec;
+        fs::remove_all(p, ec);
+    }
+};
+fs::path temp_dir() {
+    static const TempDir d;
+    return d.p;
 }
 
 // One keystore per name, made once (key generation is the slow part).
@@ -284,6 +291,11 @@ TEST(DdsSecurity, DocumentsMustNameTheDomain) {
     EXPECT_FALSE(dds::names_domain("<domains><id>3</id><id>4</id></domains>", 5));
     EXPECT_TRUE(dds::names_domain("<domains><id>3</id><id> 5 </id></domains>", 5));
     EXPECT_FALSE(dds::names_domain("<id>5</id>", 5));  // outside <domains>
+    // A plugin folder without the plugins.
+    dds::SecuritySettings p = sec(a, "/ddmr/planner");
+    p.plugin_dir = temp_dir().string();
+    EXPECT_EQ(dds::check_security(p, std::time(nullptr), 7u),
+              "dds.security.plugin_dir: " + temp_dir().string() + "/libdds_security_auth.so: No such file or directory");
     // The tools: exit 2 before anything is created.
     const auto r = run_shell(kExe + " echo odom --domain 8 --keystore " + a.string() + " --enclave /ddmr/viewer 2>&1");
     EXPECT_EQ(r.code, 2) << r.out;

@@ -243,6 +243,10 @@ bool names_domain(const std::string& xml, std::uint32_t domain) {
 
 std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id) {
     if (const std::string why = enclave_problem(s.enclave); !why.empty()) return "dds.security.enclave = '" + s.enclave + "': " + why;
+    if (!s.plugin_dir.empty())
+        for (const char* lib : {"auth", "ac", "crypto"})
+            if (std::string why = check_readable(s.plugin_dir + "/libdds_security_" + lib + ".so"); !why.empty())
+                return "dds.security.plugin_dir: " + why;
     const SecurityFiles f = security_files(s);
     for (const std::string* file : {&f.identity_ca, &f.permissions_ca, &f.certificate, &f.private_key, &f.governance, &f.permissions})
         if (std::string why = check_readable(*file); !why.empty()) return why;
