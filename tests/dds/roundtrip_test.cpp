@@ -4,9 +4,15 @@
 #include <cmath>
 #include <string>
 
+#include <filesystem>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
 #include <gtest/gtest.h>
 
 #include "dds_test_util.hpp"
+#include "ddmr/dds/audit.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 
@@ -173,7 +179,7 @@ TEST(DdsRoundTrip, Diagnostics) {
     node.publish_diagnostics(some_state(), extra);
     ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& a) {
         EXPECT_EQ(a.header.stamp.sec, 1700000000);
-        ASSERT_EQ(a.status._length, 5u);  // supervisor, cycle, bus, dds inputs, the extra one
+        ASSERT_EQ(a.status._length, 6u);  // supervisor, cycle, bus, dds inputs, dds security, the extra one
         const auto& sup = a.status._buffer[0];
         EXPECT_STREQ(sup.name, "ddmr: supervisor");
         EXPECT_EQ(sup.level, 2);  // ERROR: faulted
@@ -191,7 +197,10 @@ TEST(DdsRoundTrip, Diagnostics) {
         EXPECT_STREQ(bus.values._buffer[1].value, "5678");
         EXPECT_STREQ(a.status._buffer[3].name, "ddmr: dds inputs");
         EXPECT_STREQ(a.status._buffer[3].message, "nothing refused");
-        const auto& x = a.status._buffer[4];
+        EXPECT_STREQ(a.status._buffer[4].name, "ddmr: dds security");
+        EXPECT_STREQ(a.status._buffer[4].message, "nothing refused");
+        EXPECT_EQ(a.status._buffer[4].level, 0);
+        const auto& x = a.status._buffer[5];
         EXPECT_EQ(x.level, 1);
         EXPECT_STREQ(x.message, "arm refused: not in safe");
         EXPECT_STREQ(x.values._buffer[0].value, "1");
@@ -388,6 +397,111 @@ TEST(DdsRoundTrip, LoopbackConfigAndNetworkChecks) {
     s.interface = "lo";
     s.peers = "not an address";
     EXPECT_NE(dds::check_network_settings(s).find("is not an IPv4 or IPv6 address"), std::string::npos);
+}
+
+// Loopback means loopback on the receiving side too (docs/safety.md "The network"): Cyclone binds
+// its receiving sockets to any address; create_participant restricts them to lo. Read back here
+// from the sockets themselves (/proc/self/fd): every UDP socket on the domain's ports is bound to
+// the device lo or to a 127/8 address, and there are some (discovery and data, unicast).
+TEST(DdsNetwork, ReceivingSocketsBoundToLoopback) {
+    const std::uint32_t domain = 191;
+    const dds::Entity pp = dds::create_participant(test::loopback(domain));
+    const unsigned first = 7400 + 250 * domain, last = first + 249;
+    int found = 0;
+    for (const auto& e : std::filesystem::directory_iterator("/proc/self/fd")) {
+        const int fd = std::atoi(e.path().filename().c_str());
+        int type = 0;
+        socklen_t len = sizeof type;
+        if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+        sockaddr_in a{};
+        socklen_t alen = sizeof a;
+        if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &alen) != 0 || a.sin_family != AF_INET) continue;
+        const unsigned port = ntohs(a.sin_port);
+        if (port < first || port > last) continue;
+        ++found;
+        char dev[IFNAMSIZ] = {};
+        socklen_t dlen = sizeof dev;
+        ASSERT_EQ(getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, dev, &dlen), 0);
+        const bool on_lo = dlen > 0 && std::string(dev) == "lo";
+        const bool to_127 = (ntohl(a.sin_addr.s_addr) >> 24) == 127;
+        EXPECT_TRUE(on_lo || to_127) << "UDP port " << port << " bound to any address on device '" << dev << "'";
+    }
+    EXPECT_GE(found, 2) << "no receiving socket of domain " << domain << " found (ports " << first << ".." << last << ")";
+    EXPECT_GE(dds::pin_domain_sockets_to_loopback(domain), 2);  // idempotent: already on lo
+}
+
+// The DDS Security audit (dds/audit.hpp): Cyclone 0.10.2's warnings, as its format strings make
+// them (PGUIDFMT "%x:%x:%x:%x"; the sink's message carries a header before), classified.
+TEST(DdsAudit, ClassifiesCycloneSecurityWarnings) {
+    using K = dds::SecurityRefusalKind;
+    const std::string hdr = "1702847000.123456 [191]    dq.builtin: ";
+    struct Case {
+        std::string line;
+        K kind;
+        std::string who, topic;
+    };
+    const Case cases[] = {
+        {hdr + "Access control does not allow remote writer 1a2b3c4d:5e6f7081:92a3b4c5:103\n", K::writer, "1a2b3c4d:5e6f7081:92a3b4c5", ""},
+        {hdr + "Access control does not allow remote reader 10f:2:3:4 on rt/cmd_vel\n", K::reader, "10f:2:3", "rt/cmd_vel"},
+        {hdr + "Access control does not allow remote topic rt/command\n", K::topic, "", "rt/command"},
+        {hdr + "Non secure remote writer 1:2:3:c03 is not allowed.", K::writer, "1:2:3", ""},
+        {hdr + "Non secure remote reader ab:cd:ef:4 is not allowed.", K::reader, "ab:cd:ef", ""},
+        {hdr + "FSM: handshake failed (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n", K::participant, "aa:bb:cc", ""},
+        {hdr + "Begin handshake reply failed\n", K::participant, "", ""},
+        {hdr + "Begin handshake reply failed: Certificate not valid: error: unable to get local issuer certificate; subject: "
+               "/CN=\\/ddmr\\/planner(code: 200)",
+         K::participant, "/CN=/ddmr/planner", ""},
+        {hdr + "validate_remote_identity: Certificate verification failed (code 134)\n", K::participant, "", ""},
+    };
+    for (const Case& c : cases) {
+        const auto r = dds::classify_security_log(c.line);
+        ASSERT_TRUE(r.has_value()) << c.line;
+        EXPECT_EQ(r->kind, c.kind) << c.line;
+        EXPECT_EQ(r->who, c.who) << c.line;
+        EXPECT_EQ(r->topic, c.topic) << c.line;
+    }
+    for (const char* other : {"FSM: handshake succeeded (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n",
+                              "ddsi_udp_create_conn: failed to bind to ANY:7410: address in use\n",
+                              "Access control does allow remote writer 1:2:3:4\n", ""})
+        EXPECT_FALSE(dds::classify_security_log(other).has_value()) << other;
+}
+
+// Counted, in bounded storage, and on diagnostics (status "ddmr: dds security").
+TEST(DdsAudit, CountsInBoundedStorageAndOnDiagnostics) {
+    dds::SecurityAudit& audit = dds::SecurityAudit::instance();
+    const dds::AuditSnapshot before = audit.snapshot();
+    const std::size_t room = dds::SecurityAudit::kEntries - before.entries.size();
+    for (std::size_t k = 0; k < room + 4; ++k) audit.record({dds::SecurityRefusalKind::writer, "ab:cd:" + std::to_string(k), "rt/cmd_vel"});
+    audit.record({dds::SecurityRefusalKind::writer, "ab:cd:0", "rt/cmd_vel"});  // the same again: one entry, count 2
+    audit.record({dds::SecurityRefusalKind::participant, std::string(500, 'f'), ""});
+    const dds::AuditSnapshot a = audit.snapshot();
+    EXPECT_EQ(a.endpoints - before.endpoints, room + 5);
+    EXPECT_EQ(a.participants - before.participants, 1u);
+    EXPECT_EQ(a.entries.size(), dds::SecurityAudit::kEntries);
+    EXPECT_EQ(a.dropped_entries - before.dropped_entries, room > 0 ? 5u : room + 5);  // 4 new ones + the participant
+    for (const dds::AuditEntry& e : a.entries) EXPECT_LE(e.refusal.who.size(), dds::SecurityAudit::kFieldChars);
+
+    const dds::Settings s = test::loopback(196);
+    dds::Node node(s, nullptr);
+    const Entity pp = dds::create_participant(s);
+    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s, "diagnostics",
+                                                           Profile::diagnostics);
+    ASSERT_EQ(dds::wait_matched(diag.reader.get(), false, 1, 5.0), 1);
+    node.publish_diagnostics(some_state(), {});
+    ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& m) {
+        const diagnostic_msgs_msg_dds__DiagnosticStatus_* sec = nullptr;
+        for (std::uint32_t k = 0; k < m.status._length; ++k)
+            if (std::string(m.status._buffer[k].name) == "ddmr: dds security") sec = &m.status._buffer[k];
+        ASSERT_NE(sec, nullptr);
+        EXPECT_EQ(sec->level, 1);  // WARN: refusals
+        EXPECT_STREQ(sec->values._buffer[0].key, "refused_participants");
+        EXPECT_EQ(std::string(sec->values._buffer[0].value), std::to_string(a.participants));
+        EXPECT_EQ(std::string(sec->values._buffer[1].value), std::to_string(a.endpoints));
+        bool seen = false;
+        for (std::uint32_t k = 3; k < sec->values._length; ++k)
+            seen = seen || std::string(sec->values._buffer[k].value) == "ab:cd:0 rt/cmd_vel x2";
+        EXPECT_TRUE(seen) << "the entry ab:cd:0 on rt/cmd_vel, twice";
+    }));
 }
 
 }  // namespace

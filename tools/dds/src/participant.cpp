@@ -1,14 +1,24 @@
 // Cyclone DDS plumbing (ddmr/dds/participant.hpp, docs/ros2.md "Network").
 #include "ddmr/dds/participant.hpp"
 
-#include <arpa/inet.h>
-#include <net/if.h>
+#include <dds/security/dds_security_api_defs.h>
 
+#include <arpa/inet.h>
+#include <dirent.h>
+#include <net/if.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+
+#include <cerrno>
+#include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <map>
 #include <mutex>
 #include <sstream>
 #include <thread>
+
+#include "ddmr/dds/security.hpp"
 
 namespace ddmr::dds {
 
@@ -91,8 +101,17 @@ dds_entity_t check(dds_entity_t rc, const std::string& what) {
     return rc;
 }
 
+namespace {
+// The domains (dds_create_domain) outlive the participants; their threads must stop before the
+// process unloads its libraries: with DDS Security the handshake's timers otherwise run into
+// the unloaded plugins at exit (a crash in 1 of ~10 `ddmr teleop` runs against a secured peer).
+extern "C" void delete_all_dds() { dds_delete(DDS_CYCLONEDDS_HANDLE); }
+}  // namespace
+
 Entity create_participant(const Settings& s) {
     if (const std::string why = check_network_settings(s); !why.empty()) throw DdsError(why);
+    static const bool at_exit = std::atexit(delete_all_dds) == 0;
+    (void)at_exit;
     static std::mutex m;
     static std::map<std::uint32_t, std::string> domains;  // created in this process, with their config
     const std::string xml = cyclone_config_xml(s);
@@ -107,7 +126,96 @@ Entity create_participant(const Settings& s) {
                            ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
         }
     }
-    return Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    Entity pp;
+    if (!s.security.enabled()) {
+        pp = Entity(check(dds_create_participant(s.domain_id, nullptr, nullptr), "DDS participant"));
+    } else {
+        dds_qos_t* q = dds_create_qos();
+        add_security_properties(q, s);
+        const dds_entity_t h = dds_create_participant(s.domain_id, q, nullptr);
+        dds_delete_qos(q);
+        pp = Entity(check(h, "DDS participant with DDS Security (keystore " + s.security.keystore + ", enclave " + s.security.enclave + ")"));
+    }
+    if (s.interface == "lo") {
+        const int n = pin_domain_sockets_to_loopback(s.domain_id);
+        if (n < 0) throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": cannot restrict its sockets to lo: " + std::strerror(-n));
+    }
+    return pp;
+}
+
+// Cyclone DDS 0.10 binds its receiving sockets (discovery and data, unicast and multicast) to
+// INADDR_ANY whatever General/Interfaces says (ddsi_udp.c: bind_to_any for the receive
+// purposes); only its transmit socket is bound to the interface's address (127.0.0.1 here, so
+// nothing is ever sent elsewhere). Bound to any address, a datagram sent to this machine's
+// network address on one of the domain's ports would still be read. SO_BINDTODEVICE "lo" on
+// each of those sockets makes the kernel deliver them only what arrived on lo (allowed without
+// privilege on a socket not yet bound to a device, Linux >= 5.7). The window between Cyclone
+// creating a socket and this call is the domain's start, before any reader exists.
+int pin_domain_sockets_to_loopback(std::uint32_t domain_id) {
+    // Every port of the domain: 7400 + 250 d + [0, 250) (the RTPS port mapping, docs/ros2.md).
+    const unsigned first = 7400 + 250 * domain_id, last = first + 249;
+    DIR* d = opendir("/proc/self/fd");
+    if (d == nullptr) return -errno;
+    int pinned = 0, error = 0;
+    while (const dirent* e = readdir(d)) {
+        if (e->d_name[0] < '0' || e->d_name[0] > '9') continue;
+        const int fd = std::atoi(e->d_name);
+        int type = 0;
+        socklen_t len = sizeof type;
+        if (getsockopt(fd, SOL_SOCKET, SO_TYPE, &type, &len) != 0 || type != SOCK_DGRAM) continue;
+        sockaddr_storage a{};
+        socklen_t alen = sizeof a;
+        if (getsockname(fd, reinterpret_cast<sockaddr*>(&a), &alen) != 0) continue;
+        unsigned port = 0;
+        if (a.ss_family == AF_INET) port = ntohs(reinterpret_cast<const sockaddr_in*>(&a)->sin_port);
+        else if (a.ss_family == AF_INET6) port = ntohs(reinterpret_cast<const sockaddr_in6*>(&a)->sin6_port);
+        else continue;
+        if (port < first || port > last) continue;
+        char dev[IFNAMSIZ] = {};
+        socklen_t dlen = sizeof dev;
+        if (getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, dev, &dlen) == 0 && dlen > 0 && dev[0] != '\0') {
+            if (std::strcmp(dev, "lo") == 0) ++pinned;  // done by an earlier participant
+            else error = EADDRINUSE;                     // bound elsewhere: refuse
+            continue;
+        }
+        if (setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, "lo", 3) != 0) error = errno;
+        else ++pinned;
+    }
+    closedir(d);
+    return error != 0 ? -error : pinned;
+
+}
+
+std::vector<std::pair<std::string, std::string>> security_properties(const Settings& s) {
+    std::vector<std::pair<std::string, std::string>> p;
+    if (!s.security.enabled()) return p;
+    const SecurityFiles f = security_files(s.security);
+    const auto uri = [](const std::string& file) { return "file:" + file; };
+    // The plugins: Cyclone translates a bare name to lib<name>.so on its search path (Debian's
+    // build looks in its private libddsc0debian folder); a plugin_dir gives the full path.
+    const auto lib = [&s](const char* name) {
+        return s.security.plugin_dir.empty() ? std::string(name) : s.security.plugin_dir + "/lib" + name + ".so";
+    };
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_PATH, lib("dds_security_auth"));
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_INIT, "init_authentication");
+    p.emplace_back(DDS_SEC_PROP_AUTH_LIBRARY_FINALIZE, "finalize_authentication");
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_PATH, lib("dds_security_crypto"));
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_INIT, "init_crypto");
+    p.emplace_back(DDS_SEC_PROP_CRYPTO_LIBRARY_FINALIZE, "finalize_crypto");
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_PATH, lib("dds_security_ac"));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_INIT, "init_access_control");
+    p.emplace_back(DDS_SEC_PROP_ACCESS_LIBRARY_FINALIZE, "finalize_access_control");
+    p.emplace_back(DDS_SEC_PROP_AUTH_IDENTITY_CA, uri(f.identity_ca));
+    p.emplace_back(DDS_SEC_PROP_AUTH_IDENTITY_CERT, uri(f.certificate));
+    p.emplace_back(DDS_SEC_PROP_AUTH_PRIV_KEY, uri(f.private_key));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_PERMISSIONS_CA, uri(f.permissions_ca));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_GOVERNANCE, uri(f.governance));
+    p.emplace_back(DDS_SEC_PROP_ACCESS_PERMISSIONS, uri(f.permissions));
+    return p;
+}
+
+void add_security_properties(dds_qos_t* qos, const Settings& s) {
+    for (const auto& [name, value] : security_properties(s)) dds_qset_prop(qos, name.c_str(), value.c_str());
 }
 
 dds_qos_t* make_qos(Profile p) {
