@@ -225,8 +225,8 @@ INSTANTIATE_TEST_SUITE_P(
 
 INSTANTIATE_TEST_SUITE_P(
     UnknownOrMissing, CliParseRefuses,
-    ::testing::Values(Refused{"", "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, teleop, send-path or echo"},
-                      Refused{"fly", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, teleop, send-path or echo)"},
+    ::testing::Values(Refused{"", "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys"},
+                      Refused{"fly", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys)"},
                       Refused{"bench", "ddmr bench: a benchmark is needed: micro, jitter or can"},
                       Refused{"bench fly", "ddmr bench: unknown command 'fly' (micro, jitter or can)"},
                       Refused{"run --speed 3", "ddmr run: unknown option '--speed'"},

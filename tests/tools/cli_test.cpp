@@ -88,9 +88,9 @@ TEST_P(CliRejects, WithExitCodeTwoAndNothingRun) {
 INSTANTIATE_TEST_SUITE_P(
     Table, CliRejects,
     ::testing::Values(
-        BadInput{"nocmd", "{noout}", "", "", "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, teleop, send-path or echo"},
+        BadInput{"nocmd", "{noout}", "", "", "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys"},
         BadInput{"option_first", "{out}", "", "", "ddmr: unknown option '--out'"},
-        BadInput{"verb", "fly", "", "", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, teleop, send-path or echo)"},
+        BadInput{"verb", "fly", "", "", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys)"},
         BadInput{"option", "run --speed 3", "", "", "ddmr run: unknown option '--speed'"},
         BadInput{"controller", "run --controller pid", "", "", "--controller: 'pid' is not one of lsm, tsm, 2tsm, pi"},
         BadInput{"kinematic", "run --kinematic stanley", "", "", "--kinematic: 'stanley' is not one of pursuit, kanayama"},
