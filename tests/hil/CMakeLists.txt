@@ -87,10 +87,11 @@ endforeach()
 # Driven over DDS (issue 15): `ddmr run` (backend can, live + dds on lo) against the sim-node, in
 # the same guest `ddmr teleop` arms it, sends cmd_vel 0.3 m/s, 0.2 rad/s for 4 s, then stop;
 # disarmed before the arm, the true v / omega after the ramp, rest, the confirmed stop (35-60 s
-# with the boot). Only when the DDS interface is built (ddmr teleop).
+# with the boot; a run the loaded guest stalled into a fault of its own is repeated, up to 3 in
+# all). Only when the DDS interface is built (ddmr teleop).
 if(DDMR_HAVE_DDS)
   foreach(p ${_hil_protocols})
-    hil_test(hil-${p}-dds 150
+    hil_test(hil-${p}-dds 240
              ${_hil}/dds-run --ddmr ${_ddmr} --protocol ${p} --uml-rate-hz 100 --rt-sim 80
              --out ${_logs}/hil-${p}-dds)
   endforeach()
