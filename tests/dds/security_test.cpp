@@ -301,3 +301,102 @@ TEST(DdsSecurity, DocumentsMustNameTheDomain) {
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_TRUE(contains(r.out, "names no rule for DDS domain 8")) << r.out;
 }
+
+TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
+    // A governance signed by the right CA but leaving the commands open is refused (a keystore is
+    // what lifts the loopback-only rule: it must protect what commands the robot).
+    const fs::path a = keystore("a");  // domain 7, topics rt/cmd_vel, rt/path, rt/command
+    dds::Settings s;
+    s.domain_id = 7;
+    const std::vector<std::string> cmds = dds::command_topics(s);
+    ASSERT_EQ(cmds, (std::vector<std::string>{"rt/cmd_vel", "rt/path", "rt/command"}));
+    s.ns = "robot1";
+    EXPECT_EQ(dds::command_topics(s)[0], "rt/robot1/cmd_vel");
+    const std::string gov = slurp(a / "enclaves/governance.xml");
+    EXPECT_EQ(dds::governance_problem(gov, 7, cmds), "");
+    EXPECT_EQ(dds::check_security(sec(a, "/ddmr/firmware"), std::time(nullptr), 7u, cmds), "");
+    // SROS2's default governance (one rule for every topic) passes.
+    const std::string sros2 =
+        "<dds><domain_access_rules><domain_rule><domains><id_range><min>0</min><max>230</max></id_range></domains>"
+        "<allow_unauthenticated_participants>false</allow_unauthenticated_participants>"
+        "<enable_join_access_control>true</enable_join_access_control><topic_access_rules><topic_rule>"
+        "<topic_expression>*</topic_expression><enable_write_access_control>true</enable_write_access_control>"
+        "<metadata_protection_kind>ENCRYPT</metadata_protection_kind><data_protection_kind>ENCRYPT</data_protection_kind>"
+        "</topic_rule></topic_access_rules></domain_rule></domain_access_rules></dds>";
+    EXPECT_EQ(dds::governance_problem(sros2, 7, cmds), "");
+    const auto flipped = [&gov](const std::string& from, const std::string& to) {
+        std::string g = gov;
+        const auto at = g.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        if (at != std::string::npos) g.replace(at, from.size(), to);
+        return g;
+    };
+    EXPECT_TRUE(contains(dds::governance_problem(flipped("<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true"), 7, cmds),
+                         "allow_unauthenticated_participants"));
+    EXPECT_TRUE(contains(dds::governance_problem(flipped("<enable_join_access_control>true", "<enable_join_access_control>false"), 7, cmds),
+                         "enable_join_access_control"));
+    // The first rule matching rt/cmd_vel is its own: write access control off there opens it.
+    std::string g = gov;
+    const auto r0 = g.find("<topic_expression>rt/cmd_vel</topic_expression>");
+    ASSERT_NE(r0, std::string::npos);
+    const auto w = g.find("<enable_write_access_control>true", r0);
+    g.replace(w, 33, "<enable_write_access_control>false");
+    EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds), "topic rule for rt/cmd_vel does not set enable_write_access_control")) << dds::governance_problem(g, 7, cmds);
+    g = gov;
+    const auto dp = g.find("<data_protection_kind>ENCRYPT", g.find("<topic_expression>rt/command</topic_expression>"));
+    g.replace(dp, 29, "<data_protection_kind>NONE");
+    EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds), "rt/command does not set data_protection_kind ENCRYPT"));
+    // A catch-all rule in front of the command topics' rules decides for them.
+    g = sros2;
+    g.replace(g.find("<enable_write_access_control>true"), 33, "<enable_write_access_control>false");
+    EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds), "rt/cmd_vel does not set enable_write_access_control"));
+    EXPECT_EQ(dds::governance_problem(sros2, 231, cmds), "no domain rule names domain 231");
+    EXPECT_TRUE(contains(dds::governance_problem(flipped("<topic_expression>*</topic_expression>", "<topic_expression>rt/odom</topic_expression>"), 7,
+                                                 {"rt/other_cmd"}),
+                         "no topic rule matches rt/other_cmd"));
+    // Signed by the keystore's own permissions CA, through check_security: refused, the file named.
+    const fs::path ks = temp_dir() / "permissive";
+    fs::copy(a, ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
+    const fs::path open_gov = ks / "enclaves/governance.xml";
+    fs::remove(open_gov);
+    std::ofstream(open_gov) << flipped("<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true");
+    fs::remove(ks / "enclaves/governance.p7s");
+    const auto r = run_shell("openssl smime -sign -text -in " + open_gov.string() + " -out " + (ks / "enclaves/governance.p7s").string() +
+                             " -signer " + (ks / "public/permissions_ca.cert.pem").string() + " -inkey " +
+                             (ks / "private/permissions_ca.key.pem").string() + " 2>&1");
+    ASSERT_EQ(r.code, 0) << r.out;
+    EXPECT_EQ(dds::check_security(sec(ks, "/ddmr/firmware"), std::time(nullptr), 7u), "");  // signature and chain fine
+    const std::string why = dds::check_security(sec(ks, "/ddmr/firmware"), std::time(nullptr), 7u, cmds);
+    EXPECT_TRUE(contains(why, "governance.p7s: the rule of domain 7 does not set allow_unauthenticated_participants false")) << why;
+    // The configuration with that keystore and another interface: refused, not "security on".
+    const fs::path cfg = temp_dir() / "permissive.yaml";
+    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
+    EXPECT_THROW(tools::load_app_config(cfg.string()), tools::ConfigError);
+}
+
+TEST(DdsSecurity, OverlongDomainIdsDoNotThrow) {
+    EXPECT_FALSE(dds::names_domain("<domains><id>99999999999999999999999</id></domains>", 7));
+    EXPECT_FALSE(dds::names_domain("<domains><id_range><min>99999999999999999999999</min></id_range></domains>", 7));
+    EXPECT_TRUE(dds::names_domain("<domains><id_range><max>99999999999999999999999</max></id_range></domains>", 7));
+}
+
+TEST(DdsSecurity, KeysTrailingSlashPrivateFilesAndNamespace) {
+    // `ddmr keys DIR/` makes DIR; the private keys are 0600 from their creation (the folder it is
+    // built in is the owner's alone until the rename); a namespace the topics cannot hold is refused.
+    const fs::path ks = temp_dir() / "slash";
+    auto r = run_shell(kExe + " keys " + ks.string() + "/ 2>&1");
+    ASSERT_EQ(r.code, 0) << r.out;
+    struct stat st {};
+    ASSERT_EQ(::stat((ks / "enclaves/ddmr/planner/key.pem").c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0600u);
+    ASSERT_EQ(::stat(ks.c_str(), &st), 0);
+    EXPECT_EQ(st.st_mode & 0777, 0755u);
+    EXPECT_EQ(dds::check_security(sec(ks, "/ddmr/planner"), std::time(nullptr), 0u), "");
+    for (const char* ns : {"/robot1", "robot1/", "a//b", "'*'", "'a<b'"}) {
+        const fs::path d = temp_dir() / "badns";
+        r = run_shell(kExe + " keys " + d.string() + " --namespace " + ns + " 2>&1");
+        EXPECT_EQ(r.code, 2) << ns << ": " << r.out;
+        EXPECT_TRUE(contains(r.out, "--namespace")) << r.out;
+        EXPECT_FALSE(fs::exists(d)) << ns;
+    }
+}

@@ -424,7 +424,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
             if (ss.enabled()) {
                 if (const std::string why = dds::enclave_problem(ss.enclave); !why.empty())
                     throw ConfigError(file + ": dds.security.enclave = '" + ss.enclave + "': " + why);
-                if (const std::string why = dds::check_security(ss, std::time(nullptr), ds.domain_id); !why.empty())
+                if (const std::string why = dds::check_security(ss, std::time(nullptr), ds.domain_id, dds::command_topics(ds)); !why.empty())
                     throw ConfigError(file + ": dds.security: " + why);
             } else if (!ss.enclave.empty()) {
                 throw ConfigError(file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");

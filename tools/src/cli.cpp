@@ -516,20 +516,23 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
 
 // ---- the DDS tools (dds_cli.hpp, docs/ros2.md): the same dds settings from --config or options ----
 
+// A ROS namespace as dds.namespace takes it (the topic names, and `ddmr keys`' grants, are built from it).
+const CLI::Validator kRosNamespace(
+    [](std::string& v) -> std::string {
+        for (char ch : v)
+            if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/'))
+                return "'" + v + "' may hold only letters, digits, '_' and '/'";
+        if (!v.empty() && (v.front() == '/' || v.back() == '/')) return "'" + v + "' must not start or end with '/'";
+        if (v.find("//") != std::string::npos) return "'" + v + "' must not hold '//'";
+        return {};
+    },
+    "");
+
 void add_dds_options(CLI::App& c, DdsToolOptions& o) {
     const char* g = "DDS settings (override the --config file's dds.* keys)";
     value(c, "--config", o.config_file, "a configuration whose dds.* keys are used (default: their defaults)", "FILE")->group(g);
     value(c, "--domain", o.domain_id, "DDS domain id (dds.domain_id, ROS_DOMAIN_ID)", "N", integer_in(0, 232))->group(g);
-    const CLI::Validator ros_ns(
-        [](std::string& v) -> std::string {
-            for (char ch : v)
-                if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '/'))
-                    return "'" + v + "' may hold only letters, digits, '_' and '/'";
-            if (!v.empty() && (v.front() == '/' || v.back() == '/')) return "'" + v + "' must not start or end with '/'";
-            return {};
-        },
-        "");
-    value(c, "--namespace", o.ns, "ROS namespace (dds.namespace; \"\" = none)", "NS", ros_ns)->group(g);
+    value(c, "--namespace", o.ns, "ROS namespace (dds.namespace; \"\" = none)", "NS", kRosNamespace)->group(g);
     const CLI::Validator if_name(
         [](std::string& v) -> std::string {
             return v.empty() || v.size() > 15 ? "'" + v + "' must be 1 to 15 characters" : std::string();
@@ -633,7 +636,7 @@ void add_keys(CLI::App& app, KeysOptions& o) {
     c->add_option("DIR", o.dir, "the keystore folder to create")->required()->type_name("DIR")->check(kNonEmpty);
     value(*c, "--config", o.config_file, "a configuration whose dds.* keys (domain, namespace, topics) are used", "FILE");
     value(*c, "--domain", o.domain_id, "DDS domain id the governance and permissions name (dds.domain_id)", "N", integer_in(0, 232));
-    value(*c, "--namespace", o.ns, "ROS namespace of the topics (dds.namespace)", "NS", kNonEmpty);
+    value(*c, "--namespace", o.ns, "ROS namespace of the topics (dds.namespace)", "NS", kRosNamespace);
     value(*c, "--days", o.days, "validity of the certificates and permissions from now [days]", "DAYS", number_in(0.001, 36500.0), kShowDefault);
 }
 

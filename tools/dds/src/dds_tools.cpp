@@ -61,7 +61,7 @@ dds::Settings resolve(const DdsToolOptions& o, const char* cmd) {
     if (o.enclave) s.security.enclave = *o.enclave;
     if (s.security.enabled()) {
         // The files checked before anything is created (docs/ros2.md "Security").
-        if (const std::string why = dds::check_security(s.security, std::time(nullptr), s.domain_id); !why.empty())
+        if (const std::string why = dds::check_security(s.security, std::time(nullptr), s.domain_id, dds::command_topics(s)); !why.empty())
             throw Usage{std::string("ddmr ") + cmd + ": DDS Security: " + why};
     } else if (!s.security.enclave.empty()) {
         throw Usage{std::string("ddmr ") + cmd + ": --enclave needs --keystore (or dds.security.keystore)"};

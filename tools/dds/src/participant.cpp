@@ -139,6 +139,13 @@ Entity create_participant(const Settings& s) {
     if (s.interface == "lo") {
         const int n = pin_domain_sockets_to_loopback(s.domain_id);
         if (n < 0) throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": cannot restrict its sockets to lo: " + std::strerror(-n));
+        // Discovery and data unicast at the least: fewer means Cyclone's sockets are not where the
+        // port mapping puts them (another Cyclone, a merged CYCLONEDDS_URI), and they may still
+        // listen on every interface: fail closed.
+        if (n < 2)
+            throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": found " + std::to_string(n) +
+                           " of its receiving sockets on the domain's ports " + std::to_string(7400 + 250 * s.domain_id) +
+                           "..: cannot confirm they listen on lo only");
     }
     return pp;
 }

@@ -9,10 +9,14 @@
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 #include <openssl/x509v3.h>
+#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <fnmatch.h>
+
 #include <cerrno>
+#include <charconv>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -218,30 +222,89 @@ std::string signed_document_content(const std::string& ca_file, const std::strin
     return {};
 }
 
-bool names_domain(const std::string& xml, std::uint32_t domain) {
-    // <domains> holds <id>N</id> and <id_range><min>A</min><max>B</max></id_range> (either bound
-    // may be left out), per the DDS Security schema.
-    static const std::regex block("<domains>([\\s\\S]*?)</domains>");
+namespace {
+// A decimal number of the documents (no sign, no exception: an overlong one is out of range).
+std::optional<unsigned long long> decimal(const std::string& t) {
+    unsigned long long v = 0;
+    const auto [p, ec] = std::from_chars(t.data(), t.data() + t.size(), v);
+    if (ec != std::errc() || p != t.data() + t.size()) return std::nullopt;
+    return v;
+}
+
+bool block_names_domain(const std::string& in, std::uint32_t domain) {
     static const std::regex id("<id>\\s*([0-9]+)\\s*</id>");
     static const std::regex range("<id_range>([\\s\\S]*?)</id_range>");
     static const std::regex lo("<min>\\s*([0-9]+)\\s*</min>");
     static const std::regex hi("<max>\\s*([0-9]+)\\s*</max>");
-    for (std::sregex_iterator b(xml.begin(), xml.end(), block), e; b != e; ++b) {
-        const std::string in = (*b)[1].str();
-        for (std::sregex_iterator i(in.begin(), in.end(), id); i != e; ++i)
-            if (std::stoull((*i)[1].str()) == domain) return true;
-        for (std::sregex_iterator r(in.begin(), in.end(), range); r != e; ++r) {
-            const std::string rr = (*r)[1].str();
-            std::smatch m;
-            const unsigned long long a = std::regex_search(rr, m, lo) ? std::stoull(m[1].str()) : 0;
-            const unsigned long long z = std::regex_search(rr, m, hi) ? std::stoull(m[1].str()) : ~0ULL;
-            if (domain >= a && domain <= z) return true;
-        }
+    const std::sregex_iterator e;
+    for (std::sregex_iterator i(in.begin(), in.end(), id); i != e; ++i)
+        if (decimal((*i)[1].str()) == std::optional<unsigned long long>(domain)) return true;
+    for (std::sregex_iterator r(in.begin(), in.end(), range); r != e; ++r) {
+        const std::string rr = (*r)[1].str();
+        std::smatch m;
+        // an unreadable (overlong) bound: a minimum above every domain, a maximum above every domain
+        const unsigned long long a = std::regex_search(rr, m, lo) ? decimal(m[1].str()).value_or(~0ULL) : 0;
+        const unsigned long long z = std::regex_search(rr, m, hi) ? decimal(m[1].str()).value_or(~0ULL) : ~0ULL;
+        if (domain >= a && domain <= z) return true;
     }
     return false;
 }
 
-std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id) {
+// The text of <tag>…</tag> in x, trimmed ("" when absent).
+std::string element(const std::string& x, const std::string& tag) {
+    const std::regex r("<" + tag + ">\\s*([\\s\\S]*?)\\s*</" + tag + ">");
+    std::smatch m;
+    return std::regex_search(x, m, r) ? m[1].str() : std::string();
+}
+bool xsd_true(const std::string& v) { return v == "true" || v == "1" || v == "TRUE" || v == "True"; }
+bool xsd_false(const std::string& v) { return v == "false" || v == "0" || v == "FALSE" || v == "False"; }
+}  // namespace
+
+bool names_domain(const std::string& xml, std::uint32_t domain) {
+    // <domains> holds <id>N</id> and <id_range><min>A</min><max>B</max></id_range> (either bound
+    // may be left out), per the DDS Security schema.
+    static const std::regex block("<domains>([\\s\\S]*?)</domains>");
+    for (std::sregex_iterator b(xml.begin(), xml.end(), block), e; b != e; ++b)
+        if (block_names_domain((*b)[1].str(), domain)) return true;
+    return false;
+}
+
+std::vector<std::string> command_topics(const Settings& s) {
+    const auto t = [&s](const std::string& n) { return s.ns.empty() ? "rt/" + n : "rt/" + s.ns + "/" + n; };
+    return {t(s.cmd_vel_topic), t(s.path_topic), t(s.command_topic)};
+}
+
+std::string governance_problem(const std::string& xml, std::uint32_t domain, const std::vector<std::string>& command_topics) {
+    static const std::regex rule_re("<domain_rule>([\\s\\S]*?)</domain_rule>");
+    static const std::regex topic_rule_re("<topic_rule>([\\s\\S]*?)</topic_rule>");
+    const std::string d = std::to_string(domain);
+    for (std::sregex_iterator r(xml.begin(), xml.end(), rule_re), e; r != e; ++r) {
+        const std::string rule = (*r)[1].str();
+        if (!block_names_domain(element(rule, "domains"), domain)) continue;  // the first rule of the domain applies
+        if (!xsd_false(element(rule, "allow_unauthenticated_participants")))
+            return "the rule of domain " + d + " does not set allow_unauthenticated_participants false (a peer without a certificate could join)";
+        if (!xsd_true(element(rule, "enable_join_access_control")))
+            return "the rule of domain " + d + " does not set enable_join_access_control true (any certified peer could join)";
+        for (const std::string& topic : command_topics) {
+            bool matched = false;
+            for (std::sregex_iterator t(rule.begin(), rule.end(), topic_rule_re); t != e && !matched; ++t) {
+                const std::string tr = (*t)[1].str();
+                if (fnmatch(element(tr, "topic_expression").c_str(), topic.c_str(), 0) != 0) continue;
+                matched = true;
+                if (!xsd_true(element(tr, "enable_write_access_control")))
+                    return "the topic rule for " + topic + " does not set enable_write_access_control true (anyone admitted could command the robot)";
+                if (element(tr, "data_protection_kind") != "ENCRYPT")
+                    return "the topic rule for " + topic + " does not set data_protection_kind ENCRYPT (commands readable or forgeable on the network)";
+            }
+            if (!matched) return "no topic rule matches " + topic + " (its writers would not be access controlled)";
+        }
+        return {};
+    }
+    return "no domain rule names domain " + d;
+}
+
+std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id,
+                           const std::vector<std::string>& command_topics) {
     if (const std::string why = enclave_problem(s.enclave); !why.empty()) return "dds.security.enclave = '" + s.enclave + "': " + why;
     if (!s.plugin_dir.empty())
         for (const char* lib : {"auth", "ac", "crypto"})
@@ -257,6 +320,9 @@ std::string check_security(const SecuritySettings& s, std::time_t now, std::opti
         if (std::string why = signed_document_content(f.permissions_ca, *doc, now, content); !why.empty()) return why;
         if (domain_id && !names_domain(content, *domain_id))
             return *doc + ": names no rule for DDS domain " + std::to_string(*domain_id) + " (dds.domain_id; `ddmr keys --domain`)";
+        if (doc == &f.governance && domain_id && !command_topics.empty())
+            if (std::string why = governance_problem(content, *domain_id, command_topics); !why.empty())
+                return *doc + ": " + why + " (docs/ros2.md \"Security\")";
     }
     return {};
 }
@@ -312,12 +378,24 @@ Cert make_cert(const std::string& cn, EVP_PKEY* key, X509* issuer, EVP_PKEY* iss
     return x;
 }
 
+// Created with its mode (a private key is never readable by others, not even for a moment), never
+// over an existing file or through a symbolic link.
 void write_file(const fs::path& p, const std::string& data, mode_t mode) {
-    std::ofstream f(p, std::ios::binary | std::ios::trunc);
-    f << data;
-    f.close();
-    if (!f) throw KeysError("ddmr keys: cannot write " + p.string());
-    if (::chmod(p.c_str(), mode) != 0) throw KeysError("ddmr keys: chmod " + p.string() + ": " + std::strerror(errno));
+    const int fd = ::open(p.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, mode);
+    if (fd < 0) throw KeysError("ddmr keys: cannot create " + p.string() + ": " + std::strerror(errno));
+    std::size_t done = 0;
+    while (done < data.size()) {
+        const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) {
+            const int e = errno;
+            ::close(fd);
+            throw KeysError("ddmr keys: cannot write " + p.string() + ": " + std::strerror(e));
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    if (::fchmod(fd, mode) != 0 || ::close(fd) != 0)  // the umask may have taken bits the mode asks for
+        throw KeysError("ddmr keys: chmod " + p.string() + ": " + std::strerror(errno));
 }
 
 std::string pem_cert(X509* x) {
@@ -364,7 +442,7 @@ KeystoreSpec default_keystore(const std::string& dir, const Settings& s, std::ti
     k.domain_id = s.domain_id;
     k.not_before = now - 60;  // a minute of clock skew between the machines
     k.not_after = now + static_cast<std::time_t>(days * 86400.0);
-    const std::vector<std::string> commands{topic(s, s.cmd_vel_topic), topic(s, s.path_topic), topic(s, s.command_topic)};
+    const std::vector<std::string> commands = command_topics(s);
     std::vector<std::string> state{topic(s, s.odom_topic), topic(s, s.tf_topic), topic(s, s.joint_states_topic),
                                    topic(s, s.diagnostics_topic), topic(s, s.record_topic), topic(s, s.record_topic + "/columns")};
     k.protected_topics = commands;
@@ -437,7 +515,8 @@ std::string permissions_xml(const KeystoreSpec& spec, const EnclaveGrant& g) {
 }
 
 void create_keystore(const KeystoreSpec& spec) {
-    const fs::path dir = fs::absolute(fs::path(spec.dir)).lexically_normal();
+    fs::path dir = fs::absolute(fs::path(spec.dir)).lexically_normal();
+    if (dir.filename().empty()) dir = dir.parent_path();  // "ks/": the folder ks, not a name inside it
     std::error_code ec;
     if (fs::symlink_status(dir, ec).type() != fs::file_type::not_found)
         throw KeysError("ddmr keys: " + dir.string() + " exists: a keystore is never overwritten (remove it, or name another folder)");
@@ -448,6 +527,11 @@ void create_keystore(const KeystoreSpec& spec) {
     const fs::path tmp = dir.parent_path() / ("." + dir.filename().string() + ".new-" + std::to_string(::getpid()));
     fs::remove_all(tmp, ec);
     try {
+        // Private while it is built (nobody else may open a key in it meanwhile); as a keystore
+        // is (owner writes, all read the public parts) when it is renamed into place.
+        fs::create_directories(tmp.parent_path());
+        if (!fs::create_directory(tmp)) throw KeysError("ddmr keys: " + tmp.string() + " exists");
+        fs::permissions(tmp, fs::perms::owner_all, fs::perm_options::replace);
         fs::create_directories(tmp / "public");
         fs::create_directories(tmp / "private");
         fs::create_directories(tmp / "enclaves");
@@ -480,6 +564,8 @@ void create_keystore(const KeystoreSpec& spec) {
             fs::create_symlink(up / ".." / "public" / "permissions_ca.cert.pem", e / "permissions_ca.cert.pem");
             fs::create_symlink(up / "governance.p7s", e / "governance.p7s");
         }
+        fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                                 fs::perms::others_exec, fs::perm_options::replace);
         fs::rename(tmp, dir);
     } catch (const fs::filesystem_error& e) {
         fs::remove_all(tmp, ec);

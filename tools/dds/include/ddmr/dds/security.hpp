@@ -50,7 +50,20 @@ bool names_domain(const std::string& xml, std::uint32_t domain);
 
 // All of the above on the files of s, in that order, then (domain_id given) that the governance
 // and the permissions name the domain; the first problem ("" = none).
-std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id = std::nullopt);
+// command_topics given (the DDS names, rt/...: command_topics(settings)), the governance must also
+// protect them (governance_problem): a signed but permissive governance is refused, not "security on".
+std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id = std::nullopt,
+                           const std::vector<std::string>& command_topics = {});
+
+// The DDS topic names the robot takes commands on: rt/[<ns>/]cmd_vel, path, command.
+std::vector<std::string> command_topics(const Settings& s);
+
+// What a verified governance document leaves open for `domain` ("" = nothing): its first
+// <domain_rule> naming the domain must refuse unauthenticated participants and control joining,
+// and for each command topic the first <topic_rule> whose <topic_expression> matches it (fnmatch,
+// as the access control plugin matches) must control writing and encrypt the data. docs/ros2.md
+// "Security": this is what lets a keystore take the place of dds.allow_insecure_network.
+std::string governance_problem(const std::string& xml, std::uint32_t domain, const std::vector<std::string>& command_topics);
 
 // ---- `ddmr keys` ----
 
