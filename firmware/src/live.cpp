@@ -244,6 +244,66 @@ void LiveSource::end_path(LiveReason why) noexcept {
     path_ = nullptr;
 }
 
+// The path's speed and turn demand on the reference (Kanayama's law on the reference unicycle:
+// the path's timed reference rp tracked through the shapers, its errors in the reference's frame).
+namespace {
+struct Demand {
+    double v = 0.0, w = 0.0;
+};
+Demand tracking_demand(const Reference& rp, const Pose& ref, const LiveConfig& cfg) noexcept {
+    const double c0 = std::cos(ref.theta_rad), s0 = std::sin(ref.theta_rad);
+    const double dx = rp.pose.x_m - ref.x_m, dy = rp.pose.y_m - ref.y_m;
+    const double ex = c0 * dx + s0 * dy, ey = -s0 * dx + c0 * dy;
+    const double eth = wrap_angle(rp.pose.theta_rad - ref.theta_rad);
+    Demand d;
+    d.v = rp.v_m_s * std::cos(eth) + cfg.tracker_kx * ex;
+    d.w = rp.w_rad_s + rp.v_m_s * (cfg.tracker_ky * ey + cfg.tracker_ktheta * std::sin(eth));
+    return d;
+}
+constexpr int kJoinScanSamples = 32;   // on [0, T/2]: the path's accelerating half
+constexpr int kJoinBisections = 16;    // the crossing to (T/2)/32/2^16 (2 µs of an 8 s path)
+}  // namespace
+
+// Where the path's clock starts (τ0, [s] into its time law) when it is taken with the reference
+// moving forward at v0 > 0. The path's time law starts at rest at its first point; started at
+// τ0 = 0 the law's demand on a reference at v0 is ~0 there (or negative once it passes the first
+// point), so the reference braked hard, backed up, then chased the path at up to 1 m/s.
+// Chosen: the first τ0 on the path's accelerating half (0 ≤ τ0 ≤ T/2, where its speed rises
+// from 0 to its peak; the quintic time law, trajectory.hpp) at which the tracking law's own speed
+// demand v_d(τ0) = v_r cos e_θ + k_x e_x (above) equals v0: the join asks the reference for no
+// change of speed, so it neither brakes nor surges; e_x then decays at ~k_x (the path's reference
+// a little ahead, ≈ (v0 − v_r(τ0)) / k_x, at a speed of its own ramp) and v_r joins the path's.
+// Not the speed alone (v_r(τ0) = v0: the path's reference would be S σ(τ0) ahead, up to half the
+// path, and the law would surge after it) nor the position alone (nearest to the reference: at the
+// first point that is τ0 = 0, today's stop). v_d grows with τ on the ramp when the path leaves along
+// the reference's heading (v_r and e_x both grow); the scan takes the first sample at or above v0
+// and bisects between it and the one before. None reaches v0 (a path turning away, or too short
+// and slow for v0): τ0 = 0, the path from its start as from rest. At rest (v0 = 0 exactly: the
+// shaper lands dead-beat) or reversing: τ0 = 0, as before. The path followed from τ0 is part of
+// the one prepare_path() checked against the limits. Bounded: 32 + 16 samples of the spline
+// (O(log n) each), once per accepted path; no allocation.
+double LiveSource::join_clock_s(const LivePath& p) const noexcept {
+    const double v0 = v_.x();
+    if (!(v0 > 0.0) || !p.trajectory) return 0.0;
+    const WaypointTrajectory& tr = *p.trajectory;
+    const double half = 0.5 * p.duration_s;
+    auto demand = [&](double tau) noexcept { return tracking_demand(tr.sample(tau), ref_.pose, cfg_).v; };
+    if (demand(0.0) >= v0) return 0.0;  // the path's start far enough ahead: the law asks for v0 or more from τ0 = 0
+    double lo = 0.0, hi = -1.0;
+    for (int i = 1; i <= kJoinScanSamples && hi < 0.0; ++i) {
+        const double tau = half * static_cast<double>(i) / kJoinScanSamples;
+        if (demand(tau) >= v0) hi = tau;
+        else lo = tau;
+    }
+    if (hi < 0.0) return 0.0;
+    for (int i = 0; i < kJoinBisections; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        if (demand(mid) >= v0) hi = mid;
+        else lo = mid;
+    }
+    return hi;
+}
+
 Reference LiveSource::next(double t_s) noexcept {
     const double h = have_t_ ? t_s - t_prev_ : 0.0;
     if (have_t_ && h <= 0.0) return ref_;  // same instant (or earlier): the same reference
@@ -268,7 +328,7 @@ Reference LiveSource::next(double t_s) noexcept {
             end_path(LiveReason::superseded_by_path);
             path_ = p;
             path_seq_ = seq;
-            path_t0_s_ = t_s;
+            path_t0_s_ = t_s - join_clock_s(*p);
             path_recv_s_ = static_cast<double>(p->receive_ns - origin_ns_) * 1e-9;
             mode_ = LiveMode::path;
             emit(LiveEventKind::path_accepted, LiveReason::none, p->duration_s, seq);
@@ -328,14 +388,13 @@ Reference LiveSource::next(double t_s) noexcept {
         case LiveMode::path: {
             const double tau = t_s - path_t0_s_;
             const Reference rp = path_->trajectory->sample(tau);
-            // Kanayama's law on the reference itself: the path's timed reference tracked by the
-            // reference unicycle (its errors in the reference's frame).
-            const double c0 = std::cos(ref_.pose.theta_rad), s0 = std::sin(ref_.pose.theta_rad);
-            const double dx = rp.pose.x_m - ref_.pose.x_m, dy = rp.pose.y_m - ref_.pose.y_m;
-            const double ex = c0 * dx + s0 * dy, ey = -s0 * dx + c0 * dy;
-            const double eth = wrap_angle(rp.pose.theta_rad - ref_.pose.theta_rad);
-            vc = rp.v_m_s * std::cos(eth) + cfg_.tracker_kx * ex;
-            wc = rp.w_rad_s + rp.v_m_s * (cfg_.tracker_ky * ey + cfg_.tracker_ktheta * std::sin(eth));
+            const Demand d = tracking_demand(rp, ref_.pose, cfg_);
+            vc = d.v;
+            wc = d.w;
+            // A forward path never drives the reference backwards while the path moves: ahead of
+            // the path's reference it waits (v → 0) for it. At the path's end (v_r = 0) the
+            // settling on the last point may still back up the last millimetres.
+            if (rp.v_m_s > 0.0) vc = std::max(vc, 0.0);
             if (tau >= path_->duration_s + cfg_.path_settle_s) {
                 end_path(LiveReason::none);
                 mode_ = LiveMode::hold;

@@ -275,12 +275,16 @@ public:
     // robot waited disarmed never runs the moment it is armed. Set before the first cycle.
     void set_accept_after_ns(std::int64_t t_ns) noexcept { accept_after_ns_ = t_ns; }
     LiveMode mode() const noexcept { return mode_; }
+    // [s] the followed path's clock at the last cycle (its time law's τ; 0 when no path is followed).
+    double path_time_s() const noexcept { return path_ != nullptr ? t_prev_ - path_t0_s_ : 0.0; }
     const Reference& last() const noexcept { return ref_; }
     const LiveConfig& config() const noexcept { return cfg_; }
 
 private:
     void emit(LiveEventKind k, LiveReason r, double value, std::uint32_t seq = 0) noexcept;
     void end_path(LiveReason why) noexcept;
+    // [s] where the path's clock starts when it is taken (0 from rest; the reasoning: live.cpp).
+    double join_clock_s(const LivePath& p) const noexcept;
     LiveInputs& in_;
     LiveConfig cfg_;
     JerkShaper v_, w_;
