@@ -26,7 +26,9 @@
 //     refused) is taken at a cycle boundary and followed from the current reference state: the
 //     path's timed reference (a spline through its points, rest to rest) is tracked by the
 //     reference itself (Kanayama's law on the reference unicycle, through the same shaper), so v,
-//     ω, v̇, ω̇ and the pose stay continuous at the join and within the limits everywhere. A path
+//     ω, v̇, ω̇ and the pose stay continuous at the join and within the limits everywhere. Joined
+//     while driving forward, the path's clock starts where the law asks for the current speed
+//     (join_clock_s, live.cpp), and while the path moves the reference never reverses. A path
 //     whose start is farther than path_join_max_m from the current reference pose is refused.
 //     After the path's end the reference settles on its last point and holds at rest.
 //   - Precedence: the newest input wins. A velocity command received after a path was accepted
