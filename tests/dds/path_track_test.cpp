@@ -34,14 +34,16 @@ namespace {
 
 // Bounds: about twice what was measured (docs/ros2.md "Tests"; the 2-core build machine, under
 // other sessions' builds). The true robot to the first path: RMS (while it moves) 3.57 mm (3
-// runs), max 8.7 mm, end 1.8 mm from the last point; to the second path: RMS 2.2-2.3 mm, max 5.1-5.2
-// mm, end 3.1-3.2 mm; the largest torque change per cycle around the join 0.06-0.08 Nm (A followed:
-// p99 0.17-0.19 Nm; single late cycles of the loaded real-time loop reach 1.2-1.8 Nm, hence the join's
-// narrow window). B starts where the robot is, its time law at rest: a join that jumped to B's
-// reference would step v by the robot's ~0.1 m/s in one cycle.
+// runs), max 8.7 mm, end 1.8 mm from the last point; to the second path, joined at 0.42 m/s: RMS
+// 2.7 mm, max 5.2 mm, end 3.2 mm (3 runs); the largest torque change per cycle around the join
+// 0.125-0.163 Nm, the per-cycle torque noise of the real-time loop at that speed (A followed: p99
+// 0.167-0.178 Nm, max 0.21-0.26; single late cycles of the loaded loop reach 1.2-1.8 Nm, hence the
+// join's narrow window; in lock-step the join adds nothing: tests/sim/live_closed_loop_test.cpp). B
+// starts where the robot is, its time law at rest: a join that jumped to B's reference would step v
+// by the robot's ~0.42 m/s in one cycle, and one that braked or chased would leave B by decimetres.
 constexpr double kRmsM = 0.007, kMaxM = 0.018, kEndM = 0.004;              // the path from rest
-constexpr double kRmsJoinM = 0.005, kMaxJoinM = 0.011, kEndJoinM = 0.007;  // the replacing path
-constexpr double kJoinStepNm = 0.16;  // [Nm] per cycle, from 2 cycles before the join's cycle to 20 after
+constexpr double kRmsJoinM = 0.006, kMaxJoinM = 0.011, kEndJoinM = 0.007;  // the replacing path
+constexpr double kJoinStepNm = 0.32;  // [Nm] per cycle, from 2 cycles before the join's cycle to 20 after
 
 struct Telemetry {
     std::map<std::string, std::size_t> col;
@@ -278,16 +280,16 @@ TEST(DdsPathTrack, ATimedPathIsFollowedByTheTrueRobotAndEndsAtItsLastPointAtRest
     EXPECT_LT(w_end, 0.01);
 }
 
-// Path A: a straight line of 1.2 m along x over 5 s. 4.2 s after it, still on A (slowing down,
-// ~0.1 m/s), from the robot's odometry, path B: from there a line of 0.5 m on its heading, the
+// Path A: a straight line of 1.2 m along x over 5 s. 2.2 s after it, on A near its peak speed
+// (~0.45 m/s), from the robot's odometry, path B: from there a line of 0.5 m on its heading, the
 // curvature ramp, an arc to the left (1.4 m, 6 s). B replaces A at a cycle boundary
 // (superseded_by_path in the cycle that accepts B); the joined reference is continuous, so the
 // torque has no step: the largest change of the commanded torque from one cycle to the next in the
 // second after the join is bounded, and no larger than the largest while A was followed. Then the
 // true robot on B and at rest at B's end, not A's.
-// (B's time law starts at rest at its first point, docs/live.md. Joined at speed the reference
-// overshoots it: sent with the robot at 0.45-0.6 m/s on A, B starting 0-0.45 m ahead, the true
-// robot went up to 0.3-1.0 m off B, at up to 1 m/s; measured in 3 runs, docs/ros2.md.)
+// B's time law starts at rest at its first point; the moving reference joins it where the
+// tracking law asks for the reference's own speed (docs/live.md "Joining"), so the reference
+// never backs up nor chases B (before that fix: 0.3-1.0 m off B at up to 1 m/s, docs/ros2.md).
 TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
     const std::string out = fresh_dir("ddmr_dds_path_replace");
     Running run(config(216, 13.5, out));
@@ -298,7 +300,7 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     const std::int64_t a_ns = dds::mono_now_ns();
     planner.path(a, 5.0);
-    std::this_thread::sleep_for(std::chrono::milliseconds(4200));
+    std::this_thread::sleep_for(std::chrono::milliseconds(2200));  // A near its peak speed
     double x = 0.0, y = 0.0, yaw = 0.0;
     ASSERT_TRUE(planner.latest_odom(x, y, yaw));
     const std::vector<Pt> b = line_then_arc(x, y, yaw, 0.5, 0.5, 0.4, 1.0, 0.02);
@@ -359,6 +361,19 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
     double v_end = 0.0;
     for (std::size_t i = 0; i < tm.rows.size(); ++i)
         if (tm.at(i, "t") >= tm.at(last, "t") - 0.5) v_end = std::max(v_end, std::fabs(tm.at(i, "v_true")));
+    // The live reference's v (v_traj) from B's arrival through the join, 3 s (B's end is later):
+    // never backwards, no chase beyond the paths' own speeds (~0.45 m/s).
+    double v_b = -1.0, v_min_b = 1e9, v_max_b = 0.0;
+    for (std::size_t i = 0; i < tm.rows.size(); ++i) {
+        if (tm.at(i, "t") < t_b || tm.at(i, "t") > t_b + 3.0) continue;
+        if (v_b < 0.0) v_b = tm.at(i, "v_true");
+        v_min_b = std::min(v_min_b, tm.at(i, "v_traj"));
+        v_max_b = std::max(v_max_b, tm.at(i, "v_traj"));
+    }
+    std::printf("[ figures  ] true v when B was sent %.3f m/s; the reference's v from there for 3 s in [%.4f, %.4f] m/s\n", v_b, v_min_b, v_max_b);
+    EXPECT_GT(v_b, 0.35) << "B was meant to join at speed";
+    EXPECT_GE(v_min_b, -1e-6) << "the reference reversed at the join";
+    EXPECT_LT(v_max_b, 0.6) << "the reference chased B";
     std::printf("[ figures  ] A at t %.3f s, B at %.3f s (odom pose %.3f, %.3f, %.3f rad); largest torque step per cycle: "
                 "following A p99 %.4f Nm, max %.4f Nm; join cycle (t %.3f s) -2..+20 cycles %.4f Nm (at %.3f s); on B from its arrival RMS %.3f mm, max %.3f "
                 "mm; end %.2f mm from B's end (%.0f mm from A's), last 0.5 s |v| <= %.2g m/s\n",
