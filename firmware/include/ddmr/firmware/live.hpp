@@ -26,7 +26,9 @@
 //     refused) is taken at a cycle boundary and followed from the current reference state: the
 //     path's timed reference (a spline through its points, rest to rest) is tracked by the
 //     reference itself (Kanayama's law on the reference unicycle, through the same shaper), so v,
-//     ω, v̇, ω̇ and the pose stay continuous at the join and within the limits everywhere. A path
+//     ω, v̇, ω̇ and the pose stay continuous at the join and within the limits everywhere. Joined
+//     while driving forward, the path's clock starts where the law asks for the current speed
+//     (join_clock_s, live.cpp), and while the path moves the reference never reverses. A path
 //     whose start is farther than path_join_max_m from the current reference pose is refused.
 //     After the path's end the reference settles on its last point and holds at rest.
 //   - Precedence: the newest input wins. A velocity command received after a path was accepted
@@ -275,12 +277,16 @@ public:
     // robot waited disarmed never runs the moment it is armed. Set before the first cycle.
     void set_accept_after_ns(std::int64_t t_ns) noexcept { accept_after_ns_ = t_ns; }
     LiveMode mode() const noexcept { return mode_; }
+    // [s] the followed path's clock at the last cycle (its time law's τ; 0 when no path is followed).
+    double path_time_s() const noexcept { return path_ != nullptr ? t_prev_ - path_t0_s_ : 0.0; }
     const Reference& last() const noexcept { return ref_; }
     const LiveConfig& config() const noexcept { return cfg_; }
 
 private:
     void emit(LiveEventKind k, LiveReason r, double value, std::uint32_t seq = 0) noexcept;
     void end_path(LiveReason why) noexcept;
+    // [s] where the path's clock starts when it is taken (0 from rest; the reasoning: live.cpp).
+    double join_clock_s(const LivePath& p) const noexcept;
     LiveInputs& in_;
     LiveConfig cfg_;
     JerkShaper v_, w_;
