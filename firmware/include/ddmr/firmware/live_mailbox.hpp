@@ -86,9 +86,10 @@ public:
     std::uint32_t publish() noexcept {
         if (writing_ >= Slots) return 0;
         const std::uint32_t seq = ++seq_;
-        Slot& s = slot_[writing_];
-        s.seq.store(seq, std::memory_order_relaxed);
-        s.state.store(kReady, std::memory_order_release);
+        // The older ready value withdrawn first, then the new one made ready: never two ready at
+        // once. The other order let a consumer that ran between the two steps (the cycle
+        // preempting this lower-priority thread) take the new value and then, a cycle later, the
+        // older one still ready, replacing the newer path by a stale one.
         for (std::size_t i = 0; i < Slots; ++i) {
             if (i == writing_) continue;
             std::uint32_t expected = kReady;
@@ -96,6 +97,9 @@ public:
                                                        std::memory_order_relaxed))
                 superseded_.fetch_add(1, std::memory_order_relaxed);
         }
+        Slot& s = slot_[writing_];
+        s.seq.store(seq, std::memory_order_relaxed);
+        s.state.store(kReady, std::memory_order_release);
         writing_ = Slots;
         return seq;
     }
