@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
+#include "telemetry_csv.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
@@ -76,7 +77,7 @@ double wake_p(const std::string& log, const std::string& p) {
     return at == std::string::npos ? -1 : number_after(log.substr(at), p + " ");
 }
 
-TEST(DdsFlood, RefusedPeersNeitherMoveNorSlowTheRobotAndAreCounted) {
+TEST(DdsFlood, RefusedPeersDoNotMoveTheRobotAndAreCountedAndItsTimingIsPrinted) {
     const fs::path dir = fs::temp_directory_path() / ("ddmr-flood-" + std::to_string(getpid()));
     fs::remove_all(dir);
     fs::create_directories(dir);
@@ -103,20 +104,12 @@ TEST(DdsFlood, RefusedPeersNeitherMoveNorSlowTheRobotAndAreCounted) {
     EXPECT_NE(log.find("dds security: refused participant /CN=/ddmr/planner x"), std::string::npos) << log;  // who
 
     // The robot did not move: the live reference (v_traj) and the true speed stay 0.
-    std::ifstream csv(dir / "out" / "telemetry.csv");
-    std::string line;
-    std::getline(csv, line);
-    ASSERT_NE(line.find("v_traj[m/s],omega_traj"), std::string::npos);  // columns: 14 v_traj, 50 v_true (as secure_run_test)
-    std::size_t rows = 0;
+    const ddmr::test::Telemetry tm = ddmr::test::load_telemetry((dir / "out" / "telemetry.csv").string());
+    const std::size_t rows = tm.rows.size();
     double v_traj_max = 0, v_max = 0;
-    while (std::getline(csv, line)) {
-        std::vector<double> c;
-        std::stringstream in(line);
-        for (std::string cell; std::getline(in, cell, ',');) c.push_back(std::atof(cell.c_str()));
-        ASSERT_GE(c.size(), 50u);
-        ++rows;
-        v_traj_max = std::max(v_traj_max, std::abs(c[13]));
-        v_max = std::max(v_max, std::abs(c[49]));
+    for (std::size_t i = 0; i < rows; ++i) {
+        v_traj_max = std::max(v_traj_max, std::abs(tm.at(i, "v_traj")));
+        v_max = std::max(v_max, std::abs(tm.at(i, "v_true")));
     }
     EXPECT_GT(rows, 5000u);
     EXPECT_EQ(v_traj_max, 0.0);

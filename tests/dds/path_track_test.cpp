@@ -25,6 +25,7 @@
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/dds_producer.hpp"
 #include "ddmr/tools/runner.hpp"
+#include "telemetry_csv.hpp"
 
 using namespace ddmr;
 using dds::Entity;
@@ -45,27 +46,8 @@ constexpr double kRmsM = 0.007, kMaxM = 0.018, kEndM = 0.004;              // th
 constexpr double kRmsJoinM = 0.006, kMaxJoinM = 0.011, kEndJoinM = 0.007;  // the replacing path
 constexpr double kJoinStepNm = 0.32;  // [Nm] per cycle, from 2 cycles before the join's cycle to 20 after
 
-struct Telemetry {
-    std::map<std::string, std::size_t> col;
-    std::vector<std::vector<double>> rows;
-    double at(std::size_t row, const std::string& name) const { return rows[row][col.at(name)]; }
-};
-Telemetry load_telemetry(const std::string& file) {
-    Telemetry t;
-    std::ifstream f(file);
-    std::string line;
-    std::getline(f, line);
-    std::stringstream hs(line);
-    std::size_t i = 0;
-    for (std::string c; std::getline(hs, c, ',');) t.col[c.substr(0, c.find('['))] = i++;
-    while (std::getline(f, line)) {
-        std::vector<double> v;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
-        t.rows.push_back(std::move(v));
-    }
-    return t;
-}
+using test::Telemetry;
+using test::load_telemetry;
 
 struct Pt {
     double x, y;

@@ -20,6 +20,7 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
+#include "telemetry_csv.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
@@ -110,19 +111,12 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
     const double t0 = number_after(log, "t0 CLOCK_MONOTONIC") * 1e-9;
     ASSERT_GT(t0, 0) << log;
     const double a = t_intruders - t0, b = t_planner - t0;
-    std::ifstream csv(dir / "out" / "telemetry.csv");
-    std::string line;
-    std::getline(csv, line);
-    ASSERT_NE(line.find("v_traj[m/s],omega_traj"), std::string::npos);  // the columns read below: 5 t, 14 v_traj, 36-37 tau, 50 v_true
-    ASSERT_NE(line.find("tau_r[Nm],tau_l[Nm]"), std::string::npos);
+    const ddmr::test::Telemetry tm = ddmr::test::load_telemetry((dir / "out" / "telemetry.csv").string());
     std::size_t rows_quiet = 0;
     double tau_max = 0, v_max_quiet = 0, v_traj_max_quiet = 0, v_max_after = 0;
-    while (std::getline(csv, line)) {
-        std::vector<double> c;
-        std::stringstream in(line);
-        for (std::string cell; std::getline(in, cell, ',');) c.push_back(std::atof(cell.c_str()));
-        ASSERT_GE(c.size(), 50u);
-        const double t = c[4], v_traj = c[13], tau_r = c[35], tau_l = c[36], v_true = c[49];
+    for (std::size_t i = 0; i < tm.rows.size(); ++i) {
+        const double t = tm.at(i, "t"), v_traj = tm.at(i, "v_traj"), tau_r = tm.at(i, "tau_r"), tau_l = tm.at(i, "tau_l"),
+                     v_true = tm.at(i, "v_true");
         if (t >= a && t <= b) {
             ++rows_quiet;
             tau_max = std::max({tau_max, std::abs(tau_r), std::abs(tau_l)});

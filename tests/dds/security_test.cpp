@@ -251,6 +251,14 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
     const fs::path noks = temp_dir() / "noks.yaml";
     std::ofstream(noks) << "dds:\n  security:\n    enclave: /ddmr/firmware\n";
     EXPECT_THROW(tools::load_app_config(noks.string()), tools::ConfigError);
+    const fs::path nokspd = temp_dir() / "nokspd.yaml";
+    std::ofstream(nokspd) << "dds:\n  security:\n    plugin_dir: /usr/lib\n";
+    try {
+        tools::load_app_config(nokspd.string());
+        ADD_FAILURE() << "plugin_dir without a keystore accepted";
+    } catch (const tools::ConfigError& e) {
+        EXPECT_TRUE(contains(e.what(), "dds.security.plugin_dir is set but dds.security.keystore is not")) << e.what();
+    }
     const fs::path badenc = temp_dir() / "badenc.yaml";
     std::ofstream(badenc) << "dds:\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: ddmr/../x\n";
     EXPECT_THROW(tools::load_app_config(badenc.string()), tools::ConfigError);

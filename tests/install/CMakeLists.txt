@@ -7,7 +7,7 @@
 #   unit-verify     systemd-analyze verify of ddmr@.service (skipped when systemd-analyze is absent),
 #                   sysusers / tmpfiles against a temporary root
 #   prune-runs      the telemetry bound of the service
-#   configure-without-gtest   a second build dir with tests and benchmarks OFF builds ddmr (slow)
+#   configure-without-gtest   a second build dir with tests, benchmarks and DDS OFF builds ddmr (slow)
 # Labels: install; deb-run and configure-without-gtest also slow (the sanitizer stage of
 # tools/ddmr-test leaves them out: it need not package an ASan binary).
 set(_inst ${CMAKE_CURRENT_SOURCE_DIR})

@@ -428,6 +428,8 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
                     throw ConfigError(file + ": dds.security: " + why);
             } else if (!ss.enclave.empty()) {
                 throw ConfigError(file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");
+            } else if (!ss.plugin_dir.empty()) {
+                throw ConfigError(file + ": dds.security.plugin_dir is set but dds.security.keystore is not (security would be off)");
             }
         }
         ds.allow_insecure_network = d.boolean("allow_insecure_network", ds.allow_insecure_network);

@@ -1,6 +1,7 @@
 // The DDS Security audit (ddmr/dds/audit.hpp, docs/ros2.md "Audit: what was refused").
 #include "ddmr/dds/audit.hpp"
 
+#include <atomic>
 #include <dds/dds.h>
 #include <dds/ddsrt/log.h>
 
@@ -71,6 +72,12 @@ void sink(void*, const dds_log_data_t* d) {
     const std::string_view line(d->message, d->size);
     if (const auto r = classify_security_log(line)) {
         SecurityAudit::instance().record(*r);
+        // The first few still on stderr as Cyclone wrote them (one may be about our own
+        // handshake, not a remote's); a flood of them only in the audit's counts.
+        static std::atomic<unsigned> shown{0};
+        const unsigned n = shown.fetch_add(1, std::memory_order_relaxed);
+        if (n < 3) std::fwrite(d->message, 1, d->size, stderr);
+        if (n == 2) std::fputs("ddmr: further DDS Security refusals are counted (diagnostics, summary), not printed\n", stderr);
         return;
     }
     std::fwrite(d->message, 1, d->size, stderr);  // as Cyclone's own sink would

@@ -93,6 +93,7 @@ struct Node::Impl {
     mutable std::mutex m;  // counters (the thread writes, anyone reads)
     InputCounters counts;
     std::uint64_t refused_at_last_diag = 0;
+    std::uint64_t bus_totals_at_last_diag = 0;  // rx_ignored + tx_dropped at the last diagnostics
 
     void run();
     void take(dds_entity_t reader, InputKind k);
@@ -448,13 +449,22 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
     if (!st.bus_counters.empty()) {
         DiagnosticsReport::Status b;
         b.name = "ddmr: bus";
-        std::uint64_t bad = 0;
         for (const auto& [k, v] : st.bus_counters) {
             b.values.emplace_back(k, std::to_string(v));
-            bad += v;
             b.message += (b.message.empty() ? "" : ", ") + k + " " + std::to_string(v);
         }
-        b.level = bad > 0 ? L::warn : L::ok;
+        // Bus off or the link down: the robot cannot be driven (error). Otherwise a warning only
+        // while a counter rises (rx_ignored and tx_dropped are totals: one old foreign frame must
+        // not leave the status warning for the rest of the run).
+        bool down = false, passive = false;
+        std::uint64_t totals = 0;
+        for (const auto& [k, v] : st.bus_counters) {
+            if ((k == "bus_off" || k == "link_down") && v != 0) down = true;
+            else if (k == "error_passive" && v != 0) passive = true;
+            else if (k == "rx_ignored" || k == "tx_dropped") totals += v;
+        }
+        b.level = down ? L::error : (passive || totals > i.bus_totals_at_last_diag) ? L::warn : L::ok;
+        i.bus_totals_at_last_diag = totals;
         r.status.push_back(b);
     }
     {
