@@ -26,6 +26,7 @@
 #include "ddmr/tools/dds_producer.hpp"
 #include "ddmr/tools/runner.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
+#include "telemetry_csv.hpp"
 
 using namespace ddmr;
 using dds::Entity;
@@ -33,27 +34,8 @@ using dds::Profile;
 
 namespace {
 
-struct Telemetry {
-    std::map<std::string, std::size_t> col;
-    std::vector<std::vector<double>> rows;
-    double at(std::size_t row, const std::string& name) const { return rows[row][col.at(name)]; }
-};
-Telemetry load_telemetry(const std::string& file) {
-    Telemetry t;
-    std::ifstream f(file);
-    std::string line;
-    std::getline(f, line);
-    std::stringstream hs(line);
-    std::size_t i = 0;
-    for (std::string c; std::getline(hs, c, ',');) t.col[c.substr(0, c.find('['))] = i++;
-    while (std::getline(f, line)) {
-        std::vector<double> v;
-        std::stringstream ls(line);
-        for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
-        t.rows.push_back(std::move(v));
-    }
-    return t;
-}
+using test::Telemetry;
+using test::load_telemetry;
 
 // The ROS 2 node on the other side: cmd_vel and command out, odom in.
 struct Peer {

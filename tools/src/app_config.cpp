@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <utility>
 
+#include "ddmr/dds/network.hpp"
 #include "ddmr/dds/security.hpp"
 #include "ddmr/tools/config_keys.hpp"
 #include "ddmr/tools/paths.hpp"
@@ -501,27 +502,9 @@ AppConfig load_app_config(const std::string& file) {
 // ---- safe by default: the DDS network (docs/safety.md "The network") ----
 
 namespace {
-std::vector<std::string> dds_peer_list(const std::string& list) {
-    std::vector<std::string> out;
-    std::stringstream in(list);
-    for (std::string p; std::getline(in, p, ',');) {
-        const auto b = p.find_first_not_of(" \t");
-        const auto e = p.find_last_not_of(" \t");
-        if (b != std::string::npos) out.push_back(p.substr(b, e - b + 1));
-    }
-    return out;
-}
-// 127.0.0.0/8, ::1, "localhost"; anything else (a name, another address) leaves the machine.
-bool loopback_address(const std::string& a) {
-    in_addr v4{};
-    if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
-    in6_addr v6{};
-    if (inet_pton(AF_INET6, a.c_str(), &v6) == 1) return IN6_IS_ADDR_LOOPBACK(&v6);
-    return a == "localhost";
-}
 std::string first_remote_peer(const dds::Settings& s) {
-    for (const std::string& p : dds_peer_list(s.peers))
-        if (!loopback_address(p)) return p;
+    for (const std::string& p : dds::split_peers(s.peers))
+        if (!dds::is_loopback_address(p)) return p;
     return {};
 }
 }  // namespace

@@ -22,26 +22,7 @@
 
 namespace ddmr::dds {
 
-std::string dds_topic_name(const std::string& ns, const std::string& name) {
-    return ns.empty() ? "rt/" + name : "rt/" + ns + "/" + name;
-}
-
 namespace {
-std::vector<std::string> split_peers(const std::string& list) {
-    std::vector<std::string> out;
-    std::stringstream in(list);
-    for (std::string p; std::getline(in, p, ',');) {
-        const auto b = p.find_first_not_of(" \t");
-        const auto e = p.find_last_not_of(" \t");
-        if (b != std::string::npos) out.push_back(p.substr(b, e - b + 1));
-    }
-    return out;
-}
-bool is_loopback_address(const std::string& a) {
-    in_addr v4{};
-    if (inet_pton(AF_INET, a.c_str(), &v4) == 1) return (ntohl(v4.s_addr) >> 24) == 127;
-    return a == "::1" || a == "localhost";
-}
 bool is_address(const std::string& a) {
     in_addr v4{};
     in6_addr v6{};

@@ -2,6 +2,8 @@
 // "Security"), on OpenSSL's libcrypto.
 #include "ddmr/dds/security.hpp"
 
+#include "ddmr/dds/network.hpp"
+
 #include <openssl/bio.h>
 #include <openssl/err.h>
 #include <openssl/evp.h>
@@ -270,8 +272,7 @@ bool names_domain(const std::string& xml, std::uint32_t domain) {
 }
 
 std::vector<std::string> command_topics(const Settings& s) {
-    const auto t = [&s](const std::string& n) { return s.ns.empty() ? "rt/" + n : "rt/" + s.ns + "/" + n; };
-    return {t(s.cmd_vel_topic), t(s.path_topic), t(s.command_topic)};
+    return {dds_topic_name(s.ns, s.cmd_vel_topic), dds_topic_name(s.ns, s.path_topic), dds_topic_name(s.ns, s.command_topic)};
 }
 
 std::string governance_problem(const std::string& xml, std::uint32_t domain, const std::vector<std::string>& command_topics) {
@@ -331,7 +332,7 @@ std::string check_security(const SecuritySettings& s, std::time_t now, std::opti
 
 namespace {
 
-std::string topic(const Settings& s, const std::string& name) { return s.ns.empty() ? "rt/" + name : "rt/" + s.ns + "/" + name; }
+std::string topic(const Settings& s, const std::string& name) { return dds_topic_name(s.ns, name); }
 
 [[noreturn]] void fail(const std::string& what) { throw KeysError(what + ": " + openssl_errors()); }
 

@@ -10,13 +10,11 @@
 
 #include <dds/dds.h>
 
+#include "ddmr/dds/network.hpp"
 #include "ddmr/dds/node.hpp"
 #include "ddmr/dds/settings.hpp"
 
 namespace ddmr::dds {
-
-// The DDS topic of ROS 2 topic /<ns>/<name>: "rt/<ns>/<name>" ("rt/<name>" without a namespace).
-std::string dds_topic_name(const std::string& ns, const std::string& name);
 
 // The Cyclone DDS configuration (XML, Cyclone 0.10 schema) of `s`: General/Interfaces/
 // NetworkInterface = s.interface, AllowMulticast = s.multicast, Discovery/Peers = s.peers,
