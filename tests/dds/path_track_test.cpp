@@ -227,7 +227,10 @@ TEST(DdsPathTrack, ATimedPathIsFollowedByTheTrueRobotAndEndsAtItsLastPointAtRest
         if (std::hypot(tm.at(i, "x_true"), tm.at(i, "y_true")) > 0.001) t_moves = tm.at(i, "t");
     ASSERT_GE(t_moves, 0.0) << "the robot never moved";
     EXPECT_GT(t_moves, t_sent) << "moved before the path was sent";
-    EXPECT_LT(t_moves, t_sent + 0.5);
+    // and soon after it: delivery plus the path's own start from rest (0.3 s to the first mm).
+    // A loose bound, not a latency target (that is `ddmr bench jitter --dds-traffic`): under the
+    // sanitizers the delivery alone took 0.21 s and the robot moved 0.53 s after the send.
+    EXPECT_LT(t_moves, t_sent + 2.0);
     // Distance of the true robot to the path (the polyline of its poses: 2 cm apart on a 1 m
     // radius, the chord's sagitta 0.05 mm) over the whole run.
     double sum2 = 0.0, dmax = 0.0;
