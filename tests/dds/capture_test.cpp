@@ -19,15 +19,13 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
+#include "text_file.hpp"
+
+using ddmr::test::slurp;
 
 namespace {
 
 constexpr unsigned kDomain = 194;  // this test's own (ports 7400 + 250 x 194 + [0, 250))
-
-std::string slurp(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-}
 
 std::string bytes_of(double v) {
     std::string b(sizeof v, '\0');

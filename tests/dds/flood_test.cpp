@@ -20,28 +20,19 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
+#include "text_file.hpp"
 #include "telemetry_csv.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
 
+using ddmr::test::slurp;
+using ddmr::test::number_after;
+
 namespace {
 
 const std::string kExe = DDMR_EXE;
 constexpr int kDomain = 197;
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream b;
-    b << f.rdbuf();
-    return b.str();
-}
-
-double number_after(const std::string& text, const std::string& key) {
-    const auto at = text.find(key);
-    if (at == std::string::npos) return -1;
-    return std::stod(text.substr(at + key.size()));
-}
 
 struct RunOut {
     std::string log;

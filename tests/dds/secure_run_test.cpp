@@ -20,10 +20,14 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
+#include "text_file.hpp"
 #include "telemetry_csv.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
+
+using ddmr::test::slurp;
+using ddmr::test::number_after;
 
 namespace {
 
@@ -34,20 +38,6 @@ double mono_s() {
     timespec t{};
     clock_gettime(CLOCK_MONOTONIC, &t);
     return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream b;
-    b << f.rdbuf();
-    return b.str();
-}
-
-// The number after `key` in `text` (-1 when absent).
-double number_after(const std::string& text, const std::string& key) {
-    const auto at = text.find(key);
-    if (at == std::string::npos) return -1;
-    return std::stod(text.substr(at + key.size()));
 }
 
 }  // namespace

@@ -16,10 +16,13 @@
 #include "ddmr/tools/app_config.hpp"
 #include "ddmr/tools/yaml_reader.hpp"
 #include "run_shell.hpp"
+#include "text_file.hpp"
 
 using namespace ddmr;
 using test::run_shell;
 namespace fs = std::filesystem;
+
+using ddmr::test::slurp;
 
 namespace {
 
@@ -60,13 +63,6 @@ dds::SecuritySettings sec(const fs::path& ks, const std::string& enclave) {
     s.keystore = ks.string();
     s.enclave = enclave;
     return s;
-}
-
-std::string slurp(const fs::path& p) {
-    std::ifstream f(p, std::ios::binary);
-    std::stringstream b;
-    b << f.rdbuf();
-    return b.str();
 }
 
 bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }

@@ -449,16 +449,14 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
     if (!st.bus_counters.empty()) {
         DiagnosticsReport::Status b;
         b.name = "ddmr: bus";
-        for (const auto& [k, v] : st.bus_counters) {
-            b.values.emplace_back(k, std::to_string(v));
-            b.message += (b.message.empty() ? "" : ", ") + k + " " + std::to_string(v);
-        }
         // Bus off or the link down: the robot cannot be driven (error). Otherwise a warning only
         // while a counter rises (rx_ignored and tx_dropped are totals: one old foreign frame must
         // not leave the status warning for the rest of the run).
         bool down = false, passive = false;
         std::uint64_t totals = 0;
         for (const auto& [k, v] : st.bus_counters) {
+            b.values.emplace_back(k, std::to_string(v));
+            b.message += (b.message.empty() ? "" : ", ") + k + " " + std::to_string(v);
             if ((k == "bus_off" || k == "link_down") && v != 0) down = true;
             else if (k == "error_passive" && v != 0) passive = true;
             else if (k == "rx_ignored" || k == "tx_dropped") totals += v;
