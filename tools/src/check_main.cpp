@@ -207,6 +207,19 @@ void drain(Listener& l, std::int64_t until_ns, Heard& h, const drivers::Prefligh
     }
 }
 
+// Everything already queued on the listener, however many frames (drain() above reads only 16
+// past its deadline, to keep a loop's rate): a phase's boundary. Bounded by the socket's queue,
+// which a flood refills; kMaxQueued is more than a default receive buffer holds.
+void drain_queued(Listener& l, Heard& h, const drivers::PreflightProtocol& p, const drivers::CanBackendConfig& cfg) {
+    constexpr unsigned kMaxQueued = 1u << 16;
+    can::CanFrame f;
+    for (unsigned n = 0; n < kMaxQueued; ++n) {
+        const int r = l.next(0, f);
+        if (r == 0) return;
+        if (r == 1) h.take(p, cfg, f);
+    }
+}
+
 struct Table {
     struct Row {
         std::string item, expected, found;
@@ -444,7 +457,7 @@ int run_check(const CheckOptions& opt) {
         std::fflush(stdout);
         {  // what the bus carried before this phase (the last phase's stop) is not this phase's
             Heard before;
-            drain(*listener, monotonic_now_ns(), before, pf, can_cfg);
+            drain_queued(*listener, before, pf, can_cfg);
         }
         Heard during;
         const hal::StartResult st = drives->start();
@@ -452,7 +465,7 @@ int run_check(const CheckOptions& opt) {
         // phase's quick stop until start() has brought it down (and confirmed it, over SDO / its
         // heartbeat, before it enabled the other). From here on every report counts.
         during.witness = false;
-        drain(*listener, monotonic_now_ns(), during, pf, can_cfg);
+        drain_queued(*listener, during, pf, can_cfg);
         during.witness = true;
         en.add(pre + "zero-torque enable", mask == 3 ? "torque control at 0 Nm" : "torque control at 0 Nm, the other disabled",
                st.message, st.ok ? 0 : 1);
