@@ -65,6 +65,19 @@ public:
         }
         const can_err_mask_t err = CAN_ERR_MASK;
         ::setsockopt(fd_, SOL_CAN_RAW, CAN_RAW_ERR_FILTER, &err, sizeof err);
+        // Each frame dated by the kernel when it arrived, not when this process got to read it: a
+        // loaded host reads in batches, which would squeeze the heartbeat gaps and delay the host-loss
+        // reports. A queue the check did not keep up with is counted (SO_RXQ_OVFL) and reported.
+        // (Its size stays the system's: an 8 MiB queue forced here made the loaded User-Mode Linux
+        // guest stall the check past the drives' 0.3 s heartbeat consumer, 3 runs in 7.)
+        const int one = 1;
+        if (::setsockopt(fd_, SOL_SOCKET, SO_TIMESTAMPNS, &one, sizeof one) < 0 ||
+            ::setsockopt(fd_, SOL_SOCKET, SO_RXQ_OVFL, &one, sizeof one) < 0) {
+            const int e = errno;
+            ::close(fd_);
+            throw socketcan::SocketCanError(iface + ": cannot enable receive timestamps / drop counts (" +
+                                            std::strerror(e) + ")");
+        }
         struct sockaddr_can a {};
         a.can_family = AF_CAN;
         a.can_ifindex = ifr.ifr_ifindex;
@@ -81,8 +94,17 @@ public:
     int next(std::int64_t deadline_ns, can::CanFrame& out) {
         for (;;) {
             struct can_frame k {};
-            const ssize_t n = ::read(fd_, &k, sizeof k);
+            struct iovec iov {&k, sizeof k};
+            alignas(struct cmsghdr) char control[CMSG_SPACE(sizeof(struct timespec)) + CMSG_SPACE(sizeof(std::uint32_t))];
+            struct msghdr msg {};
+            msg.msg_iov = &iov;
+            msg.msg_iovlen = 1;
+            msg.msg_control = control;
+            msg.msg_controllen = sizeof control;
+            const ssize_t n = ::recvmsg(fd_, &msg, 0);
             if (n == static_cast<ssize_t>(sizeof k)) {
+                const socketcan::RxControl rc = socketcan::parse_rx_control(msg);
+                if (rc.has_overflow) dropped_ = rc.overflow_total;
                 if ((k.can_id & CAN_ERR_FLAG) != 0) {
                     state_ = socketcan::apply_error_frame(k, state_, counters_);
                     const socketcan::ErrorFrameInfo info = socketcan::decode_error_frame(k);
@@ -93,7 +115,7 @@ public:
                     return 2;
                 }
                 out = socketcan::from_kernel_frame(k);
-                out.timestamp_ns = monotonic_now_ns();
+                out.timestamp_ns = stamp(rc);
                 return 1;
             }
             const std::int64_t now = monotonic_now_ns();
@@ -109,9 +131,32 @@ public:
     const can::BusCounters& counters() const { return counters_; }
     int tec() const { return tec_; }
     int rec() const { return rec_; }
+    // Frames the kernel dropped because this socket's queue was full, since it was opened.
+    std::uint32_t dropped() const { return dropped_; }
 
 private:
+    // The kernel's arrival time on CLOCK_MONOTONIC (the receive stamp is CLOCK_REALTIME), never
+    // later than now; the read time where the kernel gave none. The clocks' offset is read again
+    // every 100 ms, not per frame (a clock read is a system call inside User-Mode Linux; NTP slews
+    // the offset by < 0.05 ms in that time).
+    std::int64_t stamp(const socketcan::RxControl& rc) {
+        const std::int64_t now = monotonic_now_ns();
+        if (!rc.has_timestamp) return now;
+        if (!have_offset_ || now - offset_at_ns_ > 100'000'000) {
+            const std::int64_t rt = linux_clock::realtime_now_ns();
+            const std::int64_t m2 = monotonic_now_ns();
+            offset_ns_ = offset_filter_.update(now, rt, m2);
+            offset_at_ns_ = m2;
+            have_offset_ = true;
+        }
+        const std::int64_t t = rc.timestamp_realtime_ns - offset_ns_;
+        return t < now ? t : now;
+    }
     int fd_ = -1;
+    std::uint32_t dropped_ = 0;
+    socketcan::RealtimeOffsetFilter offset_filter_;
+    bool have_offset_ = false;
+    std::int64_t offset_ns_ = 0, offset_at_ns_ = 0;  // [ns] CLOCK_REALTIME - CLOCK_MONOTONIC, and when read
     can::LinkState state_ = can::LinkState::error_active;
     can::BusCounters counters_{};
     int tec_ = -1, rec_ = -1;
@@ -248,6 +293,15 @@ struct Table {
         std::fflush(stdout);
     }
 };
+
+// The check's own evidence: a listener that lost frames cannot vouch for "every report".
+void add_listener_row(Table& t, const std::string& pre, std::uint32_t lost) {
+    t.add(pre + "listener (this check's socket)", "no frame lost",
+          lost == 0 ? std::string("none lost")
+                    : std::to_string(lost) + " frames lost: its queue overflowed (a loaded host); the counts above are "
+                                             "incomplete, run the check again",
+          lost == 0 ? 0 : 1);
+}
 
 std::string fmt(const char* f, double a) {
     char b[96];
@@ -401,6 +455,7 @@ int run_check(const CheckOptions& opt) {
                                            : std::string("off: the drives keep their last torque when the host dies; ") +
                                                  expect.host_loss_hint,
                expect.host_loss_configured ? (opt.enable ? 0 : 2) : 1);
+    add_listener_row(listen, "", listener->dropped());
     listen.print("listen only:");
     int failures = listen.failures();
     if (!opt.enable) {
@@ -460,6 +515,7 @@ int run_check(const CheckOptions& opt) {
             drain_queued(*listener, before, pf, can_cfg);
         }
         Heard during;
+        const std::uint32_t lost0 = listener->dropped();
         const hal::StartResult st = drives->start();
         // What came while start() ran is not witnessed: a wheel held off may still report the last
         // phase's quick stop until start() has brought it down (and confirmed it, over SDO / its
@@ -659,6 +715,7 @@ int run_check(const CheckOptions& opt) {
         const hal::StopResult sr = drives->stop();
         en.add(pre + "stop", "drives disabled", std::string(sr.confirmed ? "confirmed: " : "NOT CONFIRMED: ") + sr.message,
                sr.confirmed ? 0 : 2);
+        add_listener_row(en, pre, listener->dropped() - lost0);
         en.print(mask == 3 ? "enable (both wheels):" : ("enable (" + label + " wheel alone):").c_str());
         failures += en.failures();
         // A fault, a signal or a stop the drives did not confirm ends the check (the next wheel is
