@@ -57,8 +57,8 @@ foreach(p ${_hil_protocols})
   # The fault-injection table (issue 7, docs/hil.md), with the sim-node's fault switches; 12-s
   # runs, the switches at 9 s on the sim-node's clock (loop t = 3-8.7 s). The cansend e-stop /
   # EMCY and the cangen flood rows are the two entries above.
-  # sim-node killed (--die-at): trip within 3 cycles after the feedback timeout, zero torque,
-  # telemetry complete (~25 s).
+  # sim-node killed (--die-at): trip in the first cycle woken after the feedback timeout, zero
+  # torque, telemetry complete (~25 s).
   hil_test(hil-${p}-kill 140
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test kill --duration 12 ${_hil_opts}
            --out ${_logs}/hil-${p}-kill)
