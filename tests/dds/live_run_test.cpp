@@ -165,9 +165,12 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     for (std::size_t i = 0; i < tm.rows.size() && t_moves < 0.0; ++i)
         if (tm.at(i, "v_traj") > 0.0) t_moves = tm.at(i, "t");
     ASSERT_GE(t_moves, 0.0) << "the reference never moved";
-    EXPECT_LT(t_moves - t_first, 0.1) << "first command to the first cycle that takes it";
+    // Causal, and a hang guard: the latency is a benchmark's (`ddmr bench jitter --dds-traffic`);
+    // 1 s = the figure (~1-10 ms) + a guest slowed 3x for a second (docs/hil.md "Wall-clock bounds")
+    EXPECT_GT(t_moves, t_first) << "the reference moved before the first command";
+    EXPECT_LT(t_moves - t_first, 1.0) << "first command to the first cycle that takes it";
     std::printf("[ figures  ] first cmd_vel written -> first cycle whose reference moves: %.2f ms\n", (t_moves - t_first) * 1e3);
-    EXPECT_GT(steady, 1000u);
+    EXPECT_GT(steady, 300u);  // cycles enough to judge (1.5 s of slots; executed cycles, not a rate)
     EXPECT_LT(max_ev, 0.01) << "true v against the commanded 0.3 m/s";
     EXPECT_LT(max_ew, 0.01) << "true omega against the commanded 0.2 rad/s";
 
@@ -279,7 +282,10 @@ TEST(DdsLiveRun, AnEstopMidRunGivesZeroTorqueFromItsCycleAndTheCycleAllocatesNot
         ASSERT_EQ(tm.at(i, "tau_l"), 0.0) << "t " << tm.at(i, "t");
     }
     const double latency_ms = (tm.at(k, "t") - cycle_time_s(estop_ns, res)) * 1e3;
-    EXPECT_LT(latency_ms, 100.0);
+    // causal, and a hang guard (the latency is a benchmark's; docs/hil.md "Wall-clock bounds"): the
+    // e-stop's own guarantee, zero torque from its cycle on, is checked per cycle above
+    EXPECT_GE(latency_ms, 0.0);
+    EXPECT_LT(latency_ms, 500.0);
     std::printf("[ figures  ] estop written at t %.3f s, taken in the cycle at %.3f s: %.2f ms; cycle allocations %llu\n",
                 cycle_time_s(estop_ns, res), tm.at(k, "t"), latency_ms, static_cast<unsigned long long>(res.cycle_allocations));
 }

@@ -320,12 +320,17 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
         const double t = tm.at(i, "t");
         const double d = std::max(std::fabs(tm.at(i, "tau_r") - tm.at(i - 1, "tau_r")), std::fabs(tm.at(i, "tau_l") - tm.at(i - 1, "tau_l")));
         if (t > t_a + 0.5 && t < t_b) steps_a.push_back(d);
-        if (t >= t_join - 2.5 * run.cfg.dt_s() && t <= t_join + 20.5 * run.cfg.dt_s() && d > step_join) {
+        // A cycle woken a period late, or after skipped slots, held its torque on the plant for
+        // longer: its step measures the host, not the join (docs/hil.md "Wall-clock bounds"), so
+        // the join's bound takes the on-time cycles only.
+        const bool on_time = tm.at(i, "cycle") == tm.at(i - 1, "cycle") + 1 && tm.at(i, "lateness") < run.cfg.dt_s() &&
+                             tm.at(i - 1, "lateness") < run.cfg.dt_s();
+        if (on_time && t >= t_join - 2.5 * run.cfg.dt_s() && t <= t_join + 20.5 * run.cfg.dt_s() && d > step_join) {
             step_join = d;
             t_step_join = t;
         }
     }
-    ASSERT_GT(steps_a.size(), 1000u);
+    ASSERT_GT(steps_a.size(), 300u);  // cycles enough to judge (executed cycles, not a rate)
     std::sort(steps_a.begin(), steps_a.end());
     const double step_a = steps_a.back(), step_a99 = steps_a[steps_a.size() * 99 / 100];
     // Where the robot went: B's end, not A's, at rest; on B once joined (from 2 s after it).

@@ -116,7 +116,11 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
             v_max_after = std::max(v_max_after, v_true);
         }
     }
-    EXPECT_GT(rows_quiet, 4000u);             // the 4 s (and more) of the intruders, every cycle
+    // The intruders' 4 s (and more) of the run's slots, and cycles enough in them to judge: the
+    // executed cycles, not a rate (a loaded host skips slots; 2000 keeps room for a guest slowed
+    // 3x for a second, docs/hil.md "Wall-clock bounds in the functional tests").
+    EXPECT_GT(b - a, 4.0);
+    EXPECT_GT(rows_quiet, 2000u);
     EXPECT_EQ(v_traj_max_quiet, 0.0);         // no command reached the live reference (v_traj)
     EXPECT_LT(tau_max, 1.5);                  // the hold value at rest: the controller on the simulated noise (< 0.8 Nm seen; 0.3 m/s takes 5 Nm)
     EXPECT_LT(v_max_quiet, 1e-3);             // the robot did not move

@@ -230,13 +230,17 @@ TEST(ZeroAllocation, TheLiveSourceWithAProducerPostingCommandsPathsAndOperatorCo
         }
     });
     const std::uint64_t before = test::allocations_this_thread();
-    const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, 20000);
+    // The lock-step loop runs free: the producer's stop (posted from cycle 6000 on) must arrive
+    // before the budget runs out. 200000 cycles (~0.6 s of the loop's CPU, seconds under ASan) is
+    // a hang guard, not a race a loaded host can lose (docs/hil.md "Wall-clock bounds").
+    constexpr std::uint64_t kBudget = 200000;
+    const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, kBudget);
     const std::uint64_t after = test::allocations_this_thread();
     done = true;
     producer.join();
     EXPECT_FALSE(st.stopped_at_duration_end);  // the operator's stop ended it
     EXPECT_GT(st.cycles, 6000u);
-    EXPECT_LT(st.cycles, 20000u);
+    EXPECT_LT(st.cycles, kBudget);
     EXPECT_EQ(cycle.state(), fw::SupervisorState::safe);
     EXPECT_EQ(cycle.fault(), fw::FaultReason::stop_request);
     EXPECT_GE(in->counters.velocity_taken.load(), 10u);

@@ -206,7 +206,9 @@ TEST(CliSignals, SigintIsAControlledStopWithExitZeroAndEveryRecordOnDisk) {
     long rows = -1;  // header
     for (std::string line; std::getline(f, line);) ++rows;
     EXPECT_EQ(rows, cycles);
-    EXPECT_GT(cycles, 500);
+    // the signal came while the loop ran (not at start-up): some cycles, not a rate (docs/hil.md
+    // "Wall-clock bounds in the functional tests")
+    EXPECT_GT(cycles, 100);
 }
 
 // SIGHUP (an SSH session dropping) is a controlled stop like SIGINT: ramp, drives stopped.
