@@ -3,8 +3,10 @@
 # (these build machines). ctest label 'hil'; tools/ddmr-test runs them in the normal build
 # and leaves them out of the sanitizer build (-LE hil).
 #
-# They are RUN_SERIAL: the real-time loop's rate is one of the things checked, so no other
-# test may load the 2 cores meanwhile. Whole stage (measured): see docs/hil.md.
+# They are RUN_SERIAL: two UML guests at once would halve each other's CPU (more voided attempts,
+# longer stages). No check depends on the host being quiet: the frames and trips are judged per
+# executed cycle (docs/hil.md "Wall-clock bounds in the functional tests"), and the stage passes
+# beside `stress-ng --cpu 2` (tools/ddmr-test-busy). Whole stage (measured): see docs/hil.md.
 # Logs: ${CMAKE_BINARY_DIR}/hil-logs/<test>/ (can-run.log = the report; on failure also the
 # candump log, telemetry.csv, sim_state.csv and the processes' output of the failing run).
 
@@ -43,7 +45,7 @@ if(NOT DDMR_HIL_RUNS)
   set(_hil_protocols)
 endif()
 foreach(p ${_hil_protocols})
-  # (a)-(d): start-up sequence, tracking vs in-process, identifiers / torque rate / bus load,
+  # (a)-(d): start-up sequence, tracking vs in-process, identifiers / torque frames per cycle / bus load,
   # odometry vs true state. One 20 s run (~35 s with boot and checks).
   hil_test(hil-${p} 185
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test nominal ${_hil_opts} --out ${_logs}/hil-${p})
@@ -51,7 +53,7 @@ foreach(p ${_hil_protocols})
   # Estop / a CANopen EMCY -> fault and zero torque (run ends at the fault, ~10 s).
   hil_test(hil-${p}-cansend 260
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cansend ${_hil_opts} --out ${_logs}/hil-${p}-cansend)
-  # cangen flood of a foreign id (-g 1): loop rate and tracking kept. One 20 s run.
+  # cangen flood of a foreign id (-g 1): torque frames per cycle and tracking kept. One 20 s run.
   hil_test(hil-${p}-cangen 185
            ${_hil}/hil-run --ddmr ${_ddmr} --protocol ${p} --test cangen ${_hil_opts} --out ${_logs}/hil-${p}-cangen)
   # The fault-injection table (issue 7, docs/hil.md), with the sim-node's fault switches; 12-s
