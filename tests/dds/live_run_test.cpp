@@ -104,6 +104,11 @@ std::string fresh_dir(const char* name) {
     return d.string();
 }
 double cycle_time_s(std::int64_t mono_ns, const tools::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
+// When telemetry row i's cycle had done its work, on the same clock as cycle_time_s: its slot,
+// the wake-up's lateness, the I/O and the compute (a command read in it arrived before this).
+double cycle_end_s(const Telemetry& tm, std::size_t i) {
+    return tm.at(i, "t") + tm.at(i, "lateness") + tm.at(i, "io_time") + tm.at(i, "compute_time");
+}
 
 }  // namespace
 
@@ -161,13 +166,18 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
         max_ew = std::max(max_ew, std::fabs(tm.at(i, "omega_true") - 0.2));
     }
     // Command to motion: the first cmd_vel written -> the first cycle whose reference moves.
-    double t_moves = -1.0;
+    double t_moves = -1.0, t_moves_end = -1.0;
     for (std::size_t i = 0; i < tm.rows.size() && t_moves < 0.0; ++i)
-        if (tm.at(i, "v_traj") > 0.0) t_moves = tm.at(i, "t");
+        if (tm.at(i, "v_traj") > 0.0) {
+            t_moves = tm.at(i, "t");
+            t_moves_end = cycle_end_s(tm, i);
+        }
     ASSERT_GE(t_moves, 0.0) << "the reference never moved";
     // Causal, and a hang guard: the latency is a benchmark's (`ddmr bench jitter --dds-traffic`);
-    // 1 s = the figure (~1-10 ms) + a guest slowed 3x for a second (docs/hil.md "Wall-clock bounds")
-    EXPECT_GT(t_moves, t_first) << "the reference moved before the first command";
+    // 1 s = the figure (~1-10 ms) + a guest slowed 3x for a second (docs/hil.md "Wall-clock bounds").
+    // Causal against the end of that cycle's work: t is its slot, and a late cycle's slot lies
+    // before a command it read after waking.
+    EXPECT_GT(t_moves_end, t_first) << "the reference moved in a cycle that ended before the first command";
     EXPECT_LT(t_moves - t_first, 1.0) << "first command to the first cycle that takes it";
     std::printf("[ figures  ] first cmd_vel written -> first cycle whose reference moves: %.2f ms\n", (t_moves - t_first) * 1e3);
     EXPECT_GT(steady, 300u);  // cycles enough to judge (1.5 s of slots; executed cycles, not a rate)
@@ -284,7 +294,7 @@ TEST(DdsLiveRun, AnEstopMidRunGivesZeroTorqueFromItsCycleAndTheCycleAllocatesNot
     const double latency_ms = (tm.at(k, "t") - cycle_time_s(estop_ns, res)) * 1e3;
     // causal, and a hang guard (the latency is a benchmark's; docs/hil.md "Wall-clock bounds"): the
     // e-stop's own guarantee, zero torque from its cycle on, is checked per cycle above
-    EXPECT_GE(latency_ms, 0.0);
+    EXPECT_GE(cycle_end_s(tm, k), cycle_time_s(estop_ns, res)) << "the e-stop taken in a cycle that ended before it was written";
     EXPECT_LT(latency_ms, 500.0);
     std::printf("[ figures  ] estop written at t %.3f s, taken in the cycle at %.3f s: %.2f ms; cycle allocations %llu\n",
                 cycle_time_s(estop_ns, res), tm.at(k, "t"), latency_ms, static_cast<unsigned long long>(res.cycle_allocations));
