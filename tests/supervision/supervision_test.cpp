@@ -226,6 +226,56 @@ TEST(TxDropStreak, LimitZeroNeverTripsAndOneTripsAtOnce) {
 
 // ---------------- stop_message ----------------
 
+// ---------------- StopSequence ----------------
+
+struct ManualClock final : hal::Clock {
+    std::int64_t t = 1'000'000'000;
+    std::int64_t now_ns() noexcept override { return t; }
+    std::int64_t wait_until(std::int64_t deadline_ns) noexcept override {
+        if (deadline_ns > t) t = deadline_ns;
+        return t;
+    }
+};
+
+TEST(StopSequence, AThreadPreemptedPastTheDeadlineReadsWhatArrivedBeforeItGivesUp) {
+    // The drives' confirmation arrives while the stopping thread is away: it asked, was refused,
+    // and was preempted for 800 ms before it read the clock (a loaded host: a HIL run's stop
+    // reported NOT CONFIRMED with the drives' idle heartbeats on the bus from 47 ms on).
+    static can::FakeBus bus;
+    ManualClock clock;
+    DriveCounters counters;
+    StopSequence seq(bus, clock, counters, 500'000'000, 1'000'000);
+    int asked = 0;
+    bool arrived = false;
+    const bool ok = seq.await(
+        10'000'000,
+        [&] {
+            ++asked;
+            if (asked == 3) {        // refused, then preempted: the clock jumps past the deadline
+                clock.t += 800'000'000;
+                arrived = true;  // ... and the confirmation queued meanwhile
+                return false;
+            }
+            return arrived;
+        },
+        [] {});
+    EXPECT_TRUE(ok);
+    EXPECT_EQ(asked, 4);  // exactly one more look after the deadline
+    EXPECT_GE(seq.elapsed_ns(), 800'000'000);
+}
+
+TEST(StopSequence, NothingArrivedIsStillNotConfirmedAtTheDeadlineAfterOneLastLook) {
+    static can::FakeBus bus;
+    ManualClock clock;
+    DriveCounters counters;
+    StopSequence seq(bus, clock, counters, 50'000'000, 1'000'000);
+    int asked = 0, resent = 0;
+    EXPECT_FALSE(seq.await(10'000'000, [&] { return ++asked < 0; }, [&] { ++resent; }));
+    EXPECT_EQ(asked, 52);  // t0, every 1 ms poll to the deadline (50), one last look
+    EXPECT_EQ(resent, 4);  // at 10, 20, 30, 40 ms
+    EXPECT_EQ(seq.elapsed_ns(), 50'000'000);
+}
+
 TEST(StopMessage, ConfirmedJoinsBothElseOnlyTheUnconfirmed) {
     hal::StopResult r;
     r.confirmed = true;

@@ -221,7 +221,10 @@ public:
     }
 
     // Polls confirmed() until true (returns true) or the deadline (returns false), calling
-    // resend() every resend_ns (0: never). confirmed() is asked once even after the deadline.
+    // resend() every resend_ns (0: never). confirmed() is asked once more when the deadline is
+    // found passed: a thread preempted between a refusal and the clock read (a loaded host: the
+    // drives' confirmations queued meanwhile) reads what arrived before it says NOT CONFIRMED.
+    // Bounded: one more call, no wait.
     template <class Confirmed, class Resend>
     bool await(std::int64_t resend_ns, Confirmed&& confirmed, Resend&& resend) noexcept {
         std::int64_t next_resend = resend_ns > 0 ? clock_.now_ns() + resend_ns : deadline_ + 1;
@@ -232,8 +235,9 @@ public:
             }
             const std::int64_t now = clock_.now_ns();
             if (now >= deadline_) {
-                finish(now);
-                return false;
+                const bool late = confirmed();
+                finish(clock_.now_ns());
+                return late;
             }
             if (now >= next_resend) {
                 resend();
