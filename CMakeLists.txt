@@ -71,8 +71,8 @@ find_package(yaml-cpp REQUIRED)
 find_package(Threads REQUIRED)
 
 # The installed layout (cmake/install.cmake): bin -> share/ddmr, relative, compiled into ddmr
-# (tools/paths.hpp); the build tree mirrors it (build/tools/ddmr -> build/share/ddmr, a copy of
-# config/ and tools/plot_compare.py, refreshed when they change).
+# (host/paths.hpp); the build tree mirrors it (build/tools/ddmr -> build/share/ddmr, a copy of
+# config/ and study/plot_compare.py, refreshed when they change).
 include(GNUInstallDirs)
 set(DDMR_INSTALL_SHAREDIR ${CMAKE_INSTALL_DATADIR}/ddmr)
 set(DDMR_INSTALL_DOCDIR ${CMAKE_INSTALL_DATAROOTDIR}/doc/ddmr)
@@ -83,18 +83,27 @@ foreach(_f ${_ddmr_stage_configs})
   get_filename_component(_n ${_f} NAME)
   configure_file(${_f} ${_ddmr_stage}/config/${_n} COPYONLY)
 endforeach()
-configure_file(tools/plot_compare.py ${_ddmr_stage}/plot_compare.py COPYONLY)
+configure_file(study/plot_compare.py ${_ddmr_stage}/plot_compare.py COPYONLY)
 
 # Test support that the executable can link too (allocation counter).
 add_library(ddmr_alloc_counter STATIC tests/support/alloc_counter.cpp)
 target_include_directories(ddmr_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/tests/support)
 
-add_subdirectory(hal)
-add_subdirectory(firmware)
-add_subdirectory(sim)
-add_subdirectory(drivers)
-add_subdirectory(sim/can)  # simulated CAN drives: needs the protocol libraries
-add_subdirectory(tools)
+option(DDMR_COUNT_ALLOCATIONS "Build the allocation counter into ddmr (the summary reports allocations per run)" ON)
+
+# The floors, lowest first (docs/architecture.md; tests/architecture checks that no include runs up).
+add_subdirectory(hal)       # the interfaces the firmware talks to
+add_subdirectory(can)       # the CAN frame and bus contract
+add_subdirectory(settings)  # the YAML reader and key tables (start-up only)
+add_subdirectory(firmware)  # the portable core: the cycle and its controllers
+add_subdirectory(sim)       # the simulated robot
+add_subdirectory(drivers)   # the Linux clock, SocketCAN, the drive protocols, the CAN backend
+add_subdirectory(sim/can)   # simulated CAN drives: needs the protocol libraries
+add_subdirectory(dds)       # the ROS 2 interface over Cyclone DDS
+add_subdirectory(host)      # the Linux executive: configuration, runner, realtime, live producer
+add_subdirectory(study)     # the controllers' study (`ddmr compare`)
+add_subdirectory(bench)     # the timing benchmarks
+add_subdirectory(tools)     # the `ddmr` executable's front end and the project's scripts
 
 if(DDMR_FUZZ)
   add_subdirectory(tests/fuzz)
@@ -102,8 +111,5 @@ endif()
 if(DDMR_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
-endif()
-if(DDMR_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
 endif()
 include(cmake/install.cmake)

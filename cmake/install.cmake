@@ -1,6 +1,6 @@
 # Install rules and the Debian package (docs/deploy.md). Included at the end of the top
 # CMakeLists.txt; the layout variables (GNUInstallDirs, DDMR_BIN_TO_SHARE) are set before
-# tools/ so the executable knows its share folder relative to itself (tools/paths.hpp).
+# tools/ so the executable knows its share folder relative to itself (host/paths.hpp).
 #
 #   cmake --install build --prefix /usr/local      bin/ddmr, share/ddmr/, share/doc/ddmr/, ...
 #   (cd build && cpack)                            build/ddmr_<version>_<arch>.deb
@@ -17,7 +17,7 @@
 install(TARGETS ddmr RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 file(GLOB _ddmr_configs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/config/*.yaml)
 install(FILES ${_ddmr_configs} DESTINATION ${DDMR_INSTALL_SHAREDIR}/config)
-install(FILES ${PROJECT_SOURCE_DIR}/tools/plot_compare.py DESTINATION ${DDMR_INSTALL_SHAREDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/study/plot_compare.py DESTINATION ${DDMR_INSTALL_SHAREDIR})
 
 file(GLOB _ddmr_docs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/docs/*.md ${PROJECT_SOURCE_DIR}/docs/*.csv)
 install(FILES ${PROJECT_SOURCE_DIR}/README.md ${_ddmr_docs} DESTINATION ${DDMR_INSTALL_DOCDIR})

@@ -1,8 +1,7 @@
-# The Linux clock (clock/), the CAN transport and the wheel-drive protocol drivers. Each protocol is a folder with its own
+# The Linux clock (clock/), the CAN transport and the wheel-drive protocol drivers (the CAN
+# contract they are handed is the top-level can/). Each protocol is a folder with its own
 # CMakeLists.txt (it appends its descriptor library to DDMR_PROTOCOL_LIBRARIES); the folders
 # present are built, the backend (the protocol table and the factory) last.
-add_library(ddmr_can_frame INTERFACE)
-target_include_directories(ddmr_can_frame INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/can/include)
 file(GLOB _driver_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT _driver_dirs)
 foreach(sub ${_driver_dirs})

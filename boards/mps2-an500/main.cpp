@@ -151,7 +151,7 @@ const fw::Trajectory& make_trajectory() {
     return *new (g_traj_buf) fw::LineTrajectory(sc::kLine[0], sc::kLine[1], sc::kLine[2], sc::kLine[3]);
 }
 
-// One run of the scenario with `law`, as tools/src/runner.cpp's run() makes it. Returns false
+// One run of the scenario with `law`, as host/src/runner.cpp's run() makes it. Returns false
 // when the run faulted or the start-up failed.
 bool run(fw::DynamicLaw law) {
     // --- initialisation (the start-up heap still open; nothing here takes any) ---

@@ -12,7 +12,7 @@ add_library(ddmr_can_backend STATIC src/can_backend.cpp src/protocols.cpp)
 target_include_directories(ddmr_can_backend PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ddmr_can_backend PUBLIC ddmr_protocol_api ${_protocol_libs} ddmr_socketcan ddmr_hal ddmr_can_frame PRIVATE ddmr_linux_clock)
 
-# The `can:` YAML section parser (source in tools/src, library here so the executable links one target).
-add_library(ddmr_can_config STATIC ${PROJECT_SOURCE_DIR}/tools/src/can_config.cpp)
-target_include_directories(ddmr_can_config PUBLIC ${PROJECT_SOURCE_DIR}/tools/include)
-target_link_libraries(ddmr_can_config PUBLIC ddmr_can_backend ddmr_yaml)
+# The `can:` YAML section parser (ddmr/drivers/can_config.hpp), start-up only.
+add_library(ddmr_can_config STATIC src/can_config.cpp)
+target_include_directories(ddmr_can_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(ddmr_can_config PUBLIC ddmr_can_backend ddmr_settings)

@@ -10,5 +10,5 @@ target_link_libraries(ddmr_odrive PUBLIC ddmr_odrive_protocol ddmr_drive_supervi
 
 # Its entry of the protocol table (drivers/backend/src/protocols.cpp).
 add_library(ddmr_odrive_descriptor STATIC src/descriptor.cpp src/preflight.cpp)
-target_link_libraries(ddmr_odrive_descriptor PUBLIC ddmr_odrive ddmr_protocol_api ddmr_yaml)
+target_link_libraries(ddmr_odrive_descriptor PUBLIC ddmr_odrive ddmr_protocol_api ddmr_settings)
 set_property(GLOBAL APPEND PROPERTY DDMR_PROTOCOL_LIBRARIES ddmr_odrive_descriptor)

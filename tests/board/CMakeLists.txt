@@ -10,7 +10,7 @@ add_custom_command(OUTPUT ${board_gen}/ddmr_scenario.hpp
   VERBATIM)
 add_executable(board_header_tests board_header_test.cpp ${board_gen}/ddmr_scenario.hpp)
 target_include_directories(board_header_tests PRIVATE ${board_gen})
-target_link_libraries(board_header_tests PRIVATE ddmr_app GTest::gtest_main)
+target_link_libraries(board_header_tests PRIVATE ddmr_host GTest::gtest_main)
 target_compile_definitions(board_header_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(board_header_tests)
 
@@ -20,7 +20,7 @@ set(DDMR_M7_ELF "" CACHE FILEPATH "the mps2-an500 image (boards/mps2-an500) the 
 if(DDMR_M7_ELF)
   find_program(DDMR_QEMU_ARM qemu-system-arm REQUIRED)
   add_executable(m7_compare m7_compare.cpp)
-  target_link_libraries(m7_compare PRIVATE ddmr_app)
+  target_link_libraries(m7_compare PRIVATE ddmr_host)
   add_test(NAME m7_vs_host
            COMMAND m7_compare --qemu ${DDMR_QEMU_ARM} --elf ${DDMR_M7_ELF} --config ${PROJECT_SOURCE_DIR}/config/paper.yaml)
   set_tests_properties(m7_vs_host PROPERTIES LABELS m7 TIMEOUT 900)

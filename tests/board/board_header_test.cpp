@@ -1,8 +1,8 @@
-// `ddmr config --emit-header` (tools/src/board_header.cpp): the header the board images bake in.
+// `ddmr config --emit-header` (host/src/board_header.cpp): the header the board images bake in.
 //
 // The header of config/paper.yaml is generated at build time by this build's ddmr (as the board
 // build does) and included here: a run made from its values alone, the way boards/mps2-an500/
-// main.cpp makes it, must give bit for bit the figures of tools::run() on the parsed file — any
+// main.cpp makes it, must give bit for bit the figures of host::run() on the parsed file — any
 // field emitted wrong (or left out) would show. And what a board does not build is refused.
 #include <gtest/gtest.h>
 
@@ -13,9 +13,9 @@
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/executive.hpp"
 #include "ddmr/sim/sim_drives.hpp"
-#include "ddmr/tools/board_header.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/board_header.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "ddmr_scenario.hpp"
 
 namespace {
@@ -51,9 +51,9 @@ TEST(BoardHeader, ARunFromTheHeaderAloneIsTheHostRunBitForBit) {
     ec.start_ns = clock.now_ns();
     const fw::ExecutiveStats st = fw::run_fixed_rate(clock, cycle, ec);
 
-    tools::AppConfig cfg = tools::load_app_config(kPaper);
+    host::AppConfig cfg = host::load_app_config(kPaper);
     cfg.telemetry = false;
-    const tools::RunResult host = tools::run(cfg);
+    const host::RunResult host = host::run(cfg);
     const fw::RunMetrics& a = cycle.metrics();
     const fw::RunMetrics& b = host.metrics;
     EXPECT_EQ(st.cycles, host.exec.cycles);
@@ -70,23 +70,23 @@ TEST(BoardHeader, ARunFromTheHeaderAloneIsTheHostRunBitForBit) {
     EXPECT_EQ(bits(sc::kPlant.initial_pose.x_m), bits(4.5));
 }
 
-tools::AppConfig paper() { return tools::load_app_config(kPaper); }
+host::AppConfig paper() { return host::load_app_config(kPaper); }
 
-void expect_refused(const tools::AppConfig& cfg, const char* naming) {
+void expect_refused(const host::AppConfig& cfg, const char* naming) {
     try {
-        (void)tools::format_board_header(cfg);
+        (void)host::format_board_header(cfg);
         ADD_FAILURE() << "not refused (expected a message naming " << naming << ")";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find(naming), std::string::npos) << e.what();
     }
 }
 
 TEST(BoardHeader, RefusesWhatABoardDoesNotBuild) {
-    tools::AppConfig c = paper();
+    host::AppConfig c = paper();
     c.backend = "can";
     expect_refused(c, "backend");
     c = paper();
-    c.trajectory.type = tools::TrajectoryType::waypoints;
+    c.trajectory.type = host::TrajectoryType::waypoints;
     expect_refused(c, "waypoints");
     c = paper();
     c.reference.start_from_rest = true;
@@ -94,7 +94,7 @@ TEST(BoardHeader, RefusesWhatABoardDoesNotBuild) {
     c = paper();
     c.sensors.feedback_delay_s = 1.0;  // the plant's own refusal, with the host's message
     try {
-        (void)tools::format_board_header(c);
+        (void)host::format_board_header(c);
         ADD_FAILURE() << "a delay beyond the delay line was not refused";
     } catch (const std::invalid_argument& e) {
         EXPECT_NE(std::string(e.what()).find("feedback delay"), std::string::npos) << e.what();
@@ -106,16 +106,16 @@ TEST(BoardHeader, EmitWritesTheFileWholeOrNotAtAll) {
     std::filesystem::remove_all(dir);
     std::filesystem::create_directories(dir);
     const std::string out = (dir / "scenario.hpp").string();
-    EXPECT_EQ(tools::emit_board_header(kPaper, out), 0);
+    EXPECT_EQ(host::emit_board_header(kPaper, out), 0);
     std::ifstream f(out);
     const std::string text((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     EXPECT_NE(text.find("inline constexpr std::uint64_t kCycles = 40000ull;"), std::string::npos);
     EXPECT_NE(text.find(".theta_rad = 1.0471975511965976"), std::string::npos);
     // Bad input: exit code 2, nothing written.
     const std::string bad = (dir / "bad.hpp").string();
-    EXPECT_EQ(tools::emit_board_header((dir / "missing.yaml").string(), bad), 2);
+    EXPECT_EQ(host::emit_board_header((dir / "missing.yaml").string(), bad), 2);
     EXPECT_FALSE(std::filesystem::exists(bad));
-    EXPECT_EQ(tools::emit_board_header(kPaper, (dir / "no" / "such" / "dir.hpp").string()), 2);
+    EXPECT_EQ(host::emit_board_header(kPaper, (dir / "no" / "such" / "dir.hpp").string()), 2);
     std::filesystem::remove_all(dir);
 }
 

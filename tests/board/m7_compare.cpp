@@ -5,7 +5,7 @@
 // Runs the board image in QEMU (mps2-an500, semihosting, -icount shift=0), reads the exact figures
 // it prints for each dynamic law (the IEEE bits of RMS / max distance error, torque total
 // variation, peak torque; cycles, end state, fault reason, saturated cycles), runs the same
-// configuration on the host with each law through tools::run() — the function `ddmr run` calls,
+// configuration on the host with each law through host::run() — the function `ddmr run` calls,
 // on the file `ddmr run` loads — and compares: exit 0 when every figure agrees within the
 // tolerances below, 1 otherwise, 2 on bad input. Why these tolerances: docs/benchmarks.md,
 // "The core on a Cortex-M7".
@@ -20,7 +20,7 @@
 #include <string>
 #include <sys/wait.h>
 
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/runner.hpp"
 
 namespace {
 
@@ -108,15 +108,15 @@ int main(int argc, char** argv) {
     }
 
     // --- the host, law by law ---
-    tools::AppConfig base;
+    host::AppConfig base;
     try {
-        base = tools::load_app_config(config);
+        base = host::load_app_config(config);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "m7_compare: %s\n", e.what());
         return 2;
     }
     std::printf("\n%-5s %-22s %-24s %-24s %-10s\n", "law", "figure", "host", "M7 (QEMU)", "rel. diff");
-    for (const auto& entry : tools::kDynamicLawNames) {
+    for (const auto& entry : host::kDynamicLawNames) {
         const char* const name = entry.name;
         const fw::DynamicLaw law = entry.value;
         const auto it = target.find(name);
@@ -126,10 +126,10 @@ int main(int argc, char** argv) {
             continue;
         }
         const auto& kv = it->second.kv;
-        tools::AppConfig cfg = base;
+        host::AppConfig cfg = base;
         cfg.dynamic_law = law;
         cfg.telemetry = false;  // the figures are the cycle's own metrics, not the telemetry's
-        const tools::RunResult r = tools::run(cfg);
+        const host::RunResult r = host::run(cfg);
         const fw::RunMetrics& m = r.metrics;
         const auto text = [&](const char* key) {
             const auto f = kv.find(key);

@@ -8,11 +8,11 @@
 #include "ddmr/cia402/descriptor.hpp"
 #include "ddmr/cia402/driver.hpp"
 #include "ddmr/odrive/descriptor.hpp"
-#include "ddmr/tools/can_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
 
 using ddmr::drivers::CanBackendConfig;
-using ddmr::tools::ConfigError;
-using ddmr::tools::YamlMap;
+using ddmr::settings::ConfigError;
+using ddmr::settings::YamlMap;
 
 namespace {
 
@@ -26,15 +26,15 @@ const ddmr::cia402::Cia402Config& ci(const CanBackendConfig& c) {
 CanBackendConfig parse(const std::string& text) {
     const YAML::Node root = YAML::Load(text);
     YamlMap m(root["can"], "test.yaml", "can");
-    return ddmr::tools::parse_can_config(m);
+    return ddmr::drivers::parse_can_config(m);
 }
 
 CanBackendConfig parse_file(const std::string& rel) {
     const std::string file = std::string(DDMR_SOURCE_DIR) + "/" + rel;
-    const YAML::Node root = ddmr::tools::load_yaml_file(file);
+    const YAML::Node root = ddmr::settings::load_yaml_file(file);
     EXPECT_EQ(root["backend"].as<std::string>(), "can");
     YamlMap m(root["can"], file, "can");
-    return ddmr::tools::parse_can_config(m);
+    return ddmr::drivers::parse_can_config(m);
 }
 
 // A valid odrive section; `extra` lines are appended inside `can:` (2-space indent).

@@ -6,10 +6,12 @@
 #include "ddmr/cia402/driver.hpp"
 #include "ddmr/cia402/config_yaml.hpp"
 
-namespace ddmr::tools {
+namespace ddmr::cia402 {
 namespace {
 
-using namespace ddmr::cia402;
+using settings::ConfigError;
+using settings::load_yaml_file;
+using settings::YamlMap;
 
 Cia402Config parse_text(const std::string& text) {
     const YAML::Node root = YAML::Load(text);
@@ -240,4 +242,4 @@ TEST(Cia402Yaml, SectionMustBeAMapping) {
 }
 
 }  // namespace
-}  // namespace ddmr::tools
+}  // namespace ddmr::cia402

@@ -1,4 +1,4 @@
-# The DDS interface's tests (tools/dds, docs/ros2.md): loopback only, each test case on a DDS
+# The DDS interface's tests (dds/, docs/ros2.md): loopback only, each test case on a DDS
 # domain of its own (ctest runs them in parallel). Label 'dds'. Only when the interface is built.
 if(NOT DDMR_HAVE_DDS)
   return()
@@ -10,7 +10,7 @@ gtest_discover_tests(dds_tests PROPERTIES LABELS dds TIMEOUT 60)
 
 # `ddmr teleop / send-path / echo` end to end, and the dds.* keys.
 add_executable(dds_tools_tests tools_test.cpp)
-target_link_libraries(dds_tools_tests PRIVATE ddmr_dds ddmr_app GTest::gtest_main)
+target_link_libraries(dds_tools_tests PRIVATE ddmr_dds ddmr_host GTest::gtest_main)
 target_include_directories(dds_tools_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(dds_tools_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>" DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(dds_tools_tests ddmr)
@@ -18,7 +18,7 @@ gtest_discover_tests(dds_tools_tests PROPERTIES LABELS dds TIMEOUT 120)
 
 # DDS Security's files: `ddmr keys`, the validation's every refusal (files made in the test).
 add_executable(dds_security_tests security_test.cpp)
-target_link_libraries(dds_security_tests PRIVATE ddmr_dds_security ddmr_app GTest::gtest_main)
+target_link_libraries(dds_security_tests PRIVATE ddmr_dds_security ddmr_host GTest::gtest_main)
 target_include_directories(dds_security_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(dds_security_tests PRIVATE DDMR_EXE="$<TARGET_FILE:ddmr>")
 add_dependencies(dds_security_tests ddmr)
@@ -34,9 +34,9 @@ add_dependencies(dds_secure_run_tests ddmr)
 gtest_discover_tests(dds_secure_run_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SERIAL TRUE)
 
 # `ddmr run` with dds.enabled in-process: the simulated robot in real time driven over DDS (a few
-# seconds each), the e-stop, no allocation on the cycle's thread (tools/dds_producer.hpp).
+# seconds each), the e-stop, no allocation on the cycle's thread (host/dds_producer.hpp).
 add_executable(dds_live_run_tests live_run_test.cpp)
-target_link_libraries(dds_live_run_tests PRIVATE ddmr_dds_tools ddmr_dds ddmr_app ddmr_alloc_counter GTest::gtest_main)
+target_link_libraries(dds_live_run_tests PRIVATE ddmr_dds ddmr_host ddmr_alloc_counter GTest::gtest_main)
 target_include_directories(dds_live_run_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(dds_live_run_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_live_run_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SERIAL TRUE)
@@ -44,7 +44,7 @@ gtest_discover_tests(dds_live_run_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SER
 # The diagnostics' figures (bus counters, the executive's overruns, the cycle thread's allocations)
 # read by a Cyclone reader from a run on a backend of the test's own (4 s).
 add_executable(dds_diagnostics_tests diagnostics_test.cpp)
-target_link_libraries(dds_diagnostics_tests PRIVATE ddmr_dds_tools ddmr_dds ddmr_app ddmr_alloc_counter GTest::gtest_main)
+target_link_libraries(dds_diagnostics_tests PRIVATE ddmr_dds ddmr_host ddmr_alloc_counter GTest::gtest_main)
 target_include_directories(dds_diagnostics_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(dds_diagnostics_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_diagnostics_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SERIAL TRUE)
@@ -52,7 +52,7 @@ gtest_discover_tests(dds_diagnostics_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_
 # A timed nav_msgs/Path over DDS tracked end to end by the simulated robot in real time (~12 s
 # each): the true pose against the path, the end at rest; a second path replacing the first.
 add_executable(dds_path_track_tests path_track_test.cpp)
-target_link_libraries(dds_path_track_tests PRIVATE ddmr_dds_tools ddmr_dds ddmr_app GTest::gtest_main)
+target_link_libraries(dds_path_track_tests PRIVATE ddmr_dds ddmr_host GTest::gtest_main)
 target_include_directories(dds_path_track_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
 target_compile_definitions(dds_path_track_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(dds_path_track_tests PROPERTIES LABELS dds TIMEOUT 60 RUN_SERIAL TRUE)
@@ -98,7 +98,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -E make_directory ${_gen_dir}
   COMMAND ${FASTDDSGEN} -replace -d ${_gen_dir} -I ${DDMR_DDS_IDL_DIR} ${_idl_files}
   DEPENDS ${_idl_files}
-  COMMENT "fastddsgen: the Fast DDS types of tools/dds/idl"
+  COMMENT "fastddsgen: the Fast DDS types of dds/idl"
   VERBATIM)
 set_source_files_properties(${_gen_sources} PROPERTIES COMPILE_OPTIONS "-w")  # generated code
 add_executable(dds_fastdds_interop_test fastdds_peer_test.cpp ${_gen_sources})

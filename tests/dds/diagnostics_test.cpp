@@ -22,9 +22,9 @@
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/sim/sim_drives.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/dds_producer.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/dds_producer.hpp"
+#include "ddmr/host/runner.hpp"
 
 using namespace ddmr;
 
@@ -35,7 +35,7 @@ constexpr std::uint32_t kStall1 = 500, kStall2 = 1500, kAllocAt = 2500, kAllocs 
 // The simulated robot behind counters a CAN backend would have.
 class CountingBackend final : public hal::WheelDrives {
 public:
-    explicit CountingBackend(const tools::AppConfig& cfg) : robot_(cfg.plant, cfg.sensors), inner_(robot_) {}
+    explicit CountingBackend(const host::AppConfig& cfg) : robot_(cfg.plant, cfg.sensors), inner_(robot_) {}
     hal::StartResult start() override { return inner_.start(); }
     hal::LinkStatus read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept override {
         const std::uint32_t n = ++reads_;
@@ -70,7 +70,7 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
     ASSERT_TRUE(test::alloc_counter_active());
     const std::filesystem::path out = std::filesystem::temp_directory_path() / "ddmr_dds_diagnostics";
     std::filesystem::remove_all(out);
-    tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
+    host::AppConfig cfg = host::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
     cfg.dds.domain_id = 211;
     cfg.dds.diagnostics_rate_hz = 5.0;
     cfg.duration_s = 4.0;
@@ -79,12 +79,12 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
     cfg.live.start_disarmed = false;  // the loop starts at once (the robot stays at rest: no command)
     cfg.overrun_budget = -1;          // the stalls must not trip it
     cfg.backend = "can";              // made by the hook below
-    std::unique_ptr<tools::LiveProducer> producer = tools::make_dds_producer(cfg);
-    tools::RunHooks hooks;
+    std::unique_ptr<host::LiveProducer> producer = host::make_dds_producer(cfg);
+    host::RunHooks hooks;
     hooks.live_producer = producer.get();
     hooks.allocations_this_thread = &test::allocations_this_thread;
     hooks.mirror_allocations = &test::mirror_this_thread;
-    hooks.make_can_backend = [](const tools::AppConfig& c) { return std::make_unique<CountingBackend>(c); };
+    hooks.make_can_backend = [](const host::AppConfig& c) { return std::make_unique<CountingBackend>(c); };
 
     // The reader first (reliable, keep last 1: a reader that keeps up sees every message).
     const dds::Settings s = test::loopback(cfg.dds.domain_id);
@@ -92,12 +92,12 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
     dds::Entity topic = dds::create_topic(pp.get(), &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s, "diagnostics");
     dds::Entity reader = dds::create_reader(pp.get(), topic.get(), dds::Profile::diagnostics);
 
-    tools::RunResult res;
+    host::RunResult res;
     std::string error;
     std::atomic<bool> done{false};
     std::thread runner([&] {
         try {
-            res = tools::run(cfg, hooks);
+            res = host::run(cfg, hooks);
         } catch (const std::exception& e) {
             error = e.what();
         }

@@ -1,6 +1,6 @@
 // Interoperability with a second, independent DDS implementation: a peer on eProsima Fast DDS 2.9
 // (rmw_fastrtps' middleware) whose types fastddsgen generated from the SAME IDL files
-// (tools/dds/idl) — Fast DDS's own CDR serializer (Fast CDR), not Cyclone's. Over UDP on
+// (dds/idl) — Fast DDS's own CDR serializer (Fast CDR), not Cyclone's. Over UDP on
 // loopback only: builtin transports off, one UDPv4 transport whitelisted to 127.0.0.1, unicast
 // discovery with 127.0.0.1 as the initial peer (the ports of participant indices 0..9, where the
 // Cyclone node's participant index lies), no multicast locator.

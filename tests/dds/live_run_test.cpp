@@ -1,4 +1,4 @@
-// `ddmr run` with dds.enabled end to end, in-process (tools/dds_producer.hpp, docs/ros2.md "On
+// `ddmr run` with dds.enabled end to end, in-process (host/dds_producer.hpp, docs/ros2.md "On
 // the firmware side"): the simulated robot in real time, its DDS producer, and a Cyclone DDS
 // peer in the same process on loopback (a domain of each test's own) that arms the robot, sends
 // TwistStamped on rt/cmd_vel and reads rt/odom, as a ROS 2 node would. Checked against the
@@ -22,10 +22,10 @@
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/firmware/live.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/dds_producer.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/dds_producer.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "telemetry_csv.hpp"
 
 using namespace ddmr;
@@ -89,8 +89,8 @@ struct Peer {
     }
 };
 
-tools::AppConfig config(std::uint32_t domain, double duration_s, const std::string& out) {
-    tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
+host::AppConfig config(std::uint32_t domain, double duration_s, const std::string& out) {
+    host::AppConfig cfg = host::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
     cfg.dds.domain_id = domain;
     cfg.duration_s = duration_s;
     cfg.out_dir = out;
@@ -103,7 +103,7 @@ std::string fresh_dir(const char* name) {
     std::filesystem::create_directories(d);
     return d.string();
 }
-double cycle_time_s(std::int64_t mono_ns, const tools::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
+double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
 // When telemetry row i's cycle had done its work, on the same clock as cycle_time_s: its slot,
 // the wake-up's lateness, the I/O and the compute (a command read in it arrived before this).
 double cycle_end_s(const Telemetry& tm, std::size_t i) {
@@ -114,15 +114,15 @@ double cycle_end_s(const Telemetry& tm, std::size_t i) {
 
 TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTimeout) {
     const std::string out = fresh_dir("ddmr_dds_live_drive");
-    const tools::AppConfig cfg = config(190, 6.0, out);
-    std::unique_ptr<tools::LiveProducer> producer = tools::make_dds_producer(cfg);
-    tools::RunHooks hooks;
+    const host::AppConfig cfg = config(190, 6.0, out);
+    std::unique_ptr<host::LiveProducer> producer = host::make_dds_producer(cfg);
+    host::RunHooks hooks;
     hooks.live_producer = producer.get();
-    tools::RunResult res;
+    host::RunResult res;
     std::string error;
     std::thread runner([&] {
         try {
-            res = tools::run(cfg, hooks);
+            res = host::run(cfg, hooks);
         } catch (const std::exception& e) {
             error = e.what();
         }
@@ -185,7 +185,7 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     EXPECT_LT(max_ew, 0.01) << "true omega against the commanded 0.2 rad/s";
 
     // At rest within timeout + stopping time (+ 0.3 s for the tracking loop) after the last command.
-    const fw::LiveLimits lim = tools::make_live_config(cfg).limits;
+    const fw::LiveLimits lim = host::make_live_config(cfg).limits;
     const double stop_s = std::max(fw::JerkShaper::stop_time(0.3, lim.accel_m_s2, lim.jerk_m_s3),
                                    fw::JerkShaper::stop_time(0.2, lim.alpha_rad_s2, lim.angular_jerk_rad_s3));
     const double t_rest = t_last + cfg.live.command_timeout_s + stop_s + 0.3;
@@ -224,8 +224,8 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
         max_dp = std::max(max_dp, std::hypot(o.x - tm.at(i, "x_true"), o.y - tm.at(i, "y_true")));
         max_dth = std::max(max_dth, std::fabs(fw::wrap_angle(o.yaw - tm.at(i, "theta_true"))));
         max_dv = std::max(max_dv, std::fabs(o.v - tm.at(i, "v_true")));
-        EXPECT_DOUBLE_EQ(o.cov_x, tools::kOdomPoseCovarianceDiagonal[0]);
-        EXPECT_DOUBLE_EQ(o.cov_yaw, tools::kOdomPoseCovarianceDiagonal[5]);
+        EXPECT_DOUBLE_EQ(o.cov_x, host::kOdomPoseCovarianceDiagonal[0]);
+        EXPECT_DOUBLE_EQ(o.cov_yaw, host::kOdomPoseCovarianceDiagonal[5]);
     }
     EXPECT_LT(max_dt, 0.005) << "odom stamp mapped to the cycle's time (clock offset measured once)";
     EXPECT_LT(max_dp, 0.01);
@@ -240,16 +240,16 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
 TEST(DdsLiveRun, AnEstopMidRunGivesZeroTorqueFromItsCycleAndTheCycleAllocatesNothing) {
     ASSERT_TRUE(test::alloc_counter_active());
     const std::string out = fresh_dir("ddmr_dds_live_estop");
-    const tools::AppConfig cfg = config(191, 4.0, out);
-    std::unique_ptr<tools::LiveProducer> producer = tools::make_dds_producer(cfg);
-    tools::RunHooks hooks;
+    const host::AppConfig cfg = config(191, 4.0, out);
+    std::unique_ptr<host::LiveProducer> producer = host::make_dds_producer(cfg);
+    host::RunHooks hooks;
     hooks.live_producer = producer.get();
     hooks.allocations_this_thread = &test::allocations_this_thread;
-    tools::RunResult res;
+    host::RunResult res;
     std::string error;
     std::thread runner([&] {
         try {
-            res = tools::run(cfg, hooks);
+            res = host::run(cfg, hooks);
         } catch (const std::exception& e) {
             error = e.what();
         }
@@ -304,17 +304,17 @@ TEST(DdsLiveRun, DdsNeedsLiveInputsAndRealTime) {
     const std::string dir = fresh_dir("ddmr_dds_live_config");
     std::ofstream(dir + "/no-live.yaml") << "base: " << DDMR_SOURCE_DIR << "/config/paper.yaml\ndds: {enabled: true}\n";
     try {
-        (void)tools::load_app_config(dir + "/no-live.yaml");
+        (void)host::load_app_config(dir + "/no-live.yaml");
         FAIL() << "dds.enabled without live.enabled was accepted";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("dds.enabled = true needs live.enabled: true"), std::string::npos) << e.what();
     }
-    tools::AppConfig cfg = config(192, 1.0, dir);
+    host::AppConfig cfg = config(192, 1.0, dir);
     cfg.realtime = false;
     try {
-        (void)tools::run(cfg, {});
+        (void)host::run(cfg, {});
         FAIL() << "dds.enabled on the lock-step clock was accepted";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("dds.enabled needs loop.realtime: true"), std::string::npos) << e.what();
     }
 }

@@ -22,9 +22,9 @@
 #include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/dds_producer.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/dds_producer.hpp"
+#include "ddmr/host/runner.hpp"
 #include "telemetry_csv.hpp"
 
 using namespace ddmr;
@@ -155,8 +155,8 @@ struct Planner {
     }
 };
 
-tools::AppConfig config(std::uint32_t domain, double duration_s, const std::string& out) {
-    tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
+host::AppConfig config(std::uint32_t domain, double duration_s, const std::string& out) {
+    host::AppConfig cfg = host::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live-dds.yaml");
     cfg.dds.domain_id = domain;
     cfg.duration_s = duration_s;
     cfg.out_dir = out;
@@ -169,20 +169,20 @@ std::string fresh_dir(const char* name) {
     std::filesystem::create_directories(d);
     return d.string();
 }
-double cycle_time_s(std::int64_t mono_ns, const tools::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
+double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
 
 struct Running {
-    tools::AppConfig cfg;
-    std::unique_ptr<tools::LiveProducer> producer;
-    tools::RunResult res;
+    host::AppConfig cfg;
+    std::unique_ptr<host::LiveProducer> producer;
+    host::RunResult res;
     std::string error;
     std::thread runner;
-    explicit Running(tools::AppConfig c) : cfg(std::move(c)), producer(tools::make_dds_producer(cfg)) {
+    explicit Running(host::AppConfig c) : cfg(std::move(c)), producer(host::make_dds_producer(cfg)) {
         runner = std::thread([this] {
-            tools::RunHooks hooks;
+            host::RunHooks hooks;
             hooks.live_producer = producer.get();
             try {
-                res = tools::run(cfg, hooks);
+                res = host::run(cfg, hooks);
             } catch (const std::exception& e) {
                 error = e.what();
             }
@@ -194,7 +194,7 @@ struct Running {
     ~Running() { join(); }
 };
 
-void print_log(const tools::RunResult& r) {
+void print_log(const host::RunResult& r) {
     for (const std::string& l : r.live_log) std::printf("[ live     ] %s\n", l.c_str());
 }
 

@@ -13,8 +13,8 @@
 #include <gtest/gtest.h>
 
 #include "ddmr/dds/security.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "run_shell.hpp"
 #include "text_file.hpp"
 
@@ -234,30 +234,30 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
     const fs::path cfg = temp_dir() / "bad.yaml";
     std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
     try {
-        tools::load_app_config(cfg.string());
+        host::load_app_config(cfg.string());
         FAIL() << "no ConfigError";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_TRUE(contains(e.what(), "dds.security: " + (ks / "enclaves/ddmr/firmware/key.pem").string() +
                                            ": the private key does not match the certificate"))
             << e.what();
     }
     const fs::path ok = temp_dir() / "ok.yaml";
     std::ofstream(ok) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: /ddmr/firmware\n";
-    EXPECT_EQ(tools::load_app_config(ok.string()).dds.security.enclave, "/ddmr/firmware");
+    EXPECT_EQ(host::load_app_config(ok.string()).dds.security.enclave, "/ddmr/firmware");
     const fs::path noks = temp_dir() / "noks.yaml";
     std::ofstream(noks) << "dds:\n  security:\n    enclave: /ddmr/firmware\n";
-    EXPECT_THROW(tools::load_app_config(noks.string()), tools::ConfigError);
+    EXPECT_THROW(host::load_app_config(noks.string()), settings::ConfigError);
     const fs::path nokspd = temp_dir() / "nokspd.yaml";
     std::ofstream(nokspd) << "dds:\n  security:\n    plugin_dir: /usr/lib\n";
     try {
-        tools::load_app_config(nokspd.string());
+        host::load_app_config(nokspd.string());
         ADD_FAILURE() << "plugin_dir without a keystore accepted";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_TRUE(contains(e.what(), "dds.security.plugin_dir is set but dds.security.keystore is not")) << e.what();
     }
     const fs::path badenc = temp_dir() / "badenc.yaml";
     std::ofstream(badenc) << "dds:\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: ddmr/../x\n";
-    EXPECT_THROW(tools::load_app_config(badenc.string()), tools::ConfigError);
+    EXPECT_THROW(host::load_app_config(badenc.string()), settings::ConfigError);
     // `ddmr run` on it: exit 2, the file named, nothing started (no summary, no output folder).
     const fs::path out = temp_dir() / "run-out";
     const auto r = run_shell(kExe + " run --config " + cfg.string() + " --out " + out.string() + " 2>&1");
@@ -375,7 +375,7 @@ TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
     // The configuration with that keystore and another interface: refused, not "security on".
     const fs::path cfg = temp_dir() / "permissive.yaml";
     std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
-    EXPECT_THROW(tools::load_app_config(cfg.string()), tools::ConfigError);
+    EXPECT_THROW(host::load_app_config(cfg.string()), settings::ConfigError);
 }
 
 TEST(DdsSecurity, OverlongDomainIdsDoNotThrow) {

@@ -10,8 +10,8 @@
 
 #include "dds_test_util.hpp"
 #include "ddmr/dds/participant.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "run_shell.hpp"
 
 using namespace ddmr;
@@ -296,7 +296,7 @@ TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
         " dds: {enabled: true, domain_id: 7, namespace: robot1/base, interface: lo, peers: '127.0.0.1,127.0.0.2',"
         " topic: {cmd_vel: nav/cmd_vel, path: plan}, odom_frame: o, base_frame: b, cmd_vel_stamped: false, odom_rate_hz: 25,"
         " record_decimation: 0, stamp_past_s: 1.5, path_max_poses: 100, check_frames: false}}");
-    const tools::AppConfig c = tools::parse_app_config(good, "t.yaml");
+    const host::AppConfig c = host::parse_app_config(good, "t.yaml");
     EXPECT_TRUE(c.dds.enabled);
     EXPECT_EQ(c.dds.domain_id, 7u);
     EXPECT_EQ(c.dds.ns, "robot1/base");
@@ -311,7 +311,7 @@ TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
     EXPECT_DOUBLE_EQ(c.dds.stamp_past_s, 1.5);
     EXPECT_EQ(c.dds.path_max_poses, 100u);
     EXPECT_FALSE(c.dds.check_frames);
-    const tools::AppConfig d = tools::parse_app_config(YAML::Load("{}"), "d.yaml");
+    const host::AppConfig d = host::parse_app_config(YAML::Load("{}"), "d.yaml");
     EXPECT_FALSE(d.dds.enabled);  // paper.yaml and every existing file: no DDS
     EXPECT_EQ(d.dds.interface, "lo");
     const std::pair<const char*, const char*> bad[] = {
@@ -330,9 +330,9 @@ TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
     };
     for (const auto& [yaml, says] : bad) {
         try {
-            (void)tools::parse_app_config(YAML::Load(yaml), "b.yaml");
+            (void)host::parse_app_config(YAML::Load(yaml), "b.yaml");
             ADD_FAILURE() << yaml << ": accepted";
-        } catch (const tools::ConfigError& e) {
+        } catch (const settings::ConfigError& e) {
             EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << yaml << ": " << e.what();
         }
     }
@@ -352,29 +352,29 @@ TEST(DdsNetwork, OffLoopbackNeedsTheExplicitKey) {
     };
     for (const auto& [yaml, says] : refused) {
         try {
-            (void)tools::parse_app_config(YAML::Load(yaml), "n.yaml");
+            (void)host::parse_app_config(YAML::Load(yaml), "n.yaml");
             ADD_FAILURE() << yaml << ": accepted";
-        } catch (const tools::ConfigError& e) {
+        } catch (const settings::ConfigError& e) {
             const std::string w = e.what();
             EXPECT_NE(w.find(says), std::string::npos) << yaml << ": " << w;
             EXPECT_NE(w.find("dds.allow_insecure_network"), std::string::npos) << yaml << ": " << w;  // names both keys
         }
     }
     // With the key: accepted, and the start-up line says INSECURE.
-    const tools::AppConfig a = tools::parse_app_config(YAML::Load("dds: {interface: eth7, peers: '192.0.2.7', allow_insecure_network: true}"), "a.yaml");
+    const host::AppConfig a = host::parse_app_config(YAML::Load("dds: {interface: eth7, peers: '192.0.2.7', allow_insecure_network: true}"), "a.yaml");
     EXPECT_TRUE(a.dds.allow_insecure_network);
-    EXPECT_TRUE(tools::dds_leaves_loopback(a.dds));
-    EXPECT_EQ(tools::dds_network_refusal(a.dds), "");
-    const std::string line = tools::dds_network_line(a.dds);
+    EXPECT_TRUE(host::dds_leaves_loopback(a.dds));
+    EXPECT_EQ(host::dds_network_refusal(a.dds), "");
+    const std::string line = host::dds_network_line(a.dds);
     EXPECT_NE(line.find("interface eth7, peers 192.0.2.7: INSECURE"), std::string::npos) << line;
     EXPECT_EQ(line.find("loopback only"), std::string::npos) << line;
     // The default: loopback, said so; every loopback form of a peer stays loopback.
-    const tools::AppConfig d = tools::parse_app_config(YAML::Load("dds: {peers: '127.0.0.1, 127.3.4.5,::1,localhost'}"), "d.yaml");
+    const host::AppConfig d = host::parse_app_config(YAML::Load("dds: {peers: '127.0.0.1, 127.3.4.5,::1,localhost'}"), "d.yaml");
     EXPECT_FALSE(d.dds.allow_insecure_network);
-    EXPECT_FALSE(tools::dds_leaves_loopback(d.dds));
-    EXPECT_NE(tools::dds_network_line(d.dds).find("interface lo, peers 127.0.0.1, 127.3.4.5,::1,localhost: loopback only"), std::string::npos)
-        << tools::dds_network_line(d.dds);
-    EXPECT_EQ(tools::dds_network_line(d.dds).find("INSECURE"), std::string::npos);
+    EXPECT_FALSE(host::dds_leaves_loopback(d.dds));
+    EXPECT_NE(host::dds_network_line(d.dds).find("interface lo, peers 127.0.0.1, 127.3.4.5,::1,localhost: loopback only"), std::string::npos)
+        << host::dds_network_line(d.dds);
+    EXPECT_EQ(host::dds_network_line(d.dds).find("INSECURE"), std::string::npos);
 }
 
 // `ddmr run` and the tools: refused with exit 2 before anything starts; with the key, the

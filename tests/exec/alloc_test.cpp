@@ -12,8 +12,8 @@
 #include "ddmr/firmware/executive.hpp"
 #include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/sim/sim_drives.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/runner.hpp"
 
 using namespace ddmr;
 
@@ -73,13 +73,13 @@ TEST(ZeroAllocationWithTiming, ALiveRunThroughTheRunnerWithTheScriptedProducer) 
     std::ofstream(dir / "p.csv") << "x,y\n0,0\n1,0.3\n2,0.2\n";
     std::ofstream(dir / "c.csv") << "0, arm\n0.2, velocity, 0.5, 0.1\n0.6, velocity, 3, 0.1\n1.0, path, p.csv\n"
                                     "2, reset\n3, velocity, 0.3, -0.2\n5, stop\n";
-    tools::AppConfig cfg = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live.yaml");
+    host::AppConfig cfg = host::load_app_config(std::string(DDMR_SOURCE_DIR) + "/config/live.yaml");
     cfg.live_commands_file = (dir / "c.csv").string();
     cfg.telemetry = false;
     cfg.duration_s = 20.0;
-    tools::RunHooks hooks;
+    host::RunHooks hooks;
     hooks.allocations_this_thread = &test::allocations_this_thread;
-    const tools::RunResult r = tools::run(cfg, hooks);
+    const host::RunResult r = host::run(cfg, hooks);
     EXPECT_TRUE(r.live_armed);
     EXPECT_TRUE(r.allocations_counted);
     EXPECT_GT(r.exec.cycles, 1000u);

@@ -1,4 +1,4 @@
-// Real-time settings (tools/realtime.hpp): applied and reported, a refusal said once and the
+// Real-time settings (host/realtime.hpp): applied and reported, a refusal said once and the
 // run goes on, `required: true` turns a refusal into a start-up error; through a fake RtSystem
 // that refuses exactly what the test says (no privileges, nothing changes on the machine).
 // Plus the `realtime:` / `supervisor.overrun_budget` configuration keys.
@@ -12,13 +12,13 @@
 #include <yaml-cpp/yaml.h>
 
 #include "alloc_counter.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/realtime.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/realtime.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 using namespace ddmr;
-using namespace ddmr::tools;
+using namespace ddmr::host;
 
 namespace {
 
@@ -255,7 +255,7 @@ AppConfig parse(const std::string& yaml) { return parse_app_config(YAML::Load(ya
 std::string error_of(const std::string& yaml) {
     try {
         parse(yaml);
-    } catch (const ConfigError& e) {
+    } catch (const ddmr::settings::ConfigError& e) {
         return e.what();
     }
     return "";
@@ -425,7 +425,7 @@ TEST(RealtimeRun, ACanBackendOnTheLockStepClockIsAConfigError) {
     try {
         (void)run(cfg, hooks);
         FAIL() << "a lock-step run with backend can was accepted";
-    } catch (const ConfigError& e) {
+    } catch (const ddmr::settings::ConfigError& e) {
         const std::string m = e.what();
         EXPECT_NE(m.find("lockstep-can.yaml: loop.realtime is false but backend is can"), std::string::npos) << m;
     }
@@ -473,7 +473,7 @@ TEST(RealtimeRun, ARealBackendStartsFromRestAndStopsAlongThePathAtTheDurationsEn
     try {
         (void)run(cfg, hooks);
         FAIL() << "armed 5 m off the reference's start";
-    } catch (const ConfigError& e) {
+    } catch (const ddmr::settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("refusing to arm"), std::string::npos) << e.what();
     }
     EXPECT_EQ(made, nullptr);

@@ -5,9 +5,9 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     if (size > 4096) return 0;  // yaml-cpp recursion depth: keep documents small
@@ -19,12 +19,12 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         return 0;  // not YAML: load_yaml_file turns this into a ConfigError naming the line
     }
     try {
-        const ddmr::tools::AppConfig c = ddmr::tools::parse_app_config(root, "fuzz.yaml");
+        const ddmr::host::AppConfig c = ddmr::host::parse_app_config(root, "fuzz.yaml");
         if (c.can.IsDefined() && c.can.IsMap()) {
-            ddmr::tools::YamlMap section(c.can, "fuzz.yaml", "can");
-            (void)ddmr::tools::parse_can_config(section);
+            ddmr::settings::YamlMap section(c.can, "fuzz.yaml", "can");
+            (void)ddmr::drivers::parse_can_config(section);
         }
-    } catch (const ddmr::tools::ConfigError&) {
+    } catch (const ddmr::settings::ConfigError&) {
     }
     return 0;
 }

@@ -3,16 +3,16 @@
 #include <cstdlib>
 #include <string>
 
-#include "ddmr/tools/io.hpp"
+#include "ddmr/host/io.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
     const std::string text(reinterpret_cast<const char*>(data), size);
     try {
-        const auto pts = ddmr::tools::parse_waypoints_csv(text, "fuzz.csv");
+        const auto pts = ddmr::host::parse_waypoints_csv(text, "fuzz.csv");
         if (pts.size() < 2 || pts.size() > ddmr::fw::kMaxWaypoints) std::abort();
         for (const auto& p : pts)
             if (!std::isfinite(p.x()) || !std::isfinite(p.y())) std::abort();
-    } catch (const ddmr::tools::InputError&) {
+    } catch (const ddmr::host::InputError&) {
     }
     return 0;
 }

@@ -24,7 +24,7 @@
 #include "ddmr/drivers/protocol.hpp"
 #include "ddmr/drivers/supervision.hpp"
 #include "ddmr/sim/can_emulators.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::toy {
 
@@ -309,14 +309,14 @@ private:
 };
 
 // ---------------- the descriptor: the only thing the rest of the code sees ----------------
-inline void parse(tools::YamlMap& m, drivers::CanBackendConfig& c) {
+inline void parse(settings::YamlMap& m, drivers::CanBackendConfig& c) {
     Settings& s = c.settings.emplace<Settings>();
-    tools::YamlMap t = m.map("toy");
+    settings::YamlMap t = m.map("toy");
     if (!m.has("toy")) m.fail("toy", ": missing (wheels and rates are required)");
-    tools::YamlMap wheels = t.map("wheels");
+    settings::YamlMap wheels = t.map("wheels");
     const char* names[2] = {"right", "left"};
     for (int w = 0; w < 2; ++w) {
-        tools::YamlMap wm = wheels.map(names[w]);
+        settings::YamlMap wm = wheels.map(names[w]);
         s.node[w] = static_cast<int>(wm.integer("node", s.node[w], 1, 15));
         const long long d = wm.integer("direction", s.direction[w], -1, 1);
         if (d == 0) wm.fail("direction", " = 0: must be 1 or -1");
@@ -325,10 +325,10 @@ inline void parse(tools::YamlMap& m, drivers::CanBackendConfig& c) {
     }
     wheels.finish();
     if (s.node[0] == s.node[1]) wheels.fail("left.node", ": must differ from wheels.right.node");
-    s.feedback_rate_hz = t.number("feedback_rate_hz", s.feedback_rate_hz, tools::Range{0.0, 10000.0, true, false});
-    s.heartbeat_rate_hz = t.number("heartbeat_rate_hz", s.heartbeat_rate_hz, tools::Range{0.0, 1000.0, true, false});
-    s.heartbeat_timeout_s = t.number("heartbeat_timeout_s", s.heartbeat_timeout_s, tools::Range::positive());
-    s.feedback_timeout_s = t.number("feedback_timeout_s", s.feedback_timeout_s, tools::Range::positive());
+    s.feedback_rate_hz = t.number("feedback_rate_hz", s.feedback_rate_hz, settings::Range{0.0, 10000.0, true, false});
+    s.heartbeat_rate_hz = t.number("heartbeat_rate_hz", s.heartbeat_rate_hz, settings::Range{0.0, 1000.0, true, false});
+    s.heartbeat_timeout_s = t.number("heartbeat_timeout_s", s.heartbeat_timeout_s, settings::Range::positive());
+    s.feedback_timeout_s = t.number("feedback_timeout_s", s.feedback_timeout_s, settings::Range::positive());
     t.finish();
 }
 inline void validate(const drivers::CanBackendConfig& c) {

@@ -16,7 +16,7 @@
 #include "ddmr/sim/can_emulators.hpp"
 #include "ddmr/sim/sim_node.hpp"
 #include "ddmr/tools/cli.hpp"
-#include "ddmr/tools/can_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
 #include "toy_protocol.hpp"
 
 using namespace ddmr;
@@ -37,13 +37,13 @@ const std::string kToy =
 
 drivers::CanBackendConfig parse(const std::string& text) {
     const YAML::Node root = YAML::Load(text);
-    tools::YamlMap m(root["can"], "t.yaml", "can");
-    return tools::parse_can_config(m);
+    settings::YamlMap m(root["can"], "t.yaml", "can");
+    return drivers::parse_can_config(m);
 }
 std::string error_of(const std::string& text) {
     try {
         parse(text);
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         return e.what();
     }
     return "(no error)";

@@ -12,8 +12,8 @@
 #include "ddmr/firmware/executive.hpp"
 #include "ddmr/sim/plant.hpp"
 #include "ddmr/sim/sim_drives.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/runner.hpp"
 
 using namespace ddmr;
 
@@ -66,8 +66,8 @@ VelocityLoopTrace run_velocity_loop(fw::DynamicLaw law, double seconds, double t
     return tr;
 }
 
-tools::AppConfig paper_config() {
-    tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+host::AppConfig paper_config() {
+    host::AppConfig c = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     c.telemetry = false;
     return c;
 }
@@ -105,10 +105,10 @@ TEST(LsmVelocityLoop, TorqueSwitches) {
 }
 
 TEST(PaperCircle, KanayamaWithTwoTsmTracksWithinFiveMillimetres) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.kinematic_law = fw::KinematicLaw::kanayama;
     c.dynamic_law = fw::DynamicLaw::twotsm;
-    const tools::RunResult r = tools::run(c);
+    const host::RunResult r = host::run(c);
     EXPECT_EQ(r.state, fw::SupervisorState::run);
     EXPECT_EQ(r.exec.cycles, 40000u);
     EXPECT_LE(r.metrics.rms_distance(), 0.005);
@@ -116,23 +116,23 @@ TEST(PaperCircle, KanayamaWithTwoTsmTracksWithinFiveMillimetres) {
 }
 
 TEST(PaperCircle, PursuitLawSettlesVrOverKvBehind) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.kinematic_law = fw::KinematicLaw::pursuit;
     for (fw::DynamicLaw law : {fw::DynamicLaw::lsm, fw::DynamicLaw::tsm, fw::DynamicLaw::twotsm}) {
         c.dynamic_law = law;
-        const tools::RunResult r = tools::run(c);
+        const host::RunResult r = host::run(c);
         const double expected = c.trajectory.circle_speed_m_s / c.kinematic.K_v;
-        EXPECT_NEAR(r.metrics.rms_distance(), expected, 0.1 * expected) << tools::to_string(law);
+        EXPECT_NEAR(r.metrics.rms_distance(), expected, 0.1 * expected) << host::to_string(law);
     }
 }
 
 TEST(Telemetry, EveryRecordTheCycleProducedIsOnDisk) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.telemetry = true;
     c.duration_s = 5.0;
     c.out_dir = (std::filesystem::temp_directory_path() / "ddmr_telemetry_complete").string();
     std::filesystem::remove_all(c.out_dir);
-    const tools::RunResult r = tools::run(c);
+    const host::RunResult r = host::run(c);
     ASSERT_EQ(r.exec.cycles, 5000u);
     EXPECT_EQ(r.telemetry_written, r.exec.cycles);
     EXPECT_EQ(r.metrics.telemetry_dropped, 0u);
@@ -145,18 +145,18 @@ TEST(Telemetry, EveryRecordTheCycleProducedIsOnDisk) {
 }
 
 TEST(Determinism, SameSeedAndConfigGiveByteIdenticalTelemetry) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.telemetry = true;
     c.duration_s = 3.0;
     const auto base = std::filesystem::temp_directory_path() / "ddmr_determinism";
     std::filesystem::remove_all(base);
     c.out_dir = (base / "a").string();
-    const auto ra = tools::run(c);
+    const auto ra = host::run(c);
     c.out_dir = (base / "b").string();
-    const auto rb = tools::run(c);
+    const auto rb = host::run(c);
     c.out_dir = (base / "c").string();
     c.plant.seed = 2;
-    const auto rc = tools::run(c);
+    const auto rc = host::run(c);
     const std::string a = read_file(ra.telemetry_path), b = read_file(rb.telemetry_path), d = read_file(rc.telemetry_path);
     ASSERT_GT(a.size(), 100000u);
     EXPECT_TRUE(a == b) << "same seed, different bytes";
@@ -166,12 +166,12 @@ TEST(Determinism, SameSeedAndConfigGiveByteIdenticalTelemetry) {
 // Honest metrics (issue 14 item 3): the simulated robot reports its true state, the Cycle
 // records it and measures the robot, not its estimate of it.
 TEST(HonestMetrics, IdealSensorsTheTruthAndTheOdometryAgree) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.duration_s = 10.0;
     c.telemetry = true;
     c.out_dir = (std::filesystem::temp_directory_path() / "ddmr_truth_ideal").string();
     std::filesystem::remove_all(c.out_dir);
-    const tools::RunResult r = tools::run(c);
+    const host::RunResult r = host::run(c);
     const fw::RunMetrics& m = r.metrics;
     ASSERT_TRUE(m.truth);
     ASSERT_GT(m.samples_after_transient, 4000u);
@@ -195,18 +195,18 @@ TEST(HonestMetrics, IdealSensorsTheTruthAndTheOdometryAgree) {
     EXPECT_NEAR(std::hypot(x, y), 5.0, 0.01);  // on the circle of radius 5
     EXPECT_NEAR(v, 1.0, 0.01);
     EXPECT_EQ(static_cast<int>(f[3]) & 8, 8);  // flags bit3: true state known
-    const std::string s = tools::format_summary(c, r);
+    const std::string s = host::format_summary(c, r);
     EXPECT_NE(s.find("(true pose to the reference)"), std::string::npos) << s;
     EXPECT_NE(s.find("odometry error          position RMS"), std::string::npos) << s;
     EXPECT_NE(s.find("vs trajectory velocity"), std::string::npos) << s;
 }
 
 TEST(HonestMetrics, WithEncodersTheEstimatesFlatter) {
-    tools::AppConfig c = paper_config();
+    host::AppConfig c = paper_config();
     c.duration_s = 15.0;
     c.sensors.counts_per_rev = 4096;
     c.sensors.feedback_delay_s = 0.002;
-    const tools::RunResult r = tools::run(c);
+    const host::RunResult r = host::run(c);
     const fw::RunMetrics& m = r.metrics;
     ASSERT_TRUE(m.truth);
     // The odometry drifts from the truth: its own error is a figure of its own, > 0.

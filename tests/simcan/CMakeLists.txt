@@ -9,14 +9,14 @@ add_executable(simcan_tests
   emulator_test.cpp
   cosim_test.cpp
   closed_loop_test.cpp)
-target_link_libraries(simcan_tests PRIVATE ddmr_sim_can ddmr_cia402 ddmr_app ddmr_can_config GTest::gtest_main)
+target_link_libraries(simcan_tests PRIVATE ddmr_sim_can ddmr_cia402 ddmr_host ddmr_can_config GTest::gtest_main)
 target_include_directories(simcan_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/can/src)  # the emulator's private header
 target_compile_definitions(simcan_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 gtest_discover_tests(simcan_tests)
 
 # Separate binary: the allocation counter interposes malloc for the whole process.
 add_executable(simcan_alloc_tests alloc_test.cpp)
-target_link_libraries(simcan_alloc_tests PRIVATE ddmr_sim_can ddmr_cia402 ddmr_app ddmr_can_config ddmr_alloc_counter
+target_link_libraries(simcan_alloc_tests PRIVATE ddmr_sim_can ddmr_cia402 ddmr_host ddmr_can_config ddmr_alloc_counter
   GTest::gtest_main)
 target_include_directories(simcan_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/sim/can/src)
 target_compile_definitions(simcan_alloc_tests PRIVATE DDMR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,13 +1,13 @@
 // The paper circle (config/paper.yaml: 2TSM + Kanayama, the paper's plant and disturbance) run
 // by the firmware's fw::Cycle over the real CiA 402 driver and the simulated CiA 402 drives, in
 // co-simulation over the in-memory CAN bus, against the same scenario run in-process
-// (tools::run with the simulated robot as the HAL backend).
+// (host::run with the simulated robot as the HAL backend).
 #include <gtest/gtest.h>
 
 #include <cstdio>
 
 #include "cosim_cycle.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/runner.hpp"
 
 namespace ddmr::simcan_test {
 namespace {
@@ -15,11 +15,11 @@ namespace {
 constexpr double kSeconds = 20.0;
 
 TEST(CoSimClosedLoop, PaperCircleOverCanopenIsWithinTwiceTheInProcessError) {
-    tools::AppConfig ref = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    host::AppConfig ref = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     ref.duration_s = kSeconds;
     ref.telemetry = false;
     ref.realtime = false;
-    const tools::RunResult in_process = tools::run(ref);
+    const host::RunResult in_process = host::run(ref);
     ASSERT_EQ(in_process.state, fw::SupervisorState::run) << fw::to_string(in_process.fault);
 
     Scenario s = cst_scenario();  // the same paper scenario (base: paper.yaml) over CiA 402

@@ -1,4 +1,4 @@
-// tests/simcan/cosim_cycle.hpp — the firmware's fw::Cycle (as tools::run wires it) over the real
+// tests/simcan/cosim_cycle.hpp — the firmware's fw::Cycle (as host::run wires it) over the real
 // CiA 402 driver and the simulated drives in co-simulation (rig.hpp), on the CoSimClock.
 #pragma once
 
@@ -23,8 +23,8 @@ struct CoSimCycle {
           cycle(s.app.cycle, model, rig->drv, traj, kin, dyn, nullptr, nullptr) {}
 
     static fw::CircleTrajectory circle(const Scenario& s) {
-        const tools::TrajectoryConfig& t = s.app.trajectory;
-        if (t.type != tools::TrajectoryType::circle) throw std::invalid_argument("the closed-loop tests run the circle");
+        const host::TrajectoryConfig& t = s.app.trajectory;
+        if (t.type != host::TrajectoryType::circle) throw std::invalid_argument("the closed-loop tests run the circle");
         return fw::CircleTrajectory(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s, t.circle_phase_rad);
     }
 

@@ -10,9 +10,9 @@
 #include "ddmr/can/loopback_bus.hpp"
 #include "ddmr/cia402/driver.hpp"
 #include "ddmr/sim/sim_node.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::simcan_test {
 
@@ -20,15 +20,15 @@ inline constexpr double kNodeRateHz = 2000.0;
 
 // A shipped scenario file and its can: section.
 struct Scenario {
-    tools::AppConfig app;
+    host::AppConfig app;
     drivers::CanBackendConfig can;
     const cia402::Cia402Config& cia402() const { return drivers::settings_of<cia402::Cia402Config>(can); }
 };
 inline Scenario load_scenario(const std::string& file) {
     Scenario s;
-    s.app = tools::load_app_config(file);
-    tools::YamlMap section(s.app.can, s.app.source, "can");
-    s.can = tools::parse_can_config(section);
+    s.app = host::load_app_config(file);
+    settings::YamlMap section(s.app.can, s.app.source, "can");
+    s.can = drivers::parse_can_config(section);
     return s;
 }
 // The paper scenario over CiA 402 CST, one node per wheel (config/cia402-vcan.yaml).
@@ -37,7 +37,7 @@ inline Scenario cst_scenario() { return load_scenario(DDMR_SOURCE_DIR "/config/c
 // (config/cia402-zlac-can0.yaml, whose loop runs at 500 Hz).
 inline Scenario zlac_scenario() {
     Scenario s = load_scenario(DDMR_SOURCE_DIR "/config/cia402-zlac-can0.yaml");
-    s.app = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    s.app = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     s.app.rate_hz = 500.0;
     return s;
 }

@@ -23,7 +23,7 @@ TEST(OdriveCoSimAllocation, CounterIsActive) {
 
 TEST(OdriveCoSimAllocation, PaperCircleOverCanAllocatesNothingPerCycle) {
     ASSERT_TRUE(test::alloc_counter_active());
-    const tools::AppConfig cfg = simtest::paper_scenario(20.0);
+    const host::AppConfig cfg = simtest::paper_scenario(20.0);
     const simtest::CanRun r = simtest::run_circle_over_can(cfg, simtest::shipped_can_config(), {}, &allocations);
     ASSERT_TRUE(r.started) << r.start_message;
     EXPECT_EQ(r.exec.cycles, 20000u);
@@ -34,7 +34,7 @@ TEST(OdriveCoSimAllocation, PaperCircleOverCanAllocatesNothingPerCycle) {
 TEST(OdriveCoSimAllocation, FaultPathsAllocateNothingEither) {
     ASSERT_TRUE(test::alloc_counter_active());
     // Dropped feedback, then a drive error (fault latch, zero torque, Estop frames, refused torque).
-    const tools::AppConfig cfg = simtest::paper_scenario(3.0);
+    const host::AppConfig cfg = simtest::paper_scenario(3.0);
     sim::FaultSwitches f;
     f.drop_share = 0.1;
     f.drive_error_at_s = 1.5;

@@ -1,4 +1,4 @@
-// The firmware's cycle (fw::Cycle + run_fixed_rate, wired as tools/src/runner.cpp does) over the
+// The firmware's cycle (fw::Cycle + run_fixed_rate, wired as host/src/runner.cpp does) over the
 // real ODrive driver and the simulated ODrive axes in co-simulation. Everything is built before
 // the first cycle; the loop itself is the firmware's, unchanged.
 #pragma once
@@ -31,11 +31,11 @@ struct CanRun {
 };
 
 // cfg: a scenario with a circle trajectory (paper.yaml); can: the drives' wiring.
-inline CanRun run_circle_over_can(const tools::AppConfig& cfg, const drivers::CanBackendConfig& can,
+inline CanRun run_circle_over_can(const host::AppConfig& cfg, const drivers::CanBackendConfig& can,
                                   const sim::FaultSwitches& faults = {}, std::uint64_t (*allocations)() = nullptr) {
     CanRun r;
     const fw::Model model(cfg.model);
-    const tools::TrajectoryConfig& t = cfg.trajectory;
+    const host::TrajectoryConfig& t = cfg.trajectory;
     const fw::CircleTrajectory traj(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s, t.circle_phase_rad);
     const fw::KinematicController kin(cfg.kinematic_law, cfg.kinematic);
     fw::DynamicController dyn(cfg.dynamic_law, model, cfg.dynamic);
@@ -69,8 +69,8 @@ inline CanRun run_circle_over_can(const tools::AppConfig& cfg, const drivers::Ca
 }
 
 // paper.yaml for `seconds`, telemetry off (the in-process reference and the CAN run share it).
-inline tools::AppConfig paper_scenario(double seconds) {
-    tools::AppConfig cfg = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+inline host::AppConfig paper_scenario(double seconds) {
+    host::AppConfig cfg = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     cfg.duration_s = seconds;
     cfg.telemetry = false;
     return cfg;

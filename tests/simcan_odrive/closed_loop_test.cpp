@@ -1,13 +1,13 @@
 // The paper circle (config/paper.yaml: 2TSM + Kanayama, 1 kHz) closed over CAN: the firmware's
 // cycle → OdriveWheelDrives → LoopbackBus → simulated ODrive axes → SimRobot, in co-simulation,
-// against the same scenario in-process (tools::run, backend sim).
+// against the same scenario in-process (host::run, backend sim).
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdio>
 
 #include "closed_loop.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/runner.hpp"
 
 using namespace ddmr;
 using simtest::CanRun;
@@ -16,13 +16,13 @@ using simtest::run_circle_over_can;
 using simtest::shipped_can_config;
 
 TEST(OdriveClosedLoop, PaperCircleOverCoSimulatedCanMatchesTheInProcessRun) {
-    const tools::AppConfig cfg = paper_scenario(20.0);
+    const host::AppConfig cfg = paper_scenario(20.0);
     ASSERT_EQ(cfg.backend, "sim");
     ASSERT_EQ(cfg.dynamic_law, fw::DynamicLaw::twotsm);
     ASSERT_EQ(cfg.kinematic_law, fw::KinematicLaw::kanayama);
-    ASSERT_EQ(cfg.trajectory.type, tools::TrajectoryType::circle);
+    ASSERT_EQ(cfg.trajectory.type, host::TrajectoryType::circle);
 
-    const tools::RunResult ref = tools::run(cfg);
+    const host::RunResult ref = host::run(cfg);
     ASSERT_EQ(ref.state, fw::SupervisorState::run);
     ASSERT_EQ(ref.exec.cycles, 20000u);
 

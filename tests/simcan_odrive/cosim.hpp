@@ -12,9 +12,9 @@
 #include "ddmr/odrive/descriptor.hpp"
 #include "ddmr/odrive/odrive_wheel_drives.hpp"
 #include "ddmr/sim/sim_node.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "odrive_emulator.hpp"
 #include "odrive_settings.hpp"
 
@@ -25,9 +25,9 @@ inline constexpr double kNodeRateHz = 2000.0;
 
 // The can: section of the shipped HIL scenario (config/odrive-vcan.yaml, base paper.yaml).
 inline drivers::CanBackendConfig shipped_can_config() {
-    const tools::AppConfig app = tools::load_app_config(DDMR_SOURCE_DIR "/config/odrive-vcan.yaml");
-    tools::YamlMap section(app.can, app.source, "can");
-    return tools::parse_can_config(section);
+    const host::AppConfig app = host::load_app_config(DDMR_SOURCE_DIR "/config/odrive-vcan.yaml");
+    settings::YamlMap section(app.can, app.source, "can");
+    return drivers::parse_can_config(section);
 }
 
 struct CoSim {

@@ -1,4 +1,4 @@
-// UMBmark (tools/calibrate.hpp, docs/deploy.md "Calibration"): the formulas against an exact
+// UMBmark (host/calibrate.hpp, docs/deploy.md "Calibration"): the formulas against an exact
 // kinematic square, the whole procedure on the simulated robot with a deliberately wrong true
 // robot (odometry cannot see it: the end errors are the plant's TRUE end positions), the YAML keys
 // of the measured robot, and the command's bad input.
@@ -11,10 +11,10 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/calibrate.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/calibrate.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "run_shell.hpp"
 
 using namespace ddmr;
@@ -40,7 +40,7 @@ void arc(double& x, double& y, double& th, double dR, double dL, double b) {
 // The paper's test, exactly: the robot believes (configured radii r0, track b0) it drives four
 // straight sides of S and turns 90° on the spot after each; the true robot (rR, rL, bT) turns its
 // wheels by the same angles. Returns the true end error in the start frame.
-tools::EndError exact_square(bool cw, double S, double r0, double b0, double rR, double rL, double bT) {
+host::EndError exact_square(bool cw, double S, double r0, double b0, double rR, double rL, double bT) {
     double x = 0, y = 0, th = 0;
     const double phi = S / r0;                       // wheel angle of a side [rad]
     const double psi = (kPi / 2.0) * (b0 / 2.0) / r0;  // wheel angle of a 90° turn on the spot
@@ -63,9 +63,9 @@ fw::RobotParams paper() { return fw::RobotParams::paper(); }
 // 0.01 radius ratio error; measured 0.001 m and 2.8e-4).
 TEST(Umbmark, RecoversTheTrueTrackAndWheelRatioOfAnExactSquare) {
     const double S = 4.0, r0 = 0.25, b0 = 2.0, rR = 0.25125, rL = 0.24875, bT = 2.05;
-    const tools::EndError cw = exact_square(true, S, r0, b0, rR, rL, bT);
-    const tools::EndError ccw = exact_square(false, S, r0, b0, rR, rL, bT);
-    const tools::UmbmarkResult r = tools::umbmark(S, {cw}, {ccw}, paper());
+    const host::EndError cw = exact_square(true, S, r0, b0, rR, rL, bT);
+    const host::EndError ccw = exact_square(false, S, r0, b0, rR, rL, bT);
+    const host::UmbmarkResult r = host::umbmark(S, {cw}, {ccw}, paper());
     EXPECT_GT(r.alpha_rad, 0.0);  // wider true track: the real turns are short
     EXPECT_GT(r.beta_rad, 0.0);   // larger right wheel: the sides curve left
     EXPECT_NEAR(r.track_width_m, bT, 0.0025) << "E_b " << r.E_b;
@@ -74,7 +74,7 @@ TEST(Umbmark, RecoversTheTrueTrackAndWheelRatioOfAnExactSquare) {
                 r.right_radius_m / r.left_radius_m, rR / rL);
     EXPECT_NEAR((r.right_radius_m + r.left_radius_m) / 2.0, 0.25, 1e-12);  // the mean is kept
     // Correct robot: no error, no correction.
-    const tools::UmbmarkResult z = tools::umbmark(S, {{0, 0}}, {{0, 0}}, paper());
+    const host::UmbmarkResult z = host::umbmark(S, {{0, 0}}, {{0, 0}}, paper());
     EXPECT_DOUBLE_EQ(z.E_b, 1.0);
     EXPECT_DOUBLE_EQ(z.E_d, 1.0);
     EXPECT_DOUBLE_EQ(z.track_width_m, 2.0);
@@ -83,12 +83,12 @@ TEST(Umbmark, RecoversTheTrueTrackAndWheelRatioOfAnExactSquare) {
 // Only the track wrong: E_d stays 1; only the wheels: E_b stays 1 (to second order).
 TEST(Umbmark, SeparatesTheTwoErrorTypes) {
     const double S = 4.0;
-    const tools::UmbmarkResult a = tools::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.25, 0.25, 1.96)},
+    const host::UmbmarkResult a = host::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.25, 0.25, 1.96)},
                                                   {exact_square(false, S, 0.25, 2.0, 0.25, 0.25, 1.96)}, paper());
     EXPECT_LT(a.alpha_rad, 0.0);
     EXPECT_NEAR(a.E_d, 1.0, 1e-4);
     EXPECT_NEAR(a.track_width_m, 1.96, 0.002);
-    const tools::UmbmarkResult b = tools::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.249, 0.251, 2.0)},
+    const host::UmbmarkResult b = host::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.249, 0.251, 2.0)},
                                                   {exact_square(false, S, 0.25, 2.0, 0.249, 0.251, 2.0)}, paper());
     EXPECT_LT(b.beta_rad, 0.0);
     EXPECT_NEAR(b.E_b, 1.0, 2e-4);
@@ -96,9 +96,9 @@ TEST(Umbmark, SeparatesTheTwoErrorTypes) {
 }
 
 TEST(Umbmark, RefusesWhatIsNotAUmbmarkMeasurement) {
-    const auto what = [](double S, std::vector<tools::EndError> cw, std::vector<tools::EndError> ccw) {
+    const auto what = [](double S, std::vector<host::EndError> cw, std::vector<host::EndError> ccw) {
         try {
-            tools::umbmark(S, cw, ccw, paper());
+            host::umbmark(S, cw, ccw, paper());
         } catch (const std::invalid_argument& e) {
             return std::string(e.what());
         }
@@ -113,7 +113,7 @@ TEST(Umbmark, RefusesWhatIsNotAUmbmarkMeasurement) {
 
 TEST(Umbmark, TheSquarePathStartsAndEndsAtTheOriginHeadingAlongX) {
     for (bool cw : {true, false}) {
-        const auto p = tools::umbmark_square(4.0, cw);
+        const auto p = host::umbmark_square(4.0, cw);
         ASSERT_GT(p.size(), 40u);
         EXPECT_DOUBLE_EQ(p.front().first, 0.0);
         EXPECT_DOUBLE_EQ(p.front().second, 0.0);
@@ -130,27 +130,27 @@ TEST(Umbmark, TheSquarePathStartsAndEndsAtTheOriginHeadingAlongX) {
 // The builder's keys: the measured robot as it is measured (full track, each wheel's radius),
 // the paper's half track still read, both ways at once refused.
 TEST(Umbmark, RobotKeysOfTheMeasuredRobot) {
-    const auto parse = [](const std::string& y) { return tools::parse_app_config(YAML::Load(y), "t.yaml"); };
-    const tools::AppConfig a = parse("robot: {wheel_radius_right_m: 0.251, wheel_radius_left_m: 0.249, track_width_m: 2.1}");
+    const auto parse = [](const std::string& y) { return host::parse_app_config(YAML::Load(y), "t.yaml"); };
+    const host::AppConfig a = parse("robot: {wheel_radius_right_m: 0.251, wheel_radius_left_m: 0.249, track_width_m: 2.1}");
     EXPECT_DOUBLE_EQ(a.model.wheel_radius_m, 0.25);
     EXPECT_NEAR(a.model.right_radius_m(), 0.251, 1e-15);
     EXPECT_NEAR(a.model.left_radius_m(), 0.249, 1e-15);
     EXPECT_DOUBLE_EQ(a.model.half_track_m, 1.05);
     EXPECT_DOUBLE_EQ(a.plant.true_params.half_track_m, 1.05);  // the true robot is the model unless given
     EXPECT_NEAR(a.plant.true_params.right_radius_m(), 0.251, 1e-15);
-    const tools::AppConfig b = parse("robot: {track_width_m: 2.0}\nsim: {true_robot: {wheel_radius_m: 0.26}}");
+    const host::AppConfig b = parse("robot: {track_width_m: 2.0}\nsim: {true_robot: {wheel_radius_m: 0.26}}");
     EXPECT_EQ(b.model.half_track_m, 1.0);
     EXPECT_EQ(b.plant.true_params.right_wheel_scale, 1.0);
     EXPECT_EQ(b.plant.true_params.wheel_radius_m, 0.26);
     // The paper's file: equal wheels (scale exactly 1: the paper's arithmetic), L = 1.
-    const tools::AppConfig p = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    const host::AppConfig p = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     EXPECT_EQ(p.model.right_wheel_scale, 1.0);
     EXPECT_EQ(p.model.left_wheel_scale, 1.0);
     EXPECT_EQ(p.model.half_track_m, 1.0);
     const auto error_of = [&](const std::string& y) {
         try {
             parse(y);
-        } catch (const tools::ConfigError& e) {
+        } catch (const settings::ConfigError& e) {
             return std::string(e.what());
         }
         return std::string();
@@ -168,21 +168,21 @@ TEST(Umbmark, RobotKeysOfTheMeasuredRobot) {
 namespace {
 
 struct SquareRun {
-    tools::EndError err;  // true end position − the nominal end (the start)
+    host::EndError err;  // true end position − the nominal end (the start)
     double odo_end_m = 0;  // where the firmware's odometry ended, from the start [m]
 };
 
 // One square on the simulated robot: the firmware configured with `model`, the plant `truth`.
 SquareRun drive_square(bool cw, const fw::RobotParams& model, const fw::RobotParams& truth, const fs::path& dir) {
-    tools::AppConfig cfg = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    host::AppConfig cfg = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     cfg.model = model;
     cfg.plant.true_params = truth;
     const fs::path csv = dir / (cw ? "cw.csv" : "ccw.csv");
     {
         std::ofstream f(csv);
-        for (const auto& [x, y] : tools::umbmark_square(4.0, cw)) f << x << "," << y << "\n";
+        for (const auto& [x, y] : host::umbmark_square(4.0, cw)) f << x << "," << y << "\n";
     }
-    cfg.trajectory.type = tools::TrajectoryType::waypoints;
+    cfg.trajectory.type = host::TrajectoryType::waypoints;
     cfg.trajectory.waypoints_file = csv.string();
     cfg.trajectory.waypoints_peak_speed_m_s = 0.5;
     cfg.cycle.initial_pose = {0.0, 0.0, 0.0};
@@ -191,7 +191,7 @@ SquareRun drive_square(bool cw, const fw::RobotParams& model, const fw::RobotPar
     cfg.duration_s = 120.0;  // the path ends first (its controlled stop ends the run)
     cfg.out_dir = (dir / (cw ? "out-cw" : "out-ccw")).string();
     cfg.cycle.telemetry_every = 10;
-    const tools::RunResult res = tools::run(cfg);
+    const host::RunResult res = host::run(cfg);
     EXPECT_NE(res.state, fw::SupervisorState::fault);
     // The last telemetry row: the true pose (x_true, y_true) and the odometry's (x, y).
     std::ifstream in(res.telemetry_path);
@@ -237,10 +237,10 @@ TEST(UmbmarkOnTheSimulatedRobot, CorrectsAWrongTrackAndUnequalWheels) {
     truth.left_wheel_scale = 0.997;
     truth.half_track_m = 1.025;
     const SquareRun cw = drive_square(true, model, truth, dir), ccw = drive_square(false, model, truth, dir);
-    const tools::UmbmarkResult r = tools::umbmark(4.0, {cw.err}, {ccw.err}, model);
+    const host::UmbmarkResult r = host::umbmark(4.0, {cw.err}, {ccw.err}, model);
     std::printf("before: cw end error (%.4f, %.4f) m, ccw (%.4f, %.4f) m; odometry ends %.4f, %.4f m from the start\n",
                 cw.err.x_m, cw.err.y_m, ccw.err.x_m, ccw.err.y_m, cw.odo_end_m, ccw.odo_end_m);
-    std::printf("%s", tools::format_umbmark(4.0, 1, 1, r, model).c_str());
+    std::printf("%s", host::format_umbmark(4.0, 1, 1, r, model).c_str());
     const double true_ratio = truth.right_radius_m() / truth.left_radius_m();
     const double ratio = r.right_radius_m / r.left_radius_m;
     EXPECT_LT(std::fabs(r.track_width_m - 2.0 * truth.half_track_m), 0.15 * std::fabs(2.0 - 2.0 * truth.half_track_m));
@@ -250,7 +250,7 @@ TEST(UmbmarkOnTheSimulatedRobot, CorrectsAWrongTrackAndUnequalWheels) {
 
     // The printed keys, pasted as they are: the corrected robot.
     const fw::RobotParams corrected =
-        tools::parse_app_config(YAML::Load(tools::format_umbmark(4.0, 1, 1, r, model)), "pasted.yaml").model;
+        host::parse_app_config(YAML::Load(host::format_umbmark(4.0, 1, 1, r, model)), "pasted.yaml").model;
     EXPECT_NEAR(corrected.right_radius_m(), r.right_radius_m, 1e-9);
     EXPECT_NEAR(corrected.left_radius_m(), r.left_radius_m, 1e-9);
     EXPECT_NEAR(2.0 * corrected.half_track_m, r.track_width_m, 1e-8);

@@ -22,7 +22,7 @@ CliOutcome parse(const std::string& line, CommandLine& out) {
     std::istringstream in(line);
     std::vector<std::string> v;
     for (std::string w; in >> w;) v.push_back(w);
-    return parse_command_line(v, {"/cfg", "/tools/plot_compare.py"}, out);
+    return parse_command_line(v, {"/cfg", "/study/plot_compare.py"}, out);
 }
 
 using Result = ddmr::test::ShellResult;

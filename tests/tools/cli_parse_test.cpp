@@ -11,6 +11,9 @@
 
 using namespace ddmr;
 using namespace ddmr::tools;
+using namespace ddmr::host;
+using namespace ddmr::study;
+using namespace ddmr::bench;
 
 namespace {
 
@@ -21,7 +24,7 @@ std::vector<std::string> split(const std::string& line) {
     return v;
 }
 
-const CliDefaults kDefaults{"/cfg", "/tools/plot_compare.py"};
+const CliDefaults kDefaults{"/cfg", "/study/plot_compare.py"};
 
 CliOutcome parse(const std::string& line, CommandLine& out) { return parse_command_line(split(line), kDefaults, out); }
 
@@ -120,7 +123,7 @@ TEST(CliParse, CompareAndBenchOptions) {
     EXPECT_EQ(c.compare.duration_s, 4.0);
     EXPECT_EQ(c.compare.jobs, 3);
     EXPECT_FALSE(c.compare.figures);
-    EXPECT_EQ(c.compare.plot_script, "/tools/plot_compare.py");
+    EXPECT_EQ(c.compare.plot_script, "/study/plot_compare.py");
     EXPECT_TRUE(parsed("compare").compare.figures);
 
     const CommandLine j = parsed("bench jitter --rate 1000,2000 --seconds 2 --slices 4 --priority 0 --cpu 1 "

@@ -11,28 +11,28 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/compare.hpp"
+#include "ddmr/study/compare.hpp"
 
 using namespace ddmr;
 namespace fs = std::filesystem;
 
 namespace {
-const std::vector<tools::CaseResult>& study() {
-    static const std::vector<tools::CaseResult> r = [] {
-        tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
-        std::vector<tools::CaseSpec> cases;
-        for (tools::CaseSpec& c : tools::make_cases(base)) {
+const std::vector<study::CaseResult>& study_cases() {
+    static const std::vector<study::CaseResult> r = [] {
+        host::AppConfig base = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+        std::vector<study::CaseSpec> cases;
+        for (study::CaseSpec& c : study::make_cases(base)) {
             if (c.scenario != "circle" && c.scenario != "payload") continue;
-            if (c.estimator != tools::kInnerEstimatorNames[0].value) continue;  // the claims: the default estimator
+            if (c.estimator != host::kInnerEstimatorNames[0].value) continue;  // the claims: the default estimator
             c.config.telemetry = false;
             cases.push_back(c);
         }
-        return tools::run_cases(cases, 2, "compare-test");
+        return study::run_cases(cases, 2, "compare-test");
     }();
     return r;
 }
 const fw::RunMetrics& metrics(const std::string& scenario, fw::KinematicLaw k, fw::DynamicLaw d) {
-    for (const tools::CaseResult& r : study())
+    for (const study::CaseResult& r : study_cases())
         if (r.spec.scenario == scenario && r.spec.kinematic == k && r.spec.dynamic == d) {
             EXPECT_TRUE(r.error.empty()) << r.error;
             return r.run.metrics;
@@ -48,7 +48,7 @@ using D = fw::DynamicLaw;
 TEST(PaperClaim, TwoTsmTorqueVariationIsBelowAHundredthOfLsm) {
     for (K k : {K::pursuit, K::kanayama}) {
         const double tv2 = metrics("circle", k, D::twotsm).tv_per_s(), tvl = metrics("circle", k, D::lsm).tv_per_s();
-        EXPECT_LT(tv2, tvl / 100.0) << tools::to_string(k) << ": 2TSM " << tv2 << " Nm/s, LSM " << tvl;
+        EXPECT_LT(tv2, tvl / 100.0) << host::to_string(k) << ": 2TSM " << tv2 << " Nm/s, LSM " << tvl;
         EXPECT_GT(tvl, 1e4);  // LSM chatters: the comparison is not against a quiet baseline
     }
 }
@@ -56,8 +56,8 @@ TEST(PaperClaim, TwoTsmTorqueVariationIsBelowAHundredthOfLsm) {
 TEST(PaperClaim, TwoTsmOmegaErrorIsNoLargerThanLsmAndTsm) {
     for (K k : {K::pursuit, K::kanayama}) {
         const double w2 = metrics("circle", k, D::twotsm).best_rms_ew();
-        EXPECT_LE(w2, metrics("circle", k, D::lsm).best_rms_ew()) << tools::to_string(k);
-        EXPECT_LE(w2, metrics("circle", k, D::tsm).best_rms_ew()) << tools::to_string(k);
+        EXPECT_LE(w2, metrics("circle", k, D::lsm).best_rms_ew()) << host::to_string(k);
+        EXPECT_LE(w2, metrics("circle", k, D::tsm).best_rms_ew()) << host::to_string(k);
     }
 }
 
@@ -80,22 +80,22 @@ TEST(PaperClaim, TsmSingularityGuardIsCountedAndPursuitTrailsByVrOverKv) {
 }
 
 TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
-    const std::string csv = tools::metrics_csv(study());
-    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(study().size()) + 1);
+    const std::string csv = study::metrics_csv(study_cases());
+    EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), static_cast<long>(study_cases().size()) + 1);
     EXPECT_NE(csv.find("rms_distance_m,max_distance_m,rms_ev_m_s"), std::string::npos);
     EXPECT_NE(csv.find("circle-kanayama-2tsm,circle,kanayama,2tsm,backward_difference,run,"), std::string::npos);
-    const std::string md = tools::metrics_markdown(study());
+    const std::string md = study::metrics_markdown(study_cases());
     EXPECT_NE(md.find("### Scenario: circle"), std::string::npos);
     EXPECT_NE(md.find("| kanayama | 2TSM | backward_difference |"), std::string::npos);
 }
 
 // The study of issue 14: every extra scenario with Kanayama's law, every law and every estimator.
 TEST(CompareCases, TheExtraScenariosForEveryLawAndEstimator) {
-    const tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
-    const auto cases = tools::make_cases(base);
-    const std::size_t n_est = std::size(tools::kInnerEstimatorNames);
-    EXPECT_EQ(cases.size(), n_est * (4 * 2 * 4 + std::size(tools::kExtraScenarios) * 4));
-    const auto get = [&](const std::string& name) -> const tools::CaseSpec& {
+    const host::AppConfig base = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    const auto cases = study::make_cases(base);
+    const std::size_t n_est = std::size(host::kInnerEstimatorNames);
+    EXPECT_EQ(cases.size(), n_est * (4 * 2 * 4 + std::size(study::kExtraScenarios) * 4));
+    const auto get = [&](const std::string& name) -> const study::CaseSpec& {
         for (const auto& c : cases)
             if (c.name == name) return c;
         ADD_FAILURE() << name << " missing";
@@ -126,19 +126,19 @@ TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
     const fs::path d = fs::temp_directory_path() / "ddmr_plot_test";
     fs::remove_all(d);
     // A small study written by the real code: 2 s cases on the circle.
-    tools::AppConfig base = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    host::AppConfig base = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     base.duration_s = 2.0;
-    std::vector<tools::CaseSpec> cases;
-    for (tools::CaseSpec& c : tools::make_cases(base)) {
+    std::vector<study::CaseSpec> cases;
+    for (study::CaseSpec& c : study::make_cases(base)) {
         // the figures' cases: the paper's scenarios with the default estimator (as run_compare gives them telemetry)
-        if (!tools::is_paper_scenario(c.scenario) || c.estimator != tools::kInnerEstimatorNames[0].value) continue;
+        if (!study::is_paper_scenario(c.scenario) || c.estimator != host::kInnerEstimatorNames[0].value) continue;
         c.config.out_dir = (d / "cases" / c.name).string();
         c.config.cycle.telemetry_every = 10;
         cases.push_back(c);
     }
-    const auto rs = tools::run_cases(cases, 2, "plot-test");
-    std::ofstream(d / "metrics.csv") << tools::metrics_csv(rs);
-    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/tools/plot_compare.py " + d.string() + " 2>&1";
+    const auto rs = study::run_cases(cases, 2, "plot-test");
+    std::ofstream(d / "metrics.csv") << study::metrics_csv(rs);
+    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/study/plot_compare.py " + d.string() + " 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     int pngs = 0;
     for (const auto& e : fs::directory_iterator(d / "figures")) {
@@ -153,7 +153,7 @@ TEST(FigureScript, BadInputIsNamedWithExitCodeTwo) {
     const fs::path d = fs::temp_directory_path() / "ddmr_plot_bad";
     fs::remove_all(d);
     fs::create_directories(d);
-    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/tools/plot_compare.py " + d.string() + " >/dev/null 2>&1";
+    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/study/plot_compare.py " + d.string() + " >/dev/null 2>&1";
     const int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2);
 }

@@ -1,4 +1,4 @@
-// The key table (ddmr/tools/config_keys.hpp) and the parsers agree: every key the parsers read has
+// The key table (ddmr/settings/config_keys.hpp) and the parsers agree: every key the parsers read has
 // a row, every row is read, the ranges and choices are the rows', the defaults in the code are the
 // rows'. docs/config.md against the generator: the ctest `config_doc`.
 #include <cmath>
@@ -8,15 +8,15 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/config_keys.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/settings/config_keys.hpp"
+#include "ddmr/host/runner.hpp"
 
 using namespace ddmr;
-using tools::ConfigKey;
-using tools::KeyTable;
-using tools::KeyType;
+using settings::ConfigKey;
+using settings::KeyTable;
+using settings::KeyType;
 
 namespace {
 
@@ -55,14 +55,14 @@ std::set<std::string> paths_of(const KeyTable& t, const std::string& except) {
 // against the rows, for both backends' defaults), and a file holding every key at its row's
 // default parses to the same configuration as an empty one.
 TEST(ConfigKeys, TheAppParserReadsExactlyTheTableKeys) {
-    const KeyTable keys = tools::app_key_table();
-    tools::parse_app_config(YAML::Load(""), "empty.yaml", keys);
-    const tools::AppConfig full = tools::parse_app_config(document_of_defaults(keys, "can."), "full.yaml", keys);
-    tools::parse_app_config(YAML::Load("{backend: can, can: {}}"), "can.yaml", keys);  // the can defaults of reference:, stop_mode
+    const KeyTable keys = host::app_key_table();
+    host::parse_app_config(YAML::Load(""), "empty.yaml", keys);
+    const host::AppConfig full = host::parse_app_config(document_of_defaults(keys, "can."), "full.yaml", keys);
+    host::parse_app_config(YAML::Load("{backend: can, can: {}}"), "can.yaml", keys);  // the can defaults of reference:, stop_mode
     // `base` is the loader's (load_app_config), the only row the parser itself does not read.
     EXPECT_EQ(keys.read, paths_of(keys, "base"));
     // The full file states the rows' defaults: the same configuration as the code's defaults.
-    const tools::AppConfig empty = tools::parse_app_config(YAML::Load(""), "empty.yaml");
+    const host::AppConfig empty = host::parse_app_config(YAML::Load(""), "empty.yaml");
     EXPECT_EQ(full.rate_hz, empty.rate_hz);
     EXPECT_EQ(full.dynamic.pi_kp, empty.dynamic.pi_kp);
     EXPECT_EQ(full.cycle.supervisor.stop_ramp_s, empty.cycle.supervisor.stop_ramp_s);
@@ -73,12 +73,12 @@ TEST(ConfigKeys, TheAppParserReadsExactlyTheTableKeys) {
 // The `can:` keys: the common ones and both protocols' own, read across a minimal and a full
 // configuration of each (cia402's unit-dependent keys need their unit).
 TEST(ConfigKeys, TheCanParserReadsExactlyTheTableKeys) {
-    const KeyTable keys = tools::can_key_table();
+    const KeyTable keys = drivers::can_key_table();
     const auto parse = [&](const std::string& yaml) {
         const YAML::Node root = YAML::Load(yaml);
-        tools::YamlMap m(root["can"], "t.yaml", "can");
+        settings::YamlMap m(root["can"], "t.yaml", "can");
         m.use_keys(&keys);
-        (void)tools::parse_can_config(m);
+        (void)drivers::parse_can_config(m);
     };
     parse("can: {interface: vcan0, protocol: odrive, wheels: {right: {node_id: 0}, left: {node_id: 1}}}");
     parse("can: {interface: vcan0, protocol: cia402, cia402: {max_torque_nm: 10, wheels: {right: {node: 1}, left: {node: 2}}}}");
@@ -87,10 +87,10 @@ TEST(ConfigKeys, TheCanParserReadsExactlyTheTableKeys) {
           " wheels: {right: {node: 1}, left: {node: 2}}}}");
     for (const char* f : {"/config/odrive-vcan.yaml", "/config/cia402-vcan.yaml", "/config/odrive-can0.yaml",
                           "/config/cia402-zlac-can0.yaml"}) {
-        const tools::AppConfig c = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + f);
-        tools::YamlMap m(c.can, f, "can");
+        const host::AppConfig c = host::load_app_config(std::string(DDMR_SOURCE_DIR) + f);
+        settings::YamlMap m(c.can, f, "can");
         m.use_keys(&keys);
-        EXPECT_NO_THROW((void)tools::parse_can_config(m)) << f;
+        EXPECT_NO_THROW((void)drivers::parse_can_config(m)) << f;
     }
     EXPECT_EQ(keys.read, paths_of(keys, ""));
 }
@@ -98,37 +98,37 @@ TEST(ConfigKeys, TheCanParserReadsExactlyTheTableKeys) {
 // The checks can fail: a key without a row, a range or a default other than the row's.
 TEST(ConfigKeys, AParserThatDisagreesWithItsTableIsAProgrammingError) {
     KeyTable t;
-    t.add(tools::num_key("a.x_m", "1", tools::Range::positive(), "m", "x"));
+    t.add(settings::num_key("a.x_m", "1", settings::Range::positive(), "m", "x"));
     const YAML::Node doc = YAML::Load("a: {x_m: 2, y: 3}");
-    tools::YamlMap top(doc, "t.yaml", "");
+    settings::YamlMap top(doc, "t.yaml", "");
     top.use_keys(&t);
-    tools::YamlMap a = top.map("a");
+    settings::YamlMap a = top.map("a");
     EXPECT_EQ(a.number("x_m", 1.0), 2.0);  // the row's range, none given
     EXPECT_THROW(a.number("y", 0.0), std::logic_error);                              // no row
-    EXPECT_THROW(a.number("x_m", 1.0, tools::Range::non_negative()), std::logic_error);  // another range
+    EXPECT_THROW(a.number("x_m", 1.0, settings::Range::non_negative()), std::logic_error);  // another range
     EXPECT_THROW(a.integer("x_m", 1, 0, 5), std::logic_error);                        // another type
     const YAML::Node empty = YAML::Load("a: {}");
-    tools::YamlMap top2(empty, "t.yaml", "");
+    settings::YamlMap top2(empty, "t.yaml", "");
     top2.use_keys(&t);
-    tools::YamlMap a2 = top2.map("a");
+    settings::YamlMap a2 = top2.map("a");
     EXPECT_THROW(a2.number("x_m", 1.5), std::logic_error);  // the code's default is not the row's
     EXPECT_EQ(a2.number("x_m", 1.0), 1.0);
     // Bad input stays a ConfigError with the message it always had, the range the row's.
     const YAML::Node bad = YAML::Load("a: {x_m: -1}");
-    tools::YamlMap top3(bad, "t.yaml", "");
+    settings::YamlMap top3(bad, "t.yaml", "");
     top3.use_keys(&t);
-    tools::YamlMap a3 = top3.map("a");
+    settings::YamlMap a3 = top3.map("a");
     try {
         a3.number("x_m", 1.0);
         ADD_FAILURE() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_STREQ(e.what(), "t.yaml: a.x_m = -1: must be > 0");
     }
 }
 
 // The keys that were accepted and undocumented before the table (issue 14) are in it.
 TEST(ConfigKeys, TheFormerlyUndocumentedKeysHaveRows) {
-    const KeyTable keys = tools::app_key_table();
+    const KeyTable keys = host::app_key_table();
     for (const char* p : {"sim.true_robot.m_c_kg", "sim.payload.time_s", "sim.payload.mass_factor",
                           "sim.encoder.pll_bandwidth_rad_s", "limits.slew_nm_s", "dynamic.pi_kp", "dynamic.pi_ki",
                           "dynamic.un_limit_nm", "dynamic.tsm_e_floor", "trajectory.line.start_x_m",
@@ -139,10 +139,10 @@ TEST(ConfigKeys, TheFormerlyUndocumentedKeysHaveRows) {
         EXPECT_FALSE(k->meaning.empty()) << p;
     }
     // Backend-dependent defaults are shown as such.
-    EXPECT_EQ(tools::default_text(*keys.find("supervisor.stop_mode")), "sim: torque_ramp, can: decelerate");
-    EXPECT_EQ(tools::default_text(*keys.find("reference.start_from_rest")), "sim: false, can: true");
+    EXPECT_EQ(settings::default_text(*keys.find("supervisor.stop_mode")), "sim: torque_ramp, can: decelerate");
+    EXPECT_EQ(settings::default_text(*keys.find("reference.start_from_rest")), "sim: false, can: true");
     // `ddmr config --list` prints every row.
-    const std::string text = tools::format_key_table(keys, false);
+    const std::string text = settings::format_key_table(keys, false);
     for (const ConfigKey& k : keys.rows()) EXPECT_NE(text.find("\n" + k.path + " "), std::string::npos) << k.path;
 }
 
@@ -150,50 +150,50 @@ TEST(ConfigKeys, TheFormerlyUndocumentedKeysHaveRows) {
 // the pose config/paper.yaml used to state; on the eight 0.5 m behind and left of its start, not
 // the circle's 4.5 m away.
 TEST(ConfigKeys, EachTrajectoryHasItsOwnDefaultStart) {
-    tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
-    tools::AppConfig circle = c;
-    tools::resolve_initial_pose(circle);
+    host::AppConfig c = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    host::AppConfig circle = c;
+    host::resolve_initial_pose(circle);
     EXPECT_EQ(circle.cycle.initial_pose.x_m, 4.5);
     EXPECT_EQ(circle.cycle.initial_pose.y_m, -0.5);
     EXPECT_EQ(circle.cycle.initial_pose.theta_rad, 1.0471975511965976);
     EXPECT_EQ(circle.plant.initial_pose.theta_rad, 1.0471975511965976);
 
-    tools::AppConfig eight = c;
-    eight.trajectory.type = tools::TrajectoryType::eight;  // what `--trajectory eight` does
-    tools::resolve_initial_pose(eight);
+    host::AppConfig eight = c;
+    eight.trajectory.type = host::TrajectoryType::eight;  // what `--trajectory eight` does
+    host::resolve_initial_pose(eight);
     // The eight starts at its centre heading 45° (x' = aΩ, y' = aΩ): 0.5 m behind, 0.5 m left.
     EXPECT_NEAR(eight.cycle.initial_pose.x_m, -std::sqrt(0.5), 1e-12);
     EXPECT_NEAR(eight.cycle.initial_pose.y_m, 0.0, 1e-12);
     EXPECT_NEAR(eight.cycle.initial_pose.theta_rad, M_PI / 4 - M_PI / 6, 1e-12);
 
-    tools::AppConfig line = c;  // a line from (1, 2) heading 90°: start at (1.5, 1.5), heading 60°
-    line.trajectory.type = tools::TrajectoryType::line;
+    host::AppConfig line = c;  // a line from (1, 2) heading 90°: start at (1.5, 1.5), heading 60°
+    line.trajectory.type = host::TrajectoryType::line;
     line.trajectory.line_x0_m = 1.0;
     line.trajectory.line_y0_m = 2.0;
     line.trajectory.line_heading_rad = M_PI / 2;
-    tools::resolve_initial_pose(line);
+    host::resolve_initial_pose(line);
     EXPECT_NEAR(line.cycle.initial_pose.x_m, 0.5, 1e-12);
     EXPECT_NEAR(line.cycle.initial_pose.y_m, 1.5, 1e-12);
     EXPECT_NEAR(line.cycle.initial_pose.theta_rad, M_PI / 3, 1e-12);
 
     // With the arming check on (the can default): on the reference's start; relative: the origin.
-    tools::AppConfig armed = eight;
+    host::AppConfig armed = eight;
     for (bool& g : armed.initial_pose_given) g = false;
     armed.reference.max_start_offset_m = 0.1;
-    tools::resolve_initial_pose(armed);
+    host::resolve_initial_pose(armed);
     EXPECT_NEAR(armed.cycle.initial_pose.x_m, 0.0, 1e-12);
     EXPECT_NEAR(armed.cycle.initial_pose.theta_rad, M_PI / 4, 1e-12);
-    tools::AppConfig rel = eight;
+    host::AppConfig rel = eight;
     for (bool& g : rel.initial_pose_given) g = false;
     rel.reference.relative_to_start = true;
-    tools::resolve_initial_pose(rel);
+    host::resolve_initial_pose(rel);
     EXPECT_EQ(rel.cycle.initial_pose.x_m, 0.0);
 
     // A key given is kept; the others are the default's.
-    const tools::AppConfig partial =
-        tools::parse_app_config(YAML::Load("initial_pose: {x_m: 7}"), "t.yaml");
-    tools::AppConfig p = partial;
-    tools::resolve_initial_pose(p);
+    const host::AppConfig partial =
+        host::parse_app_config(YAML::Load("initial_pose: {x_m: 7}"), "t.yaml");
+    host::AppConfig p = partial;
+    host::resolve_initial_pose(p);
     EXPECT_EQ(p.cycle.initial_pose.x_m, 7.0);
     EXPECT_EQ(p.cycle.initial_pose.y_m, -0.5);
 }

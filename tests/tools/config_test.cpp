@@ -3,16 +3,16 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 using namespace ddmr;
 
 namespace {
 std::string error_of(const std::string& yaml) {
     try {
-        tools::parse_app_config(YAML::Load(yaml), "test.yaml");
-    } catch (const tools::ConfigError& e) {
+        host::parse_app_config(YAML::Load(yaml), "test.yaml");
+    } catch (const settings::ConfigError& e) {
         return e.what();
     }
     return "";
@@ -20,7 +20,7 @@ std::string error_of(const std::string& yaml) {
 }  // namespace
 
 TEST(Config, ShippedPaperScenarioLoadsWithN8Choices) {
-    const tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    const host::AppConfig c = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     EXPECT_DOUBLE_EQ(c.rate_hz, 1000.0);
     EXPECT_DOUBLE_EQ(c.duration_s, 40.0);
     EXPECT_EQ(c.dynamic_law, fw::DynamicLaw::twotsm);
@@ -34,24 +34,24 @@ TEST(Config, ShippedPaperScenarioLoadsWithN8Choices) {
 }
 
 TEST(Config, EmptyDocumentGivesTheDefaults) {
-    const tools::AppConfig c = tools::parse_app_config(YAML::Load(""), "empty.yaml");
+    const host::AppConfig c = host::parse_app_config(YAML::Load(""), "empty.yaml");
     EXPECT_NEAR(c.model.A(), 81.0, 1e-12);
     EXPECT_DOUBLE_EQ(c.cycle.dt_s, 1e-3);
 }
 
 TEST(Config, LatencyCompensationIsOnByDefaultAndCanBeTurnedOff) {
-    EXPECT_TRUE(tools::parse_app_config(YAML::Load(""), "empty.yaml").cycle.latency_compensation);
-    EXPECT_FALSE(tools::parse_app_config(YAML::Load("estimator: {latency_compensation: false}"), "t.yaml")
+    EXPECT_TRUE(host::parse_app_config(YAML::Load(""), "empty.yaml").cycle.latency_compensation);
+    EXPECT_FALSE(host::parse_app_config(YAML::Load("estimator: {latency_compensation: false}"), "t.yaml")
                      .cycle.latency_compensation);
 }
 
 TEST(Config, InnerEstimatorAndItsGains) {
-    const tools::AppConfig d = tools::parse_app_config(YAML::Load(""), "empty.yaml");
+    const host::AppConfig d = host::parse_app_config(YAML::Load(""), "empty.yaml");
     EXPECT_EQ(d.cycle.inner_estimator, fw::InnerEstimator::backward_difference);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_v_rad_s, 30.0);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_w_rad_s, 40.0);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.accel_filter_hz, 100.0);
-    const tools::AppConfig c = tools::parse_app_config(
+    const host::AppConfig c = host::parse_app_config(
         YAML::Load("estimator: {inner: eso, eso_bandwidth_v_rad_s: 35, eso_bandwidth_w_rad_s: 45, levant_l_v_m_s3: 80, levant_l_w_rad_s3: 90}\n"
                    "dynamic: {accel_filter_hz: 50}"),
         "t.yaml");
@@ -61,13 +61,13 @@ TEST(Config, InnerEstimatorAndItsGains) {
     EXPECT_DOUBLE_EQ(c.cycle.estimator.levant_l_v_m_s3, 80.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.levant_l_w_rad_s3, 90.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.accel_filter_hz, 50.0);
-    EXPECT_EQ(tools::parse_app_config(YAML::Load("estimator: {inner: levant}"), "t.yaml").cycle.inner_estimator,
+    EXPECT_EQ(host::parse_app_config(YAML::Load("estimator: {inner: levant}"), "t.yaml").cycle.inner_estimator,
               fw::InnerEstimator::levant);
 }
 
 TEST(Config, TrueRobotDefaultsToTheModelAndCanDiffer) {
-    const tools::AppConfig c =
-        tools::parse_app_config(YAML::Load("robot: {m_c_kg: 60}\nsim: {true_robot: {d_m: 0.2}}"), "t.yaml");
+    const host::AppConfig c =
+        host::parse_app_config(YAML::Load("robot: {m_c_kg: 60}\nsim: {true_robot: {d_m: 0.2}}"), "t.yaml");
     EXPECT_DOUBLE_EQ(c.model.m_c_kg, 60.0);
     EXPECT_DOUBLE_EQ(c.plant.true_params.m_c_kg, 60.0);
     EXPECT_DOUBLE_EQ(c.plant.true_params.d_m, 0.2);
@@ -136,9 +136,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Config, MissingFileIsNamed) {
     try {
-        tools::load_app_config("/nonexistent/x.yaml");
+        host::load_app_config("/nonexistent/x.yaml");
         FAIL() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("/nonexistent/x.yaml: cannot open"), std::string::npos);
     }
 }
@@ -149,9 +149,9 @@ TEST(Config, InvalidYamlNamesTheLine) {
     std::fputs("loop:\n  rate_hz: [1, 2\n", f);
     std::fclose(f);
     try {
-        tools::load_app_config(path);
+        host::load_app_config(path);
         FAIL() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("not valid YAML: line"), std::string::npos) << e.what();
     }
 }

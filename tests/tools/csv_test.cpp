@@ -1,12 +1,12 @@
 // Waypoint CSV: accepted forms and every malformed row named by number.
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/io.hpp"
+#include "ddmr/host/io.hpp"
 
 using namespace ddmr;
 
 TEST(WaypointCsv, HeaderCommentsAndBlankLinesAreAccepted) {
-    const auto pts = tools::parse_waypoints_csv("# path\nx,y\n0,0\n\n 1.5 , -2 \n3,4\n", "p.csv");
+    const auto pts = host::parse_waypoints_csv("# path\nx,y\n0,0\n\n 1.5 , -2 \n3,4\n", "p.csv");
     ASSERT_EQ(pts.size(), 3u);
     EXPECT_DOUBLE_EQ(pts[1].x(), 1.5);
     EXPECT_DOUBLE_EQ(pts[1].y(), -2.0);
@@ -15,8 +15,8 @@ TEST(WaypointCsv, HeaderCommentsAndBlankLinesAreAccepted) {
 namespace {
 std::string error_of(const std::string& text) {
     try {
-        tools::parse_waypoints_csv(text, "p.csv");
-    } catch (const tools::InputError& e) {
+        host::parse_waypoints_csv(text, "p.csv");
+    } catch (const host::InputError& e) {
         return e.what();
     }
     return "";
@@ -36,7 +36,7 @@ TEST(WaypointCsv, MalformedRowsAreNamed) {
 TEST(WaypointCsv, MoreThanTheFirmwaresCapacityIsNamed) {
     std::string text;
     for (std::size_t k = 0; k < ddmr::fw::kMaxWaypoints; ++k) text += std::to_string(k) + ",0\n";
-    EXPECT_EQ(tools::parse_waypoints_csv(text, "p.csv").size(), ddmr::fw::kMaxWaypoints);
+    EXPECT_EQ(host::parse_waypoints_csv(text, "p.csv").size(), ddmr::fw::kMaxWaypoints);
     text += "-1,0\n";
     EXPECT_EQ(error_of(text), "p.csv: row " + std::to_string(ddmr::fw::kMaxWaypoints + 1) + ": more than " +
                                   std::to_string(ddmr::fw::kMaxWaypoints) +
@@ -44,13 +44,13 @@ TEST(WaypointCsv, MoreThanTheFirmwaresCapacityIsNamed) {
 }
 
 TEST(TelemetryCsv, HeaderHasUnitsAndRowsHaveTheSameColumnCount) {
-    const std::string h = tools::telemetry_csv_header();
+    const std::string h = host::telemetry_csv_header();
     EXPECT_EQ(h.rfind("cycle,state,fault,flags,t[s],x_ref[m]", 0), 0u);
     ddmr::fw::Record r;
     r.cycle = 12;
     r.t = 0.012;
     char buf[4096];
-    const std::size_t n = tools::format_telemetry_row(r, buf, sizeof buf);
+    const std::size_t n = host::format_telemetry_row(r, buf, sizeof buf);
     const std::string row(buf, n);
     EXPECT_EQ(row.rfind("12,0,0,0,0.012,", 0), 0u);
     EXPECT_EQ(std::count(row.begin(), row.end(), ','), std::count(h.begin(), h.end(), ','));

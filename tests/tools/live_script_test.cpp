@@ -1,4 +1,4 @@
-// The live interface's application side (tools/live.hpp, docs/live.md): the commands file of
+// The live interface's application side (host/live.hpp, docs/live.md): the commands file of
 // `ddmr run --commands` (every bad row named, exit 2), a whole live run in-process through the
 // scripted producer thread (armed from the disarmed wait, a path, velocity commands, a stop), the
 // configuration's checks of live.enabled.
@@ -8,11 +8,11 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/io.hpp"
-#include "ddmr/tools/live.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/io.hpp"
+#include "ddmr/host/live.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "run_shell.hpp"
 
 using namespace ddmr;
@@ -28,8 +28,8 @@ fs::path temp(const std::string& name) {
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 std::string error_of(const std::string& text, const std::string& dir = ".") {
     try {
-        tools::parse_live_script(text, "c.csv", dir);
-    } catch (const tools::InputError& e) {
+        host::parse_live_script(text, "c.csv", dir);
+    } catch (const host::InputError& e) {
         return e.what();
     }
     return "";
@@ -40,17 +40,17 @@ const std::string kLive = std::string(DDMR_SOURCE_DIR) + "/config/live.yaml";
 TEST(LiveScript, ParsesEveryKind) {
     const fs::path dir = temp("parse");
     write(dir / "p.csv", "x,y\n0,0\n1,0\n2,1\n");
-    const auto rows = tools::parse_live_script(
+    const auto rows = host::parse_live_script(
         "# comment\ntime_s, kind, values\n0, arm\n0.5, velocity, 0.5, -0.1  # note\n\n1, path, p.csv\n2, stop\n3, estop\n4, reset\n",
         "c.csv", dir.string());
     ASSERT_EQ(rows.size(), 6u);
-    EXPECT_EQ(rows[0].kind, tools::ScriptRow::Kind::op);
+    EXPECT_EQ(rows[0].kind, host::ScriptRow::Kind::op);
     EXPECT_EQ(rows[0].action, fw::OperatorAction::arm);
-    EXPECT_EQ(rows[1].kind, tools::ScriptRow::Kind::velocity);
+    EXPECT_EQ(rows[1].kind, host::ScriptRow::Kind::velocity);
     EXPECT_EQ(rows[1].v_m_s, 0.5);
     EXPECT_EQ(rows[1].w_rad_s, -0.1);
     EXPECT_EQ(rows[1].row, 4);
-    EXPECT_EQ(rows[2].kind, tools::ScriptRow::Kind::path);
+    EXPECT_EQ(rows[2].kind, host::ScriptRow::Kind::path);
     ASSERT_EQ(rows[2].path.size(), 3u);
     EXPECT_EQ(rows[2].path[2].y_m, 1.0);
     EXPECT_EQ(rows[5].action, fw::OperatorAction::reset);
@@ -75,12 +75,12 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
     write(dir / "c.csv",
           "0, arm\n0.5, path, p.csv\n3, reset\n9, velocity, 0.4, 0.1\n10, velocity, 3.0, 0.1\n11, velocity, 0.4, 0.1\n"
           "14, stop\n");
-    tools::AppConfig cfg = tools::load_app_config(kLive);
+    host::AppConfig cfg = host::load_app_config(kLive);
     cfg.live_commands_file = (dir / "c.csv").string();
     cfg.out_dir = (dir / "out").string();
     cfg.telemetry = false;
     cfg.duration_s = 30.0;
-    const tools::RunResult r = tools::run(cfg);
+    const host::RunResult r = host::run(cfg);
     ASSERT_TRUE(r.live);
     EXPECT_TRUE(r.live_armed);
     EXPECT_EQ(r.state, fw::SupervisorState::safe);
@@ -98,7 +98,7 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
     EXPECT_NE(log.find("velocity_clamped"), std::string::npos) << log;
     EXPECT_NE(log.find("operator_accepted stop"), std::string::npos) << log;
     EXPECT_NE(r.live_counters.find("velocity commands 3 taken (1 clamped"), std::string::npos) << r.live_counters;
-    const std::string summary = tools::format_summary(cfg, r);
+    const std::string summary = host::format_summary(cfg, r);
     EXPECT_NE(summary.find("on live inputs"), std::string::npos) << summary;
     EXPECT_NE(summary.find("live inputs             velocity commands"), std::string::npos) << summary;
 }
@@ -106,30 +106,30 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
 TEST(LiveScript, WithoutAnArmTheDrivesNeverStart) {
     const fs::path dir = temp("noarm");
     write(dir / "c.csv", "0, reset\n0, velocity, 0.5, 0\n");
-    tools::AppConfig cfg = tools::load_app_config(kLive);
+    host::AppConfig cfg = host::load_app_config(kLive);
     cfg.live_commands_file = (dir / "c.csv").string();
     cfg.telemetry = false;
-    const tools::RunResult r = tools::run(cfg);
+    const host::RunResult r = host::run(cfg);
     EXPECT_FALSE(r.live_armed);
     EXPECT_FALSE(r.stop_ran);  // never started: nothing to stop
     EXPECT_EQ(r.exec.cycles, 0u);
     EXPECT_EQ(r.state, fw::SupervisorState::safe);
     ASSERT_FALSE(r.live_log.empty());
     EXPECT_NE(r.live_log[0].find("operator_refused reset (not_latched)"), std::string::npos) << r.live_log[0];
-    EXPECT_NE(tools::format_summary(cfg, r).find("NEVER ARMED"), std::string::npos);
+    EXPECT_NE(host::format_summary(cfg, r).find("NEVER ARMED"), std::string::npos);
 }
 
 TEST(LiveScript, ADisarmedStartArmedByALaterRowIsRefusedNotWaitedForEver) {
     // Rows after t = 0 play on the loop's clock, which starts only once armed: refused at start.
     const fs::path dir = temp("latearm");
     write(dir / "c.csv", "0, velocity, 0.2, 0\n1.5, arm\n");
-    tools::AppConfig cfg = tools::load_app_config(kLive);
+    host::AppConfig cfg = host::load_app_config(kLive);
     cfg.live_commands_file = (dir / "c.csv").string();
     cfg.telemetry = false;
     try {
-        (void)tools::run(cfg);
+        (void)host::run(cfg);
         ADD_FAILURE() << "a run armed at t = 1.5 s with a disarmed start was not refused";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("c.csv: row 2: arm at t = 1.5 s"), std::string::npos) << e.what();
     }
 }
@@ -137,8 +137,8 @@ TEST(LiveScript, ADisarmedStartArmedByALaterRowIsRefusedNotWaitedForEver) {
 TEST(LiveScript, TheConfigurationRefusesALiveReferenceWithoutLimitsOrWithATorqueRampStop) {
     const auto error = [](const std::string& yaml) {
         try {
-            tools::parse_app_config(YAML::Load(yaml), "l.yaml");
-        } catch (const tools::ConfigError& e) {
+            host::parse_app_config(YAML::Load(yaml), "l.yaml");
+        } catch (const settings::ConfigError& e) {
             return std::string(e.what());
         }
         return std::string();

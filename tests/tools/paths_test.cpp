@@ -1,4 +1,4 @@
-// The configuration search order (tools/paths.hpp; docs/deploy.md, "Where ddmr looks for its
+// The configuration search order (host/paths.hpp; docs/deploy.md, "Where ddmr looks for its
 // files"): the including file's folder, then the system folder (/etc/ddmr, DDMR_SYSCONF_DIR),
 // then the shipped configurations; what is found but unreadable is an error naming it, never
 // passed over. A temporary layout of three folders, each holding a different paper.yaml.
@@ -12,9 +12,9 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/paths.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/paths.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 using namespace ddmr;
 namespace fs = std::filesystem;
@@ -22,7 +22,7 @@ namespace fs = std::filesystem;
 namespace {
 struct ConfigSearchLayout : ::testing::Test {
     fs::path root, inc, etc, share;
-    tools::ConfigSearch search;
+    host::ConfigSearch search;
     void SetUp() override {
         root = fs::temp_directory_path() / ("ddmr-paths-" + std::to_string(::getpid()) + "-" +
                                             ::testing::UnitTest::GetInstance()->current_test_info()->name());
@@ -41,8 +41,8 @@ struct ConfigSearchLayout : ::testing::Test {
     static void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
     std::string error_of(const std::string& name) {
         try {
-            tools::resolve_config_file(name, inc.string(), search);
-        } catch (const tools::ConfigError& e) {
+            host::resolve_config_file(name, inc.string(), search);
+        } catch (const settings::ConfigError& e) {
             return e.what();
         }
         return "";
@@ -52,13 +52,13 @@ struct ConfigSearchLayout : ::testing::Test {
 
 TEST_F(ConfigSearchLayout, IncludingFolderThenSysconfThenShipped) {
     write(share / "paper.yaml", "loop: {duration_s: 3}\n");
-    EXPECT_EQ(tools::resolve_config_file("paper.yaml", inc.string(), search), (share / "paper.yaml").string());
+    EXPECT_EQ(host::resolve_config_file("paper.yaml", inc.string(), search), (share / "paper.yaml").string());
     write(etc / "paper.yaml", "loop: {duration_s: 2}\n");
-    EXPECT_EQ(tools::resolve_config_file("paper.yaml", inc.string(), search), (etc / "paper.yaml").string());
+    EXPECT_EQ(host::resolve_config_file("paper.yaml", inc.string(), search), (etc / "paper.yaml").string());
     write(inc / "paper.yaml", "loop: {duration_s: 1}\n");
-    EXPECT_EQ(tools::resolve_config_file("paper.yaml", inc.string(), search), (inc / "paper.yaml").string());
+    EXPECT_EQ(host::resolve_config_file("paper.yaml", inc.string(), search), (inc / "paper.yaml").string());
     // An absolute name is taken as it is, whatever the folders hold.
-    EXPECT_EQ(tools::resolve_config_file((share / "paper.yaml").string(), inc.string(), search),
+    EXPECT_EQ(host::resolve_config_file((share / "paper.yaml").string(), inc.string(), search),
               (share / "paper.yaml").string());
 }
 
@@ -94,22 +94,22 @@ TEST_F(ConfigSearchLayout, BaseChainFollowsTheOrder) {
     write(etc / "common.yaml", "loop: {duration_s: 2, rate_hz: 500}\n");
     write(inc / "robot.yaml", "base: common.yaml\nloop: {duration_s: 7}\n");
     ::setenv("DDMR_SYSCONF_DIR", etc.c_str(), 1);
-    tools::AppConfig c = tools::load_app_config((inc / "robot.yaml").string());
+    host::AppConfig c = host::load_app_config((inc / "robot.yaml").string());
     EXPECT_DOUBLE_EQ(c.duration_s, 7.0);
     EXPECT_DOUBLE_EQ(c.rate_hz, 500.0);  // from etc/common.yaml
     write(inc / "common.yaml", "loop: {rate_hz: 250}\n");  // next to the including file: wins
-    c = tools::load_app_config((inc / "robot.yaml").string());
+    c = host::load_app_config((inc / "robot.yaml").string());
     EXPECT_DOUBLE_EQ(c.rate_hz, 250.0);
     // The top file by a bare name: not in the working directory, found in DDMR_SYSCONF_DIR.
     write(etc / "top.yaml", "loop: {duration_s: 4}\n");
-    c = tools::load_app_config("top.yaml");
+    c = host::load_app_config("top.yaml");
     EXPECT_DOUBLE_EQ(c.duration_s, 4.0);
     // A missing base names the including file and every path tried.
     write(inc / "bad.yaml", "base: absent.yaml\n");
     try {
-        tools::load_app_config((inc / "bad.yaml").string());
+        host::load_app_config((inc / "bad.yaml").string());
         ADD_FAILURE() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         const std::string w = e.what();
         EXPECT_NE(w.find((inc / "bad.yaml").string() + ": base = 'absent.yaml'"), std::string::npos) << w;
         EXPECT_NE(w.find((etc / "absent.yaml").string()), std::string::npos) << w;
@@ -120,27 +120,27 @@ TEST_F(ConfigSearchLayout, BaseChainFollowsTheOrder) {
 TEST_F(ConfigSearchLayout, OutputDirMustBeWritable) {
     write(root / "plain-file", "x");
     try {
-        tools::check_output_dir((root / "plain-file" / "run").string());
+        host::check_output_dir((root / "plain-file" / "run").string());
         ADD_FAILURE() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("output.dir = '" + (root / "plain-file" / "run").string() + "': cannot create"),
                   std::string::npos) << e.what();
     }
-    tools::check_output_dir((root / "new" / "run").string());  // creatable: accepted, nothing created
+    host::check_output_dir((root / "new" / "run").string());  // creatable: accepted, nothing created
     EXPECT_FALSE(fs::exists(root / "new"));
     fs::create_directories(root / "old");
-    tools::check_output_dir((root / "old").string());  // exists: accepted, nothing left in it
+    host::check_output_dir((root / "old").string());  // exists: accepted, nothing left in it
     EXPECT_TRUE(fs::is_empty(root / "old"));
     try {
-        tools::check_output_dir((root / "plain-file").string());
+        host::check_output_dir((root / "plain-file").string());
         ADD_FAILURE() << "no error";
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         EXPECT_NE(std::string(e.what()).find("': not a folder"), std::string::npos) << e.what();
     }
 }
 
 TEST(Version, NamesVersionAndRevision) {
-    const std::string v = tools::version_string();
+    const std::string v = host::version_string();
     EXPECT_EQ(v.rfind("ddmr 0.", 0), 0u) << v;
     EXPECT_NE(v.find(" (git "), std::string::npos) << v;
 }

@@ -9,26 +9,26 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/runner.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 using namespace ddmr;
 
 namespace {
-tools::AppConfig parse(const std::string& yaml) { return tools::parse_app_config(YAML::Load(yaml), "test.yaml"); }
+host::AppConfig parse(const std::string& yaml) { return host::parse_app_config(YAML::Load(yaml), "test.yaml"); }
 std::string error_of(const std::string& yaml) {
     try {
         parse(yaml);
-    } catch (const tools::ConfigError& e) {
+    } catch (const settings::ConfigError& e) {
         return e.what();
     }
     return "";
 }
-std::string plan_error(const tools::AppConfig& c) {
+std::string plan_error(const host::AppConfig& c) {
     try {
-        (void)tools::plan_reference(c);
-    } catch (const tools::ConfigError& e) {
+        (void)host::plan_reference(c);
+    } catch (const settings::ConfigError& e) {
         return e.what();
     }
     return "";
@@ -36,27 +36,27 @@ std::string plan_error(const tools::AppConfig& c) {
 }  // namespace
 
 TEST(ReferenceConfig, TheSimulationKeepsThePaperStartAndStop) {
-    const tools::AppConfig c = tools::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
+    const host::AppConfig c = host::load_app_config(DDMR_SOURCE_DIR "/config/paper.yaml");
     EXPECT_FALSE(c.reference.start_from_rest);
     EXPECT_FALSE(c.reference.relative_to_start);
     EXPECT_EQ(c.reference.max_start_offset_m, 0.0);
     EXPECT_EQ(c.reference.max_start_offset_rad, 0.0);
     EXPECT_FALSE(c.cycle.supervisor.stop_decelerates);
     EXPECT_EQ(c.motion.v_m_s, 0.0);
-    const tools::ReferencePlan p = tools::plan_reference(c);
+    const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_FALSE(p.time_scaled);  // the trajectory as it is: the paper's figures unchanged
     EXPECT_TRUE(p.note.empty());
 }
 
 TEST(ReferenceConfig, ARealBackendStartsFromRestChecksTheOffsetAndDecelerates) {
-    const tools::AppConfig c = parse("backend: can");
+    const host::AppConfig c = parse("backend: can");
     EXPECT_TRUE(c.reference.start_from_rest);
     EXPECT_DOUBLE_EQ(c.reference.max_start_offset_m, 0.1);
     EXPECT_DOUBLE_EQ(c.reference.max_start_offset_rad, 0.3);
     EXPECT_TRUE(c.cycle.supervisor.stop_decelerates);
     // The shipped emulator configurations state the sim's behaviour (the HIL table's scenario).
     for (const char* f : {"/config/odrive-vcan.yaml", "/config/cia402-vcan.yaml"}) {
-        const tools::AppConfig v = tools::load_app_config(std::string(DDMR_SOURCE_DIR) + f);
+        const host::AppConfig v = host::load_app_config(std::string(DDMR_SOURCE_DIR) + f);
         EXPECT_EQ(v.backend, "can") << f;
         EXPECT_FALSE(v.reference.start_from_rest) << f;
         EXPECT_FALSE(v.cycle.supervisor.stop_decelerates) << f;
@@ -65,7 +65,7 @@ TEST(ReferenceConfig, ARealBackendStartsFromRestChecksTheOffsetAndDecelerates) {
 }
 
 TEST(ReferenceConfig, EveryKeyIsRead) {
-    const tools::AppConfig c = parse(
+    const host::AppConfig c = parse(
         "limits: {v_m_s: 1.5, omega_rad_s: 2.5, accel_m_s2: 0.7, alpha_rad_s2: 1.7, jerk_m_s3: 3, angular_jerk_rad_s3: 4}\n"
         "reference:\n"
         "  start_from_rest: true\n"
@@ -140,7 +140,7 @@ INSTANTIATE_TEST_SUITE_P(
     [](const ::testing::TestParamInfo<BadKey>& i) { return "case" + std::to_string(i.index); });
 
 TEST(ReferencePlan, ATrajectoryBeyondALimitIsRefusedWithTheTimeAndTheValue) {
-    tools::AppConfig c = parse("trajectory: {type: circle, circle: {speed_m_s: 1.5}}\nlimits: {v_m_s: 1.0}");
+    host::AppConfig c = parse("trajectory: {type: circle, circle: {speed_m_s: 1.5}}\nlimits: {v_m_s: 1.0}");
     EXPECT_NE(plan_error(c).find("test.yaml: trajectory (circle): |v_r| = 1.5 m/s at t = 0.000 s exceeds limits.v_m_s = 1"),
               std::string::npos)
         << plan_error(c);
@@ -160,9 +160,9 @@ TEST(ReferencePlan, ATrajectoryBeyondALimitIsRefusedWithTheTimeAndTheValue) {
 TEST(ReferencePlan, AWaypointPathIsSlowedToFit) {
     const std::filesystem::path csv = std::filesystem::path(::testing::TempDir()) / "ddmr_fit.csv";
     std::ofstream(csv) << "0,0\n2,0\n4,1\n6,0\n";
-    tools::AppConfig c = parse("trajectory: {type: waypoints, waypoints: {file: " + csv.string() +
+    host::AppConfig c = parse("trajectory: {type: waypoints, waypoints: {file: " + csv.string() +
                                ", peak_speed_m_s: 2.0}}\nlimits: {v_m_s: 0.8, accel_m_s2: 0.5}");
-    const tools::ReferencePlan p = tools::plan_reference(c);
+    const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_LE(p.peaks.v, 0.8);
     EXPECT_LE(p.peaks.dv, 0.5);
     EXPECT_GT(p.peaks.v, 0.5);  // slowed, not stopped
@@ -173,7 +173,7 @@ TEST(ReferencePlan, AWaypointPathIsSlowedToFit) {
 TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
     // A real robot at the origin; the paper circle starts 5 m away. (initial_pose left out would
     // put it on the reference's start: the default with the arming check on.)
-    tools::AppConfig c = parse("backend: can\nloop: {realtime: true}\ninitial_pose: {x_m: 0, y_m: 0, theta_rad: 0}");
+    host::AppConfig c = parse("backend: can\nloop: {realtime: true}\ninitial_pose: {x_m: 0, y_m: 0, theta_rad: 0}");
     const std::string m = plan_error(c);
     EXPECT_NE(m.find("test.yaml: refusing to arm: the robot stands at (x 0.000 m, y 0.000 m, theta 0.000 rad) "
                      "(initial_pose), the reference starts at (x 5.000 m, y 0.000 m, theta 1.571 rad): 5.000 m and "
@@ -183,7 +183,7 @@ TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
     // Relative to the start: a line straight ahead begins where the robot stands.
     c = parse("backend: can\ninitial_pose: {x_m: 3, y_m: 4, theta_rad: 2}\ntrajectory: {type: line}\n"
               "reference: {relative_to_start: true}");
-    const tools::ReferencePlan p = tools::plan_reference(c);
+    const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_TRUE(p.time_scaled);
     EXPECT_NE(p.note.find("starts from rest (2.500 s ramp)"), std::string::npos) << p.note;
     EXPECT_NE(p.note.find("relative to the start pose"), std::string::npos) << p.note;
@@ -195,10 +195,10 @@ TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
 TEST(ReferencePlan, TheRampBoundsKeepTheTrajectoryWithinItsLimits) {
     // 0.5 m/s line: the start ramp's s̈ bound is accel / v, the stop's decel / v, capped by what the
     // limit leaves (the line's own acceleration is 0).
-    tools::AppConfig c = parse("backend: can\ntrajectory: {type: line, line: {speed_m_s: 0.5}}\n"
+    host::AppConfig c = parse("backend: can\ntrajectory: {type: line, line: {speed_m_s: 0.5}}\n"
                                "limits: {accel_m_s2: 0.2, jerk_m_s3: 0.4}\n"
                                "reference: {stop: {decel_m_s2: 0.1, jerk_m_s3: 1.0}}");
-    const tools::ReferencePlan p = tools::plan_reference(c);
+    const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_DOUBLE_EQ(p.scaling.start_sdd_max, 0.2 / 0.5);  // min(0.5, 0.2) / 0.5
     EXPECT_DOUBLE_EQ(p.scaling.start_sddd_max, 0.4 / 0.5);  // min(1.0, 0.4) / 0.5
     EXPECT_DOUBLE_EQ(p.scaling.stop_sdd_max, 0.1 / 0.5);
@@ -217,7 +217,7 @@ TEST(ReferencePlan, TheRampBoundsKeepTheTrajectoryWithinItsLimits) {
 TEST(ReferencePlan, AStopLongerThanTheSupervisorsTimeoutIsRefused) {
     // 1 m/s line, decel 0.05 m/s², jerk 1 m/s³: 1/A + A/J = 20.05 s (A = 0.05/s, J = 1/s²), plus
     // the start's unwind 0.5 s, against a 10 s timeout.
-    const tools::AppConfig c = parse("backend: can\ntrajectory: {type: line}\n"
+    const host::AppConfig c = parse("backend: can\ntrajectory: {type: line}\n"
                                      "reference: {stop: {decel_m_s2: 0.05}}\nsupervisor: {stop_timeout_s: 10}");
     EXPECT_NE(plan_error(c).find("test.yaml: the decelerating stop takes up to 20.550 s, not less than "
                                  "supervisor.stop_timeout_s = 10"),
@@ -247,14 +247,14 @@ TEST(ReferencePlan, TheTimeScaledReferenceItselfIsCheckedAgainstTheJerkLimit) {
 TEST(ReferenceConfig, TheCan0ExamplesAreSafeFirstMotionConfigurations) {
     for (const char* name : {"odrive-can0.yaml", "cia402-zlac-can0.yaml"}) {
         SCOPED_TRACE(name);
-        const tools::AppConfig c = tools::load_app_config(std::string(DDMR_SOURCE_DIR "/config/") + name);
+        const host::AppConfig c = host::load_app_config(std::string(DDMR_SOURCE_DIR "/config/") + name);
         EXPECT_EQ(c.backend, "can");
         EXPECT_TRUE(c.realtime);
         EXPECT_TRUE(c.reference.start_from_rest);
         EXPECT_TRUE(c.reference.relative_to_start);
         EXPECT_GT(c.reference.max_start_offset_m, 0.0);
         EXPECT_LE(c.reference.max_start_offset_m, 0.1);
-        EXPECT_EQ(c.trajectory.type, tools::TrajectoryType::line);
+        EXPECT_EQ(c.trajectory.type, host::TrajectoryType::line);
         EXPECT_GT(c.trajectory.line_speed_m_s, 0.0);
         EXPECT_LE(c.trajectory.line_speed_m_s, 0.2);                              // slow
         EXPECT_LE(c.trajectory.line_speed_m_s * c.duration_s, 1.5);              // short [m]

@@ -27,12 +27,15 @@
 #include "ddmr/socketcan/error_frame.hpp"
 #include "ddmr/socketcan/link_control.hpp"
 #include "ddmr/socketcan/socketcan_bus.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
 #include "ddmr/tools/check_cli.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::tools {
+
+using namespace ddmr::settings;
+using namespace ddmr::host;
 
 namespace {
 
@@ -412,7 +415,7 @@ int run_check(const CheckOptions& opt) {
         cfg = load_app_config(opt.config_file);
         if (!cfg.can.IsDefined() || cfg.can.IsNull()) throw ConfigError(opt.config_file + ": can: missing");
         YamlMap section(cfg.can, cfg.source, "can");
-        can_cfg = parse_can_config(section);
+        can_cfg = drivers::parse_can_config(section);
         if (opt.interface) can_cfg.interface = *opt.interface;
         proto = &drivers::protocol_of(can_cfg);
         if (proto->preflight == nullptr)

@@ -1,7 +1,7 @@
 // The `ddmr` command line on CLI11 (tools/cli.hpp). Each value is checked by a validator as it is
 // read, so every error names its option ("--log-every: 2.7 is not an integer").
 #include "ddmr/tools/cli.hpp"
-#include "ddmr/tools/paths.hpp"
+#include "ddmr/host/paths.hpp"
 
 #include <CLI/CLI.hpp>
 
@@ -16,6 +16,11 @@
 #include <utility>
 
 namespace ddmr::tools {
+
+using namespace ddmr::settings;
+using namespace ddmr::host;
+using namespace ddmr::study;
+using namespace ddmr::bench;
 
 namespace {
 
@@ -324,7 +329,7 @@ void add_calibrate(CLI::App& app, CalibrateOptions& o, const CliDefaults& d) {
 void add_config(CLI::App& app, ConfigOptions& o, const CliDefaults& d) {
     CLI::App* c = add_command(
         app, "config", "the configuration keys: every key of the YAML file, its type, default, range and meaning",
-        "The one table of configuration keys (tools/src/app_keys.cpp, the CAN protocols' descriptors), which the\n"
+        "The one table of configuration keys (host/src/app_keys.cpp, the CAN protocols' descriptors), which the\n"
         "parser checks every key against. --list --markdown generates docs/config.md:\n"
         "  build/tools/ddmr config --list --markdown > docs/config.md\n"
         "--emit-header writes a board image's scenario (boards/mps2-an500/, docs/benchmarks.md):\n"

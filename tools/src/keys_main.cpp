@@ -3,11 +3,14 @@
 #include <ctime>
 
 #include "ddmr/dds/security.hpp"
-#include "ddmr/tools/app_config.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/tools/keys_cli.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::tools {
+
+using namespace ddmr::settings;
+using namespace ddmr::host;
 
 int run_keys(const KeysOptions& o) {
     dds::Settings s;

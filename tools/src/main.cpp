@@ -23,18 +23,19 @@
 #include <string>
 #include <vector>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/board_header.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/backends.hpp"
+#include "ddmr/host/board_header.hpp"
 #include "ddmr/tools/cli.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/compare.hpp"
-#include "ddmr/tools/config_keys.hpp"
-#include "ddmr/tools/dds_producer.hpp"
-#include "ddmr/tools/io.hpp"
-#include "ddmr/tools/paths.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/study/compare.hpp"
+#include "ddmr/settings/config_keys.hpp"
+#include "ddmr/host/dds_producer.hpp"
+#include "ddmr/host/io.hpp"
+#include "ddmr/host/paths.hpp"
+#include "ddmr/host/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 #ifdef DDMR_WITH_ALLOC_COUNTER
 #include "alloc_counter.hpp"
@@ -66,75 +67,75 @@ int main(int argc, char** argv) {
     const std::vector<std::string> args(argv + 1, argv + argc);
     ddmr::tools::CommandLine cl;
     const ddmr::tools::CliOutcome parsed =
-        ddmr::tools::parse_command_line(args, {ddmr::tools::shipped_config_dir(), ddmr::tools::share_dir() + "/plot_compare.py"}, cl);
+        ddmr::tools::parse_command_line(args, {ddmr::host::shipped_config_dir(), ddmr::host::share_dir() + "/plot_compare.py"}, cl);
     if (parsed.exit_code >= 0) {
         std::fputs(parsed.text.c_str(), parsed.exit_code == 0 ? stdout : stderr);
         return parsed.exit_code;
     }
     switch (cl.command) {
         case ddmr::tools::Command::sim_node: return ddmr::tools::run_sim_node(cl.sim_node);
-        case ddmr::tools::Command::compare: return ddmr::tools::run_compare(cl.compare);
-        case ddmr::tools::Command::bench: return ddmr::tools::run_bench(cl.bench);
+        case ddmr::tools::Command::compare: return ddmr::study::run_compare(cl.compare);
+        case ddmr::tools::Command::bench: return ddmr::bench::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
-        case ddmr::tools::Command::calibrate: return ddmr::tools::run_calibrate(cl.calibrate);  // UMBmark (calibrate.hpp)
-        case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // tools/dds (docs/ros2.md)
+        case ddmr::tools::Command::calibrate: return ddmr::host::run_calibrate(cl.calibrate);  // UMBmark (calibrate.hpp)
+        case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // dds (docs/ros2.md)
         case ddmr::tools::Command::send_path: return ddmr::tools::run_send_path(cl.send_path);
         case ddmr::tools::Command::echo: return ddmr::tools::run_echo(cl.echo);
         case ddmr::tools::Command::keys: return ddmr::tools::run_keys(cl.keys);  // DDS Security keystore
         case ddmr::tools::Command::config: {
-            if (!cl.config.emit_header.empty()) return ddmr::tools::emit_board_header(cl.config.config_file, cl.config.emit_header);
-            ddmr::tools::KeyTable keys = ddmr::tools::app_key_table();
-            const ddmr::tools::KeyTable can = ddmr::tools::can_key_table();
-            for (const ddmr::tools::ConfigKey& k : can.rows()) keys.add(k);
-            std::fputs(ddmr::tools::format_key_table(keys, cl.config.markdown).c_str(), stdout);
+            if (!cl.config.emit_header.empty()) return ddmr::host::emit_board_header(cl.config.config_file, cl.config.emit_header);
+            ddmr::settings::KeyTable keys = ddmr::host::app_key_table();
+            const ddmr::settings::KeyTable can = ddmr::drivers::can_key_table();
+            for (const ddmr::settings::ConfigKey& k : can.rows()) keys.add(k);
+            std::fputs(ddmr::settings::format_key_table(keys, cl.config.markdown).c_str(), stdout);
             return 0;
         }
         case ddmr::tools::Command::run: break;
     }
     const ddmr::tools::RunOptions& cmd = cl.run;
 
-    ddmr::tools::AppConfig cfg;
+    ddmr::host::AppConfig cfg;
     try {
-        cfg = ddmr::tools::load_app_config(cmd.config_file);
+        cfg = ddmr::host::load_app_config(cmd.config_file);
         ddmr::tools::apply_overrides(cmd, cfg);
-        ddmr::tools::validate_backend_config(cfg);
-        if (cfg.telemetry) ddmr::tools::check_output_dir(cfg.out_dir);  // before any backend opens
+        ddmr::host::validate_backend_config(cfg);
+        if (cfg.telemetry) ddmr::host::check_output_dir(cfg.out_dir);  // before any backend opens
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 2;
     }
 
     install_signal_handlers();
-    ddmr::tools::RunHooks hooks;
+    ddmr::host::RunHooks hooks;
     hooks.stop = &g_stop;
     hooks.stop_now = &g_stop_now;
 #ifdef DDMR_WITH_ALLOC_COUNTER
     hooks.allocations_this_thread = &ddmr::test::allocations_this_thread;
     hooks.mirror_allocations = &ddmr::test::mirror_this_thread;
 #endif
-    ddmr::tools::install_backends(hooks);
+    ddmr::host::install_backends(hooks);
     hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr: real-time: %s\n", w.c_str()); };
 
     // dds.enabled: the DDS node is the live producer (docs/ros2.md); made in run(), before the loop.
-    std::unique_ptr<ddmr::tools::LiveProducer> dds_producer;
-    ddmr::tools::RunResult res;
+    std::unique_ptr<ddmr::host::LiveProducer> dds_producer;
+    ddmr::host::RunResult res;
     try {
         if (cfg.dds.enabled) {
-            dds_producer = ddmr::tools::make_dds_producer(cfg);
+            dds_producer = ddmr::host::make_dds_producer(cfg);
             hooks.live_producer = dds_producer.get();
         }
-        res = ddmr::tools::run(cfg, hooks);
-    } catch (const ddmr::tools::ConfigError& e) {
+        res = ddmr::host::run(cfg, hooks);
+    } catch (const ddmr::settings::ConfigError& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 2;
-    } catch (const ddmr::tools::InputError& e) {
+    } catch (const ddmr::host::InputError& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 2;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr: %s\n", e.what());
         return 1;
     }
-    const std::string summary = ddmr::tools::format_summary(cfg, res);
+    const std::string summary = ddmr::host::format_summary(cfg, res);
     std::fputs(summary.c_str(), stdout);
     if (!res.telemetry_path.empty()) {
         const auto p = std::filesystem::path(cfg.out_dir) / "summary.txt";
@@ -147,7 +148,7 @@ int main(int argc, char** argv) {
     // Drives that did not confirm the stop (torque 0 + disabled) may still hold torque: exit 1,
     // whatever the loop's end was.
     if (res.stop_ran && !res.stop.confirmed) {
-        std::fprintf(stderr, "ddmr: %s\n", ddmr::tools::format_stop_line(res.stop).c_str());
+        std::fprintf(stderr, "ddmr: %s\n", ddmr::host::format_stop_line(res.stop).c_str());
         return 1;
     }
     // A run that ended in a fault or an e-stop is exit code 1; a controlled stop (signal,

@@ -16,14 +16,17 @@
 #include "ddmr/sim/can_emulators.hpp"
 #include "ddmr/sim/sim_node.hpp"
 #include "ddmr/socketcan/socketcan_bus.hpp"
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/can_config.hpp"
-#include "ddmr/tools/io.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/host/io.hpp"
+#include "ddmr/host/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::tools {
+
+using namespace ddmr::settings;
+using namespace ddmr::host;
 
 namespace {
 std::atomic<bool> g_node_stop{false};
@@ -39,7 +42,7 @@ int run_sim_node(const SimNodeOptions& opt) {
         if (!cfg.can.IsDefined() || cfg.can.IsNull()) throw ConfigError(opt.config_file + ": can: missing");
         if (opt.protocol) cfg.can["protocol"] = *opt.protocol;  // before parsing: the protocol parses its own keys
         YamlMap section(cfg.can, cfg.source, "can");
-        can_cfg = parse_can_config(section);
+        can_cfg = drivers::parse_can_config(section);
         if (opt.interface) can_cfg.interface = *opt.interface;
     } catch (const std::exception& e) {
         std::fprintf(stderr, "ddmr sim-node: %s\n", e.what());

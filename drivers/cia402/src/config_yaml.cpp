@@ -5,11 +5,13 @@
 #include <algorithm>
 #include <string>
 
-namespace ddmr::tools {
+namespace ddmr::cia402 {
+
+using settings::ConfigError;
+using settings::Range;
+using settings::YamlMap;
 
 namespace {
-
-using namespace ddmr::cia402;
 
 void parse_wheel(YamlMap& parent, const char* key, WheelChannel& w) {
     YamlMap m = parent.map(key);
@@ -126,4 +128,4 @@ Cia402Config parse_cia402_config(YamlMap& m) {
     return c;
 }
 
-}  // namespace ddmr::tools
+}  // namespace ddmr::cia402

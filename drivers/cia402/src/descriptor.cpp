@@ -7,15 +7,15 @@
 #include "ddmr/cia402/driver.hpp"
 #include "ddmr/cia402/config_yaml.hpp"
 #include "ddmr/cia402/preflight.hpp"
-#include "ddmr/tools/config_keys.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/config_keys.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::cia402 {
 
 namespace {
 
-void parse(tools::YamlMap& m, drivers::CanBackendConfig& c) {
-    tools::YamlMap sub = m.map("cia402");
+void parse(settings::YamlMap& m, drivers::CanBackendConfig& c) {
+    settings::YamlMap sub = m.map("cia402");
     c.settings = parse_cia402_config(sub);
     sub.finish();
 }
@@ -66,14 +66,14 @@ drivers::DriveTorqueLimit drive_torque_limit(const drivers::CanBackendConfig& c)
 
 constexpr const char* kKeys[] = {"cia402"};
 
-// The key table's rows of this protocol (ddmr/tools/config_keys.hpp; docs/cia402.md has more on each).
-std::vector<tools::ConfigKey> config_keys() {
-    using tools::bool_key;
-    using tools::choice_key;
-    using tools::int_key;
-    using tools::num_key;
-    using tools::Range;
-    std::vector<tools::ConfigKey> t;
+// The key table's rows of this protocol (ddmr/settings/config_keys.hpp; docs/cia402.md has more on each).
+std::vector<settings::ConfigKey> config_keys() {
+    using settings::bool_key;
+    using settings::choice_key;
+    using settings::int_key;
+    using settings::num_key;
+    using settings::Range;
+    std::vector<settings::ConfigKey> t;
     const std::string c = "can.cia402.";
     t.push_back(choice_key(c + "mode", "cyclic_synchronous_torque", {"cyclic_synchronous_torque", "profile_torque"}, "operation mode (0x6060 = 10 or 4)"));
     for (const char* side : {"right", "left"}) {
@@ -116,7 +116,7 @@ std::vector<tools::ConfigKey> config_keys() {
     t.push_back(choice_key(c + "stop_nmt", "pre_operational", {"pre_operational", "stopped", "none"}, "NMT command after stop()"));
     t.push_back(int_key(c + "stop_settle_ms", "10", 0, 10000, "ms", "between the stop controlword and the NMT command"));
     t.push_back(bool_key(c + "disable_unused_tpdos", "true", "clear the TPDOs the driver does not use"));
-    for (tools::ConfigKey& k : t) k.only = "protocol cia402";
+    for (settings::ConfigKey& k : t) k.only = "protocol cia402";
     return t;
 }
 

@@ -7,15 +7,15 @@
 
 #include "ddmr/odrive/odrive_wheel_drives.hpp"
 #include "ddmr/odrive/preflight.hpp"
-#include "ddmr/tools/config_keys.hpp"
-#include "ddmr/tools/yaml_reader.hpp"
+#include "ddmr/settings/config_keys.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::odrive {
 
 namespace {
 
-using tools::Range;
-using tools::YamlMap;
+using settings::Range;
+using settings::YamlMap;
 
 std::int64_t to_ns(double s) { return static_cast<std::int64_t>(std::llround(s * 1e9)); }
 
@@ -74,7 +74,7 @@ void parse(YamlMap& m, drivers::CanBackendConfig& c) {
     try {
         (void)to_odrive_config(c);  // the driver's own cross-field rules
     } catch (const std::exception& e) {
-        throw tools::ConfigError(m.file() + ": " + m.key_path("odrive") + ": " + e.what());
+        throw settings::ConfigError(m.file() + ": " + m.key_path("odrive") + ": " + e.what());
     }
 }
 
@@ -159,13 +159,13 @@ OdriveConfig to_odrive_config(const drivers::CanBackendConfig& c) {
     return o;
 }
 
-// The key table's rows of this protocol (ddmr/tools/config_keys.hpp; docs/config.md, docs/can.md).
-static std::vector<tools::ConfigKey> config_keys() {
-    using tools::bool_key;
-    using tools::choice_key;
-    using tools::int_key;
-    using tools::num_key;
-    std::vector<tools::ConfigKey> t;
+// The key table's rows of this protocol (ddmr/settings/config_keys.hpp; docs/config.md, docs/can.md).
+static std::vector<settings::ConfigKey> config_keys() {
+    using settings::bool_key;
+    using settings::choice_key;
+    using settings::int_key;
+    using settings::num_key;
+    std::vector<settings::ConfigKey> t;
     const Range timeout{0.0, 60.0, true, false};
     const Range rate{0.0, 10000.0, true, false};
     t.push_back(num_key("can.start_timeout_s", "2", timeout, "s", "start(): closed loop and the first feedback within this"));
@@ -189,7 +189,7 @@ static std::vector<tools::ConfigKey> config_keys() {
     t.push_back(bool_key("can.odrive.estop_on_fault", "true", "a fault sends Estop to both axes"));
     t.push_back(bool_key("can.odrive.watchdog_enabled", "false", "the drives' own watchdog as configured on them (the simulated drives enforce it)"));
     t.push_back(num_key("can.odrive.watchdog_timeout_s", "0.1", timeout, "s", "the drives' watchdog timeout as configured on them"));
-    for (tools::ConfigKey& k : t) k.only = "protocol odrive";
+    for (settings::ConfigKey& k : t) k.only = "protocol odrive";
     return t;
 }
 

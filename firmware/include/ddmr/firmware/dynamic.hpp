@@ -78,7 +78,7 @@ double fast_terminal_rate(double kappa1, double kappa2) noexcept;
 
 // The PI baseline's one default (`ddmr run`, `ddmr compare`, dynamic.pi_kp / pi_ki): K_p = 2p,
 // K_i = p², a critically damped double pole at −p on ë + K_p ė + K_i e = M⁻¹ρ, with p = 20 rad/s.
-// That is the p of the study's sweep (p = 5 … 80, tools/src/compare.cpp) with the lowest RMS
+// That is the p of the study's sweep (p = 5 … 80, study/src/compare.cpp) with the lowest RMS
 // distance error with 4096-count encoders and 2 ms delay, the realistic case: a higher p tracks
 // the ideal-sensor circle better but amplifies the quantisation noise; 20 rad/s is also well below
 // the 100 Hz q̈ filter and the 1 kHz loop. (Before: 20 / 100 here, p = 10, while the study used its

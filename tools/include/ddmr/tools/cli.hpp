@@ -23,24 +23,17 @@
 #include <string>
 #include <vector>
 
-#include "ddmr/tools/app_config.hpp"
-#include "ddmr/tools/bench.hpp"
-#include "ddmr/tools/calibrate.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/bench/bench.hpp"
+#include "ddmr/host/calibrate.hpp"
 #include "ddmr/tools/check_cli.hpp"
-#include "ddmr/tools/compare.hpp"
+#include "ddmr/study/compare.hpp"
 #include "ddmr/tools/dds_cli.hpp"
 #include "ddmr/tools/keys_cli.hpp"
-#include "ddmr/tools/runner.hpp"
+#include "ddmr/host/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 
 namespace ddmr::tools {
-
-// Bad command-line input found after parsing (e.g. a bench duration too short for its slices):
-// exit code 2, the message names the option.
-class UsageError : public std::runtime_error {
-public:
-    using std::runtime_error::runtime_error;
-};
 
 // `ddmr run`: each given option overrides the configuration file.
 struct RunOptions {
@@ -68,22 +61,22 @@ enum class Command { run, compare, sim_node, bench, check, config, calibrate, te
 struct CommandLine {
     Command command = Command::run;
     RunOptions run;
-    CompareOptions compare;
+    study::CompareOptions compare;
     SimNodeOptions sim_node;
-    BenchOptions bench;
+    bench::BenchOptions bench;
     CheckOptions check;
     ConfigOptions config;
-    CalibrateOptions calibrate;
+    host::CalibrateOptions calibrate;
     TeleopOptions teleop;
     SendPathOptions send_path;
     EchoOptions echo;
     KeysOptions keys;
 };
 
-// Where the defaults live (the executable passes its shipped files' folders: tools/paths.hpp).
+// Where the defaults live (the executable passes its shipped files' folders: host/paths.hpp).
 struct CliDefaults {
     std::string config_dir;   // paper.yaml (run, compare, bench jitter), odrive-vcan.yaml (sim-node)
-    std::string plot_script;  // compare's figures (tools/plot_compare.py)
+    std::string plot_script;  // compare's figures (study/plot_compare.py)
 };
 
 // What the parse decided: go on with `out` (exit_code < 0), or end now with `exit_code` after
@@ -98,11 +91,6 @@ struct CliOutcome {
 CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDefaults& defaults, CommandLine& out);
 
 // The options of `ddmr run` given on the command line, applied to the configuration.
-void apply_overrides(const RunOptions& opt, AppConfig& cfg);
-// Validates the backend's own configuration section (CAN: every key, and the bus budget at the
-// loop rate) before anything is opened. Throws ConfigError.
-void validate_backend_config(const AppConfig& cfg);
-// Registers the backends this executable has (CAN drivers) in `hooks`.
-void install_backends(RunHooks& hooks);
+void apply_overrides(const RunOptions& opt, host::AppConfig& cfg);
 
 }  // namespace ddmr::tools

@@ -1,6 +1,6 @@
 // ddmr/tools/dds_cli.hpp — `ddmr teleop`, `ddmr send-path`, `ddmr echo`: ROS 2 topics from the
 // terminal, for users without ROS (docs/ros2.md "Tools"). The command line: tools/src/cli.cpp;
-// the commands: tools/dds/src/dds_tools.cpp (a build without Cyclone DDS: a stub that says so,
+// the commands: tools/src/dds_tools.cpp (a build without Cyclone DDS: a stub that says so,
 // exit 2). Each takes the dds.* settings of a --config file, then the command line's.
 #pragma once
 

@@ -1,7 +1,7 @@
 // ddmr/drivers/can_backend.hpp — the CAN wheel-drive backend: one configuration, one factory.
 //
 // The executable (tools/) turns the `can:` YAML section into a CanBackendConfig
-// (tools::parse_can_config) and calls make_can_wheel_drives() once, at start-up. The factory
+// (drivers::parse_can_config) and calls make_can_wheel_drives() once, at start-up. The factory
 // looks the protocol up in the protocol table (ddmr/drivers/protocol.hpp) and:
 //   1. validates the configuration (the protocol's own rules: ProtocolDescriptor::validate);
 //   2. computes the bus load of the cyclic traffic at the loop rate (worst-case stuffed frames,

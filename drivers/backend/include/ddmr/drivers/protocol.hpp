@@ -4,7 +4,7 @@
 // codec, its driver (a hal::WheelDrives built on drivers/supervision) and one descriptor, and
 // the table in drivers/backend/src/protocols.cpp lists the descriptors, one line each. Every
 // place that used to branch on the protocol asks the table instead:
-//   - the `can:` section parser (tools::parse_can_config) reads the common keys, looks the
+//   - the `can:` section parser (drivers::parse_can_config) reads the common keys, looks the
 //     protocol up by `can.protocol` (an unknown name is a ConfigError naming the known ones)
 //     and lets it parse its own keys into its own settings type (held in
 //     CanBackendConfig::settings, a std::any: the table does not need to know the types);
@@ -37,7 +37,7 @@
 #include "ddmr/hal/clock.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 
-namespace ddmr::tools {
+namespace ddmr::settings {
 class YamlMap;
 struct ConfigKey;
 }
@@ -107,9 +107,9 @@ struct ProtocolDescriptor {
     // and these keys (where this protocol's settings go), e.g. "can.wheels: only used with
     // protocol odrive (protocol is cia402, whose keys are can.cia402)".
     std::span<const char* const> keys;
-    // Parses this protocol's keys of the `can:` mapping into cfg.settings (tools::ConfigError
+    // Parses this protocol's keys of the `can:` mapping into cfg.settings (settings::ConfigError
     // naming file and key; must read every key it owns, the caller calls finish()).
-    void (*parse)(tools::YamlMap& can_section, CanBackendConfig& cfg);
+    void (*parse)(settings::YamlMap& can_section, CanBackendConfig& cfg);
     // Cross-field validation of cfg.settings (CanBackendError naming the interface).
     void (*validate)(const CanBackendConfig& cfg);
     // The identifiers the driver receives (the socket's kernel filters).
@@ -127,14 +127,14 @@ struct ProtocolDescriptor {
     // configured). E.g. "can: {cia402: {heartbeat_timeout_ms: 1000, ...}}\n".
     std::string (*bench_overrides)(double loop_rate_hz);
     // The drives' torque limit by these settings (pure). The firmware's limits.torque_nm above
-    // it is a start-up config error (tools::validate_backend_config, docs/safety.md "Limits").
+    // it is a start-up config error (host::validate_backend_config, docs/safety.md "Limits").
     DriveTorqueLimit (*drive_torque_limit)(const CanBackendConfig& cfg);
     // What `ddmr check` needs (ddmr/drivers/preflight.hpp); nullptr: no preflight for it.
     const PreflightProtocol* preflight;
-    // The rows of the key table (ddmr/tools/config_keys.hpp) for this protocol's keys, full paths
+    // The rows of the key table (ddmr/settings/config_keys.hpp) for this protocol's keys, full paths
     // ("can.wheels.right.node_id"): docs/config.md lists them, and parse() reads its keys against
     // them. nullptr: the protocol documents none (its keys are read unchecked).
-    std::vector<tools::ConfigKey> (*config_keys)() = nullptr;
+    std::vector<settings::ConfigKey> (*config_keys)() = nullptr;
 };
 
 // A CanBackendConfig for protocol `p` with these settings (tests, tools; the other fields default).

@@ -1,6 +1,6 @@
 // ddmr/cia402/config.hpp — what the CiA 402 wheel-drive driver needs to know, as plain data.
 //
-// Filled once at start-up (by tools::parse_cia402_config from the `can.cia402:` YAML section,
+// Filled once at start-up (by cia402::parse_cia402_config from the `can.cia402:` YAML section,
 // or by hand in tests) and handed to Cia402WheelDrives by value; the driver never reads YAML.
 // Every default below is the CiA 301/402 standard behaviour (docs/can-protocols.md §2); anything a
 // vendor does differently (ZLAC8015D: sub-index addressing, mA torque, 0.1 rpm velocity, no

@@ -1,6 +1,6 @@
 // ddmr/cia402/descriptor.hpp — CANopen CiA 402 as an entry of the protocol table
 // (ddmr/drivers/protocol.hpp). Its settings are the driver's own Cia402Config, parsed from
-// `can.cia402` by tools::parse_cia402_config (docs/cia402.md); wiring, mechanics and timeouts
+// `can.cia402` by cia402::parse_cia402_config (docs/cia402.md); wiring, mechanics and timeouts
 // live there, so the odrive keys of `can:` (wheels, odrive, start_timeout_s,
 // feedback_timeout_s) are errors with this protocol. Start-up only: allocates, throws.
 #pragma once

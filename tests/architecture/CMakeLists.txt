@@ -1,0 +1,6 @@
+# The house's rule (docs/architecture.md): no include runs up a floor. Reads the source tree only
+# (Python 3, in tools/setup); the selftest proves the check fails on an upward, a sideways and an
+# unplaceable include.
+add_test(NAME include-check COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/include_check.py ${PROJECT_SOURCE_DIR})
+add_test(NAME include-check-selftest COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/include_check.py --selftest)
+set_tests_properties(include-check include-check-selftest PROPERTIES TIMEOUT 60)
