@@ -23,7 +23,7 @@ target_include_directories(ddmr_dds_tools PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 
 add_executable(ddmr src/main.cpp src/sim_node_main.cpp src/check_main.cpp src/keys_main.cpp)
 target_link_libraries(ddmr PRIVATE ddmr_cli ddmr_host ddmr_study ddmr_bench ddmr_can_config ddmr_can_backend
-                      ddmr_sim_can ddmr_dds_tools)
+                      ddmr_preflight_check ddmr_sim_can ddmr_dds_tools)
 if(DDMR_COUNT_ALLOCATIONS)
   target_link_libraries(ddmr PRIVATE ddmr_alloc_counter)
   target_compile_definitions(ddmr PRIVATE DDMR_WITH_ALLOC_COUNTER)

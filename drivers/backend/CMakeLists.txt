@@ -16,3 +16,8 @@ target_link_libraries(ddmr_can_backend PUBLIC ddmr_protocol_api ${_protocol_libs
 add_library(ddmr_can_config STATIC src/can_config.cpp)
 target_include_directories(ddmr_can_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ddmr_can_config PUBLIC ddmr_can_backend ddmr_settings)
+
+# The preflight's judging (ddmr/drivers/preflight_check.hpp): what `ddmr check` heard against what
+# the configuration expects, from any can::CanListener (tests: scripted frames).
+add_library(ddmr_preflight_check STATIC src/preflight_check.cpp)
+target_link_libraries(ddmr_preflight_check PUBLIC ddmr_can_backend ddmr_socketcan)

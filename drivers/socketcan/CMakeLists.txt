@@ -6,6 +6,7 @@ add_library(ddmr_socketcan STATIC
   src/error_frame.cpp
   src/socketcan_bus.cpp
   src/link_control.cpp
+  src/listen_socket.cpp
 )
 target_include_directories(ddmr_socketcan PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ddmr_socketcan PUBLIC ddmr_can_frame PRIVATE ddmr_linux_clock PkgConfig::LIBSOCKETCAN)

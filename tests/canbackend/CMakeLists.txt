@@ -7,3 +7,8 @@ gtest_discover_tests(canbackend_test)
 add_executable(canbackend_vcan_test vcan_backend_test.cpp)
 target_link_libraries(canbackend_vcan_test PRIVATE ddmr_can_backend ddmr_linux_clock ddmr_alloc_counter Threads::Threads GTest::gtest_main)
 gtest_discover_tests(canbackend_vcan_test)
+
+# The preflight's judging (`ddmr check`) on scripted buses: the rows of each situation.
+add_executable(preflight_check_test preflight_check_test.cpp)
+target_link_libraries(preflight_check_test PRIVATE ddmr_preflight_check ddmr_odrive_descriptor GTest::gtest_main)
+gtest_discover_tests(preflight_check_test)
