@@ -85,36 +85,36 @@ bool Cycle::begin(std::int64_t now_ns) noexcept {
     return true;
 }
 
-SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept {
-    if (hook_ != nullptr) hook_->before_step(*this);  // operator commands (live.hpp)
-    const double t = static_cast<double>(k_) * cfg_.dt_s;
-    Record& r = rec_;
-    r = Record{};
-    r.cycle = k_;
-    r.t = t;
-    r.lateness = static_cast<double>(lateness_ns) * 1e-9;
+// The cycle's steps, in order (cycle.hpp: read → estimate → reference → control → limit → write
+// → record). Each is bounded and allocation-free; step() is their list.
 
+Cycle::ReadOut Cycle::read_step(std::int64_t now_ns, Record& r) noexcept {
     // read (with a clock: the I/O is timed, read + write, for CycleTiming and the record). The read
     // starts at now_ns (the wake-up, read by the executive); three clock reads per cycle in all,
     // which matters where a clock read is a system call (a kernel without a vDSO, docs/hil.md).
+    ReadOut out;
     const hal::LinkStatus link = drives_.read(now_ns, fb_);
-    const std::int64_t t_read_end = clock_ != nullptr ? clock_->now_ns() : 0;
-    std::int64_t io_ns = clock_ != nullptr ? t_read_end - now_ns : 0;
-    const bool fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
+    out.t_read_end_ns = clock_ != nullptr ? clock_->now_ns() : 0;
+    out.io_ns = clock_ != nullptr ? out.t_read_end_ns - now_ns : 0;
+    out.fb_ok = sup_.check_link(k_, link) && sup_.check_feedback(k_, fb_);
     m_.bus_rx_ignored = link.rx_ignored;
     m_.bus_tx_dropped = link.tx_dropped;
     r.overruns = overruns_;
     r.bus_rx_ignored = link.rx_ignored;
     r.bus_tx_dropped = link.tx_dropped;
     r.bus_state = (link.ok ? 0u : 1u) | (link.error_passive ? 2u : 0u) | (link.bus_off ? 4u : 0u);
+    record_feedback(r);
+    return out;
+}
+
+Cycle::Estimate Cycle::estimate_step(std::int64_t now_ns, std::int64_t lateness_ns, double t, bool fb_ok,
+                                     const Record& r) noexcept {
     const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
     const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
-    record_feedback(r);
-
-    // estimate
+    Estimate out;
     if (fb_ok) odo_.update(fr.angle_rad, fl.angle_rad, fr.velocity_rad_s, fl.velocity_rad_s);
-    double t_ref = t;
-    Pose pose = odo_.pose();
+    out.t_ref = t;
+    out.pose = odo_.pose();
     // The sample: its time on the cycle's clock (the mean of the wheels' ages) and whether either
     // wheel has a new one since the last good read.
     const std::int64_t t_sample_ns = now_ns - (fr.age_ns + fl.age_ns) / 2;
@@ -125,9 +125,9 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     }
     double sample_dt_s = -1.0;  // q̈ estimate: nominal dt
     if (cfg_.latency_compensation) {  // state and reference at the cycle's actual time (cycle.hpp)
-        if (lateness_ns > 0) t_ref += static_cast<double>(lateness_ns) * 1e-9;
+        if (lateness_ns > 0) out.t_ref += static_cast<double>(lateness_ns) * 1e-9;
         if (fb_ok) {
-            pose = odo_.predicted(fr.velocity_rad_s * r.feedback_age_r, fl.velocity_rad_s * r.feedback_age_l);
+            out.pose = odo_.predicted(fr.velocity_rad_s * r.feedback_age_r, fl.velocity_rad_s * r.feedback_age_l);
             // The samples' own interval for the q̈ estimate: 0 when neither wheel has a new one.
             if (have_prev_sample_) {
                 const std::int64_t h = t_sample_ns - prev_sample_ns_;
@@ -141,50 +141,52 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     // q̇, q̈ (and the disturbance) for the laws (estimator.hpp). The kinematic law gets the same
     // q̇ as the inner loop: its q̈_r (the feed-forward of u_eq) differentiates the pose error with
     // it, so the drives' noisy velocity would bypass the observer straight into the torque.
-    StateEstimate est;
     const Vec2 qd_drives(odo_.v_m_s(), odo_.omega_rad_s());
     if (cfg_.inner_estimator == InnerEstimator::backward_difference) {
-        est.qd = qd_drives;
-        est.qdd = bd_.update(qd_drives, cfg_.dt_s, sample_dt_s);
-    } else {
-        // Both wheels at the one sample time t_sample_ns: each angle moved by its own drive's
-        // velocity over the difference of its age from the mean (the drives' frames arrive per
-        // wheel, so one may be a cycle newer than the other; 0 when the ages agree, as in the
-        // simulation), so ψ does not carry R·φ̇·Δt/(2L) each time only one wheel is new.
-        const double shift_r = static_cast<double>(fr.age_ns - (now_ns - t_sample_ns)) * 1e-9;  // [s]
-        const double shift_l = static_cast<double>(fl.age_ns - (now_ns - t_sample_ns)) * 1e-9;
-        const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad + fr.velocity_rad_s * shift_r,
-                                                      fl.angle_rad + fl.velocity_rad_s * shift_l);
-        // without latency compensation no prediction past the sample's time
-        const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
-        est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
-                                                          : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
-        // The pose integrated from the estimator's positions (filtered and, with latency
-        // compensation, predicted to now), not from the raw counts: the kinematic law sees neither
-        // the encoders' quantisation steps nor the delay, and the heading that turns each arc is
-        // the filtered one, so its quantisation error (a sawtooth that the filter averages over the
-        // many counts of its time constant) does not accumulate into x, y.
-        if (fb_ok) {
-            const Vec2 w = eso_.model().body_to_wheels(est.pos);
-            odo_est_.update(w[0], w[1], 0.0, 0.0);
-        }
-        pose = odo_est_.pose();
+        out.est.qd = qd_drives;
+        out.est.qdd = bd_.update(qd_drives, cfg_.dt_s, sample_dt_s);
+        return out;
     }
-    const Vec2& qd = est.qd;
+    // Both wheels at the one sample time t_sample_ns: each angle moved by its own drive's
+    // velocity over the difference of its age from the mean (the drives' frames arrive per
+    // wheel, so one may be a cycle newer than the other; 0 when the ages agree, as in the
+    // simulation), so ψ does not carry R·φ̇·Δt/(2L) each time only one wheel is new.
+    const double shift_r = static_cast<double>(fr.age_ns - (now_ns - t_sample_ns)) * 1e-9;  // [s]
+    const double shift_l = static_cast<double>(fl.age_ns - (now_ns - t_sample_ns)) * 1e-9;
+    const Vec2 body = eso_.model().wheels_to_body(fr.angle_rad + fr.velocity_rad_s * shift_r,
+                                                  fl.angle_rad + fl.velocity_rad_s * shift_l);
+    // without latency compensation no prediction past the sample's time
+    const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
+    out.est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
+                                                          : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
+    // The pose integrated from the estimator's positions (filtered and, with latency
+    // compensation, predicted to now), not from the raw counts: the kinematic law sees neither
+    // the encoders' quantisation steps nor the delay, and the heading that turns each arc is
+    // the filtered one, so its quantisation error (a sawtooth that the filter averages over the
+    // many counts of its time constant) does not accumulate into x, y.
+    if (fb_ok) {
+        const Vec2 w = eso_.model().body_to_wheels(out.est.pos);
+        odo_est_.update(w[0], w[1], 0.0, 0.0);
+    }
+    out.pose = odo_est_.pose();
+    return out;
+}
 
-    // reference (a decelerating stop that has begun is the source's to carry out: told once)
+Reference Cycle::reference_step(double t_ref) noexcept {
+    // a decelerating stop that has begun is the source's to carry out: told once
     if (cfg_.supervisor.stop_decelerates && !ref_stop_sent_ && sup_.state() == SupervisorState::stopping) {
         ref_.request_stop();
         ref_stop_sent_ = true;
     }
     const Reference ref = ref_.next(t_ref);
     if (ref.finished && cfg_.stop_at_trajectory_end) sup_.request_stop(k_, FaultReason::trajectory_end);
+    return ref;
+}
 
-    // control
-    const KinematicOutput ko = kin_.update(pose, qd[0], qd[1], ref);
-    const DynamicOutput dyn = dyn_.update(est, ko.qd_r, ko.qdd_r, saturated_, cfg_.dt_s);
-
-    // limit
+bool Cycle::limit_step(double t, const Pose& pose, const Reference& ref, const KinematicOutput& ko,
+                       const DynamicOutput& dyn) noexcept {
+    const hal::WheelFeedback& fr = fb_.wheel[hal::kRight];
+    const hal::WheelFeedback& fl = fb_.wheel[hal::kLeft];
     double tau[2] = {dyn.tau[0], dyn.tau[1]};
     bool finite = true;
     for (double v : {dyn.tau[0], dyn.tau[1], dyn.s[0], dyn.s[1], pose.x_m, pose.y_m, pose.theta_rad})
@@ -214,14 +216,19 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
         }
         cmd_.torque_nm[w] = u * scale;  // a fault / e-stop writes 0 in the cycle that trips
     }
+    return active;
+}
 
-    // write
+std::int64_t Cycle::write_step(std::int64_t now_ns, std::int64_t& io_ns) noexcept {
     const std::int64_t t_write0 = clock_ != nullptr ? clock_->now_ns() : 0;
     drives_.write(now_ns, cmd_);
     if (clock_ != nullptr) io_ns += clock_->now_ns() - t_write0;
     if (cfg_.inner_estimator == InnerEstimator::eso) eso_.applied(now_ns, Vec2(cmd_.torque_nm[0], cmd_.torque_nm[1]));
+    return t_write0;
+}
 
-    // metrics
+void Cycle::metrics_step(double t, bool active, const Pose& pose, const Vec2& qd, const Reference& ref,
+                         const KinematicOutput& ko, const DynamicOutput& dyn, Record& r) noexcept {
     RunMetrics& m = m_;
     ++m.cycles;
     if (have_prev_tau_) {
@@ -272,8 +279,10 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     }
     m.max_lateness_s = std::max(m.max_lateness_s, r.lateness);
     m.sum_lateness_s += r.lateness;
+}
 
-    // record
+void Cycle::record_step(const Pose& pose, const Vec2& qd, const Reference& ref, const KinematicOutput& ko,
+                        const DynamicOutput& dyn, Record& r) noexcept {
     r.state = static_cast<std::uint32_t>(sup_.state());
     r.fault = static_cast<std::uint32_t>(sup_.reason());
     r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u) |
@@ -311,11 +320,31 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     r.tau_demand_l = dyn.tau[1];
     r.tau_r = cmd_.torque_nm[0];
     r.tau_l = cmd_.torque_nm[1];
+}
+
+SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexcept {
+    if (hook_ != nullptr) hook_->before_step(*this);  // operator commands (live.hpp)
+    const double t = static_cast<double>(k_) * cfg_.dt_s;
+    Record& r = rec_;
+    r = Record{};
+    r.cycle = k_;
+    r.t = t;
+    r.lateness = static_cast<double>(lateness_ns) * 1e-9;
+
+    ReadOut io = read_step(now_ns, r);
+    const Estimate e = estimate_step(now_ns, lateness_ns, t, io.fb_ok, r);
+    const Reference ref = reference_step(e.t_ref);
+    const KinematicOutput ko = kin_.update(e.pose, e.est.qd[0], e.est.qd[1], ref);    // control
+    const DynamicOutput dyn = dyn_.update(e.est, ko.qd_r, ko.qdd_r, saturated_, cfg_.dt_s);
+    const bool active = limit_step(t, e.pose, ref, ko, dyn);
+    const std::int64_t t_write0 = write_step(now_ns, io.io_ns);
+    metrics_step(t, active, e.pose, e.est.qd, ref, ko, dyn, r);
+    record_step(e.pose, e.est.qd, ref, ko, dyn, r);
     if (clock_ != nullptr) {  // compute = end of the read to the start of the write
-        r.compute_time = static_cast<double>(t_write0 - t_read_end) * 1e-9;
-        r.io_time = static_cast<double>(io_ns) * 1e-9;
+        r.compute_time = static_cast<double>(t_write0 - io.t_read_end_ns) * 1e-9;
+        r.io_time = static_cast<double>(io.io_ns) * 1e-9;
     }
-    if (ring_ != nullptr && k_ % cfg_.telemetry_every == 0 && !ring_->push(r)) ++m.telemetry_dropped;
+    if (ring_ != nullptr && k_ % cfg_.telemetry_every == 0 && !ring_->push(r)) ++m_.telemetry_dropped;
     ++k_;
     return sup_.state();
 }

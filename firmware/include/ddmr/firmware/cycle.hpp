@@ -234,6 +234,30 @@ private:
     std::uint64_t k_ = 0;
     Supervisor sup_;
     void record_feedback(Record& r) const noexcept;  // the read's wheel fields into the record
+    // step()'s steps (cycle.cpp), in order; each bounded, noexcept, allocation-free.
+    struct ReadOut {
+        bool fb_ok = false;              // the link and both wheels' feedback passed the supervisor
+        std::int64_t t_read_end_ns = 0;  // [ns] with a clock: when the read returned
+        std::int64_t io_ns = 0;          // [ns] with a clock: the read's time, then + the write's
+    };
+    struct Estimate {
+        double t_ref = 0.0;  // [s] the reference's time (+ the lateness with latency compensation)
+        Pose pose{};         // the pose the kinematic law sees
+        StateEstimate est;   // q̇, q̈ (and the disturbance) for the laws
+    };
+    ReadOut read_step(std::int64_t now_ns, Record& r) noexcept;
+    Estimate estimate_step(std::int64_t now_ns, std::int64_t lateness_ns, double t, bool fb_ok, const Record& r) noexcept;
+    Reference reference_step(double t_ref) noexcept;
+    // The supervisor's checks on the demand, then the torque limit and slew into cmd_; true while
+    // the run is tracking (the metrics' phase).
+    bool limit_step(double t, const Pose& pose, const Reference& ref, const KinematicOutput& ko,
+                    const DynamicOutput& dyn) noexcept;
+    // Writes cmd_; returns when the write started [ns] (0 without a clock), adds its time to io_ns.
+    std::int64_t write_step(std::int64_t now_ns, std::int64_t& io_ns) noexcept;
+    void metrics_step(double t, bool active, const Pose& pose, const Vec2& qd, const Reference& ref,
+                      const KinematicOutput& ko, const DynamicOutput& dyn, Record& r) noexcept;
+    void record_step(const Pose& pose, const Vec2& qd, const Reference& ref, const KinematicOutput& ko,
+                     const DynamicOutput& dyn, Record& r) noexcept;
     int saturated_[2] = {0, 0};
     std::uint32_t overruns_ = 0;  // set_overruns
     double prev_tau_[2] = {0.0, 0.0};
