@@ -526,6 +526,211 @@ RunResult run_with_dds_peer(const AppConfig& cfg, RunHooks hooks, const BenchJit
     return r;
 }
 
+// One rate of `ddmr bench jitter`: its schedule, what each slice measured, the report's rows.
+struct JitterRate {
+    double rate = 0.0;         // [Hz]
+    long period_us = 0;
+    int slices = 0;
+    long loops = 0;            // cycles per slice, loop and cyclictest alike
+    double slice_s = 0.0;      // [s]
+    std::vector<LoopVariant> variants;
+    CyclictestRun ct;
+    bool fifo_ok = true, mlock_ok = true;  // cyclictest gets what the loop got
+    std::vector<LatencySample> latency;    // DDS: command to torque
+    std::uint64_t discarded = 0, steps_sent = 0;
+    std::string peer_counts;
+};
+
+// The loop's configuration(s) at this rate: one loop, or (--dds-traffic) the same live
+// configuration twice, only the DDS interface (and the peer) differing.
+std::vector<LoopVariant> jitter_variants(const BenchJitterOptions& o, double rate, double slice_s) {
+    const auto overrides = [&](const std::string& dir) {
+        std::ostringstream ov;
+        ov << "loop: {rate_hz: " << rate << ", duration_s: " << fmt("%.9g", slice_s) << ", realtime: true}\nbackend: sim\n"
+           << "output: {telemetry: " << (o.dds_traffic ? "true" : "false") << ", dir: " << dir << "}\n"
+           << "realtime: {sched_fifo_priority: " << o.priority << ", mlockall: true, prefault_stack_kb: 256, cpu_affinity: ["
+           << (o.cpu >= 0 ? std::to_string(o.cpu) : "") << "], required: false}\n"
+           << "supervisor: {overrun_budget: -1}\n";
+        return ov.str();
+    };
+    std::vector<LoopVariant> variants;
+    if (!o.dds_traffic) {
+        LoopVariant v;
+        v.name = "loop";
+        v.slug = "loop";
+        v.cfg = load_app_config(write_bench_config(o.out, o.config, overrides(o.out)));
+        variants.push_back(std::move(v));
+    } else {
+        const std::string off = (std::filesystem::path(o.out) / "dds-off").string();
+        const std::string on = (std::filesystem::path(o.out) / "dds-on").string();
+        LoopVariant a;
+        a.name = "loop, no DDS";
+        a.slug = "loop_no_dds";
+        a.cfg = load_app_config(write_bench_config(
+            off, o.config, overrides(off) + "live: {enabled: true, start_disarmed: false}\ndds: {enabled: false}\n"));
+        LoopVariant b;
+        b.name = "loop, DDS traffic";
+        b.slug = "loop_dds";
+        b.dds = true;
+        b.cfg = load_app_config(write_bench_config(on, o.config,
+                                                   overrides(on) + "live: {enabled: true, start_disarmed: true}\n"
+                                                                   "dds: {enabled: true, interface: lo, peers: 127.0.0.1, "
+                                                                   "multicast: false, domain_id: " +
+                                                       std::to_string(o.dds_domain) + "}\n"));
+        variants.push_back(std::move(a));
+        variants.push_back(std::move(b));
+    }
+    for (LoopVariant& v : variants) host::validate_backend_config(v.cfg);
+    return variants;
+}
+
+// One slice of every loop variant; the real-time report said once (`warned`).
+template <class Say>
+void run_loop_slice(const BenchJitterOptions& o, int slice, JitterRate& jr, bool& warned, Say&& say) {
+    for (LoopVariant& v : jr.variants) {
+        RunHooks hooks = bench_hooks();
+        if (!warned) hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr bench: real-time: %s\n", w.c_str()); };
+        std::vector<VelocityStep> steps;
+        const RunResult r = v.dds ? run_with_dds_peer(v.cfg, hooks, o, jr.slice_s, steps, jr.peer_counts) : run(v.cfg, hooks);
+        if (!warned) {
+            say(r.realtime.format("  "));
+            warned = true;
+        }
+        for (const RtSettingReport& rs : r.realtime.settings) {
+            if (rs.name == "sched_fifo_priority" && rs.status == RtStatus::refused) jr.fifo_ok = false;
+            if (rs.name == "mlockall" && rs.status == RtStatus::refused) jr.mlock_ok = false;
+        }
+        if (r.timing) {
+            v.wake->merge(r.timing->wake_latency);
+            v.compute->merge(r.timing->compute);
+            v.io->merge(r.timing->io);
+        }
+        v.overruns += r.exec.overruns;
+        v.cycles += r.exec.cycles;
+        v.allocs += r.cycle_allocations;
+        v.counted = r.allocations_counted;
+        if (r.state == fw::SupervisorState::fault)
+            v.faults += std::string(" slice ") + std::to_string(slice) + ": " + fw::to_string(r.fault);
+        if (v.dds && !r.telemetry_path.empty()) {
+            jr.steps_sent += steps.size();
+            match_steps(load_latency_columns(r.telemetry_path), r.t0_clock_ns, steps, jr.latency, jr.discarded);
+        }
+        if (g_bench_stop.load()) break;
+    }
+}
+
+// One slice of cyclictest: the same period / priority / cycles / memory locking / CPU, the
+// system as is. False (said on stderr) when it failed.
+bool run_cyclictest_slice(const BenchJitterOptions& o, JitterRate& jr) {
+    std::vector<std::string> argv{o.cyclictest, "-q", "-t1", "-i", std::to_string(jr.period_us), "-l", std::to_string(jr.loops),
+                                  "-h", std::to_string(fw::kTimingBins), "--default-system"};
+    if (jr.fifo_ok) argv.insert(argv.end(), {"-p", std::to_string(o.priority), "--policy=fifo"});
+    else argv.insert(argv.end(), {"-p", "0", "--policy=other"});
+    if (jr.mlock_ok) argv.emplace_back("-m");
+    if (o.cpu >= 0) argv.insert(argv.end(), {"-a", std::to_string(o.cpu)});
+    std::string out;
+    const int rc = run_capture(argv, out);
+    std::vector<std::uint64_t> bins;
+    std::uint64_t ovf = 0;
+    double mn = 0, avg = 0, mx = 0;
+    if (rc != 0 || !parse_cyclictest(out, bins, ovf, mn, avg, mx)) {
+        std::string cmd;
+        for (const std::string& a : argv) cmd += a + " ";
+        std::fprintf(stderr, "ddmr bench jitter: cyclictest failed (exit %d): %s\n%s\n", rc, cmd.c_str(), out.substr(0, 2000).c_str());
+        return false;
+    }
+    jr.ct.merge_slice(bins, ovf, mn, avg, mx);
+    return true;
+}
+
+// The DDS rows of a rate: command-to-torque latency, its CSV, and the summary's row.
+void dds_latency_report(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls, std::ostringstream& t,
+                        std::string& dds_rows) {
+    std::vector<double> wake, torque;
+    std::size_t changed = 0;
+    for (const LatencySample& l : jr.latency) {
+        wake.push_back(l.wake_us);
+        torque.push_back(l.torque_us);
+        changed += l.torque_changed ? 1 : 0;
+    }
+    std::sort(wake.begin(), wake.end());
+    std::sort(torque.begin(), torque.end());
+    t << "  command to torque [us] (cmd_vel v steps of " << fmt("%g", BenchDdsPeerOptions{}.step_v_m_s) << " m/s written by the peer, "
+      << jr.latency.size() << " samples of " << jr.steps_sent << " steps, " << jr.discarded
+      << " discarded: reference not at rest, or after the loop)\n";
+    t << "                            p50      p99      max\n";
+    t << "    to the cycle's wake-up" << fmt("%9.0f", pct(wake, 0.5)) << fmt("%9.0f", pct(wake, 0.99))
+      << fmt("%9.0f", wake.empty() ? 0.0 : wake.back()) << "   (the first cycle whose reference v moves)\n";
+    t << "    to its torque written " << fmt("%9.0f", pct(torque, 0.5)) << fmt("%9.0f", pct(torque, 0.99))
+      << fmt("%9.0f", torque.empty() ? 0.0 : torque.back()) << "   (that cycle's wake-up + I/O + compute)\n";
+    t << "    that cycle's torque differs from the cycle before in " << changed << " of " << jr.latency.size() << " samples\n";
+    t << "  peer (last slice): " << jr.peer_counts << "\n";
+    const std::string lcsv = (std::filesystem::path(o.out) / ("latency-" + fmt("%.0f", jr.rate) + ".csv")).string();
+    std::ofstream lf(lcsv);
+    lf << "write_mono_ns,to_wake_us,to_torque_us,torque_changed\n";
+    for (const LatencySample& l : jr.latency)
+        lf << l.write_ns << "," << l.wake_us << "," << l.torque_us << "," << (l.torque_changed ? 1 : 0) << "\n";
+    dds_rows += fmt("  %6.0f Hz ", jr.rate) + fmt("%8.0f", ls[0].p50) + fmt("%8.0f", ls[1].p50) + ratio(ls[1].p50, ls[0].p50) +
+                fmt("%8.0f", ls[0].p99) + fmt("%8.0f", ls[1].p99) + ratio(ls[1].p99, ls[0].p99) + fmt("%8.0f", ls[0].max_us) +
+                fmt("%8.0f", ls[1].max_us) + ratio(ls[1].max_us, ls[0].max_us) + fmt("  %6.0f", pct(torque, 0.5)) +
+                fmt("%8.0f", pct(torque, 0.99)) + "\n";
+}
+
+// A rate's table: wake-up latency per variant and cyclictest, their ratios, compute and I/O,
+// cycles, overruns and allocations (and the DDS rows).
+std::string jitter_table(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls, const Stats& cs,
+                         std::string& dds_rows) {
+    const auto ratio_row = [&](const std::string& name, const Stats& a, const Stats& b) {
+        char nb[32];
+        std::snprintf(nb, sizeof nb, "  %-18s", name.c_str());
+        return std::string(nb) + ratio(a.min_us, b.min_us) + " " + ratio(a.mean_us, b.mean_us) + " " + ratio(a.p50, b.p50) + " " +
+               ratio(a.p99, b.p99) + " " + ratio(a.p999, b.p999) + " " + ratio(a.max_us, b.max_us) + "\n";
+    };
+    std::ostringstream t;
+    t << "  wake-up latency [us]    min     mean      p50      p99    p99.9      max\n";
+    for (std::size_t i = 0; i < jr.variants.size(); ++i) t << stats_row(jr.variants[i].name, ls[i]);
+    t << stats_row("cyclictest", cs);
+    if (o.dds_traffic) {
+        t << ratio_row("DDS / no DDS", ls[1], ls[0]);
+        t << ratio_row("no DDS / cyclictest", ls[0], cs);
+    } else {
+        t << ratio_row("loop/cyclictest", ls[0], cs);
+    }
+    for (const LoopVariant& v : jr.variants) {
+        t << "  " << v.name << ": compute " << format_timing_stats(*v.compute) << "\n";
+        t << "  " << v.name << ": I/O     " << format_timing_stats(*v.io) << "\n";
+        t << "  " << v.name << ": " << v.cycles << " cycles, " << v.overruns << " overruns (wake-ups >= 1 period late)";
+        if (v.counted) t << ", " << v.allocs << " heap allocations in the loop";
+        if (!v.faults.empty()) t << "; ended early:" << v.faults;
+        t << "\n";
+    }
+    if (o.dds_traffic) dds_latency_report(o, jr, ls, t, dds_rows);
+    return t.str();
+}
+
+// The histograms, for plots: bin [us], a count per loop variant, cyclictest's.
+void write_jitter_csv(const BenchJitterOptions& o, const JitterRate& jr) {
+    const std::string csv = (std::filesystem::path(o.out) / ("jitter-" + fmt("%.0f", jr.rate) + ".csv")).string();
+    std::ofstream f(csv);
+    f << "latency_us";
+    for (const LoopVariant& v : jr.variants) f << "," << v.slug;
+    f << ",cyclictest\n";
+    std::size_t last = 0;
+    for (std::size_t i = 0; i < fw::kTimingBins; ++i) {
+        bool any = jr.ct.bins[i] != 0;
+        for (const LoopVariant& v : jr.variants) any = any || v.wake->bin(i) != 0;
+        if (any) last = i;
+    }
+    for (std::size_t i = 0; i <= last; ++i) {
+        f << i;
+        for (const LoopVariant& v : jr.variants) f << "," << v.wake->bin(i);
+        f << "," << jr.ct.bins[i] << "\n";
+    }
+    f << "overflow";
+    for (const LoopVariant& v : jr.variants) f << "," << v.wake->overflow();
+    f << "," << jr.ct.overflow << "\n";
+}
+
 int run_jitter(const BenchJitterOptions& o) {
     std::filesystem::create_directories(o.out);
     if (access(o.cyclictest.c_str(), X_OK) != 0) {
@@ -549,195 +754,33 @@ int run_jitter(const BenchJitterOptions& o) {
     bool warned = false;
     std::string summary_rows, dds_rows;
     for (double rate : o.rates) {
-        const auto period_us = static_cast<long>(std::llround(1e6 / rate));
-        const int slices = o.slices > 0 ? o.slices : std::max(1, std::min(10, static_cast<int>(o.seconds / 3.0)));
-        const auto loops = static_cast<long>(std::llround(o.seconds * rate / slices));
-        if (loops < 1) throw UsageError("--seconds: too short for " + std::to_string(slices) + " slices");
-        const double slice_s = static_cast<double>(loops) / rate;
-        const auto overrides = [&](const std::string& dir) {
-            std::ostringstream ov;
-            ov << "loop: {rate_hz: " << rate << ", duration_s: " << fmt("%.9g", slice_s) << ", realtime: true}\nbackend: sim\n"
-               << "output: {telemetry: " << (o.dds_traffic ? "true" : "false") << ", dir: " << dir << "}\n"
-               << "realtime: {sched_fifo_priority: " << o.priority << ", mlockall: true, prefault_stack_kb: 256, cpu_affinity: ["
-               << (o.cpu >= 0 ? std::to_string(o.cpu) : "") << "], required: false}\n"
-               << "supervisor: {overrun_budget: -1}\n";
-            return ov.str();
-        };
-        std::vector<LoopVariant> variants;
-        if (!o.dds_traffic) {
-            LoopVariant v;
-            v.name = "loop";
-            v.slug = "loop";
-            v.cfg = load_app_config(write_bench_config(o.out, o.config, overrides(o.out)));
-            variants.push_back(std::move(v));
-        } else {
-            // The same live configuration twice: only the DDS interface (and the peer) differ.
-            const std::string off = (std::filesystem::path(o.out) / "dds-off").string();
-            const std::string on = (std::filesystem::path(o.out) / "dds-on").string();
-            LoopVariant a;
-            a.name = "loop, no DDS";
-            a.slug = "loop_no_dds";
-            a.cfg = load_app_config(write_bench_config(
-                off, o.config, overrides(off) + "live: {enabled: true, start_disarmed: false}\ndds: {enabled: false}\n"));
-            LoopVariant b;
-            b.name = "loop, DDS traffic";
-            b.slug = "loop_dds";
-            b.dds = true;
-            b.cfg = load_app_config(write_bench_config(on, o.config,
-                                                       overrides(on) + "live: {enabled: true, start_disarmed: true}\n"
-                                                                       "dds: {enabled: true, interface: lo, peers: 127.0.0.1, "
-                                                                       "multicast: false, domain_id: " +
-                                                           std::to_string(o.dds_domain) + "}\n"));
-            variants.push_back(std::move(a));
-            variants.push_back(std::move(b));
-        }
-        for (LoopVariant& v : variants) validate_backend_config(v.cfg);
-
-        CyclictestRun ct;
-        bool fifo_ok = o.priority > 0, mlock_ok = true;
-        std::vector<LatencySample> latency;
-        std::uint64_t discarded = 0, steps_sent = 0;
-        std::string peer_counts;
-        say("\n" + fmt("%.0f", rate) + " Hz (period " + std::to_string(period_us) + " us): " + std::to_string(slices) + " x (" +
-            (o.dds_traffic ? "loop without DDS, loop with DDS traffic" : "loop") + " " + std::to_string(loops) +
-            " cycles each, then cyclictest " + std::to_string(loops) + " cycles), " +
+        JitterRate jr;
+        jr.rate = rate;
+        jr.period_us = static_cast<long>(std::llround(1e6 / rate));
+        jr.slices = o.slices > 0 ? o.slices : std::max(1, std::min(10, static_cast<int>(o.seconds / 3.0)));
+        jr.loops = static_cast<long>(std::llround(o.seconds * rate / jr.slices));
+        if (jr.loops < 1) throw UsageError("--seconds: too short for " + std::to_string(jr.slices) + " slices");
+        jr.slice_s = static_cast<double>(jr.loops) / rate;
+        jr.variants = jitter_variants(o, rate, jr.slice_s);
+        jr.fifo_ok = o.priority > 0;
+        say("\n" + fmt("%.0f", rate) + " Hz (period " + std::to_string(jr.period_us) + " us): " + std::to_string(jr.slices) +
+            " x (" + (o.dds_traffic ? "loop without DDS, loop with DDS traffic" : "loop") + " " + std::to_string(jr.loops) +
+            " cycles each, then cyclictest " + std::to_string(jr.loops) + " cycles), " +
             (o.priority > 0 ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("SCHED_OTHER")) +
             (o.cpu >= 0 ? ", CPU " + std::to_string(o.cpu) : std::string(", any CPU")) + ", mlockall\n");
-        for (int s = 0; s < slices && !g_bench_stop.load(); ++s) {
-            for (LoopVariant& v : variants) {
-                RunHooks hooks = bench_hooks();
-                if (!warned) hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr bench: real-time: %s\n", w.c_str()); };
-                std::vector<VelocityStep> steps;
-                const RunResult r = v.dds ? run_with_dds_peer(v.cfg, hooks, o, slice_s, steps, peer_counts) : run(v.cfg, hooks);
-                if (!warned) {
-                    say(r.realtime.format("  "));
-                    warned = true;
-                }
-                for (const RtSettingReport& rs : r.realtime.settings) {
-                    if (rs.name == "sched_fifo_priority" && rs.status == RtStatus::refused) fifo_ok = false;
-                    if (rs.name == "mlockall" && rs.status == RtStatus::refused) mlock_ok = false;
-                }
-                if (r.timing) {
-                    v.wake->merge(r.timing->wake_latency);
-                    v.compute->merge(r.timing->compute);
-                    v.io->merge(r.timing->io);
-                }
-                v.overruns += r.exec.overruns;
-                v.cycles += r.exec.cycles;
-                v.allocs += r.cycle_allocations;
-                v.counted = r.allocations_counted;
-                if (r.state == fw::SupervisorState::fault)
-                    v.faults += std::string(" slice ") + std::to_string(s) + ": " + fw::to_string(r.fault);
-                if (v.dds && !r.telemetry_path.empty()) {
-                    steps_sent += steps.size();
-                    match_steps(load_latency_columns(r.telemetry_path), r.t0_clock_ns, steps, latency, discarded);
-                }
-                if (g_bench_stop.load()) break;
-            }
+        for (int s = 0; s < jr.slices && !g_bench_stop.load(); ++s) {
+            run_loop_slice(o, s, jr, warned, say);
             if (g_bench_stop.load()) break;
-
-            // cyclictest, same period / priority / cycles / memory locking / CPU, system as is.
-            std::vector<std::string> argv{o.cyclictest, "-q", "-t1", "-i", std::to_string(period_us), "-l", std::to_string(loops),
-                                          "-h", std::to_string(fw::kTimingBins), "--default-system"};
-            if (fifo_ok) argv.insert(argv.end(), {"-p", std::to_string(o.priority), "--policy=fifo"});
-            else argv.insert(argv.end(), {"-p", "0", "--policy=other"});
-            if (mlock_ok) argv.emplace_back("-m");
-            if (o.cpu >= 0) argv.insert(argv.end(), {"-a", std::to_string(o.cpu)});
-            std::string out;
-            const int rc = run_capture(argv, out);
-            std::vector<std::uint64_t> bins;
-            std::uint64_t ovf = 0;
-            double mn = 0, avg = 0, mx = 0;
-            if (rc != 0 || !parse_cyclictest(out, bins, ovf, mn, avg, mx)) {
-                std::string cmd;
-                for (const std::string& a : argv) cmd += a + " ";
-                std::fprintf(stderr, "ddmr bench jitter: cyclictest failed (exit %d): %s\n%s\n", rc, cmd.c_str(),
-                             out.substr(0, 2000).c_str());
-                return 1;
-            }
-            ct.merge_slice(bins, ovf, mn, avg, mx);
+            if (!run_cyclictest_slice(o, jr)) return 1;
         }
-        const Stats cs = ct.stats();
+        const Stats cs = jr.ct.stats();
         std::vector<Stats> ls;
-        for (const LoopVariant& v : variants) ls.push_back(stats_of(*v.wake));
-        const auto ratio_row = [&](const std::string& name, const Stats& a, const Stats& b) {
-            char nb[32];
-            std::snprintf(nb, sizeof nb, "  %-18s", name.c_str());
-            return std::string(nb) + ratio(a.min_us, b.min_us) + " " + ratio(a.mean_us, b.mean_us) + " " + ratio(a.p50, b.p50) +
-                   " " + ratio(a.p99, b.p99) + " " + ratio(a.p999, b.p999) + " " + ratio(a.max_us, b.max_us) + "\n";
-        };
-        std::ostringstream t;
-        t << "  wake-up latency [us]    min     mean      p50      p99    p99.9      max\n";
-        for (std::size_t i = 0; i < variants.size(); ++i) t << stats_row(variants[i].name, ls[i]);
-        t << stats_row("cyclictest", cs);
-        if (o.dds_traffic) {
-            t << ratio_row("DDS / no DDS", ls[1], ls[0]);
-            t << ratio_row("no DDS / cyclictest", ls[0], cs);
-        } else {
-            t << ratio_row("loop/cyclictest", ls[0], cs);
-        }
-        for (const LoopVariant& v : variants) {
-            t << "  " << v.name << ": compute " << format_timing_stats(*v.compute) << "\n";
-            t << "  " << v.name << ": I/O     " << format_timing_stats(*v.io) << "\n";
-            t << "  " << v.name << ": " << v.cycles << " cycles, " << v.overruns << " overruns (wake-ups >= 1 period late)";
-            if (v.counted) t << ", " << v.allocs << " heap allocations in the loop";
-            if (!v.faults.empty()) t << "; ended early:" << v.faults;
-            t << "\n";
-        }
-        if (o.dds_traffic) {
-            std::vector<double> wake, torque;
-            std::size_t changed = 0;
-            for (const LatencySample& l : latency) {
-                wake.push_back(l.wake_us);
-                torque.push_back(l.torque_us);
-                changed += l.torque_changed ? 1 : 0;
-            }
-            std::sort(wake.begin(), wake.end());
-            std::sort(torque.begin(), torque.end());
-            t << "  command to torque [us] (cmd_vel v steps of " << fmt("%g", BenchDdsPeerOptions{}.step_v_m_s) << " m/s written by the peer, "
-              << latency.size() << " samples of " << steps_sent << " steps, " << discarded << " discarded: reference not at rest, or after the loop)\n";
-            t << "                            p50      p99      max\n";
-            t << "    to the cycle's wake-up" << fmt("%9.0f", pct(wake, 0.5)) << fmt("%9.0f", pct(wake, 0.99))
-              << fmt("%9.0f", wake.empty() ? 0.0 : wake.back()) << "   (the first cycle whose reference v moves)\n";
-            t << "    to its torque written " << fmt("%9.0f", pct(torque, 0.5)) << fmt("%9.0f", pct(torque, 0.99))
-              << fmt("%9.0f", torque.empty() ? 0.0 : torque.back()) << "   (that cycle's wake-up + I/O + compute)\n";
-            t << "    that cycle's torque differs from the cycle before in " << changed << " of " << latency.size() << " samples\n";
-            t << "  peer (last slice): " << peer_counts << "\n";
-            const std::string lcsv = (std::filesystem::path(o.out) / ("latency-" + fmt("%.0f", rate) + ".csv")).string();
-            std::ofstream lf(lcsv);
-            lf << "write_mono_ns,to_wake_us,to_torque_us,torque_changed\n";
-            for (const LatencySample& l : latency)
-                lf << l.write_ns << "," << l.wake_us << "," << l.torque_us << "," << (l.torque_changed ? 1 : 0) << "\n";
-            dds_rows += fmt("  %6.0f Hz ", rate) + fmt("%8.0f", ls[0].p50) + fmt("%8.0f", ls[1].p50) + ratio(ls[1].p50, ls[0].p50) +
-                        fmt("%8.0f", ls[0].p99) + fmt("%8.0f", ls[1].p99) + ratio(ls[1].p99, ls[0].p99) + fmt("%8.0f", ls[0].max_us) +
-                        fmt("%8.0f", ls[1].max_us) + ratio(ls[1].max_us, ls[0].max_us) + fmt("  %6.0f", pct(torque, 0.5)) +
-                        fmt("%8.0f", pct(torque, 0.99)) + "\n";
-        }
-        say(t.str());
+        for (const LoopVariant& v : jr.variants) ls.push_back(stats_of(*v.wake));
+        say(jitter_table(o, jr, ls, cs, dds_rows));
         summary_rows += fmt("  %6.0f Hz ", rate) + fmt("%8.1f", ls[0].mean_us) + fmt("%8.1f", cs.mean_us) + ratio(ls[0].mean_us, cs.mean_us) +
                         fmt("%8.0f", ls[0].p99) + fmt("%8.0f", cs.p99) + ratio(ls[0].p99, cs.p99) + fmt("%8.0f", ls[0].max_us) +
                         fmt("%8.0f", cs.max_us) + ratio(ls[0].max_us, cs.max_us) + "\n";
-
-        // The histograms, for plots: bin [us], a count per loop variant, cyclictest's.
-        const std::string csv = (std::filesystem::path(o.out) / ("jitter-" + fmt("%.0f", rate) + ".csv")).string();
-        std::ofstream f(csv);
-        f << "latency_us";
-        for (const LoopVariant& v : variants) f << "," << v.slug;
-        f << ",cyclictest\n";
-        std::size_t last = 0;
-        for (std::size_t i = 0; i < fw::kTimingBins; ++i) {
-            bool any = ct.bins[i] != 0;
-            for (const LoopVariant& v : variants) any = any || v.wake->bin(i) != 0;
-            if (any) last = i;
-        }
-        for (std::size_t i = 0; i <= last; ++i) {
-            f << i;
-            for (const LoopVariant& v : variants) f << "," << v.wake->bin(i);
-            f << "," << ct.bins[i] << "\n";
-        }
-        f << "overflow";
-        for (const LoopVariant& v : variants) f << "," << v.wake->overflow();
-        f << "," << ct.overflow << "\n";
+        write_jitter_csv(o, jr);
         if (g_bench_stop.load()) break;
     }
     say(std::string("\nsummary [us], cyct = cyclictest, ratio = ") + (o.dds_traffic ? "loop without DDS" : "loop") +
@@ -753,28 +796,126 @@ int run_jitter(const BenchJitterOptions& o) {
 }
 
 
-int run_can(const BenchCanOptions& o) {
-    std::string config = o.config;
-    {
-        const AppConfig given = load_app_config(o.config);
-        if (given.backend != "can")
-            throw ConfigError(o.config + ": backend is '" + given.backend + "', bench can needs backend: can");
-        // The driver's own supervision relaxed to 1 s (no e-stop on a fault): this measures latency,
-        // and a stall of the host must not end the measurement (inside UML the guest stalls for tens
-        // of ms). --rate: the loop's rate and, for ODrive, the drives' encoder rate (one estimate per
-        // cycle, as the shipped configurations have at 1 kHz). The sim-node gets the same file.
-        // The protocol's own relaxation (ProtocolDescriptor::bench_overrides).
-        const std::string proto = given.can["protocol"] ? given.can["protocol"].Scalar() : std::string();
-        const drivers::ProtocolDescriptor* p = drivers::find_protocol(proto);
-        if (p == nullptr)
-            throw ConfigError(o.config + ": can.protocol = '" + proto + "': must be one of " + drivers::protocol_list());
-        std::ostringstream ov;
-        if (o.rate_hz > 0.0) ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
-        ov << p->bench_overrides(o.rate_hz);
-        config = write_bench_config(o.out, o.config, ov.str());
+// `ddmr bench can`'s configuration: the given one with the driver's own supervision relaxed to
+// 1 s (no e-stop on a fault): this measures latency, and a stall of the host must not end the
+// measurement (inside UML the guest stalls for tens of ms). --rate: the loop's rate and, for
+// ODrive, the drives' encoder rate (one estimate per cycle, as the shipped configurations have at
+// 1 kHz). The sim-node gets the same file. The protocol's own relaxation is
+// ProtocolDescriptor::bench_overrides. Returns the file written (under o.out).
+std::string bench_can_config(const BenchCanOptions& o) {
+    const AppConfig given = load_app_config(o.config);
+    if (given.backend != "can")
+        throw ConfigError(o.config + ": backend is '" + given.backend + "', bench can needs backend: can");
+    const std::string proto = given.can["protocol"] ? given.can["protocol"].Scalar() : std::string();
+    const drivers::ProtocolDescriptor* p = drivers::find_protocol(proto);
+    if (p == nullptr) throw ConfigError(o.config + ": can.protocol = '" + proto + "': must be one of " + drivers::protocol_list());
+    std::ostringstream ov;
+    if (o.rate_hz > 0.0) ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
+    ov << p->bench_overrides(o.rate_hz);
+    return write_bench_config(o.out, o.config, ov.str());
+}
+
+// Send to both wheels' new feedback, per cycle: drain what is there, send the torque frames
+// (0 Nm: the wheels stay put), then poll read() (every period/10, at least 20 us) until both
+// wheels have a sample received after the send (receive timestamp = read time - age), or 5
+// periods pass (a timeout, counted). Histograms of 100 ms at 1 us (inside UML answers take up to
+// tens of ms). ODrive's receive stamps do not depend on the poll; a finer one only loads the CPU
+// (inside UML every system call is a ptrace round trip of 50-150 us, and a busy guest starves the
+// simulated drives).
+struct CanLatencyProbe {
+    using CanHistogram = fw::BasicHistogram<100000>;
+    std::unique_ptr<CanHistogram> by_stamp = std::make_unique<CanHistogram>();
+    std::unique_ptr<CanHistogram> by_poll = std::make_unique<CanHistogram>();
+    std::uint64_t timeouts = 0, rx_before = 0, fault_cycles = 0;
+    hal::LinkStatus last_link{};
+    std::uint32_t first_fault_status = 0, first_fault_error = 0;
+    std::int64_t first_fault_cycle = -1;
+    std::vector<double> csv_rows;   // [us] by receive stamp
+    hal::StartResult start{};
+    hal::StopResult stop{};         // the drives' stop after the measurement
+    bool stopped = false;
+
+    // On the measuring thread, after its set-up: start() and the first cycle back to back.
+    void measure(hal::WheelDrives& drives, std::uint64_t n, std::int64_t period_ns) {
+        linux_clock::MonotonicClock clock;
+        const std::int64_t poll_sleep_ns = std::max<std::int64_t>(20'000, period_ns / 10);
+        start = drives.start();
+        if (!start.ok) return;
+        hal::DriveFeedback fb{};
+        const hal::TorqueCommand cmd{};
+        std::int64_t deadline = clock.now_ns();
+        for (std::uint64_t k = 0; k < n && !g_bench_stop.load(); ++k) {
+            std::int64_t now = clock.wait_until(deadline);
+            last_link = drives.read(now, fb);
+            note_fault(fb, k);
+            std::uint32_t seq[2] = {fb.wheel[0].sequence, fb.wheel[1].sequence};
+            const std::int64_t t_send = clock.now_ns();
+            drives.write(t_send, cmd);
+            std::int64_t got_stamp[2] = {-1, -1}, got_poll[2] = {-1, -1};
+            for (;;) {
+                now = clock.now_ns();
+                drives.read(now, fb);
+                for (int w = 0; w < 2; ++w) {
+                    if (got_stamp[w] >= 0 || fb.wheel[w].sequence == seq[w]) continue;
+                    const std::int64_t stamp = now - fb.wheel[w].age_ns;
+                    if (stamp < t_send) {  // arrived between the drain and the send: not an answer
+                        seq[w] = fb.wheel[w].sequence;
+                        ++rx_before;
+                        continue;
+                    }
+                    got_stamp[w] = stamp - t_send;
+                    got_poll[w] = now - t_send;
+                }
+                if (got_stamp[0] >= 0 && got_stamp[1] >= 0) break;
+                if (now - t_send > 5 * period_ns) break;
+                linux_clock::sleep_for_ns(poll_sleep_ns);
+            }
+            if (got_stamp[0] >= 0 && got_stamp[1] >= 0) {
+                const std::int64_t st = std::max(got_stamp[0], got_stamp[1]);
+                by_stamp->add(st);
+                by_poll->add(std::max(got_poll[0], got_poll[1]));
+                csv_rows.push_back(static_cast<double>(st) * 1e-3);
+            } else {
+                ++timeouts;
+            }
+            deadline += period_ns;
+            const std::int64_t after = clock.now_ns();
+            if (after > deadline) deadline += ((after - deadline) / period_ns + 1) * period_ns;  // re-phase
+        }
+        stop = drives.stop();
+        stopped = true;
     }
+    // The driver's diagnosis, kept for the report.
+    void note_fault(const hal::DriveFeedback& fb, std::uint64_t k) {
+        if (!fb.wheel[0].fault && !fb.wheel[1].fault) return;
+        ++fault_cycles;
+        if (first_fault_cycle >= 0) return;
+        const int w = fb.wheel[0].fault ? 0 : 1;
+        first_fault_cycle = static_cast<std::int64_t>(k);
+        first_fault_status = fb.wheel[w].status;
+        first_fault_error = fb.wheel[w].error;
+    }
+    std::string table() const {
+        const Stats s = stats_of(*by_stamp), p = stats_of(*by_poll);
+        std::ostringstream t;
+        t << "  send -> both wheels' new feedback [us]   min     mean      p50      p99    p99.9      max\n";
+        t << stats_row("by receive stamp", s) << stats_row("as seen by read()", p);
+        t << "  " << timeouts << " cycles without both answers within 5 periods; " << rx_before
+          << " samples arrived between the drain and the send (not counted as answers)\n";
+        t << "  link: tx dropped " << last_link.tx_dropped << ", rx ignored " << last_link.rx_ignored << "; " << fault_cycles
+          << " cycles with a drive fault reported";
+        if (first_fault_cycle >= 0)
+            t << " (first at cycle " << first_fault_cycle << ": status " << first_fault_status << ", error 0x" << std::hex
+              << first_fault_error << std::dec << ")";
+        t << "\n";
+        return t.str();
+    }
+};
+
+int run_can(const BenchCanOptions& o) {
+    const std::string config = bench_can_config(o);
     AppConfig cfg = load_app_config(config);
-    validate_backend_config(cfg);
+    host::validate_backend_config(cfg);
     cfg.rt.sched_fifo_priority = o.priority;
     cfg.rt.mlockall = true;
     if (cfg.rt.prefault_stack_kb == 0) cfg.rt.prefault_stack_kb = 256;
@@ -803,88 +944,12 @@ int run_can(const BenchCanOptions& o) {
                                                        : std::string(" [SCHED_OTHER]")) + "\n");
     }
     RunHooks hooks;
-    install_backends(hooks);
+    host::install_backends(hooks);
     std::unique_ptr<hal::WheelDrives> drives = hooks.make_can_backend(cfg);
-
-    // Per cycle: drain what is there, send the torque frames (0 Nm: the wheels stay put), then
-    // poll read() (every period/10) until both wheels have a sample received after the send (receive
-    // timestamp = read time − age), or 5 periods pass (a timeout, counted).
-    // 100 ms at 1 us (inside UML answers take up to tens of ms).
-    using CanHistogram = fw::BasicHistogram<100000>;
-    auto by_stamp = std::make_unique<CanHistogram>();
-    auto by_poll = std::make_unique<CanHistogram>();
-    std::uint64_t timeouts = 0, rx_before = 0, fault_cycles = 0;
-    hal::LinkStatus last_link{};
-    std::uint32_t first_fault_status = 0, first_fault_error = 0;
-    std::int64_t first_fault_cycle = -1;
-    std::vector<double> csv_rows;
-    csv_rows.reserve(n);
-    linux_clock::MonotonicClock clock;
-    hal::StartResult sr;
-    // Poll every period/10 (at least 20 us): ODrive's receive stamps do not depend on it; a finer
-    // poll only loads the CPU (inside UML every system call is a ptrace round trip of 50-150 us,
-    // and a busy guest starves the simulated drives).
-    const std::int64_t poll_sleep_ns = std::max<std::int64_t>(20'000, period_ns / 10);
-    hal::StopResult drives_stop{};  // the drives' stop after the measurement (said when not confirmed)
-    bool drives_stopped = false;
-    auto measure = [&] {
-        // On the measuring thread, after its set-up: start() and the first cycle back to back.
-        sr = drives->start();
-        if (!sr.ok) return;
-        hal::DriveFeedback fb{};
-        hal::TorqueCommand cmd{};
-        std::int64_t deadline = clock.now_ns();
-        for (std::uint64_t k = 0; k < n && !g_bench_stop.load(); ++k) {
-            std::int64_t now = clock.wait_until(deadline);
-            last_link = drives->read(now, fb);
-            if (fb.wheel[0].fault || fb.wheel[1].fault) {  // the driver's diagnosis, kept for the report
-                ++fault_cycles;
-                if (first_fault_cycle < 0) {
-                    const int w = fb.wheel[0].fault ? 0 : 1;
-                    first_fault_cycle = static_cast<std::int64_t>(k);
-                    first_fault_status = fb.wheel[w].status;
-                    first_fault_error = fb.wheel[w].error;
-                }
-            }
-            std::uint32_t seq[2] = {fb.wheel[0].sequence, fb.wheel[1].sequence};
-            const std::int64_t t_send = clock.now_ns();
-            drives->write(t_send, cmd);
-            std::int64_t got_stamp[2] = {-1, -1}, got_poll[2] = {-1, -1};
-            for (;;) {
-                now = clock.now_ns();
-                drives->read(now, fb);
-                for (int w = 0; w < 2; ++w) {
-                    if (got_stamp[w] >= 0 || fb.wheel[w].sequence == seq[w]) continue;
-                    const std::int64_t stamp = now - fb.wheel[w].age_ns;
-                    if (stamp < t_send) {  // arrived between the drain and the send: not an answer
-                        seq[w] = fb.wheel[w].sequence;
-                        ++rx_before;
-                        continue;
-                    }
-                    got_stamp[w] = stamp - t_send;
-                    got_poll[w] = now - t_send;
-                }
-                if (got_stamp[0] >= 0 && got_stamp[1] >= 0) break;
-                if (now - t_send > 5 * period_ns) break;
-                linux_clock::sleep_for_ns(poll_sleep_ns);
-            }
-            if (got_stamp[0] >= 0 && got_stamp[1] >= 0) {
-                const std::int64_t s = std::max(got_stamp[0], got_stamp[1]);
-                by_stamp->add(s);
-                by_poll->add(std::max(got_poll[0], got_poll[1]));
-                csv_rows.push_back(static_cast<double>(s) * 1e-3);
-            } else {
-                ++timeouts;
-            }
-            deadline += period_ns;
-            const std::int64_t after = clock.now_ns();
-            if (after > deadline) deadline += ((after - deadline) / period_ns + 1) * period_ns;  // re-phase
-        }
-        drives_stop = drives->stop();
-        drives_stopped = true;
-    };
-    const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), measure);
-    if (drives_stopped && !drives_stop.confirmed) say("bench: " + format_stop_line(drives_stop) + "\n");
+    CanLatencyProbe probe;
+    probe.csv_rows.reserve(n);
+    const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), [&] { probe.measure(*drives, n, period_ns); });
+    if (probe.stopped && !probe.stop.confirmed) say("bench: " + format_stop_line(probe.stop) + "\n");
     if (node) {
         std::string tail = node->shutdown();
         while (!tail.empty() && tail.back() == '\n') tail.pop_back();
@@ -896,27 +961,15 @@ int run_can(const BenchCanOptions& o) {
         std::fprintf(stderr, "ddmr bench can: %s\n", ct.error.c_str());
         return 1;
     }
-    if (!sr.ok) {
-        std::fprintf(stderr, "ddmr bench can: backend start-up failed: %s\n", sr.message);
+    if (!probe.start.ok) {
+        std::fprintf(stderr, "ddmr bench can: backend start-up failed: %s\n", probe.start.message);
         return 1;
     }
-    say(std::string("drives started: ") + sr.message + "\n");
-    const Stats s = stats_of(*by_stamp), p = stats_of(*by_poll);
-    std::ostringstream t;
-    t << "  send -> both wheels' new feedback [us]   min     mean      p50      p99    p99.9      max\n";
-    t << stats_row("by receive stamp", s) << stats_row("as seen by read()", p);
-    t << "  " << timeouts << " cycles without both answers within 5 periods; " << rx_before
-      << " samples arrived between the drain and the send (not counted as answers)\n";
-    t << "  link: tx dropped " << last_link.tx_dropped << ", rx ignored " << last_link.rx_ignored << "; " << fault_cycles
-      << " cycles with a drive fault reported";
-    if (first_fault_cycle >= 0)
-        t << " (first at cycle " << first_fault_cycle << ": status " << first_fault_status << ", error 0x" << std::hex
-          << first_fault_error << std::dec << ")";
-    t << "\n";
-    say(t.str());
+    say(std::string("drives started: ") + probe.start.message + "\n");
+    say(probe.table());
     std::ofstream f(std::filesystem::path(o.out) / "can.csv");
     f << "latency_us\n";
-    for (double v : csv_rows) f << v << "\n";
+    for (double v : probe.csv_rows) f << v << "\n";
     std::ofstream(std::filesystem::path(o.out) / "can.txt") << report.str();
     return 0;
 }

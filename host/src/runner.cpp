@@ -252,20 +252,177 @@ ReferencePlan plan_reference(const AppConfig& given) {
     return plan;
 }
 
+namespace {
+
+// A real backend stamps its samples on CLOCK_MONOTONIC and compares them with the cycle's now
+// (hal/clock.hpp): on the lock-step clock (time from 0) every sample age would be minus the
+// uptime and no feedback timeout could ever fire. DDS peers keep wall-clock time; the lock-step
+// clock runs as fast as it can (docs/ros2.md). Both refused before anything is made.
+void check_clock_choice(const AppConfig& cfg) {
+    if (cfg.backend != "sim" && !cfg.realtime)
+        throw ConfigError(cfg.source + ": loop.realtime is false but backend is " + cfg.backend +
+                          ": real drives keep real time, set loop.realtime: true (or --realtime)");
+    if (cfg.dds.enabled && !cfg.realtime)
+        throw ConfigError(cfg.source + ": dds.enabled needs loop.realtime: true (or --realtime): commands and odometry "
+                                       "on the wire are on the wall clock, the lock-step clock runs faster");
+}
+
+// The live inputs (docs/live.md): every mailbox and path slot, made before the first cycle; the
+// producer (the script of --commands, or the hook's: DDS) fills them from its thread.
+struct LiveParts {
+    std::unique_ptr<fw::LiveInputs> in;
+    std::optional<fw::LiveSource> src;
+    std::optional<fw::LiveOperatorHook> hook;
+    std::unique_ptr<LiveClock> clock;
+    std::unique_ptr<ScriptedProducer> script;
+    LiveProducer* producer = nullptr;
+    fw::LiveConfig cfg;
+};
+
+// Rows after t = 0 play on the loop's clock, and the loop starts only once armed: a disarmed
+// start armed by a later row would wait for ever.
+void check_script_arms_at_start(const AppConfig& cfg, const std::vector<ScriptRow>& rows) {
+    if (!cfg.live.start_disarmed) return;
+    bool armed_at_start = false;
+    for (const ScriptRow& r : rows) {
+        if (r.kind != ScriptRow::Kind::op || r.action != fw::OperatorAction::arm) continue;
+        if (r.t_s <= 0.0) armed_at_start = true;
+        else if (!armed_at_start)
+            throw ConfigError("--commands " + cfg.live_commands_file + ": row " + std::to_string(r.row) +
+                              ": arm at t = " + fmt("%g", r.t_s) +
+                              " s: with live.start_disarmed the loop starts only once armed, so the arm "
+                              "must be at t <= 0 (rows after it play on the loop's clock)");
+    }
+}
+
+void make_live_parts(const AppConfig& cfg, const RunHooks& hooks, LiveParts& live, RunResult& res) {
+    if (!cfg.live.enabled) {
+        if (!cfg.live_commands_file.empty())
+            throw ConfigError("--commands " + cfg.live_commands_file + ": needs live.enabled: true in the configuration");
+        return;
+    }
+    std::vector<ScriptRow> rows;
+    if (!cfg.live_commands_file.empty()) rows = load_live_script(cfg.live_commands_file);  // bad row: exit 2
+    if (!cfg.live_commands_file.empty() && hooks.live_producer != nullptr)
+        throw ConfigError("--commands " + cfg.live_commands_file +
+                          ": the live inputs already have a producer (one per run: the mailboxes are single-producer)");
+    live.in = std::make_unique<fw::LiveInputs>();
+    live.cfg = make_live_config(cfg);
+    live.src.emplace(*live.in, live.cfg);
+    live.hook.emplace(*live.in);
+    live.clock = std::make_unique<LiveClock>(cfg.realtime, std::llround(cfg.dt_s() * 1e9), *live.in);
+    if (!cfg.live_commands_file.empty()) {
+        check_script_arms_at_start(cfg, rows);
+        live.script = std::make_unique<ScriptedProducer>(std::move(rows));
+        live.producer = live.script.get();
+    } else {
+        live.producer = hooks.live_producer;
+    }
+    res.live = true;
+    res.reference_note = fmt("live: starts at rest at (%.3f m, %.3f m, %.3f rad), command timeout %.3g s", cfg.cycle.initial_pose.x_m,
+                             cfg.cycle.initial_pose.y_m, cfg.cycle.initial_pose.theta_rad, cfg.live.command_timeout_s) +
+                         (cfg.live.start_disarmed ? ", started disarmed (waits for arm)" : "");
+}
+
+// The backend's drives: the simulated robot in-process, or the executable's CAN backend.
+std::unique_ptr<hal::WheelDrives> make_drives(const AppConfig& cfg, const RunHooks& hooks,
+                                              std::unique_ptr<sim::SimRobot>& robot) {
+    if (cfg.backend == "sim") {
+        robot = std::make_unique<sim::SimRobot>(cfg.plant, cfg.sensors);
+        return std::make_unique<sim::SimWheelDrives>(*robot);
+    }
+    if (!hooks.make_can_backend) throw std::runtime_error("backend 'can' is not built into this executable");
+    return hooks.make_can_backend(cfg);
+}
+
+// The telemetry writer thread, with telemetry on or a producer's tap (the DDS state out, which
+// takes the records from the writer thread also with telemetry off: no file then). Null: neither.
+std::unique_ptr<TelemetryWriter> start_telemetry(const AppConfig& cfg, fw::TelemetryRing& ring, RecordTap* tap,
+                                                 RunResult& res) {
+    if (!cfg.telemetry && tap == nullptr) return nullptr;
+    if (cfg.telemetry) {
+        std::filesystem::create_directories(cfg.out_dir);
+        res.telemetry_path = (std::filesystem::path(cfg.out_dir) / "telemetry.csv").string();
+    }
+    auto writer = std::make_unique<TelemetryWriter>(ring, res.telemetry_path);
+    writer->set_tap(tap);
+    writer->start();
+    return writer;
+}
+
+void emit_verdict(fw::LiveInputs& in, const fw::OperatorCommand& c, fw::LiveReason r) {
+    fw::LiveEvent e;
+    e.kind = r == fw::LiveReason::none ? fw::LiveEventKind::operator_accepted : fw::LiveEventKind::operator_refused;
+    e.reason = r;
+    e.action = c.action;
+    in.emit(e);
+    (r == fw::LiveReason::none ? in.counters.operator_accepted : in.counters.operator_refused)
+        .fetch_add(1, std::memory_order_relaxed);
+}
+
+// Live, started disarmed (docs/safety.md, "Live commands"): waits, the drives not started (no
+// enable, no torque, nothing read), until an operator arm (true); stop / e-stop (or a signal, or
+// a script with nothing more to send) end the run without the drives ever started (false).
+bool wait_armed(const AppConfig& cfg, const RunHooks& hooks, LiveParts& live, fw::Cycle& cycle) {
+    if (!cfg.live.enabled || !cfg.live.start_disarmed) return true;
+    for (;;) {
+        if (hooks.stop != nullptr && hooks.stop->load()) {
+            cycle.request_stop(fw::FaultReason::stop_request);  // init → safe
+            return false;
+        }
+        fw::OperatorCommand c;
+        while (live.in->operator_commands.pop(c)) {
+            const fw::LiveReason r = fw::operator_verdict(cycle.state(), c.action);
+            emit_verdict(*live.in, c, r);
+            if (r != fw::LiveReason::none) continue;
+            if (c.action == fw::OperatorAction::arm) {
+                // what was sent while it waited disarmed is refused, never driven at the arm
+                if (live.src) live.src->set_accept_after_ns(c.receive_ns);
+                return true;
+            }
+            if (c.action == fw::OperatorAction::stop) cycle.request_stop(fw::FaultReason::stop_request);
+            if (c.action == fw::OperatorAction::estop) cycle.request_estop();
+            return false;
+        }
+        if (live.producer != nullptr && live.producer->exhausted() && live.in->operator_commands.size() == 0) {
+            cycle.request_stop(fw::FaultReason::stop_request);  // nothing will arm it
+            return false;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+}
+
+// The live inputs' end of the run: the producer's log, the events, the counters.
+void collect_live(LiveParts& live, RunResult& res) {
+    if (live.producer != nullptr) res.live_log = live.producer->log();
+    if (!live.in) return;
+    fw::LiveEvent e;
+    while (live.in->pop_event(e)) res.live_log.push_back(format_live_event(e));
+    const fw::LiveCounters& k = live.in->counters;
+    char b[400];
+    std::snprintf(b, sizeof b,
+                  "velocity commands %u taken (%u clamped, %u dropped), %u timeouts; paths %u accepted, %u refused; "
+                  "operator commands %u accepted, %u refused; %u events dropped",
+                  k.velocity_taken.load(), k.velocity_clamped.load(), k.velocity_dropped.load(), k.timeouts.load(),
+                  k.paths_accepted.load(), k.paths_refused.load(), k.operator_accepted.load(), k.operator_refused.load(),
+                  k.events_dropped.load());
+    res.live_counters = b;
+}
+
+struct ProducerGuard {  // the producer stops on every way out
+    LiveProducer* p = nullptr;
+    ~ProducerGuard() {
+        if (p != nullptr) p->stop();
+    }
+};
+
+}  // namespace
+
 RunResult run(const AppConfig& given, const RunHooks& hooks) {
     AppConfig resolved = given;
     resolve_initial_pose(resolved);  // the start pose the configuration left to the trajectory
     const AppConfig& cfg = resolved;
-    // A real backend stamps its samples on CLOCK_MONOTONIC and compares them with the cycle's
-    // now (hal/clock.hpp): on the lock-step clock (time from 0) every sample age would be minus
-    // the uptime and no feedback timeout could ever fire. Refused before anything is made.
-    if (cfg.backend != "sim" && !cfg.realtime)
-        throw ConfigError(cfg.source + ": loop.realtime is false but backend is " + cfg.backend +
-                          ": real drives keep real time, set loop.realtime: true (or --realtime)");
-    // DDS peers keep wall-clock time; the lock-step clock runs as fast as it can (docs/ros2.md).
-    if (cfg.dds.enabled && !cfg.realtime)
-        throw ConfigError(cfg.source + ": dds.enabled needs loop.realtime: true (or --realtime): commands and odometry "
-                                       "on the wire are on the wall clock, the lock-step clock runs faster");
+    check_clock_choice(cfg);
     RunResult res;
     // --- initialisation: every object the cycle touches, before the first cycle ---
     const fw::Model model(cfg.model);
@@ -275,82 +432,19 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     res.reference_note = plan.note;
     std::optional<fw::TimeScaledSource> scaled;
     if (plan.time_scaled) scaled.emplace(*traj, plan.scaling);
-    // The live inputs (docs/live.md): every mailbox and path slot made here, before the first
-    // cycle; the producer (the script of --commands, or the hook's: DDS) fills them from its thread.
-    std::unique_ptr<fw::LiveInputs> live_in;
-    std::optional<fw::LiveSource> live_src;
-    std::optional<fw::LiveOperatorHook> live_hook;
-    std::unique_ptr<LiveClock> live_clock;
-    std::unique_ptr<ScriptedProducer> script;
-    LiveProducer* producer = nullptr;
-    fw::LiveConfig live_cfg;
-    if (cfg.live.enabled) {
-        std::vector<ScriptRow> rows;
-        if (!cfg.live_commands_file.empty()) rows = load_live_script(cfg.live_commands_file);  // bad row: exit 2
-        if (!cfg.live_commands_file.empty() && hooks.live_producer != nullptr)
-            throw ConfigError("--commands " + cfg.live_commands_file +
-                              ": the live inputs already have a producer (one per run: the mailboxes are single-producer)");
-        live_in = std::make_unique<fw::LiveInputs>();
-        live_cfg = make_live_config(cfg);
-        live_src.emplace(*live_in, live_cfg);
-        live_hook.emplace(*live_in);
-        live_clock = std::make_unique<LiveClock>(cfg.realtime, std::llround(cfg.dt_s() * 1e9), *live_in);
-        if (!cfg.live_commands_file.empty()) {
-            // Rows after t = 0 play on the loop's clock, and the loop starts only once armed: a
-            // disarmed start armed by a later row would wait for ever.
-            if (cfg.live.start_disarmed) {
-                bool armed_at_start = false;
-                for (const ScriptRow& r : rows) {
-                    if (r.kind != ScriptRow::Kind::op || r.action != fw::OperatorAction::arm) continue;
-                    if (r.t_s <= 0.0) armed_at_start = true;
-                    else if (!armed_at_start)
-                        throw ConfigError("--commands " + cfg.live_commands_file + ": row " + std::to_string(r.row) +
-                                          ": arm at t = " + fmt("%g", r.t_s) +
-                                          " s: with live.start_disarmed the loop starts only once armed, so the arm "
-                                          "must be at t <= 0 (rows after it play on the loop's clock)");
-                }
-            }
-            script = std::make_unique<ScriptedProducer>(std::move(rows));
-            producer = script.get();
-        } else {
-            producer = hooks.live_producer;
-        }
-        res.live = true;
-        res.reference_note = fmt("live: starts at rest at (%.3f m, %.3f m, %.3f rad), command timeout %.3g s", cfg.cycle.initial_pose.x_m,
-                                 cfg.cycle.initial_pose.y_m, cfg.cycle.initial_pose.theta_rad, cfg.live.command_timeout_s) +
-                             (cfg.live.start_disarmed ? ", started disarmed (waits for arm)" : "");
-    } else if (!cfg.live_commands_file.empty()) {
-        throw ConfigError("--commands " + cfg.live_commands_file + ": needs live.enabled: true in the configuration");
-    }
+    LiveParts live;
+    make_live_parts(cfg, hooks, live, res);
+    LiveProducer* const producer = live.producer;
     const fw::KinematicController kin(cfg.kinematic_law, cfg.kinematic);
     fw::DynamicController dyn(cfg.dynamic_law, model, cfg.dynamic);
     res.gamma2 = dyn.gamma2();
     res.beta = dyn.beta();
 
     std::unique_ptr<sim::SimRobot> robot;
-    std::unique_ptr<hal::WheelDrives> drives;
-    if (cfg.backend == "sim") {
-        robot = std::make_unique<sim::SimRobot>(cfg.plant, cfg.sensors);
-        drives = std::make_unique<sim::SimWheelDrives>(*robot);
-    } else {
-        if (!hooks.make_can_backend) throw std::runtime_error("backend 'can' is not built into this executable");
-        drives = hooks.make_can_backend(cfg);
-    }
-
+    const std::unique_ptr<hal::WheelDrives> drives = make_drives(cfg, hooks, robot);
     auto ring = std::make_unique<fw::TelemetryRing>();
-    std::unique_ptr<TelemetryWriter> writer;
-    // A producer's tap (the DDS state out) takes the records from the writer thread, also with
-    // telemetry off (the writer then writes no file).
     RecordTap* tap = producer != nullptr ? producer->record_tap() : nullptr;
-    if (cfg.telemetry || tap != nullptr) {
-        if (cfg.telemetry) {
-            std::filesystem::create_directories(cfg.out_dir);
-            res.telemetry_path = (std::filesystem::path(cfg.out_dir) / "telemetry.csv").string();
-        }
-        writer = std::make_unique<TelemetryWriter>(*ring, res.telemetry_path);
-        writer->set_tap(tap);
-        writer->start();
-    }
+    const std::unique_ptr<TelemetryWriter> writer = start_telemetry(cfg, *ring, tap, res);
     fw::TelemetryRing* ring_ptr = writer ? ring.get() : nullptr;
 
     sim::LockStepClock lockstep(ring_ptr, 1);
@@ -360,21 +454,19 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     hal::Clock& clock = cfg.realtime ? static_cast<hal::Clock&>(monotonic)
                         : paced      ? static_cast<hal::Clock&>(*paced)
                                      : static_cast<hal::Clock&>(lockstep);
-    std::optional<fw::Cycle> cycle_store;
-    if (live_src)
-        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live_src), kin, dyn, ring_ptr,
-                            cfg.realtime ? &clock : nullptr);
+    hal::Clock* const io_clock = cfg.realtime ? &clock : nullptr;
+    std::optional<fw::Cycle> cycle_store;  // on the live source, the time-scaled one, or the trajectory itself
+    if (live.src)
+        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live.src), kin, dyn, ring_ptr, io_clock);
     else if (scaled)
-        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*scaled), kin, dyn, ring_ptr,
-                            cfg.realtime ? &clock : nullptr);
+        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*scaled), kin, dyn, ring_ptr, io_clock);
     else
-        cycle_store.emplace(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, cfg.realtime ? &clock : nullptr);
+        cycle_store.emplace(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, io_clock);
     fw::Cycle& cycle = *cycle_store;
-    if (live_hook) cycle.set_step_hook(&*live_hook);
+    if (live.hook) cycle.set_step_hook(&*live.hook);
 
-    const auto n_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
     fw::ExecutiveConfig ec;  // the period is the cycle's (cfg.cycle.dt_s)
-    ec.max_cycles = n_cycles;
+    ec.max_cycles = static_cast<std::uint64_t>(std::llround(cfg.duration_s * cfg.rate_hz));
     ec.stop = hooks.stop;
     ec.stop_now = hooks.stop_now;
     ec.overrun_budget = cfg.overrun_budget;
@@ -392,54 +484,9 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         if (!sr.ok) throw std::runtime_error(std::string("backend start-up failed: ") + sr.message);
         started = true;
     };
-    // Live, started disarmed (docs/safety.md, "Live commands"): wait here, the drives not started
-    // (no enable, no torque, nothing read), until an operator arm; stop / e-stop (or a signal, or a
-    // script with nothing more to send) end the run without the drives ever started.
-    const auto emit_verdict = [&](const fw::OperatorCommand& c, fw::LiveReason r) {
-        fw::LiveEvent e;
-        e.kind = r == fw::LiveReason::none ? fw::LiveEventKind::operator_accepted : fw::LiveEventKind::operator_refused;
-        e.reason = r;
-        e.action = c.action;
-        live_in->emit(e);
-        (r == fw::LiveReason::none ? live_in->counters.operator_accepted : live_in->counters.operator_refused)
-            .fetch_add(1, std::memory_order_relaxed);
-    };
-    const auto wait_armed = [&]() -> bool {
-        if (!cfg.live.enabled || !cfg.live.start_disarmed) return true;
-        for (;;) {
-            if (hooks.stop != nullptr && hooks.stop->load()) {
-                cycle.request_stop(fw::FaultReason::stop_request);  // init → safe
-                return false;
-            }
-            fw::OperatorCommand c;
-            while (live_in->operator_commands.pop(c)) {
-                const fw::LiveReason r = fw::operator_verdict(cycle.state(), c.action);
-                emit_verdict(c, r);
-                if (r != fw::LiveReason::none) continue;
-                if (c.action == fw::OperatorAction::arm) {
-                    // what was sent while it waited disarmed is refused, never driven at the arm
-                    if (live_src) live_src->set_accept_after_ns(c.receive_ns);
-                    return true;
-                }
-                if (c.action == fw::OperatorAction::stop) cycle.request_stop(fw::FaultReason::stop_request);
-                if (c.action == fw::OperatorAction::estop) cycle.request_estop();
-                return false;
-            }
-            if (producer != nullptr && producer->exhausted() && live_in->operator_commands.size() == 0) {
-                cycle.request_stop(fw::FaultReason::stop_request);  // nothing will arm it
-                return false;
-            }
-            std::this_thread::sleep_for(std::chrono::milliseconds(1));
-        }
-    };
-    struct ProducerGuard {  // the producer stops on every way out
-        LiveProducer* p = nullptr;
-        ~ProducerGuard() {
-            if (p != nullptr) p->stop();
-        }
-    } producer_guard;
+    ProducerGuard producer_guard;
     if (producer != nullptr) {
-        producer->start(*live_in, live_cfg, cfg.dt_s(), *live_clock);
+        producer->start(*live.in, live.cfg, cfg.dt_s(), *live.clock);
         producer_guard.p = producer;
     }
 
@@ -459,9 +506,9 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         const bool armed = cycle.begin(clock.now_ns());
         res.t0_clock_ns = clock.now_ns();
         ec.start_ns = res.t0_clock_ns;
-        if (live_src) {  // receive times are on the cycle's clock from here (t = 0: t0)
-            live_src->set_time_origin_ns(res.t0_clock_ns);
-            live_clock->set_origin_ns(res.t0_clock_ns);
+        if (live.src) {  // receive times are on the cycle's clock from here (t = 0: t0)
+            live.src->set_time_origin_ns(res.t0_clock_ns);
+            live.clock->set_origin_ns(res.t0_clock_ns);
         }
         if (armed) res.exec = fw::run_fixed_rate(clock, cycle, ec);
         if (mirrored) hooks.mirror_allocations(nullptr);
@@ -474,7 +521,7 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         RtSystem& sys = hooks.rt_system != nullptr ? *hooks.rt_system : linux_rt_system();
         // The thread is set up first (settings, pre-faulted stack); it starts the drives itself.
         const auto body = [&] {
-            if (!wait_armed()) return;  // never armed: the drives never started
+            if (!wait_armed(cfg, hooks, live, cycle)) return;  // never armed: the drives never started
             res.live_armed = res.live;
             start_drives();
             loop();
@@ -495,7 +542,7 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         }
         res.timing = timing;
     } else {
-        const bool armed = wait_armed();
+        const bool armed = wait_armed(cfg, hooks, live, cycle);
         res.live_armed = res.live && armed;
         if (armed) {
             try {
@@ -521,21 +568,8 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     if (producer != nullptr) {
         producer->stop();
         producer_guard.p = nullptr;
-        res.live_log = producer->log();
     }
-    if (live_in) {
-        fw::LiveEvent e;
-        while (live_in->pop_event(e)) res.live_log.push_back(format_live_event(e));
-        const fw::LiveCounters& k = live_in->counters;
-        char b[400];
-        std::snprintf(b, sizeof b,
-                      "velocity commands %u taken (%u clamped, %u dropped), %u timeouts; paths %u accepted, %u refused; "
-                      "operator commands %u accepted, %u refused; %u events dropped",
-                      k.velocity_taken.load(), k.velocity_clamped.load(), k.velocity_dropped.load(), k.timeouts.load(),
-                      k.paths_accepted.load(), k.paths_refused.load(), k.operator_accepted.load(),
-                      k.operator_refused.load(), k.events_dropped.load());
-        res.live_counters = b;
-    }
+    collect_live(live, res);
     if (writer) {
         writer->stop();
         res.telemetry_written = writer->written();
