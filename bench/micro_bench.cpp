@@ -229,7 +229,9 @@ void estimator_bench(benchmark::State& state, fw::InnerEstimator which) {
     }
     alloc.finish();
 }
-void BM_Estimator_BackwardDifference(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::backward_difference); }
+void BM_Estimator_BackwardDifference(benchmark::State& s) {
+    estimator_bench(s, fw::InnerEstimator::backward_difference);
+}
 void BM_Estimator_ESO(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::eso); }
 void BM_Estimator_Levant(benchmark::State& s) { estimator_bench(s, fw::InnerEstimator::levant); }
 BENCHMARK(BM_Estimator_BackwardDifference);
@@ -339,7 +341,8 @@ void BM_CanFrames_Cia402(benchmark::State& state) {
         v.torque[1] = static_cast<std::int16_t>(recs[k].tau_l * 10.0);
         for (int n = 0; n < layout.node_count; ++n)
             for (int p = 0; p < layout.node[n].tpdo_count; ++p)
-                tpdos.push_back(cia402::encode_tpdo(cia402::tpdo_id(p, layout.node[n].node_id), layout.node[n].tpdo[p], v));
+                tpdos.push_back(
+                    cia402::encode_tpdo(cia402::tpdo_id(p, layout.node[n].node_id), layout.node[n].tpdo[p], v));
     }
     std::size_t i = 0;
     AllocCheck alloc(state);

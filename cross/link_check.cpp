@@ -88,8 +88,8 @@ private:
 
 // Static storage, as firmware would place it: nothing on the heap, nothing large on the stack.
 const fw::Model g_model(fw::RobotParams::paper());
-const std::array<Eigen::Vector2d, 5> g_points = {
-    Eigen::Vector2d(0, 0), Eigen::Vector2d(4, 0), Eigen::Vector2d(6, 3), Eigen::Vector2d(3, 6), Eigen::Vector2d(0, 5)};
+const std::array<Eigen::Vector2d, 5> g_points = {Eigen::Vector2d(0, 0), Eigen::Vector2d(4, 0), Eigen::Vector2d(6, 3),
+                                                 Eigen::Vector2d(3, 6), Eigen::Vector2d(0, 5)};
 const fw::WaypointTrajectory g_path(g_points, 1.0);
 const fw::CircleTrajectory g_circle(0, 0, 5, 1, 0);
 const fw::EightTrajectory g_eight(0, 0, 5, 40);
@@ -132,8 +132,7 @@ std::uint32_t run_time_scaled(const fw::Trajectory& traj) noexcept {
     if (!cycle.begin(g_clock.now_ns())) return 2;
     const fw::ExecutiveStats st = fw::run_fixed_rate(g_clock, cycle, 2000);
     fw::Record r;
-    while (g_ring.pop(r)) {
-    }
+    while (g_ring.pop(r)) {}
     return static_cast<std::uint32_t>(st.cycles & 0xFF) + static_cast<std::uint32_t>(cycle.state());
 }
 

@@ -27,17 +27,17 @@
 #include <thread>
 #include <vector>
 
+#include "ddmr/bench/bench.hpp"
 #include "ddmr/drivers/protocol.hpp"
 #include "ddmr/firmware/timing.hpp"
-#include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/host/app_config.hpp"
-#include "ddmr/bench/bench.hpp"
 #include "ddmr/host/backends.hpp"
 #include "ddmr/host/dds_producer.hpp"
 #include "ddmr/host/io.hpp"
 #include "ddmr/host/paths.hpp"
 #include "ddmr/host/realtime.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
 
 #ifdef DDMR_WITH_ALLOC_COUNTER
@@ -117,16 +117,16 @@ Stats stats_from_bins(const std::uint64_t* bins, std::size_t nb, std::uint64_t o
 
 template <std::size_t N>
 Stats stats_of(const fw::BasicHistogram<N>& h) {
-    return stats_from_bins(h.bins(), N, h.overflow(),
-                           static_cast<double>(std::max<std::int64_t>(h.min_ns(), 0) / 1000), h.mean_truncated_us(),
-                           static_cast<double>(std::max<std::int64_t>(h.max_ns(), 0) / 1000));
+    return stats_from_bins(h.bins(), N, h.overflow(), static_cast<double>(std::max<std::int64_t>(h.min_ns(), 0) / 1000),
+                           h.mean_truncated_us(), static_cast<double>(std::max<std::int64_t>(h.max_ns(), 0) / 1000));
 }
 
 std::string stats_row(const std::string& name, const Stats& s) {
     char b[256];
-    std::snprintf(b, sizeof b, "  %-18s %8.0f %8.1f %8.0f %8.0f %8.0f %8.0f   %llu samples%s\n", name.c_str(), s.min_us,
-                  s.mean_us, s.p50, s.p99, s.p999, s.max_us, static_cast<unsigned long long>(s.n),
-                  s.overflow ? (", " + std::to_string(s.overflow) + " >= " + std::to_string(s.bins / 1000) + " ms").c_str() : "");
+    std::snprintf(
+        b, sizeof b, "  %-18s %8.0f %8.1f %8.0f %8.0f %8.0f %8.0f   %llu samples%s\n", name.c_str(), s.min_us,
+        s.mean_us, s.p50, s.p99, s.p999, s.max_us, static_cast<unsigned long long>(s.n),
+        s.overflow ? (", " + std::to_string(s.overflow) + " >= " + std::to_string(s.bins / 1000) + " ms").c_str() : "");
     return b;
 }
 
@@ -152,8 +152,8 @@ struct CyclictestRun {
         any = true;
     }
     Stats stats() const {
-        return stats_from_bins(bins.data(), bins.size(), overflow, any ? min_us : 0, total ? sum_avg / static_cast<double>(total) : 0,
-                               max_us);
+        return stats_from_bins(bins.data(), bins.size(), overflow, any ? min_us : 0,
+                               total ? sum_avg / static_cast<double>(total) : 0, max_us);
     }
 };
 
@@ -186,8 +186,7 @@ int run_capture(const std::vector<std::string>& argv, std::string& out) {
     }
     close(fds[0]);
     int st = 0;
-    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {
-    }
+    while (waitpid(pid, &st, 0) < 0 && errno == EINTR) {}
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + (WIFSIGNALED(st) ? WTERMSIG(st) : 0);
 }
 
@@ -206,8 +205,10 @@ bool parse_cyclictest(const std::string& text, std::vector<std::uint64_t>& bins,
         }
         unsigned long long v = 0;
         if (std::sscanf(line.c_str(), "# Min Latencies: %llu", &v) == 1) mn = static_cast<double>(v), have_min = true;
-        else if (std::sscanf(line.c_str(), "# Avg Latencies: %llu", &v) == 1) avg = static_cast<double>(v), have_avg = true;
-        else if (std::sscanf(line.c_str(), "# Max Latencies: %llu", &v) == 1) mx = static_cast<double>(v), have_max = true;
+        else if (std::sscanf(line.c_str(), "# Avg Latencies: %llu", &v) == 1)
+            avg = static_cast<double>(v), have_avg = true;
+        else if (std::sscanf(line.c_str(), "# Max Latencies: %llu", &v) == 1)
+            mx = static_cast<double>(v), have_max = true;
         else if (std::sscanf(line.c_str(), "# Histogram Overflows: %llu", &v) == 1) overflow = v, have_ovf = true;
     }
     return have_min && have_avg && have_max && have_ovf;
@@ -291,8 +292,7 @@ public:
                 if (n > 0) {
                     const std::lock_guard<std::mutex> l(m_);
                     output_.append(buf, static_cast<std::size_t>(n));
-                }
-                else if (n == 0 || errno != EINTR) break;
+                } else if (n == 0 || errno != EINTR) break;
             }
         });
     }
@@ -369,8 +369,8 @@ LatencyColumns load_latency_columns(const std::string& file) {
             if (names[i] == n) return i;
         throw std::runtime_error(file + ": no column " + n);
     };
-    const std::size_t it = col("t"), il = col("lateness"), ic = col("compute_time"), ii = col("io_time"), iv = col("v_traj"),
-                      ir = col("tau_r"), ilft = col("tau_l");
+    const std::size_t it = col("t"), il = col("lateness"), ic = col("compute_time"), ii = col("io_time"),
+                      iv = col("v_traj"), ir = col("tau_r"), ilft = col("tau_l");
     std::vector<double> row;
     while (std::getline(f, line)) {
         row.clear();
@@ -483,10 +483,14 @@ struct LoopVariant {
 RunResult run_with_dds_peer(const AppConfig& cfg, RunHooks hooks, const BenchJitterOptions& o, double seconds,
                             std::vector<VelocityStep>& steps, std::string& counts) {
     BenchDdsPeerOptions po;
-    std::vector<std::string> args{"bench", "dds-peer", "--domain", std::to_string(o.dds_domain), "--cmd-rate",
-                                  fmt("%.9g", o.dds_cmd_hz), "--path-rate", fmt("%.9g", o.dds_path_hz), "--step",
-                                  fmt("%.9g", po.step_v_m_s), "--hold", fmt("%.9g", po.hold_s), "--hold-jitter",
-                                  fmt("%.9g", po.hold_jitter_s), "--seconds", fmt("%.3f", seconds + 60.0)};
+    std::vector<std::string> args{"bench",         "dds-peer",
+                                  "--domain",      std::to_string(o.dds_domain),
+                                  "--cmd-rate",    fmt("%.9g", o.dds_cmd_hz),
+                                  "--path-rate",   fmt("%.9g", o.dds_path_hz),
+                                  "--step",        fmt("%.9g", po.step_v_m_s),
+                                  "--hold",        fmt("%.9g", po.hold_s),
+                                  "--hold-jitter", fmt("%.9g", po.hold_jitter_s),
+                                  "--seconds",     fmt("%.3f", seconds + 60.0)};
     ChildProcess peer(args, 0, "the DDS peer (ddmr bench dds-peer)");  // SCHED_OTHER, as a ROS 2 node would run
     std::unique_ptr<LiveProducer> producer = make_dds_producer(cfg);
     std::atomic<bool> local_stop{false}, done{false};
@@ -528,11 +532,11 @@ RunResult run_with_dds_peer(const AppConfig& cfg, RunHooks hooks, const BenchJit
 
 // One rate of `ddmr bench jitter`: its schedule, what each slice measured, the report's rows.
 struct JitterRate {
-    double rate = 0.0;         // [Hz]
+    double rate = 0.0;  // [Hz]
     long period_us = 0;
     int slices = 0;
-    long loops = 0;            // cycles per slice, loop and cyclictest alike
-    double slice_s = 0.0;      // [s]
+    long loops = 0;        // cycles per slice, loop and cyclictest alike
+    double slice_s = 0.0;  // [s]
     std::vector<LoopVariant> variants;
     CyclictestRun ct;
     bool fifo_ok = true, mlock_ok = true;  // cyclictest gets what the loop got
@@ -546,10 +550,12 @@ struct JitterRate {
 std::vector<LoopVariant> jitter_variants(const BenchJitterOptions& o, double rate, double slice_s) {
     const auto overrides = [&](const std::string& dir) {
         std::ostringstream ov;
-        ov << "loop: {rate_hz: " << rate << ", duration_s: " << fmt("%.9g", slice_s) << ", realtime: true}\nbackend: sim\n"
+        ov << "loop: {rate_hz: " << rate << ", duration_s: " << fmt("%.9g", slice_s)
+           << ", realtime: true}\nbackend: sim\n"
            << "output: {telemetry: " << (o.dds_traffic ? "true" : "false") << ", dir: " << dir << "}\n"
-           << "realtime: {sched_fifo_priority: " << o.priority << ", mlockall: true, prefault_stack_kb: 256, cpu_affinity: ["
-           << (o.cpu >= 0 ? std::to_string(o.cpu) : "") << "], required: false}\n"
+           << "realtime: {sched_fifo_priority: " << o.priority
+           << ", mlockall: true, prefault_stack_kb: 256, cpu_affinity: [" << (o.cpu >= 0 ? std::to_string(o.cpu) : "")
+           << "], required: false}\n"
            << "supervisor: {overrun_budget: -1}\n";
         return ov.str();
     };
@@ -573,9 +579,10 @@ std::vector<LoopVariant> jitter_variants(const BenchJitterOptions& o, double rat
         b.slug = "loop_dds";
         b.dds = true;
         b.cfg = load_app_config(write_bench_config(on, o.config,
-                                                   overrides(on) + "live: {enabled: true, start_disarmed: true}\n"
-                                                                   "dds: {enabled: true, interface: lo, peers: 127.0.0.1, "
-                                                                   "multicast: false, domain_id: " +
+                                                   overrides(on) +
+                                                       "live: {enabled: true, start_disarmed: true}\n"
+                                                       "dds: {enabled: true, interface: lo, peers: 127.0.0.1, "
+                                                       "multicast: false, domain_id: " +
                                                        std::to_string(o.dds_domain) + "}\n"));
         variants.push_back(std::move(a));
         variants.push_back(std::move(b));
@@ -589,9 +596,11 @@ template <class Say>
 void run_loop_slice(const BenchJitterOptions& o, int slice, JitterRate& jr, bool& warned, Say&& say) {
     for (LoopVariant& v : jr.variants) {
         RunHooks hooks = bench_hooks();
-        if (!warned) hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr bench: real-time: %s\n", w.c_str()); };
+        if (!warned)
+            hooks.warn = [](const std::string& w) { std::fprintf(stderr, "ddmr bench: real-time: %s\n", w.c_str()); };
         std::vector<VelocityStep> steps;
-        const RunResult r = v.dds ? run_with_dds_peer(v.cfg, hooks, o, jr.slice_s, steps, jr.peer_counts) : run(v.cfg, hooks);
+        const RunResult r =
+            v.dds ? run_with_dds_peer(v.cfg, hooks, o, jr.slice_s, steps, jr.peer_counts) : run(v.cfg, hooks);
         if (!warned) {
             say(r.realtime.format("  "));
             warned = true;
@@ -622,8 +631,16 @@ void run_loop_slice(const BenchJitterOptions& o, int slice, JitterRate& jr, bool
 // One slice of cyclictest: the same period / priority / cycles / memory locking / CPU, the
 // system as is. False (said on stderr) when it failed.
 bool run_cyclictest_slice(const BenchJitterOptions& o, JitterRate& jr) {
-    std::vector<std::string> argv{o.cyclictest, "-q", "-t1", "-i", std::to_string(jr.period_us), "-l", std::to_string(jr.loops),
-                                  "-h", std::to_string(fw::kTimingBins), "--default-system"};
+    std::vector<std::string> argv{o.cyclictest,
+                                  "-q",
+                                  "-t1",
+                                  "-i",
+                                  std::to_string(jr.period_us),
+                                  "-l",
+                                  std::to_string(jr.loops),
+                                  "-h",
+                                  std::to_string(fw::kTimingBins),
+                                  "--default-system"};
     if (jr.fifo_ok) argv.insert(argv.end(), {"-p", std::to_string(o.priority), "--policy=fifo"});
     else argv.insert(argv.end(), {"-p", "0", "--policy=other"});
     if (jr.mlock_ok) argv.emplace_back("-m");
@@ -636,7 +653,8 @@ bool run_cyclictest_slice(const BenchJitterOptions& o, JitterRate& jr) {
     if (rc != 0 || !parse_cyclictest(out, bins, ovf, mn, avg, mx)) {
         std::string cmd;
         for (const std::string& a : argv) cmd += a + " ";
-        std::fprintf(stderr, "ddmr bench jitter: cyclictest failed (exit %d): %s\n%s\n", rc, cmd.c_str(), out.substr(0, 2000).c_str());
+        std::fprintf(stderr, "ddmr bench jitter: cyclictest failed (exit %d): %s\n%s\n", rc, cmd.c_str(),
+                     out.substr(0, 2000).c_str());
         return false;
     }
     jr.ct.merge_slice(bins, ovf, mn, avg, mx);
@@ -644,8 +662,8 @@ bool run_cyclictest_slice(const BenchJitterOptions& o, JitterRate& jr) {
 }
 
 // The DDS rows of a rate: command-to-torque latency, its CSV, and the summary's row.
-void dds_latency_report(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls, std::ostringstream& t,
-                        std::string& dds_rows) {
+void dds_latency_report(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls,
+                        std::ostringstream& t, std::string& dds_rows) {
     std::vector<double> wake, torque;
     std::size_t changed = 0;
     for (const LatencySample& l : jr.latency) {
@@ -655,36 +673,39 @@ void dds_latency_report(const BenchJitterOptions& o, const JitterRate& jr, const
     }
     std::sort(wake.begin(), wake.end());
     std::sort(torque.begin(), torque.end());
-    t << "  command to torque [us] (cmd_vel v steps of " << fmt("%g", BenchDdsPeerOptions{}.step_v_m_s) << " m/s written by the peer, "
-      << jr.latency.size() << " samples of " << jr.steps_sent << " steps, " << jr.discarded
-      << " discarded: reference not at rest, or after the loop)\n";
+    t << "  command to torque [us] (cmd_vel v steps of " << fmt("%g", BenchDdsPeerOptions{}.step_v_m_s)
+      << " m/s written by the peer, " << jr.latency.size() << " samples of " << jr.steps_sent << " steps, "
+      << jr.discarded << " discarded: reference not at rest, or after the loop)\n";
     t << "                            p50      p99      max\n";
     t << "    to the cycle's wake-up" << fmt("%9.0f", pct(wake, 0.5)) << fmt("%9.0f", pct(wake, 0.99))
       << fmt("%9.0f", wake.empty() ? 0.0 : wake.back()) << "   (the first cycle whose reference v moves)\n";
     t << "    to its torque written " << fmt("%9.0f", pct(torque, 0.5)) << fmt("%9.0f", pct(torque, 0.99))
       << fmt("%9.0f", torque.empty() ? 0.0 : torque.back()) << "   (that cycle's wake-up + I/O + compute)\n";
-    t << "    that cycle's torque differs from the cycle before in " << changed << " of " << jr.latency.size() << " samples\n";
+    t << "    that cycle's torque differs from the cycle before in " << changed << " of " << jr.latency.size()
+      << " samples\n";
     t << "  peer (last slice): " << jr.peer_counts << "\n";
     const std::string lcsv = (std::filesystem::path(o.out) / ("latency-" + fmt("%.0f", jr.rate) + ".csv")).string();
     std::ofstream lf(lcsv);
     lf << "write_mono_ns,to_wake_us,to_torque_us,torque_changed\n";
     for (const LatencySample& l : jr.latency)
         lf << l.write_ns << "," << l.wake_us << "," << l.torque_us << "," << (l.torque_changed ? 1 : 0) << "\n";
-    dds_rows += fmt("  %6.0f Hz ", jr.rate) + fmt("%8.0f", ls[0].p50) + fmt("%8.0f", ls[1].p50) + ratio(ls[1].p50, ls[0].p50) +
-                fmt("%8.0f", ls[0].p99) + fmt("%8.0f", ls[1].p99) + ratio(ls[1].p99, ls[0].p99) + fmt("%8.0f", ls[0].max_us) +
-                fmt("%8.0f", ls[1].max_us) + ratio(ls[1].max_us, ls[0].max_us) + fmt("  %6.0f", pct(torque, 0.5)) +
-                fmt("%8.0f", pct(torque, 0.99)) + "\n";
+    dds_rows += fmt("  %6.0f Hz ", jr.rate) + fmt("%8.0f", ls[0].p50) + fmt("%8.0f", ls[1].p50) +
+                ratio(ls[1].p50, ls[0].p50) + fmt("%8.0f", ls[0].p99) + fmt("%8.0f", ls[1].p99) +
+                ratio(ls[1].p99, ls[0].p99) + fmt("%8.0f", ls[0].max_us) + fmt("%8.0f", ls[1].max_us) +
+                ratio(ls[1].max_us, ls[0].max_us) + fmt("  %6.0f", pct(torque, 0.5)) + fmt("%8.0f", pct(torque, 0.99)) +
+                "\n";
 }
 
 // A rate's table: wake-up latency per variant and cyclictest, their ratios, compute and I/O,
 // cycles, overruns and allocations (and the DDS rows).
-std::string jitter_table(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls, const Stats& cs,
-                         std::string& dds_rows) {
+std::string jitter_table(const BenchJitterOptions& o, const JitterRate& jr, const std::vector<Stats>& ls,
+                         const Stats& cs, std::string& dds_rows) {
     const auto ratio_row = [&](const std::string& name, const Stats& a, const Stats& b) {
         char nb[32];
         std::snprintf(nb, sizeof nb, "  %-18s", name.c_str());
-        return std::string(nb) + ratio(a.min_us, b.min_us) + " " + ratio(a.mean_us, b.mean_us) + " " + ratio(a.p50, b.p50) + " " +
-               ratio(a.p99, b.p99) + " " + ratio(a.p999, b.p999) + " " + ratio(a.max_us, b.max_us) + "\n";
+        return std::string(nb) + ratio(a.min_us, b.min_us) + " " + ratio(a.mean_us, b.mean_us) + " " +
+               ratio(a.p50, b.p50) + " " + ratio(a.p99, b.p99) + " " + ratio(a.p999, b.p999) + " " +
+               ratio(a.max_us, b.max_us) + "\n";
     };
     std::ostringstream t;
     t << "  wake-up latency [us]    min     mean      p50      p99    p99.9      max\n";
@@ -734,8 +755,10 @@ void write_jitter_csv(const BenchJitterOptions& o, const JitterRate& jr) {
 int run_jitter(const BenchJitterOptions& o) {
     std::filesystem::create_directories(o.out);
     if (access(o.cyclictest.c_str(), X_OK) != 0) {
-        std::fprintf(stderr, "ddmr bench jitter: %s: not found or not executable (Debian package rt-tests; or --cyclictest PATH)\n",
-                     o.cyclictest.c_str());
+        std::fprintf(
+            stderr,
+            "ddmr bench jitter: %s: not found or not executable (Debian package rt-tests; or --cyclictest PATH)\n",
+            o.cyclictest.c_str());
         return 1;
     }
     std::ostringstream report;
@@ -747,8 +770,9 @@ int run_jitter(const BenchJitterOptions& o) {
     say("ddmr bench jitter: the loop (real-time clock, simulated robot in-process, " + o.config + ") vs cyclictest\n");
     if (o.dds_traffic)
         say("DDS traffic: the loop as a live run without the DDS interface, and with dds.enabled (domain " +
-            std::to_string(o.dds_domain) + ", loopback) while a peer process (ddmr bench dds-peer, SCHED_OTHER) publishes " +
-            "cmd_vel at " + fmt("%.0f", o.dds_cmd_hz) + " Hz and paths of 256 poses at " + fmt("%g", o.dds_path_hz) +
+            std::to_string(o.dds_domain) +
+            ", loopback) while a peer process (ddmr bench dds-peer, SCHED_OTHER) publishes " + "cmd_vel at " +
+            fmt("%.0f", o.dds_cmd_hz) + " Hz and paths of 256 poses at " + fmt("%g", o.dds_path_hz) +
             " Hz and reads odom, tf, joint_states, diagnostics and ddmr/record\n");
     say(machine_description() + "\n");
     bool warned = false;
@@ -763,10 +787,10 @@ int run_jitter(const BenchJitterOptions& o) {
         jr.slice_s = static_cast<double>(jr.loops) / rate;
         jr.variants = jitter_variants(o, rate, jr.slice_s);
         jr.fifo_ok = o.priority > 0;
-        say("\n" + fmt("%.0f", rate) + " Hz (period " + std::to_string(jr.period_us) + " us): " + std::to_string(jr.slices) +
-            " x (" + (o.dds_traffic ? "loop without DDS, loop with DDS traffic" : "loop") + " " + std::to_string(jr.loops) +
-            " cycles each, then cyclictest " + std::to_string(jr.loops) + " cycles), " +
-            (o.priority > 0 ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("SCHED_OTHER")) +
+        say("\n" + fmt("%.0f", rate) + " Hz (period " + std::to_string(jr.period_us) + " us): " +
+            std::to_string(jr.slices) + " x (" + (o.dds_traffic ? "loop without DDS, loop with DDS traffic" : "loop") +
+            " " + std::to_string(jr.loops) + " cycles each, then cyclictest " + std::to_string(jr.loops) +
+            " cycles), " + (o.priority > 0 ? "SCHED_FIFO " + std::to_string(o.priority) : std::string("SCHED_OTHER")) +
             (o.cpu >= 0 ? ", CPU " + std::to_string(o.cpu) : std::string(", any CPU")) + ", mlockall\n");
         for (int s = 0; s < jr.slices && !g_bench_stop.load(); ++s) {
             run_loop_slice(o, s, jr, warned, say);
@@ -777,9 +801,10 @@ int run_jitter(const BenchJitterOptions& o) {
         std::vector<Stats> ls;
         for (const LoopVariant& v : jr.variants) ls.push_back(stats_of(*v.wake));
         say(jitter_table(o, jr, ls, cs, dds_rows));
-        summary_rows += fmt("  %6.0f Hz ", rate) + fmt("%8.1f", ls[0].mean_us) + fmt("%8.1f", cs.mean_us) + ratio(ls[0].mean_us, cs.mean_us) +
-                        fmt("%8.0f", ls[0].p99) + fmt("%8.0f", cs.p99) + ratio(ls[0].p99, cs.p99) + fmt("%8.0f", ls[0].max_us) +
-                        fmt("%8.0f", cs.max_us) + ratio(ls[0].max_us, cs.max_us) + "\n";
+        summary_rows += fmt("  %6.0f Hz ", rate) + fmt("%8.1f", ls[0].mean_us) + fmt("%8.1f", cs.mean_us) +
+                        ratio(ls[0].mean_us, cs.mean_us) + fmt("%8.0f", ls[0].p99) + fmt("%8.0f", cs.p99) +
+                        ratio(ls[0].p99, cs.p99) + fmt("%8.0f", ls[0].max_us) + fmt("%8.0f", cs.max_us) +
+                        ratio(ls[0].max_us, cs.max_us) + "\n";
         write_jitter_csv(o, jr);
         if (g_bench_stop.load()) break;
     }
@@ -788,13 +813,14 @@ int run_jitter(const BenchJitterOptions& o) {
         "              mean loop    cyct   ratio p99 loop    cyct   ratio max loop    cyct   ratio\n" +
         summary_rows);
     if (o.dds_traffic)
-        say("\nDDS traffic [us], wake-up latency without / with DDS and the ratio with / without; command to torque written\n"
-            "               p50 off      on   ratio p99 off      on   ratio max off      on   ratio   c2t p50     p99\n" +
+        say("\nDDS traffic [us], wake-up latency without / with DDS and the ratio with / without; command to torque "
+            "written\n"
+            "               p50 off      on   ratio p99 off      on   ratio max off      on   ratio   c2t p50     "
+            "p99\n" +
             dds_rows);
     std::ofstream(std::filesystem::path(o.out) / "jitter.txt") << report.str();
     return 0;
 }
-
 
 // `ddmr bench can`'s configuration: the given one with the driver's own supervision relaxed to
 // 1 s (no e-stop on a fault): this measures latency, and a stall of the host must not end the
@@ -808,7 +834,8 @@ std::string bench_can_config(const BenchCanOptions& o) {
         throw ConfigError(o.config + ": backend is '" + given.backend + "', bench can needs backend: can");
     const std::string proto = given.can["protocol"] ? given.can["protocol"].Scalar() : std::string();
     const drivers::ProtocolDescriptor* p = drivers::find_protocol(proto);
-    if (p == nullptr) throw ConfigError(o.config + ": can.protocol = '" + proto + "': must be one of " + drivers::protocol_list());
+    if (p == nullptr)
+        throw ConfigError(o.config + ": can.protocol = '" + proto + "': must be one of " + drivers::protocol_list());
     std::ostringstream ov;
     if (o.rate_hz > 0.0) ov << "loop: {rate_hz: " << o.rate_hz << "}\n";
     ov << p->bench_overrides(o.rate_hz);
@@ -830,9 +857,9 @@ struct CanLatencyProbe {
     hal::LinkStatus last_link{};
     std::uint32_t first_fault_status = 0, first_fault_error = 0;
     std::int64_t first_fault_cycle = -1;
-    std::vector<double> csv_rows;   // [us] by receive stamp
+    std::vector<double> csv_rows;  // [us] by receive stamp
     hal::StartResult start{};
-    hal::StopResult stop{};         // the drives' stop after the measurement
+    hal::StopResult stop{};  // the drives' stop after the measurement
     bool stopped = false;
 
     // On the measuring thread, after its set-up: start() and the first cycle back to back.
@@ -902,11 +929,11 @@ struct CanLatencyProbe {
         t << stats_row("by receive stamp", s) << stats_row("as seen by read()", p);
         t << "  " << timeouts << " cycles without both answers within 5 periods; " << rx_before
           << " samples arrived between the drain and the send (not counted as answers)\n";
-        t << "  link: tx dropped " << last_link.tx_dropped << ", rx ignored " << last_link.rx_ignored << "; " << fault_cycles
-          << " cycles with a drive fault reported";
+        t << "  link: tx dropped " << last_link.tx_dropped << ", rx ignored " << last_link.rx_ignored << "; "
+          << fault_cycles << " cycles with a drive fault reported";
         if (first_fault_cycle >= 0)
-            t << " (first at cycle " << first_fault_cycle << ": status " << first_fault_status << ", error 0x" << std::hex
-              << first_fault_error << std::dec << ")";
+            t << " (first at cycle " << first_fault_cycle << ": status " << first_fault_status << ", error 0x"
+              << std::hex << first_fault_error << std::dec << ")";
         t << "\n";
         return t.str();
     }
@@ -936,19 +963,27 @@ int run_can(const BenchCanOptions& o) {
 
     std::unique_ptr<ChildProcess> node;
     if (o.sim_node) {
-        std::vector<std::string> args{"sim-node", "--config", config, "--duration", fmt("%.3f", o.seconds + 15.0), "--out",
+        std::vector<std::string> args{"sim-node",
+                                      "--config",
+                                      config,
+                                      "--duration",
+                                      fmt("%.3f", o.seconds + 15.0),
+                                      "--out",
                                       (std::filesystem::path(o.out) / "sim-node").string()};
         if (o.node_rate_hz > 0.0) args.insert(args.end(), {"--rate", fmt("%.9g", o.node_rate_hz)});
         node = std::make_unique<ChildProcess>(args, o.node_priority, "sim-node");
-        say(node->ready_line() + (node->priority() > 0 ? " [SCHED_FIFO " + std::to_string(node->priority()) + "]"
-                                                       : std::string(" [SCHED_OTHER]")) + "\n");
+        say(node->ready_line() +
+            (node->priority() > 0 ? " [SCHED_FIFO " + std::to_string(node->priority()) + "]"
+                                  : std::string(" [SCHED_OTHER]")) +
+            "\n");
     }
     RunHooks hooks;
     host::install_backends(hooks);
     std::unique_ptr<hal::WheelDrives> drives = hooks.make_can_backend(cfg);
     CanLatencyProbe probe;
     probe.csv_rows.reserve(n);
-    const CycleThreadResult ct = run_on_cycle_thread(cfg.rt, linux_rt_system(), [&] { probe.measure(*drives, n, period_ns); });
+    const CycleThreadResult ct =
+        run_on_cycle_thread(cfg.rt, linux_rt_system(), [&] { probe.measure(*drives, n, period_ns); });
     if (probe.stopped && !probe.stop.confirmed) say("bench: " + format_stop_line(probe.stop) + "\n");
     if (node) {
         std::string tail = node->shutdown();
@@ -984,7 +1019,8 @@ int run_bench(const BenchOptions& opt) {
             case Benchmark::micro: {
 #ifdef DDMR_BENCH_MICRO_EXE
                 std::vector<char*> av;
-                std::string exe = executable_dir() + "/" DDMR_BENCH_MICRO_EXE;  // relative to ddmr (bench/CMakeLists.txt)
+                std::string exe =
+                    executable_dir() + "/" DDMR_BENCH_MICRO_EXE;  // relative to ddmr (bench/CMakeLists.txt)
                 av.push_back(exe.data());
                 std::vector<std::string> copy = opt.micro_args;
                 for (std::string& a : copy) av.push_back(a.data());

@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
+#include "ddmr/bench/bench.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
-#include "ddmr/bench/bench.hpp"
 
 namespace ddmr::bench {
 
@@ -41,8 +41,7 @@ std::uint64_t drain(dds_entity_t reader) {
 
 void sleep_until_ns(std::int64_t t) {
     timespec ts{static_cast<time_t>(t / 1'000'000'000), static_cast<long>(t % 1'000'000'000)};
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0 && !g_peer_stop.load()) {
-    }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &ts, nullptr) != 0 && !g_peer_stop.load()) {}
 }
 
 }  // namespace
@@ -105,7 +104,8 @@ int run_dds_bench_peer(const BenchDdsPeerOptions& o) {
         }
         nav_msgs_msg_dds__Path_ path{};
         path.header.frame_id = dds::c_str("odom");
-        path.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(), static_cast<std::uint32_t>(poses.size()));
+        path.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(
+            poses.data(), static_cast<std::uint32_t>(poses.size()));
 
         struct Step {
             std::int64_t mono_ns;
@@ -157,11 +157,13 @@ int run_dds_bench_peer(const BenchDdsPeerOptions& o) {
             if (next < now) next = now + period_ns;  // late: no burst of catch-up writes
         }
         for (const Step& st : steps) std::printf("step %lld %.9g\n", static_cast<long long>(st.mono_ns), st.v);
-        std::printf("counts cmd_vel %llu path %llu odom %llu tf %llu joint_states %llu diagnostics %llu record %llu write_errors %llu\n",
-                    static_cast<unsigned long long>(n_cmd), static_cast<unsigned long long>(n_path),
-                    static_cast<unsigned long long>(n_odom), static_cast<unsigned long long>(n_tf),
-                    static_cast<unsigned long long>(n_js), static_cast<unsigned long long>(n_diag),
-                    static_cast<unsigned long long>(n_rec), static_cast<unsigned long long>(write_errors));
+        std::printf(
+            "counts cmd_vel %llu path %llu odom %llu tf %llu joint_states %llu diagnostics %llu record %llu "
+            "write_errors %llu\n",
+            static_cast<unsigned long long>(n_cmd), static_cast<unsigned long long>(n_path),
+            static_cast<unsigned long long>(n_odom), static_cast<unsigned long long>(n_tf),
+            static_cast<unsigned long long>(n_js), static_cast<unsigned long long>(n_diag),
+            static_cast<unsigned long long>(n_rec), static_cast<unsigned long long>(write_errors));
         std::fflush(stdout);
         return 0;
     } catch (const std::exception& e) {

@@ -52,7 +52,8 @@ std::uint32_t stack_used() noexcept {
 }
 
 std::uint32_t stack_size() noexcept {
-    return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_stack_top) - reinterpret_cast<const char*>(&_stack_bottom));
+    return static_cast<std::uint32_t>(reinterpret_cast<const char*>(&_stack_top) -
+                                      reinterpret_cast<const char*>(&_stack_bottom));
 }
 
 Line& Line::str(const char* s) noexcept {

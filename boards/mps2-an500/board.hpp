@@ -13,8 +13,8 @@
 
 namespace board {
 
-void write(const char* s) noexcept;           // semihosting SYS_WRITE0
-[[noreturn]] void exit(int code) noexcept;    // semihosting SYS_EXIT_EXTENDED: QEMU exits with it
+void write(const char* s) noexcept;         // semihosting SYS_WRITE0
+[[noreturn]] void exit(int code) noexcept;  // semihosting SYS_EXIT_EXTENDED: QEMU exits with it
 
 // Formatting into a small line buffer (no heap).
 class Line {

@@ -46,7 +46,6 @@ struct CostStat {
     }
 };
 
-
 // The wheel drives as the cycle sees them (the simulated robot), with the time spent inside them
 // measured, so the plant can be taken out of the cycle's cost.
 class TimedDrives final : public hal::WheelDrives {
@@ -95,8 +94,7 @@ public:
             plant_.add(io);
         }
         fw::Record r;
-        while (ring_.pop(r)) {
-        }
+        while (ring_.pop(r)) {}
         if (deadline_ns > t_) t_ = deadline_ns;
         open_ = true;
         start_ = board::systick_now();
@@ -141,12 +139,11 @@ fw::TelemetryRing g_ring;
 const fw::Trajectory& make_trajectory() {
     switch (sc::kTrajectory) {
         case sc::Trajectory::circle:
-            return *new (g_traj_buf) fw::CircleTrajectory(sc::kCircle[0], sc::kCircle[1], sc::kCircle[2], sc::kCircle[3],
-                                                          sc::kCircle[4]);
+            return *new (g_traj_buf)
+                fw::CircleTrajectory(sc::kCircle[0], sc::kCircle[1], sc::kCircle[2], sc::kCircle[3], sc::kCircle[4]);
         case sc::Trajectory::eight:
             return *new (g_traj_buf) fw::EightTrajectory(sc::kEight[0], sc::kEight[1], sc::kEight[2], sc::kEight[3]);
-        case sc::Trajectory::line:
-            break;
+        case sc::Trajectory::line: break;
     }
     return *new (g_traj_buf) fw::LineTrajectory(sc::kLine[0], sc::kLine[1], sc::kLine[2], sc::kLine[3]);
 }
@@ -185,33 +182,90 @@ bool run(fw::DynamicLaw law) {
     const fw::RunMetrics& m = cycle.metrics();
     const bool faulted = end_state == fw::SupervisorState::fault || end_state == fw::SupervisorState::estop;
     board::Line l;
-    l.str("ddmr m7: ").str(law_name(law)).str(" + ").str(sc::kKinematicLaw == fw::KinematicLaw::kanayama ? "kanayama" : "pursuit")
-        .str(", ").fixed(sc::kRateHz, 0).str(" Hz, ").str(sc::kSource).str("\n").print();
-    l.str("  cycles run              ").u64(st.cycles).str(" (overruns ").u64(st.overruns).str(", skipped slots ")
-        .u64(st.skipped_slots).str(")\n").print();
-    l.str("  state                   ").str(fw::to_string(end_state)).str(" at the end of the loop, reason ")
-        .str(fw::to_string(cycle.fault())).str("\n").print();
-    l.str("  distance error (t>").fixed(sc::kCycle.transient_s, 1).str("s) RMS ").fixed(m.best_rms_distance(), 6)
-        .str(" m, max ").fixed(m.best_max_distance(), 6).str(" m\n").print();
+    l.str("ddmr m7: ")
+        .str(law_name(law))
+        .str(" + ")
+        .str(sc::kKinematicLaw == fw::KinematicLaw::kanayama ? "kanayama" : "pursuit")
+        .str(", ")
+        .fixed(sc::kRateHz, 0)
+        .str(" Hz, ")
+        .str(sc::kSource)
+        .str("\n")
+        .print();
+    l.str("  cycles run              ")
+        .u64(st.cycles)
+        .str(" (overruns ")
+        .u64(st.overruns)
+        .str(", skipped slots ")
+        .u64(st.skipped_slots)
+        .str(")\n")
+        .print();
+    l.str("  state                   ")
+        .str(fw::to_string(end_state))
+        .str(" at the end of the loop, reason ")
+        .str(fw::to_string(cycle.fault()))
+        .str("\n")
+        .print();
+    l.str("  distance error (t>")
+        .fixed(sc::kCycle.transient_s, 1)
+        .str("s) RMS ")
+        .fixed(m.best_rms_distance(), 6)
+        .str(" m, max ")
+        .fixed(m.best_max_distance(), 6)
+        .str(" m\n")
+        .print();
     l.str("  torque total variation  ").fixed(m.tv_per_s(), 3).str(" Nm/s (sum of both wheels)\n").print();
     l.str("  peak torque             ").fixed(m.peak_torque_nm, 3).str(" Nm\n").print();
     l.str("  saturated cycles        ").u64(m.saturated_cycles).str("\n").print();
-    l.str("  heap after start-up     ").u64(board::heap_refusals()).str(" _sbrk calls refused (").u64(board::heap_bytes_at_init())
-        .str(" bytes taken before)\n").print();
+    l.str("  heap after start-up     ")
+        .u64(board::heap_refusals())
+        .str(" _sbrk calls refused (")
+        .u64(board::heap_bytes_at_init())
+        .str(" bytes taken before)\n")
+        .print();
     const CostStat& c = clock.core();
     const CostStat& p = clock.plant();
     const double k = board::kInstructionsPerCount;
-    l.str("  instructions per cycle  core mean ").fixed(c.n ? static_cast<double>(c.sum) * k / static_cast<double>(c.n) : 0.0, 0)
-        .str(", min ").u64(static_cast<std::uint64_t>(c.min) * board::kInstructionsPerCount).str(", max ")
-        .u64(static_cast<std::uint64_t>(c.max) * board::kInstructionsPerCount).str(" (+-40); plant (read+write) mean ")
-        .fixed(p.n ? static_cast<double>(p.sum) * k / static_cast<double>(p.n) : 0.0, 0).str(" over ").u64(c.n).str(" cycles\n").print();
+    l.str("  instructions per cycle  core mean ")
+        .fixed(c.n ? static_cast<double>(c.sum) * k / static_cast<double>(c.n) : 0.0, 0)
+        .str(", min ")
+        .u64(static_cast<std::uint64_t>(c.min) * board::kInstructionsPerCount)
+        .str(", max ")
+        .u64(static_cast<std::uint64_t>(c.max) * board::kInstructionsPerCount)
+        .str(" (+-40); plant (read+write) mean ")
+        .fixed(p.n ? static_cast<double>(p.sum) * k / static_cast<double>(p.n) : 0.0, 0)
+        .str(" over ")
+        .u64(c.n)
+        .str(" cycles\n")
+        .print();
     // The exact figures, for the comparison with the host (tests/board/m7_compare.cpp).
-    l.str("exact ").str(law_name(law)).str(" cycles=").u64(st.cycles).str(" faulted=").u64(faulted ? 1 : 0)
-        .str(" state=").str(fw::to_string(end_state)).str(" reason=").str(fw::to_string(cycle.fault())).str(" rms=").bits(m.best_rms_distance())
-        .str(" max=").bits(m.best_max_distance()).str(" tv=").bits(m.tv_per_s()).print();
-    l.str(" peak=").bits(m.peak_torque_nm).str(" saturated=").u64(m.saturated_cycles)
-        .str(" core_mean=").fixed(c.n ? static_cast<double>(c.sum) * k / static_cast<double>(c.n) : 0.0, 1)
-        .str(" core_max=").u64(static_cast<std::uint64_t>(c.max) * board::kInstructionsPerCount).str("\n").print();
+    l.str("exact ")
+        .str(law_name(law))
+        .str(" cycles=")
+        .u64(st.cycles)
+        .str(" faulted=")
+        .u64(faulted ? 1 : 0)
+        .str(" state=")
+        .str(fw::to_string(end_state))
+        .str(" reason=")
+        .str(fw::to_string(cycle.fault()))
+        .str(" rms=")
+        .bits(m.best_rms_distance())
+        .str(" max=")
+        .bits(m.best_max_distance())
+        .str(" tv=")
+        .bits(m.tv_per_s())
+        .print();
+    l.str(" peak=")
+        .bits(m.peak_torque_nm)
+        .str(" saturated=")
+        .u64(m.saturated_cycles)
+        .str(" core_mean=")
+        .fixed(c.n ? static_cast<double>(c.sum) * k / static_cast<double>(c.n) : 0.0, 1)
+        .str(" core_max=")
+        .u64(static_cast<std::uint64_t>(c.max) * board::kInstructionsPerCount)
+        .str("\n")
+        .print();
 
     cycle.~Cycle();
     robot.~SimRobot();
@@ -256,20 +310,41 @@ extern "C" int board_main() {  // called by startup.cpp after the C++ run-time i
     constexpr std::uint32_t kLoop = 500000;
     const std::uint32_t counts = counted_loop(kLoop);
     board::Line l;
-    l.str("counter check: ").u64(2ull * kLoop).str(" instructions in a loop, SysTick ").u64(counts).str(" counts = ")
-        .u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount).str(" instructions at ")
-        .u64(board::kInstructionsPerCount).str(" per count; one reading ").fixed(probe * 40.0 / 1000.0, 1).str(" instructions\n").print();
-    l.str("calibration ").u64(2ull * kLoop).str(" ").u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount)
-        .str("\n").print();
+    l.str("counter check: ")
+        .u64(2ull * kLoop)
+        .str(" instructions in a loop, SysTick ")
+        .u64(counts)
+        .str(" counts = ")
+        .u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount)
+        .str(" instructions at ")
+        .u64(board::kInstructionsPerCount)
+        .str(" per count; one reading ")
+        .fixed(probe * 40.0 / 1000.0, 1)
+        .str(" instructions\n")
+        .print();
+    l.str("calibration ")
+        .u64(2ull * kLoop)
+        .str(" ")
+        .u64(static_cast<std::uint64_t>(counts) * board::kInstructionsPerCount)
+        .str("\n")
+        .print();
 
     bool ok = run(sc::kDynamicLaw);
     const fw::DynamicLaw all[] = {fw::DynamicLaw::twotsm, fw::DynamicLaw::tsm, fw::DynamicLaw::lsm, fw::DynamicLaw::pi};
     for (fw::DynamicLaw law : all)
         if (law != sc::kDynamicLaw) ok = run(law) && ok;
     const bool guard = board::heap_guard_check();
-    l.str("heap guard check: a request after start-up ").str(guard ? "refused and counted" : "NOT REFUSED").str("\n").print();
+    l.str("heap guard check: a request after start-up ")
+        .str(guard ? "refused and counted" : "NOT REFUSED")
+        .str("\n")
+        .print();
     ok = ok && guard;
-    l.str("stack used ").u64(board::stack_used()).str(" of ").u64(board::stack_size()).str(" bytes (painted at start-up)\n").print();
+    l.str("stack used ")
+        .u64(board::stack_used())
+        .str(" of ")
+        .u64(board::stack_size())
+        .str(" bytes (painted at start-up)\n")
+        .print();
     board::write(ok ? "ddmr m7: done\n" : "ddmr m7: FAILED (a fault, or heap after start-up)\n");
     return ok ? 0 : 1;
 }

@@ -1,8 +1,8 @@
 // boards/mps2-an500/refusal.cpp — the simulated robot's refusal of a bad configuration
 // (sim/include/ddmr/sim/refusal.hpp) on this board: no exceptions, so a message and exit 2
 // (the host's exit code for bad input). The emitter checks the same values on the host first.
-#include "board.hpp"
 #include "ddmr/sim/refusal.hpp"
+#include "board.hpp"
 
 namespace ddmr::sim {
 

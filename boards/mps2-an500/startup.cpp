@@ -39,7 +39,7 @@ void unexpected() { fault("unexpected"); }
 extern "C" [[gnu::naked, noreturn]] void Reset_Handler() {
     // No C++ before the FPU is on: the compiler may save FP registers in any prologue.
     asm volatile(
-        "ldr r0, =0xE000ED88\n"   // CPACR
+        "ldr r0, =0xE000ED88\n"  // CPACR
         "ldr r1, [r0]\n"
         "orr r1, r1, #(0xF << 20)\n"  // CP10, CP11: full access
         "str r1, [r0]\n"
@@ -65,10 +65,13 @@ extern "C" [[gnu::section(".isr_vector"), gnu::used]] const Handler g_vectors[16
     mem_manage,
     bus_fault,
     usage_fault,
-    nullptr, nullptr, nullptr, nullptr,  // reserved
-    unexpected,                          // SVCall
-    unexpected,                          // DebugMonitor
-    nullptr,                             // reserved
-    unexpected,                          // PendSV
-    unexpected,                          // SysTick (counts, never interrupts: TICKINT off)
+    nullptr,
+    nullptr,
+    nullptr,
+    nullptr,     // reserved
+    unexpected,  // SVCall
+    unexpected,  // DebugMonitor
+    nullptr,     // reserved
+    unexpected,  // PendSV
+    unexpected,  // SysTick (counts, never interrupts: TICKINT off)
 };

@@ -1,9 +1,9 @@
 // The DDS Security audit (ddmr/dds/audit.hpp, docs/ros2.md "Audit: what was refused").
 #include "ddmr/dds/audit.hpp"
 
-#include <atomic>
 #include <dds/dds.h>
 #include <dds/ddsrt/log.h>
+#include <atomic>
 
 #include <cstdio>
 #include <mutex>
@@ -45,7 +45,8 @@ std::string guid_prefix_after(std::string_view line, std::size_t from) {
 
 std::string word_after(std::string_view line, std::size_t from) {
     std::size_t e = from;
-    while (e < line.size() && line[e] != ' ' && line[e] != '\n' && line[e] != ',' && line[e] != ')' && line[e] != '"') ++e;
+    while (e < line.size() && line[e] != ' ' && line[e] != '\n' && line[e] != ',' && line[e] != ')' && line[e] != '"')
+        ++e;
     return std::string(line.substr(from, e - from));
 }
 
@@ -77,7 +78,8 @@ void sink(void*, const dds_log_data_t* d) {
         static std::atomic<unsigned> shown{0};
         const unsigned n = shown.fetch_add(1, std::memory_order_relaxed);
         if (n < 3) std::fwrite(d->message, 1, d->size, stderr);
-        if (n == 2) std::fputs("ddmr: further DDS Security refusals are counted (diagnostics, summary), not printed\n", stderr);
+        if (n == 2)
+            std::fputs("ddmr: further DDS Security refusals are counted (diagnostics, summary), not printed\n", stderr);
         return;
     }
     std::fwrite(d->message, 1, d->size, stderr);  // as Cyclone's own sink would

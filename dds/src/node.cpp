@@ -103,7 +103,8 @@ struct Node::Impl {
     Verdict check_stamp(std::int64_t stamp, std::int64_t now, double future_s, const char* what) const;
 };
 
-Node::Node(const Settings& s, InputSink* sink, std::vector<std::string> record_columns) : impl_(std::make_unique<Impl>()) {
+Node::Node(const Settings& s, InputSink* sink, std::vector<std::string> record_columns)
+    : impl_(std::make_unique<Impl>()) {
     SecurityAudit::instance().install();  // Cyclone's log sink, before the participant (audit.hpp)
     Impl& i = *impl_;
     i.s = s;
@@ -112,7 +113,8 @@ Node::Node(const Settings& s, InputSink* sink, std::vector<std::string> record_c
     for (const std::string& c : i.columns) i.columns_csv += (i.columns_csv.empty() ? "" : ",") + c;
     i.participant = create_participant(s);
     const dds_entity_t pp = i.participant.get();
-    const auto& cmd_desc = s.cmd_vel_stamped ? geometry_msgs_msg_dds__TwistStamped__desc : geometry_msgs_msg_dds__Twist__desc;
+    const auto& cmd_desc =
+        s.cmd_vel_stamped ? geometry_msgs_msg_dds__TwistStamped__desc : geometry_msgs_msg_dds__Twist__desc;
     i.t_cmd = create_topic(pp, &cmd_desc, s, s.cmd_vel_topic);
     i.t_path = create_topic(pp, &nav_msgs_msg_dds__Path__desc, s, s.path_topic);
     i.t_command = create_topic(pp, &std_msgs_msg_dds__String__desc, s, s.command_topic);
@@ -209,7 +211,8 @@ void Node::Impl::take(dds_entity_t reader, InputKind kind) {
             OperatorInput oi;
             const std::int64_t mono = mono_now_ns(), ros = ros_now_ns();
             if (kind == InputKind::cmd_vel) v = check_cmd_vel(samples[0], vc);
-            else if (kind == InputKind::path) v = check_path(*static_cast<const nav_msgs_msg_dds__Path_*>(samples[0]), pi);
+            else if (kind == InputKind::path)
+                v = check_path(*static_cast<const nav_msgs_msg_dds__Path_*>(samples[0]), pi);
             else v = check_command(*static_cast<const std_msgs_msg_dds__String_*>(samples[0]), oi);
             {
                 const std::lock_guard<std::mutex> lock(m);
@@ -245,12 +248,16 @@ void Node::Impl::take(dds_entity_t reader, InputKind kind) {
 }
 
 Verdict Node::Impl::check_stamp(std::int64_t stamp, std::int64_t now, double future_s, const char* what) const {
-    if (stamp < 0) return refuse(Refusal::stamp_past, std::string(what) + ": not a valid time (negative seconds or nanosec >= 1e9)");
+    if (stamp < 0)
+        return refuse(Refusal::stamp_past,
+                      std::string(what) + ": not a valid time (negative seconds or nanosec >= 1e9)");
     const double age_s = static_cast<double>(now - stamp) * 1e-9;
     if (age_s > s.stamp_past_s)
-        return refuse(Refusal::stamp_past, std::string(what) + fmt(" %.3f s in the past", age_s) + fmt(" (dds.stamp_past_s %g)", s.stamp_past_s));
+        return refuse(Refusal::stamp_past, std::string(what) + fmt(" %.3f s in the past", age_s) +
+                                               fmt(" (dds.stamp_past_s %g)", s.stamp_past_s));
     if (-age_s > future_s)
-        return refuse(Refusal::stamp_future, std::string(what) + fmt(" %.3f s in the future", -age_s) + fmt(" (tolerance %g s)", future_s));
+        return refuse(Refusal::stamp_future,
+                      std::string(what) + fmt(" %.3f s in the future", -age_s) + fmt(" (tolerance %g s)", future_s));
     return {};
 }
 
@@ -265,16 +272,18 @@ Verdict Node::Impl::check_cmd_vel(const void* sample, VelocityCommand& out) cons
         tw = static_cast<const geometry_msgs_msg_dds__Twist_*>(sample);
     }
     if (h != nullptr && len(h->frame_id) > s.max_string_bytes)
-        return refuse(Refusal::oversize, "header.frame_id of " + std::to_string(len(h->frame_id)) + " bytes (dds.max_string_bytes " +
-                                             std::to_string(s.max_string_bytes) + ")");
+        return refuse(Refusal::oversize, "header.frame_id of " + std::to_string(len(h->frame_id)) +
+                                             " bytes (dds.max_string_bytes " + std::to_string(s.max_string_bytes) +
+                                             ")");
     if (!finite({tw->linear.x, tw->linear.y, tw->linear.z, tw->angular.x, tw->angular.y, tw->angular.z}))
-        return refuse(Refusal::non_finite, fmt("twist.linear.x %g", tw->linear.x) + fmt(", angular.z %g", tw->angular.z) +
-                                               " (a component is NaN or Inf)");
+        return refuse(Refusal::non_finite, fmt("twist.linear.x %g", tw->linear.x) +
+                                               fmt(", angular.z %g", tw->angular.z) + " (a component is NaN or Inf)");
     out.v_m_s = tw->linear.x;
     out.omega_rad_s = tw->angular.z;
     if (h == nullptr) return {};
     if (s.check_frames && len(h->frame_id) > 0 && s.base_frame != h->frame_id)
-        return refuse(Refusal::frame_id, "header.frame_id " + quoted(h->frame_id) + " is not '' or dds.base_frame '" + s.base_frame + "'");
+        return refuse(Refusal::frame_id,
+                      "header.frame_id " + quoted(h->frame_id) + " is not '' or dds.base_frame '" + s.base_frame + "'");
     const std::int64_t st = from_time(h->stamp);
     if (st == 0) return {};  // no stamp (as diff_drive_controller: the time of arrival)
     if (Verdict v = check_stamp(st, ros_now_ns(), s.stamp_future_s, "header.stamp"); !v.ok) return v;
@@ -285,15 +294,17 @@ Verdict Node::Impl::check_cmd_vel(const void* sample, VelocityCommand& out) cons
 Verdict Node::Impl::check_path(const nav_msgs_msg_dds__Path_& p, PathInput& out) const {
     const std::uint32_t n = p.poses._length;
     if (len(p.header.frame_id) > s.max_string_bytes)
-        return refuse(Refusal::oversize, "header.frame_id of " + std::to_string(len(p.header.frame_id)) + " bytes (dds.max_string_bytes " +
-                                             std::to_string(s.max_string_bytes) + ")");
+        return refuse(Refusal::oversize, "header.frame_id of " + std::to_string(len(p.header.frame_id)) +
+                                             " bytes (dds.max_string_bytes " + std::to_string(s.max_string_bytes) +
+                                             ")");
     if (n > s.path_max_poses)
-        return refuse(Refusal::oversize, std::to_string(n) + " poses (dds.path_max_poses " + std::to_string(s.path_max_poses) + ")");
+        return refuse(Refusal::oversize,
+                      std::to_string(n) + " poses (dds.path_max_poses " + std::to_string(s.path_max_poses) + ")");
     if (n == 0) return refuse(Refusal::empty_path, "no pose");
     const char* pf = p.header.frame_id;
     if (s.check_frames && len(pf) > 0 && s.odom_frame != pf)
-        return refuse(Refusal::frame_id, "header.frame_id " + quoted(pf) + " is not '' or dds.odom_frame '" + s.odom_frame +
-                                             "' (the node has no transform from other frames)");
+        return refuse(Refusal::frame_id, "header.frame_id " + quoted(pf) + " is not '' or dds.odom_frame '" +
+                                             s.odom_frame + "' (the node has no transform from other frames)");
     const std::int64_t hstamp = from_time(p.header.stamp);
     bool all_zero = true, all_header = true, any_zero = false;
     out.poses.resize(n);
@@ -301,16 +312,19 @@ Verdict Node::Impl::check_path(const nav_msgs_msg_dds__Path_& p, PathInput& out)
         const geometry_msgs_msg_dds__PoseStamped_& ps = p.poses._buffer[k];
         const std::string at = "poses[" + std::to_string(k) + "]";
         if (len(ps.header.frame_id) > s.max_string_bytes)
-            return refuse(Refusal::oversize, at + ".header.frame_id of " + std::to_string(len(ps.header.frame_id)) + " bytes");
+            return refuse(Refusal::oversize,
+                          at + ".header.frame_id of " + std::to_string(len(ps.header.frame_id)) + " bytes");
         const auto& q = ps.pose.orientation;
         const auto& x = ps.pose.position;
         if (!finite({x.x, x.y, x.z, q.x, q.y, q.z, q.w}))
-            return refuse(Refusal::non_finite, at + fmt(".pose: position.x %g", x.x) + fmt(", y %g", x.y) + " (a component is NaN or Inf)");
+            return refuse(Refusal::non_finite,
+                          at + fmt(".pose: position.x %g", x.x) + fmt(", y %g", x.y) + " (a component is NaN or Inf)");
         const double norm = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-        if (std::fabs(norm - 1.0) > 0.01) return refuse(Refusal::bad_orientation, at + fmt(".pose.orientation has length %g, not 1", norm));
+        if (std::fabs(norm - 1.0) > 0.01)
+            return refuse(Refusal::bad_orientation, at + fmt(".pose.orientation has length %g, not 1", norm));
         if (s.check_frames && len(ps.header.frame_id) > 0 && s.odom_frame != ps.header.frame_id)
-            return refuse(Refusal::frame_id, at + ".header.frame_id " + quoted(ps.header.frame_id) + " is not '' or dds.odom_frame '" +
-                                                 s.odom_frame + "'");
+            return refuse(Refusal::frame_id, at + ".header.frame_id " + quoted(ps.header.frame_id) +
+                                                 " is not '' or dds.odom_frame '" + s.odom_frame + "'");
         const std::int64_t st = from_time(ps.header.stamp);
         if (st < 0) return refuse(Refusal::unordered_stamps, at + ".header.stamp is not a valid time");
         all_zero = all_zero && st == 0;
@@ -327,9 +341,11 @@ Verdict Node::Impl::check_path(const nav_msgs_msg_dds__Path_& p, PathInput& out)
     if (any_zero) return refuse(Refusal::unordered_stamps, "some poses have a stamp and some not");
     for (std::uint32_t k = 1; k < n; ++k)
         if (!(*out.poses[k].stamp_ns > *out.poses[k - 1].stamp_ns))
-            return refuse(Refusal::unordered_stamps, "poses[" + std::to_string(k) + "].header.stamp is not after poses[" +
-                                                         std::to_string(k - 1) + "]'s");
-    if (Verdict v = check_stamp(*out.poses[0].stamp_ns, ros_now_ns(), s.path_future_s, "poses[0].header.stamp"); !v.ok) return v;
+            return refuse(
+                Refusal::unordered_stamps,
+                "poses[" + std::to_string(k) + "].header.stamp is not after poses[" + std::to_string(k - 1) + "]'s");
+    if (Verdict v = check_stamp(*out.poses[0].stamp_ns, ros_now_ns(), s.path_future_s, "poses[0].header.stamp"); !v.ok)
+        return v;
     out.timed = true;
     return {};
 }
@@ -341,7 +357,8 @@ Verdict Node::Impl::check_command(const std_msgs_msg_dds__String_& c, OperatorIn
     std::string w = c.data != nullptr ? c.data : "";
     const auto b = w.find_first_not_of(" \t\r\n");
     w = b == std::string::npos ? std::string() : w.substr(b, w.find_last_not_of(" \t\r\n") - b + 1);
-    for (OperatorCommand oc : {OperatorCommand::arm, OperatorCommand::stop, OperatorCommand::estop, OperatorCommand::reset})
+    for (OperatorCommand oc :
+         {OperatorCommand::arm, OperatorCommand::stop, OperatorCommand::estop, OperatorCommand::reset})
         if (w == to_string(oc)) {
             out.command = oc;
             return {};
@@ -409,7 +426,8 @@ static void append_security_audit(DiagnosticsReport& r) {
     for (const AuditEntry& e : a.entries)
         s.values.emplace_back(std::string("refused_") + to_string(e.refusal.kind),
                               (e.refusal.who.empty() ? std::string("?") : e.refusal.who) +
-                                  (e.refusal.topic.empty() ? std::string() : " " + e.refusal.topic) + " x" + std::to_string(e.count));
+                                  (e.refusal.topic.empty() ? std::string() : " " + e.refusal.topic) + " x" +
+                                  std::to_string(e.count));
     r.status.push_back(std::move(s));
 }
 
@@ -425,8 +443,10 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
         const bool fault_known = !st.last_fault.empty() && st.last_fault != "none";
         sup.level = faulted ? L::error : L::ok;
         const char* wheel = st.last_fault_wheel == 0 ? "right" : st.last_fault_wheel == 1 ? "left" : "";
-        sup.message = "state " + st.supervisor_state +
-                      (fault_known ? ", last fault " + st.last_fault + (*wheel != 0 ? " (" + std::string(wheel) + " wheel)" : "") : "");
+        sup.message =
+            "state " + st.supervisor_state +
+            (fault_known ? ", last fault " + st.last_fault + (*wheel != 0 ? " (" + std::string(wheel) + " wheel)" : "")
+                         : "");
         sup.values = {{"state", st.supervisor_state},
                       {"last_fault", fault_known ? st.last_fault : "none"},
                       {"last_fault_wheel", *wheel != 0 ? wheel : "none"}};
@@ -481,7 +501,8 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
         }
         for (std::size_t k = 0; k < kRefusalKinds; ++k)
             if (ic.by_reason[k] > 0)
-                d.values.emplace_back(std::string("refused_") + to_string(static_cast<Refusal>(k)), std::to_string(ic.by_reason[k]));
+                d.values.emplace_back(std::string("refused_") + to_string(static_cast<Refusal>(k)),
+                                      std::to_string(ic.by_reason[k]));
         d.values.emplace_back("last_refusal", ic.last_refusal);
         r.status.push_back(d);
     }
@@ -498,22 +519,27 @@ void Node::publish_diagnostics(const RobotState& st, const DiagnosticsReport& ex
         cs[k].name = c_str(s.name);
         cs[k].message = c_str(s.message);
         cs[k].hardware_id = c_str(hw);
-        cs[k].values = seq_over<dds_sequence_diagnostic_msgs_msg_dds__KeyValue_>(kvs[k].data(), static_cast<std::uint32_t>(kvs[k].size()));
+        cs[k].values = seq_over<dds_sequence_diagnostic_msgs_msg_dds__KeyValue_>(
+            kvs[k].data(), static_cast<std::uint32_t>(kvs[k].size()));
     }
     diagnostic_msgs_msg_dds__DiagnosticArray_ a{};
     a.header.stamp = to_time(st.stamp_ns > 0 ? st.stamp_ns : ros_now_ns());
     a.header.frame_id = c_str("");
-    a.status = seq_over<dds_sequence_diagnostic_msgs_msg_dds__DiagnosticStatus_>(cs.data(), static_cast<std::uint32_t>(cs.size()));
+    a.status = seq_over<dds_sequence_diagnostic_msgs_msg_dds__DiagnosticStatus_>(cs.data(),
+                                                                                 static_cast<std::uint32_t>(cs.size()));
     check(dds_write(i.w_diag.get(), &a), "DDS write diagnostics");
 }
 
 void Node::publish_record(const double* values, std::size_t n) {
     Impl& i = *impl_;
-    if (i.w_rec.get() <= 0) throw DdsError("publish_record: the node has no record topic (no columns, or dds.record_decimation 0)");
+    if (i.w_rec.get() <= 0)
+        throw DdsError("publish_record: the node has no record topic (no columns, or dds.record_decimation 0)");
     if (n != i.columns.size())
-        throw DdsError("publish_record: " + std::to_string(n) + " values for " + std::to_string(i.columns.size()) + " columns");
+        throw DdsError("publish_record: " + std::to_string(n) + " values for " + std::to_string(i.columns.size()) +
+                       " columns");
     static const std::string label = "columns";
-    std_msgs_msg_dds__MultiArrayDimension_ dim{c_str(label), static_cast<std::uint32_t>(n), static_cast<std::uint32_t>(n)};
+    std_msgs_msg_dds__MultiArrayDimension_ dim{c_str(label), static_cast<std::uint32_t>(n),
+                                               static_cast<std::uint32_t>(n)};
     std_msgs_msg_dds__Float64MultiArray_ a{};
     a.layout.dim = seq_over<dds_sequence_std_msgs_msg_dds__MultiArrayDimension_>(&dim, 1);
     a.layout.data_offset = 0;

@@ -53,10 +53,10 @@ std::string check_network_settings(const Settings& s) {
         if (!is_address(p)) return "dds.peers: '" + p + "' is not an IPv4 or IPv6 address";
         // Loopback means loopback: nothing may leave the machine unless an interface is named.
         if (s.interface == "lo" && !is_loopback_address(p))
-            return "dds.peers: '" + p + "' is not a loopback address, and dds.interface is lo (name the interface to reach it)";
+            return "dds.peers: '" + p +
+                   "' is not a loopback address, and dds.interface is lo (name the interface to reach it)";
     }
-    if (peers.empty() && !s.multicast)
-        return "dds.peers: empty with dds.multicast false: nothing could be discovered";
+    if (peers.empty() && !s.multicast) return "dds.peers: empty with dds.multicast false: nothing could be discovered";
     if (s.domain_id > 232) return "dds.domain_id = " + std::to_string(s.domain_id) + ": must be in [0, 232]";
     return {};
 }
@@ -103,8 +103,9 @@ Entity create_participant(const Settings& s) {
             check(dds_create_domain(s.domain_id, xml.c_str()), "DDS domain " + std::to_string(s.domain_id));
             domains.emplace(s.domain_id, xml);
         } else if (it->second != xml) {
-            throw DdsError("DDS domain " + std::to_string(s.domain_id) +
-                           ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
+            throw DdsError(
+                "DDS domain " + std::to_string(s.domain_id) +
+                ": already open in this process with other network settings (dds.interface, dds.peers, dds.multicast)");
         }
     }
     Entity pp;
@@ -115,18 +116,21 @@ Entity create_participant(const Settings& s) {
         add_security_properties(q, s);
         const dds_entity_t h = dds_create_participant(s.domain_id, q, nullptr);
         dds_delete_qos(q);
-        pp = Entity(check(h, "DDS participant with DDS Security (keystore " + s.security.keystore + ", enclave " + s.security.enclave + ")"));
+        pp = Entity(check(h, "DDS participant with DDS Security (keystore " + s.security.keystore + ", enclave " +
+                                 s.security.enclave + ")"));
     }
     if (s.interface == "lo") {
         const int n = pin_domain_sockets_to_loopback(s.domain_id);
-        if (n < 0) throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": cannot restrict its sockets to lo: " + std::strerror(-n));
+        if (n < 0)
+            throw DdsError("DDS domain " + std::to_string(s.domain_id) +
+                           ": cannot restrict its sockets to lo: " + std::strerror(-n));
         // Discovery and data unicast at the least: fewer means Cyclone's sockets are not where the
         // port mapping puts them (another Cyclone, a merged CYCLONEDDS_URI), and they may still
         // listen on every interface: fail closed.
         if (n < 2)
             throw DdsError("DDS domain " + std::to_string(s.domain_id) + ": found " + std::to_string(n) +
-                           " of its receiving sockets on the domain's ports " + std::to_string(7400 + 250 * s.domain_id) +
-                           "..: cannot confirm they listen on lo only");
+                           " of its receiving sockets on the domain's ports " +
+                           std::to_string(7400 + 250 * s.domain_id) + "..: cannot confirm they listen on lo only");
     }
     return pp;
 }
@@ -163,7 +167,7 @@ int pin_domain_sockets_to_loopback(std::uint32_t domain_id) {
         socklen_t dlen = sizeof dev;
         if (getsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, dev, &dlen) == 0 && dlen > 0 && dev[0] != '\0') {
             if (std::strcmp(dev, "lo") == 0) ++pinned;  // done by an earlier participant
-            else error = EADDRINUSE;                     // bound elsewhere: refuse
+            else error = EADDRINUSE;                    // bound elsewhere: refuse
             continue;
         }
         if (setsockopt(fd, SOL_SOCKET, SO_BINDTODEVICE, "lo", 3) != 0) error = errno;
@@ -171,7 +175,6 @@ int pin_domain_sockets_to_loopback(std::uint32_t domain_id) {
     }
     closedir(d);
     return error != 0 ? -error : pinned;
-
 }
 
 std::vector<std::pair<std::string, std::string>> security_properties(const Settings& s) {
@@ -243,7 +246,8 @@ dds_qos_t* make_qos(Profile p) {
     return q;
 }
 
-Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc, const Settings& s, const std::string& name) {
+Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc, const Settings& s,
+                    const std::string& name) {
     const std::string full = dds_topic_name(s.ns, name);
     return Entity(check(dds_create_topic(participant, desc, full.c_str(), nullptr, nullptr), "DDS topic " + full));
 }
@@ -268,10 +272,12 @@ int wait_matched(dds_entity_t entity, bool is_writer, int n, double timeout_s) {
         int count = 0;
         if (is_writer) {
             dds_publication_matched_status_t st{};
-            if (dds_get_publication_matched_status(entity, &st) == DDS_RETCODE_OK) count = static_cast<int>(st.current_count);
+            if (dds_get_publication_matched_status(entity, &st) == DDS_RETCODE_OK)
+                count = static_cast<int>(st.current_count);
         } else {
             dds_subscription_matched_status_t st{};
-            if (dds_get_subscription_matched_status(entity, &st) == DDS_RETCODE_OK) count = static_cast<int>(st.current_count);
+            if (dds_get_subscription_matched_status(entity, &st) == DDS_RETCODE_OK)
+                count = static_cast<int>(st.current_count);
         }
         if (count >= n || mono_now_ns() >= end) return count;
         std::this_thread::sleep_for(std::chrono::milliseconds(5));

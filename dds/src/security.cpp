@@ -4,6 +4,7 @@
 
 #include "ddmr/dds/network.hpp"
 
+#include <fcntl.h>
 #include <openssl/bio.h>
 #include <openssl/err.h>
 #include <openssl/evp.h>
@@ -11,7 +12,6 @@
 #include <openssl/pkcs7.h>
 #include <openssl/x509.h>
 #include <openssl/x509v3.h>
-#include <fcntl.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -34,12 +34,24 @@ namespace fs = std::filesystem;
 namespace {
 
 // Owned OpenSSL objects.
-struct BioFree { void operator()(BIO* b) const { BIO_free_all(b); } };
-struct X509Free { void operator()(X509* x) const { X509_free(x); } };
-struct KeyFree { void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); } };
-struct StoreFree { void operator()(X509_STORE* s) const { X509_STORE_free(s); } };
-struct CtxFree { void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); } };
-struct P7Free { void operator()(PKCS7* p) const { PKCS7_free(p); } };
+struct BioFree {
+    void operator()(BIO* b) const { BIO_free_all(b); }
+};
+struct X509Free {
+    void operator()(X509* x) const { X509_free(x); }
+};
+struct KeyFree {
+    void operator()(EVP_PKEY* k) const { EVP_PKEY_free(k); }
+};
+struct StoreFree {
+    void operator()(X509_STORE* s) const { X509_STORE_free(s); }
+};
+struct CtxFree {
+    void operator()(X509_STORE_CTX* c) const { X509_STORE_CTX_free(c); }
+};
+struct P7Free {
+    void operator()(PKCS7* p) const { PKCS7_free(p); }
+};
 using Bio = std::unique_ptr<BIO, BioFree>;
 using Cert = std::unique_ptr<X509, X509Free>;
 using Key = std::unique_ptr<EVP_PKEY, KeyFree>;
@@ -74,7 +86,9 @@ Key read_key(const std::string& file, std::string& why) {
     if (why = check_readable(file); !why.empty()) return nullptr;
     Bio b(BIO_new_file(file.c_str(), "r"));
     // No passphrase callback: an encrypted key is refused (DDS reads it without one).
-    Key k(b ? PEM_read_bio_PrivateKey(b.get(), nullptr, [](char*, int, int, void*) { return 0; }, nullptr) : nullptr);
+    Key k(b ? PEM_read_bio_PrivateKey(
+                  b.get(), nullptr, [](char*, int, int, void*) { return 0; }, nullptr)
+            : nullptr);
     if (!k) why = file + ": not an unencrypted PEM private key (" + openssl_errors() + ")";
     return k;
 }
@@ -152,7 +166,8 @@ std::string check_certificate(const std::string& ca_file, const std::string& cer
     Cert c = read_cert(cert_file, why);
     if (!c) return why;
     StoreCtx ctx(X509_STORE_CTX_new());
-    if (!ctx || X509_STORE_CTX_init(ctx.get(), st.get(), c.get(), nullptr) != 1) return cert_file + ": " + openssl_errors();
+    if (!ctx || X509_STORE_CTX_init(ctx.get(), st.get(), c.get(), nullptr) != 1)
+        return cert_file + ": " + openssl_errors();
     if (X509_verify_cert(ctx.get()) == 1) return {};
     const int err = X509_STORE_CTX_get_error(ctx.get());
     const int depth = X509_STORE_CTX_get_error_depth(ctx.get());
@@ -203,7 +218,8 @@ std::string check_signed_document(const std::string& ca_file, const std::string&
     return signed_document_content(ca_file, p7s_file, now, content);
 }
 
-std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now, std::string& content_out) {
+std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now,
+                                    std::string& content_out) {
     content_out.clear();
     std::string why;
     Store st = ca_store(ca_file, now, why);
@@ -217,7 +233,8 @@ std::string signed_document_content(const std::string& ca_file, const std::strin
     if (!p7) return p7s_file + ": not an S/MIME signed document (" + openssl_errors() + ")";
     Bio out(BIO_new(BIO_s_mem()));
     if (PKCS7_verify(p7.get(), nullptr, st.get(), content, out.get(), PKCS7_TEXT) != 1)
-        return p7s_file + ": the signature does not verify against the permissions CA " + ca_file + " (" + openssl_errors() + ")";
+        return p7s_file + ": the signature does not verify against the permissions CA " + ca_file + " (" +
+               openssl_errors() + ")";
     char* d = nullptr;
     const long n = BIO_get_mem_data(out.get(), &d);
     content_out.assign(d, static_cast<std::size_t>(n));
@@ -272,10 +289,12 @@ bool names_domain(const std::string& xml, std::uint32_t domain) {
 }
 
 std::vector<std::string> command_topics(const Settings& s) {
-    return {dds_topic_name(s.ns, s.cmd_vel_topic), dds_topic_name(s.ns, s.path_topic), dds_topic_name(s.ns, s.command_topic)};
+    return {dds_topic_name(s.ns, s.cmd_vel_topic), dds_topic_name(s.ns, s.path_topic),
+            dds_topic_name(s.ns, s.command_topic)};
 }
 
-std::string governance_problem(const std::string& xml, std::uint32_t domain, const std::vector<std::string>& command_topics) {
+std::string governance_problem(const std::string& xml, std::uint32_t domain,
+                               const std::vector<std::string>& command_topics) {
     static const std::regex rule_re("<domain_rule>([\\s\\S]*?)</domain_rule>");
     static const std::regex topic_rule_re("<topic_rule>([\\s\\S]*?)</topic_rule>");
     const std::string d = std::to_string(domain);
@@ -283,9 +302,11 @@ std::string governance_problem(const std::string& xml, std::uint32_t domain, con
         const std::string rule = (*r)[1].str();
         if (!block_names_domain(element(rule, "domains"), domain)) continue;  // the first rule of the domain applies
         if (!xsd_false(element(rule, "allow_unauthenticated_participants")))
-            return "the rule of domain " + d + " does not set allow_unauthenticated_participants false (a peer without a certificate could join)";
+            return "the rule of domain " + d +
+                   " does not set allow_unauthenticated_participants false (a peer without a certificate could join)";
         if (!xsd_true(element(rule, "enable_join_access_control")))
-            return "the rule of domain " + d + " does not set enable_join_access_control true (any certified peer could join)";
+            return "the rule of domain " + d +
+                   " does not set enable_join_access_control true (any certified peer could join)";
         for (const std::string& topic : command_topics) {
             bool matched = false;
             for (std::sregex_iterator t(rule.begin(), rule.end(), topic_rule_re); t != e && !matched; ++t) {
@@ -293,9 +314,11 @@ std::string governance_problem(const std::string& xml, std::uint32_t domain, con
                 if (fnmatch(element(tr, "topic_expression").c_str(), topic.c_str(), 0) != 0) continue;
                 matched = true;
                 if (!xsd_true(element(tr, "enable_write_access_control")))
-                    return "the topic rule for " + topic + " does not set enable_write_access_control true (anyone admitted could command the robot)";
+                    return "the topic rule for " + topic +
+                           " does not set enable_write_access_control true (anyone admitted could command the robot)";
                 if (element(tr, "data_protection_kind") != "ENCRYPT")
-                    return "the topic rule for " + topic + " does not set data_protection_kind ENCRYPT (commands readable or forgeable on the network)";
+                    return "the topic rule for " + topic +
+                           " does not set data_protection_kind ENCRYPT (commands readable or forgeable on the network)";
             }
             if (!matched) return "no topic rule matches " + topic + " (its writers would not be access controlled)";
         }
@@ -306,13 +329,15 @@ std::string governance_problem(const std::string& xml, std::uint32_t domain, con
 
 std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id,
                            const std::vector<std::string>& command_topics) {
-    if (const std::string why = enclave_problem(s.enclave); !why.empty()) return "dds.security.enclave = '" + s.enclave + "': " + why;
+    if (const std::string why = enclave_problem(s.enclave); !why.empty())
+        return "dds.security.enclave = '" + s.enclave + "': " + why;
     if (!s.plugin_dir.empty())
         for (const char* lib : {"auth", "ac", "crypto"})
             if (std::string why = check_readable(s.plugin_dir + "/libdds_security_" + lib + ".so"); !why.empty())
                 return "dds.security.plugin_dir: " + why;
     const SecurityFiles f = security_files(s);
-    for (const std::string* file : {&f.identity_ca, &f.permissions_ca, &f.certificate, &f.private_key, &f.governance, &f.permissions})
+    for (const std::string* file :
+         {&f.identity_ca, &f.permissions_ca, &f.certificate, &f.private_key, &f.governance, &f.permissions})
         if (std::string why = check_readable(*file); !why.empty()) return why;
     if (std::string why = check_certificate(f.identity_ca, f.certificate, now); !why.empty()) return why;
     if (std::string why = check_private_key(f.certificate, f.private_key); !why.empty()) return why;
@@ -320,7 +345,8 @@ std::string check_security(const SecuritySettings& s, std::time_t now, std::opti
         std::string content;
         if (std::string why = signed_document_content(f.permissions_ca, *doc, now, content); !why.empty()) return why;
         if (domain_id && !names_domain(content, *domain_id))
-            return *doc + ": names no rule for DDS domain " + std::to_string(*domain_id) + " (dds.domain_id; `ddmr keys --domain`)";
+            return *doc + ": names no rule for DDS domain " + std::to_string(*domain_id) +
+                   " (dds.domain_id; `ddmr keys --domain`)";
         if (doc == &f.governance && domain_id && !command_topics.empty())
             if (std::string why = governance_problem(content, *domain_id, command_topics); !why.empty())
                 return *doc + ": " + why + " (docs/ros2.md \"Security\")";
@@ -353,7 +379,8 @@ void add_ext(X509* x, X509* issuer, int nid, const char* value) {
 }
 
 // A certificate of `key` named CN=cn, signed by issuer_key (issuer null: self-signed CA).
-Cert make_cert(const std::string& cn, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key, std::time_t from, std::time_t to, bool ca) {
+Cert make_cert(const std::string& cn, EVP_PKEY* key, X509* issuer, EVP_PKEY* issuer_key, std::time_t from,
+               std::time_t to, bool ca) {
     Cert x(X509_new());
     X509_set_version(x.get(), 2);
     std::random_device rd;
@@ -363,7 +390,8 @@ Cert make_cert(const std::string& cn, EVP_PKEY* key, X509* issuer, EVP_PKEY* iss
     ASN1_TIME_set(X509_getm_notAfter(x.get()), to);
     X509_set_pubkey(x.get(), key);
     X509_NAME* name = X509_get_subject_name(x.get());
-    X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(cn.c_str()), -1, -1, 0);
+    X509_NAME_add_entry_by_txt(name, "CN", MBSTRING_UTF8, reinterpret_cast<const unsigned char*>(cn.c_str()), -1, -1,
+                               0);
     X509_set_issuer_name(x.get(), issuer ? X509_get_subject_name(issuer) : name);
     X509* iss = issuer ? issuer : x.get();
     add_ext(x.get(), iss, NID_subject_key_identifier, "hash");
@@ -444,8 +472,9 @@ KeystoreSpec default_keystore(const std::string& dir, const Settings& s, std::ti
     k.not_before = now - 60;  // a minute of clock skew between the machines
     k.not_after = now + static_cast<std::time_t>(days * 86400.0);
     const std::vector<std::string> commands = command_topics(s);
-    std::vector<std::string> state{topic(s, s.odom_topic), topic(s, s.tf_topic), topic(s, s.joint_states_topic),
-                                   topic(s, s.diagnostics_topic), topic(s, s.record_topic), topic(s, s.record_topic + "/columns")};
+    std::vector<std::string> state{topic(s, s.odom_topic),         topic(s, s.tf_topic),
+                                   topic(s, s.joint_states_topic), topic(s, s.diagnostics_topic),
+                                   topic(s, s.record_topic),       topic(s, s.record_topic + "/columns")};
     k.protected_topics = commands;
     k.enclaves.push_back({"/ddmr/firmware", state, commands});
     std::vector<std::string> op_sub = state;
@@ -461,10 +490,13 @@ std::string governance_xml(const KeystoreSpec& spec) {
     std::string x =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-        "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_governance.xsd\">\n"
+        "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-Security/20170801/"
+        "omg_shared_ca_governance.xsd\">\n"
         "  <domain_access_rules>\n"
         "    <domain_rule>\n"
-        "      <domains><id>" + id + "</id></domains>\n"
+        "      <domains><id>" +
+        id +
+        "</id></domains>\n"
         "      <allow_unauthenticated_participants>false</allow_unauthenticated_participants>\n"
         "      <enable_join_access_control>true</enable_join_access_control>\n"
         "      <discovery_protection_kind>ENCRYPT</discovery_protection_kind>\n"
@@ -473,13 +505,19 @@ std::string governance_xml(const KeystoreSpec& spec) {
         "      <topic_access_rules>\n";
     const auto rule = [&x](const std::string& expr, const char* kind) {
         x += "        <topic_rule>\n"
-             "          <topic_expression>" + expr + "</topic_expression>\n"
+             "          <topic_expression>" +
+             expr +
+             "</topic_expression>\n"
              "          <enable_discovery_protection>true</enable_discovery_protection>\n"
              "          <enable_liveliness_protection>true</enable_liveliness_protection>\n"
              "          <enable_read_access_control>true</enable_read_access_control>\n"
              "          <enable_write_access_control>true</enable_write_access_control>\n"
-             "          <metadata_protection_kind>" + kind + "</metadata_protection_kind>\n"
-             "          <data_protection_kind>" + kind + "</data_protection_kind>\n"
+             "          <metadata_protection_kind>" +
+             kind +
+             "</metadata_protection_kind>\n"
+             "          <data_protection_kind>" +
+             kind +
+             "</data_protection_kind>\n"
              "        </topic_rule>\n";
     };
     for (const std::string& t : spec.protected_topics) rule(t, "ENCRYPT");
@@ -495,18 +533,32 @@ std::string permissions_xml(const KeystoreSpec& spec, const EnclaveGrant& g) {
     std::string x =
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         "<dds xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
-        "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-Security/20170801/omg_shared_ca_permissions.xsd\">\n"
+        "xsi:noNamespaceSchemaLocation=\"http://www.omg.org/spec/DDS-Security/20170801/"
+        "omg_shared_ca_permissions.xsd\">\n"
         "  <permissions>\n"
-        "    <grant name=\"" + g.enclave + "\">\n"
-        "      <subject_name>CN=" + g.enclave + "</subject_name>\n"
+        "    <grant name=\"" +
+        g.enclave +
+        "\">\n"
+        "      <subject_name>CN=" +
+        g.enclave +
+        "</subject_name>\n"
         "      <validity>\n"
-        "        <not_before>" + utc_iso(spec.not_before) + "</not_before>\n"
-        "        <not_after>" + utc_iso(spec.not_after) + "</not_after>\n"
+        "        <not_before>" +
+        utc_iso(spec.not_before) +
+        "</not_before>\n"
+        "        <not_after>" +
+        utc_iso(spec.not_after) +
+        "</not_after>\n"
         "      </validity>\n"
         "      <allow_rule>\n"
-        "        <domains><id>" + std::to_string(spec.domain_id) + "</id></domains>\n";
-    if (!g.publish.empty()) x += "        <publish>\n          <topics>\n" + xml_topics(g.publish, "            ") + "          </topics>\n        </publish>\n";
-    if (!g.subscribe.empty()) x += "        <subscribe>\n          <topics>\n" + xml_topics(g.subscribe, "            ") + "          </topics>\n        </subscribe>\n";
+        "        <domains><id>" +
+        std::to_string(spec.domain_id) + "</id></domains>\n";
+    if (!g.publish.empty())
+        x += "        <publish>\n          <topics>\n" + xml_topics(g.publish, "            ") +
+             "          </topics>\n        </publish>\n";
+    if (!g.subscribe.empty())
+        x += "        <subscribe>\n          <topics>\n" + xml_topics(g.subscribe, "            ") +
+             "          </topics>\n        </subscribe>\n";
     x += "      </allow_rule>\n"
          "      <default>DENY</default>\n"
          "    </grant>\n"
@@ -520,10 +572,12 @@ void create_keystore(const KeystoreSpec& spec) {
     if (dir.filename().empty()) dir = dir.parent_path();  // "ks/": the folder ks, not a name inside it
     std::error_code ec;
     if (fs::symlink_status(dir, ec).type() != fs::file_type::not_found)
-        throw KeysError("ddmr keys: " + dir.string() + " exists: a keystore is never overwritten (remove it, or name another folder)");
+        throw KeysError("ddmr keys: " + dir.string() +
+                        " exists: a keystore is never overwritten (remove it, or name another folder)");
     if (!(spec.not_after > spec.not_before)) throw KeysError("ddmr keys: the validity period is empty");
     for (const EnclaveGrant& g : spec.enclaves)
-        if (const std::string why = enclave_problem(g.enclave); !why.empty()) throw KeysError("ddmr keys: enclave '" + g.enclave + "': " + why);
+        if (const std::string why = enclave_problem(g.enclave); !why.empty())
+            throw KeysError("ddmr keys: enclave '" + g.enclave + "': " + why);
     // Built in a sibling folder, renamed into place at the end.
     const fs::path tmp = dir.parent_path() / ("." + dir.filename().string() + ".new-" + std::to_string(::getpid()));
     fs::remove_all(tmp, ec);
@@ -538,8 +592,10 @@ void create_keystore(const KeystoreSpec& spec) {
         fs::create_directories(tmp / "enclaves");
         fs::permissions(tmp / "private", fs::perms::owner_all, fs::perm_options::replace);
         const Key id_key = new_key(), perm_key = new_key();
-        const Cert id_ca = make_cert(spec.ca_name + " identity CA", id_key.get(), nullptr, id_key.get(), spec.not_before, spec.not_after, true);
-        const Cert perm_ca = make_cert(spec.ca_name + " permissions CA", perm_key.get(), nullptr, perm_key.get(), spec.not_before, spec.not_after, true);
+        const Cert id_ca = make_cert(spec.ca_name + " identity CA", id_key.get(), nullptr, id_key.get(),
+                                     spec.not_before, spec.not_after, true);
+        const Cert perm_ca = make_cert(spec.ca_name + " permissions CA", perm_key.get(), nullptr, perm_key.get(),
+                                       spec.not_before, spec.not_after, true);
         write_file(tmp / "public" / "identity_ca.cert.pem", pem_cert(id_ca.get()), 0644);
         write_file(tmp / "public" / "permissions_ca.cert.pem", pem_cert(perm_ca.get()), 0644);
         write_file(tmp / "private" / "identity_ca.key.pem", pem_key(id_key.get()), 0600);
@@ -552,7 +608,8 @@ void create_keystore(const KeystoreSpec& spec) {
             const fs::path e = tmp / "enclaves" / rel;
             fs::create_directories(e);
             const Key k = new_key();
-            const Cert c = make_cert(g.enclave, k.get(), id_ca.get(), id_key.get(), spec.not_before, spec.not_after, false);
+            const Cert c =
+                make_cert(g.enclave, k.get(), id_ca.get(), id_key.get(), spec.not_before, spec.not_after, false);
             write_file(e / "cert.pem", pem_cert(c.get()), 0644);
             write_file(e / "key.pem", pem_key(k.get()), 0600);
             const std::string perm = permissions_xml(spec, g);
@@ -565,8 +622,10 @@ void create_keystore(const KeystoreSpec& spec) {
             fs::create_symlink(up / ".." / "public" / "permissions_ca.cert.pem", e / "permissions_ca.cert.pem");
             fs::create_symlink(up / "governance.p7s", e / "governance.p7s");
         }
-        fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
-                                 fs::perms::others_exec, fs::perm_options::replace);
+        fs::permissions(tmp,
+                        fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                            fs::perms::others_exec,
+                        fs::perm_options::replace);
         fs::rename(tmp, dir);
     } catch (const fs::filesystem_error& e) {
         fs::remove_all(tmp, ec);

@@ -21,20 +21,40 @@ double RunMetrics::rms_ew() const noexcept {
 Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, ReferenceSource& reference,
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
-    : cfg_(cfg), drives_(drives), ref_(reference), kin_(kinematic), dyn_(dynamic), ring_(ring),
-      clock_(clock), truth_(drives.ground_truth()), odo_(model.p), odo_est_(model.p), bd_(cfg.estimator.accel_filter_hz),
+    : cfg_(cfg),
+      drives_(drives),
+      ref_(reference),
+      kin_(kinematic),
+      dyn_(dynamic),
+      ring_(ring),
+      clock_(clock),
+      truth_(drives.ground_truth()),
+      odo_(model.p),
+      odo_est_(model.p),
+      bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
-      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
+      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3),
+      sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 Cycle::Cycle(const CycleConfig& cfg, const Model& model, hal::WheelDrives& drives, const Trajectory& trajectory,
              const KinematicController& kinematic, DynamicController& dynamic, TelemetryRing* ring,
              hal::Clock* clock) noexcept
-    : cfg_(cfg), drives_(drives), own_source_(std::in_place, trajectory), ref_(*own_source_),
-      kin_(kinematic), dyn_(dynamic), ring_(ring), clock_(clock), truth_(drives.ground_truth()), odo_(model.p),
-      odo_est_(model.p), bd_(cfg.estimator.accel_filter_hz),
+    : cfg_(cfg),
+      drives_(drives),
+      own_source_(std::in_place, trajectory),
+      ref_(*own_source_),
+      kin_(kinematic),
+      dyn_(dynamic),
+      ring_(ring),
+      clock_(clock),
+      truth_(drives.ground_truth()),
+      odo_(model.p),
+      odo_est_(model.p),
+      bd_(cfg.estimator.accel_filter_hz),
       eso_(model, cfg.estimator.eso_bandwidth_v_rad_s, cfg.estimator.eso_bandwidth_w_rad_s),
-      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3), sup_(cfg.dt_s, cfg.supervisor),
+      levant_(cfg.estimator.levant_l_v_m_s3, cfg.estimator.levant_l_w_rad_s3),
+      sup_(cfg.dt_s, cfg.supervisor),
       period_ns_(std::llround(cfg.dt_s * 1e9)) {}
 
 void Cycle::record_feedback(Record& r) const noexcept {
@@ -123,7 +143,7 @@ Cycle::Estimate Cycle::estimate_step(std::int64_t now_ns, std::int64_t lateness_
         seen_seq_[0] = fr.sequence;
         seen_seq_[1] = fl.sequence;
     }
-    double sample_dt_s = -1.0;  // q̈ estimate: nominal dt
+    double sample_dt_s = -1.0;        // q̈ estimate: nominal dt
     if (cfg_.latency_compensation) {  // state and reference at the cycle's actual time (cycle.hpp)
         if (lateness_ns > 0) out.t_ref += static_cast<double>(lateness_ns) * 1e-9;
         if (fb_ok) {
@@ -132,7 +152,9 @@ Cycle::Estimate Cycle::estimate_step(std::int64_t now_ns, std::int64_t lateness_
             if (have_prev_sample_) {
                 const std::int64_t h = t_sample_ns - prev_sample_ns_;
                 // in step with the schedule (lock-step, constant delay): exactly the nominal dt
-                sample_dt_s = !fresh ? 0.0 : (std::llabs(h - period_ns_) < 1000 || h <= 0) ? -1.0 : static_cast<double>(h) * 1e-9;
+                sample_dt_s = !fresh                                          ? 0.0
+                              : (std::llabs(h - period_ns_) < 1000 || h <= 0) ? -1.0
+                                                                              : static_cast<double>(h) * 1e-9;
             }
             if (fresh || !have_prev_sample_) prev_sample_ns_ = t_sample_ns;
             have_prev_sample_ = true;
@@ -157,8 +179,9 @@ Cycle::Estimate Cycle::estimate_step(std::int64_t now_ns, std::int64_t lateness_
                                                   fl.angle_rad + fl.velocity_rad_s * shift_l);
     // without latency compensation no prediction past the sample's time
     const std::int64_t t_est_ns = cfg_.latency_compensation ? now_ns : t_sample_ns;
-    out.est = cfg_.inner_estimator == InnerEstimator::eso ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
-                                                          : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
+    out.est = cfg_.inner_estimator == InnerEstimator::eso
+                  ? eso_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives)
+                  : levant_.update(body, t_sample_ns, fresh, t_est_ns, qd_drives);
     // The pose integrated from the estimator's positions (filtered and, with latency
     // compensation, predicted to now), not from the raw counts: the kinematic law sees neither
     // the encoders' quantisation steps nor the delay, and the heading that turns each arc is
@@ -287,7 +310,9 @@ void Cycle::record_step(const Pose& pose, const Vec2& qd, const Reference& ref, 
     r.fault = static_cast<std::uint32_t>(sup_.reason());
     r.flags = (dyn.guard_hit ? 1u : 0u) | (saturated_[0] ? 2u : 0u) | (saturated_[1] ? 4u : 0u) |
               (truth_ != nullptr ? 8u : 0u) |
-              (sup_.wheel() == 0 ? 16u : sup_.wheel() == 1 ? 32u : 0u);
+              (sup_.wheel() == 0   ? 16u
+               : sup_.wheel() == 1 ? 32u
+                                   : 0u);
     r.x_ref = ref.pose.x_m;
     r.y_ref = ref.pose.y_m;
     r.theta_ref = ref.pose.theta_rad;
@@ -334,7 +359,7 @@ SupervisorState Cycle::step(std::int64_t now_ns, std::int64_t lateness_ns) noexc
     ReadOut io = read_step(now_ns, r);
     const Estimate e = estimate_step(now_ns, lateness_ns, t, io.fb_ok, r);
     const Reference ref = reference_step(e.t_ref);
-    const KinematicOutput ko = kin_.update(e.pose, e.est.qd[0], e.est.qd[1], ref);    // control
+    const KinematicOutput ko = kin_.update(e.pose, e.est.qd[0], e.est.qd[1], ref);  // control
     const DynamicOutput dyn = dyn_.update(e.est, ko.qd_r, ko.qdd_r, saturated_, cfg_.dt_s);
     const bool active = limit_step(t, e.pose, ref, ko, dyn);
     const std::int64_t t_write0 = write_step(now_ns, io.io_ns);

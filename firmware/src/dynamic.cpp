@@ -65,7 +65,8 @@ Vec2 DynamicController::surface_e(const Vec2& ed) const noexcept {
             case DynamicLaw::twotsm: {
                 const double c = g_.gamma1 * g_.alpha / (beta_ + 1.0);
                 const double x = std::pow(a, 2.0 - g_.alpha) / c;  // the terminal curve alone
-                if (fast_rate_ <= 0.0 || !(x > 0.0)) {  // x underflows for a subnormal |ė|: the Newton step would be 0/0
+                if (fast_rate_ <= 0.0 ||
+                    !(x > 0.0)) {  // x underflows for a subnormal |ė|: the Newton step would be 0/0
                     e[i] = sg * x;
                     break;
                 }

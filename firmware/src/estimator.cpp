@@ -58,7 +58,8 @@ void ExtendedStateObserver::gains(double w0, double h, double out[3]) noexcept {
     out[2] = c * c * c / (h * h);
 }
 
-void ExtendedStateObserver::propagate(Vec2& p, Vec2& v, const Vec2& d, std::int64_t t0, std::int64_t t1) const noexcept {
+void ExtendedStateObserver::propagate(Vec2& p, Vec2& v, const Vec2& d, std::int64_t t0,
+                                      std::int64_t t1) const noexcept {
     // Piecewise: one segment per torque held over [t0, t1] (at most the history's length + 1).
     std::int64_t t = t0;
     for (std::size_t guard = 0; t < t1 && guard <= TorqueHistory::kCapacity; ++guard) {

@@ -161,7 +161,7 @@ PathStatus prepare_path(LivePath& out, std::span<const PathPoint> points, const 
     out.trajectory.emplace(pts, peak);
     if (!out.trajectory->status().ok()) {
         st.reason = out.trajectory->status().error == TrajectoryError::repeated_waypoint ? LiveReason::repeated_point
-                                                                                          : LiveReason::bad_speed;
+                                                                                         : LiveReason::bad_speed;
         st.index = out.trajectory->status().index;
         out.trajectory.reset();
         return st;
@@ -221,7 +221,9 @@ PathStatus LiveInputs::post_path(std::span<const PathPoint> points, const LiveCo
 // ---- source ----
 
 LiveSource::LiveSource(LiveInputs& inputs, const LiveConfig& cfg) noexcept
-    : in_(inputs), cfg_(cfg), v_(cfg.limits.v_m_s, cfg.limits.accel_m_s2, cfg.limits.jerk_m_s3),
+    : in_(inputs),
+      cfg_(cfg),
+      v_(cfg.limits.v_m_s, cfg.limits.accel_m_s2, cfg.limits.jerk_m_s3),
       w_(cfg.limits.w_rad_s, cfg.limits.alpha_rad_s2, cfg.limits.angular_jerk_rad_s3) {
     ref_.pose = cfg.start;
 }
@@ -260,8 +262,8 @@ Demand tracking_demand(const Reference& rp, const Pose& ref, const LiveConfig& c
     d.w = rp.w_rad_s + rp.v_m_s * (cfg.tracker_ky * ey + cfg.tracker_ktheta * std::sin(eth));
     return d;
 }
-constexpr int kJoinScanSamples = 32;   // on [0, T/2]: the path's accelerating half
-constexpr int kJoinBisections = 16;    // the crossing to (T/2)/32/2^16 (2 µs of an 8 s path)
+constexpr int kJoinScanSamples = 32;  // on [0, T/2]: the path's accelerating half
+constexpr int kJoinBisections = 16;   // the crossing to (T/2)/32/2^16 (2 µs of an 8 s path)
 }  // namespace
 
 // Where the path's clock starts (τ0, [s] into its time law) when it is taken with the reference

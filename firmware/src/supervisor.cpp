@@ -133,9 +133,7 @@ bool Supervisor::check_feedback(std::uint64_t k, const hal::DriveFeedback& fb) n
                 case hal::DriveFault::feedback_lost: r = FaultReason::feedback_stale; break;
                 case hal::DriveFault::state_lost: r = FaultReason::drive_state; break;
                 case hal::DriveFault::tx_lost: r = FaultReason::tx_dropped; break;
-                case hal::DriveFault::estop:
-                    estop(k, w, f.error);
-                    return false;
+                case hal::DriveFault::estop: estop(k, w, f.error); return false;
                 default: break;
             }
             trip(k, r, w, static_cast<double>(f.error), f.error);
@@ -173,7 +171,8 @@ bool Supervisor::check_runaway(std::uint64_t k, double t_s, const double wheel_s
                 trip(k, FaultReason::runaway_speed, w, wheel_speed[w]);
                 return false;
             }
-    if (cfg_.max_tracking_error_m > 0.0 && t_s >= cfg_.tracking_check_after_s && distance_m > cfg_.max_tracking_error_m) {
+    if (cfg_.max_tracking_error_m > 0.0 && t_s >= cfg_.tracking_check_after_s &&
+        distance_m > cfg_.max_tracking_error_m) {
         trip(k, FaultReason::runaway_tracking, -1, distance_m);
         return false;
     }

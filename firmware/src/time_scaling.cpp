@@ -150,10 +150,22 @@ TrajectoryPeaks sample_peaks(const Trajectory& trajectory, double horizon_s, dou
             p.t_v = t;
             return p;
         }
-        if (v > p.v) { p.v = v; p.t_v = t; }
-        if (w > p.w) { p.w = w; p.t_w = t; }
-        if (dv > p.dv) { p.dv = dv; p.t_dv = t; }
-        if (dw > p.dw) { p.dw = dw; p.t_dw = t; }
+        if (v > p.v) {
+            p.v = v;
+            p.t_v = t;
+        }
+        if (w > p.w) {
+            p.w = w;
+            p.t_w = t;
+        }
+        if (dv > p.dv) {
+            p.dv = dv;
+            p.t_dv = t;
+        }
+        if (dw > p.dw) {
+            p.dw = dw;
+            p.t_dw = t;
+        }
     }
     return p;
 }

@@ -66,7 +66,7 @@ Reference reference_from_curve(const Eigen::Vector2d& p, const Eigen::Vector2d& 
     const double cross = d1.x() * d2.y() - d1.y() * d2.x();
     const double cross_d = d1.x() * d3.y() - d1.y() * d3.x();
     const double dot = d1.dot(d2);
-    const double k1 = cross / n2;                                   // dθ/du
+    const double k1 = cross / n2;                                    // dθ/du
     const double k2 = cross_d / n2 - 2.0 * cross * dot / (n2 * n2);  // d²θ/du²
     r.v_m_s = n * u_dot;
     r.w_rad_s = k1 * u_dot;

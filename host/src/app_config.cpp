@@ -4,15 +4,15 @@
 
 #include <cmath>
 #include <ctime>
-#include <sstream>
 #include <filesystem>
+#include <sstream>
 #include <utility>
 
 #include "ddmr/dds/network.hpp"
 #include "ddmr/dds/security.hpp"
-#include "ddmr/settings/config_keys.hpp"
 #include "ddmr/host/paths.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/settings/config_keys.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::host {
@@ -30,13 +30,15 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
     p.m_w_kg = m.number("m_w_kg", def.m_w_kg);
     // The wheels: one radius for both (wheel_radius_m), or each its own (a calibration result,
     // docs/deploy.md): R their mean, each wheel R times its scale. Not both ways.
-    const bool one_r = m.has("wheel_radius_m"), right = m.has("wheel_radius_right_m"), left = m.has("wheel_radius_left_m");
+    const bool one_r = m.has("wheel_radius_m"), right = m.has("wheel_radius_right_m"),
+               left = m.has("wheel_radius_left_m");
     if (one_r && (right || left))
         m.fail(right ? "wheel_radius_right_m" : "wheel_radius_left_m",
                ": give either wheel_radius_m (both wheels) or wheel_radius_right_m and wheel_radius_left_m, not both");
     if (right != left)
         m.fail(right ? "wheel_radius_right_m" : "wheel_radius_left_m",
-               std::string(": needs ") + (right ? "wheel_radius_left_m" : "wheel_radius_right_m") + " too (each wheel its own radius)");
+               std::string(": needs ") + (right ? "wheel_radius_left_m" : "wheel_radius_right_m") +
+                   " too (each wheel its own radius)");
     const double rr = m.number("wheel_radius_right_m", def.right_radius_m());  // every key read (the key table's test)
     const double rl = m.number("wheel_radius_left_m", def.left_radius_m());
     const double track = m.number("track_width_m", 2.0 * def.half_track_m);
@@ -50,18 +52,18 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
     }
     // The track: L = half of it (N1, the paper's), or the full width as ROS writes it. Not both.
     if (m.has("half_track_m") && m.has("track_width_m"))
-        m.fail("track_width_m", ": give either track_width_m (the full width) or half_track_m (L, half of it), not both");
-    if (m.has("track_width_m"))
-        p.half_track_m = track / 2.0;
-    else
-        p.half_track_m = m.number("half_track_m", def.half_track_m);
+        m.fail("track_width_m",
+               ": give either track_width_m (the full width) or half_track_m (L, half of it), not both");
+    if (m.has("track_width_m")) p.half_track_m = track / 2.0;
+    else p.half_track_m = m.number("half_track_m", def.half_track_m);
     p.d_m = m.number("d_m", def.d_m);
     p.derive();
     p.mass_kg = m.number("mass_kg", p.mass_kg);
     p.wheel_inertia_kgm2 = m.number("wheel_inertia_kgm2", p.wheel_inertia_kgm2);
     p.body_inertia_kgm2 = m.number("body_inertia_kgm2", p.body_inertia_kgm2);
-    if (p.m_c_kg > p.mass_kg) m.fail("m_c_kg", " = " + std::to_string(p.m_c_kg) + ": must not exceed mass_kg (" +
-                                                  std::to_string(p.mass_kg) + ")");
+    if (p.m_c_kg > p.mass_kg)
+        m.fail("m_c_kg",
+               " = " + std::to_string(p.m_c_kg) + ": must not exceed mass_kg (" + std::to_string(p.mass_kg) + ")");
     m.finish();
     return p;
 }
@@ -70,11 +72,13 @@ fw::RobotParams parse_robot(YamlMap& m, const fw::RobotParams& def) {
 // start with a digit; no leading, trailing or double '/'. "" = the reason it is not.
 std::string ros_name_problem(const std::string& n) {
     if (n.empty()) return "must not be empty";
-    if (n.front() == '/' || n.back() == '/') return "must not start or end with '/' (names are relative to dds.namespace)";
+    if (n.front() == '/' || n.back() == '/')
+        return "must not start or end with '/' (names are relative to dds.namespace)";
     if (n.find("//") != std::string::npos) return "must not contain '//'";
     for (std::size_t i = 0; i < n.size(); ++i) {
         const char ch = n[i];
-        const bool ok = (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '/';
+        const bool ok =
+            (ch >= 'a' && ch <= 'z') || (ch >= 'A' && ch <= 'Z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '/';
         if (!ok) return std::string("has '") + ch + "': only letters, digits, '_' and '/' are allowed";
         if (ch >= '0' && ch <= '9' && (i == 0 || n[i - 1] == '/')) return "a name token must not start with a digit";
     }
@@ -197,9 +201,7 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         YamlMap e = top.map("estimator");
         c.cycle.latency_compensation = e.boolean("latency_compensation", c.cycle.latency_compensation);
         // q̇, q̈ of the inner loop (estimator.hpp).
-        value_in(kInnerEstimatorNames,
-                 e.choice("inner", to_string(c.cycle.inner_estimator)),
-                 c.cycle.inner_estimator);
+        value_in(kInnerEstimatorNames, e.choice("inner", to_string(c.cycle.inner_estimator)), c.cycle.inner_estimator);
         fw::EstimatorGains& eg = c.cycle.estimator;  // the observers' gains (estimator.hpp, docs/estimation.md)
         eg.eso_bandwidth_v_rad_s = e.number("eso_bandwidth_v_rad_s", eg.eso_bandwidth_v_rad_s);
         eg.eso_bandwidth_w_rad_s = e.number("eso_bandwidth_w_rad_s", eg.eso_bandwidth_w_rad_s);
@@ -255,16 +257,14 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
     {
         YamlMap s = top.map("supervisor");
         fw::SupervisorConfig& sc = c.cycle.supervisor;
-        sc.feedback_timeout_cycles =
-            static_cast<int>(s.integer("feedback_timeout_cycles", sc.feedback_timeout_cycles));
+        sc.feedback_timeout_cycles = static_cast<int>(s.integer("feedback_timeout_cycles", sc.feedback_timeout_cycles));
         sc.trip_on_error_passive = s.boolean("trip_on_error_passive", sc.trip_on_error_passive);
         sc.saturation_time_s = s.number("saturation_time_s", sc.saturation_time_s);
         sc.max_wheel_speed_rad_s = s.number("max_wheel_speed_rad_s", sc.max_wheel_speed_rad_s);
         sc.max_tracking_error_m = s.number("max_tracking_error_m", sc.max_tracking_error_m);
         sc.stop_ramp_s = s.number("stop_ramp_s", sc.stop_ramp_s);
         // A real robot stops along its path by default; the simulation keeps the paper's torque ramp.
-        const std::string mode =
-            s.choice("stop_mode", real_backend ? "decelerate" : "torque_ramp");
+        const std::string mode = s.choice("stop_mode", real_backend ? "decelerate" : "torque_ramp");
         sc.stop_decelerates = mode == "decelerate";
         sc.stop_hold_s = s.number("stop_hold_s", sc.stop_hold_s);
         sc.stop_timeout_s = s.number("stop_timeout_s", sc.stop_timeout_s);
@@ -327,7 +327,8 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         pay.finish();
         s.finish();
         if (c.sensors.counts_per_rev > 0 && c.sensors.pll_bandwidth_rad_s * p.substep_s > 0.5)
-            throw ConfigError(file + ": sim.encoder.pll_bandwidth_rad_s = " + std::to_string(c.sensors.pll_bandwidth_rad_s) +
+            throw ConfigError(file +
+                              ": sim.encoder.pll_bandwidth_rad_s = " + std::to_string(c.sensors.pll_bandwidth_rad_s) +
                               ": too high for sim.substep_s (bandwidth × sub-step must be <= 0.5)");
         if (p.substep_s > c.dt_s() * (1.0 + 1e-9))
             throw ConfigError(file + ": sim.substep_s = " + std::to_string(p.substep_s) +
@@ -339,17 +340,18 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
     if (c.cycle.inner_estimator == fw::InnerEstimator::eso &&
         c.cycle.supervisor.feedback_timeout_cycles >= static_cast<int>(fw::TorqueHistory::kCapacity))
         throw ConfigError(file + ": supervisor.feedback_timeout_cycles = " +
-                          std::to_string(c.cycle.supervisor.feedback_timeout_cycles) +
-                          ": must be below " + std::to_string(fw::TorqueHistory::kCapacity) +
+                          std::to_string(c.cycle.supervisor.feedback_timeout_cycles) + ": must be below " +
+                          std::to_string(fw::TorqueHistory::kCapacity) +
                           " with estimator.inner = eso (the observer keeps the torques of the last " +
                           std::to_string(fw::TorqueHistory::kCapacity) + " cycles to predict a delayed sample)");
     if (c.live.enabled) {
         // The live reference's bounds are the limits: a velocity-commanded robot without them
         // would take any command (docs/live.md).
         const MotionLimits& ml = c.motion;
-        const std::pair<const char*, double> need[] = {{"v_m_s", ml.v_m_s}, {"omega_rad_s", ml.omega_rad_s},
-                                                       {"accel_m_s2", ml.accel_m_s2}, {"alpha_rad_s2", ml.alpha_rad_s2},
-                                                       {"jerk_m_s3", ml.jerk_m_s3}, {"angular_jerk_rad_s3", ml.angular_jerk_rad_s3}};
+        const std::pair<const char*, double> need[] = {
+            {"v_m_s", ml.v_m_s},           {"omega_rad_s", ml.omega_rad_s},
+            {"accel_m_s2", ml.accel_m_s2}, {"alpha_rad_s2", ml.alpha_rad_s2},
+            {"jerk_m_s3", ml.jerk_m_s3},   {"angular_jerk_rad_s3", ml.angular_jerk_rad_s3}};
         for (const auto& [key, value] : need)
             if (!(value > 0.0))
                 throw ConfigError(file + ": limits." + key + " = " + std::to_string(value) +
@@ -358,8 +360,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
             throw ConfigError(file + ": live.path_speed_m_s = " + std::to_string(c.live.path_speed_m_s) +
                               ": must not exceed limits.v_m_s = " + std::to_string(ml.v_m_s));
         if (!c.cycle.supervisor.stop_decelerates)
-            throw ConfigError(file + ": supervisor.stop_mode is torque_ramp: live.enabled needs decelerate (the live "
-                                     "reference brings itself to rest on a stop)");
+            throw ConfigError(file +
+                              ": supervisor.stop_mode is torque_ramp: live.enabled needs decelerate (the live "
+                              "reference brings itself to rest on a stop)");
     }
     {
         // The ROS 2 interface over DDS (dds/, docs/ros2.md).
@@ -368,13 +371,15 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         ds.enabled = d.boolean("enabled", ds.enabled);
 #if !DDMR_HAVE_DDS
         if (ds.enabled)
-            d.fail("enabled", " = true: this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS "
-                              "not found: Debian cyclonedds-dev); set it false or rebuild with Cyclone DDS");
+            d.fail("enabled",
+                   " = true: this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS "
+                   "not found: Debian cyclonedds-dev); set it false or rebuild with Cyclone DDS");
 #endif
         ds.domain_id = static_cast<std::uint32_t>(d.integer("domain_id", ds.domain_id));
         ds.ns = d.string("namespace", ds.ns);
         if (!ds.ns.empty())
-            if (const std::string why = ros_name_problem(ds.ns); !why.empty()) d.fail("namespace", " = '" + ds.ns + "': " + why);
+            if (const std::string why = ros_name_problem(ds.ns); !why.empty())
+                d.fail("namespace", " = '" + ds.ns + "': " + why);
         ds.interface = d.string("interface", ds.interface);
         if (ds.interface.empty() || ds.interface.size() > 15)
             d.fail("interface", " = '" + ds.interface + "': must be a network interface name of 1 to 15 characters");
@@ -404,7 +409,8 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         frame("base_frame", ds.base_frame);
         frame("right_wheel_joint", ds.right_wheel_joint);
         frame("left_wheel_joint", ds.left_wheel_joint);
-        if (ds.odom_frame == ds.base_frame) d.fail("base_frame", " = '" + ds.base_frame + "': must differ from odom_frame");
+        if (ds.odom_frame == ds.base_frame)
+            d.fail("base_frame", " = '" + ds.base_frame + "': must differ from odom_frame");
         ds.cmd_vel_stamped = d.boolean("cmd_vel_stamped", ds.cmd_vel_stamped);
         ds.publish_tf = d.boolean("publish_tf", ds.publish_tf);
         ds.odom_rate_hz = d.number("odom_rate_hz", ds.odom_rate_hz);
@@ -427,12 +433,16 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
             if (ss.enabled()) {
                 if (const std::string why = dds::enclave_problem(ss.enclave); !why.empty())
                     throw ConfigError(file + ": dds.security.enclave = '" + ss.enclave + "': " + why);
-                if (const std::string why = dds::check_security(ss, std::time(nullptr), ds.domain_id, dds::command_topics(ds)); !why.empty())
+                if (const std::string why =
+                        dds::check_security(ss, std::time(nullptr), ds.domain_id, dds::command_topics(ds));
+                    !why.empty())
                     throw ConfigError(file + ": dds.security: " + why);
             } else if (!ss.enclave.empty()) {
-                throw ConfigError(file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");
+                throw ConfigError(
+                    file + ": dds.security.enclave is set but dds.security.keystore is not (security would be off)");
             } else if (!ss.plugin_dir.empty()) {
-                throw ConfigError(file + ": dds.security.plugin_dir is set but dds.security.keystore is not (security would be off)");
+                throw ConfigError(
+                    file + ": dds.security.plugin_dir is set but dds.security.keystore is not (security would be off)");
             }
         }
         ds.allow_insecure_network = d.boolean("allow_insecure_network", ds.allow_insecure_network);
@@ -440,8 +450,9 @@ AppConfig parse_app_config(const YAML::Node& root, const std::string& file, cons
         if (const std::string why = dds_network_refusal(ds); !why.empty()) throw ConfigError(file + ": " + why);
         // DDS inputs reach the cycle only through the live mailboxes (docs/ros2.md).
         if (ds.enabled && !c.live.enabled)
-            throw ConfigError(file + ": dds.enabled = true needs live.enabled: true (the DDS commands reach the cycle "
-                                     "through the live inputs, docs/live.md)");
+            throw ConfigError(file +
+                              ": dds.enabled = true needs live.enabled: true (the DDS commands reach the cycle "
+                              "through the live inputs, docs/live.md)");
     }
     c.plant.initial_pose = c.cycle.initial_pose;
     // The start pose left out: the trajectory's (runner.hpp), now, so that whoever reads the
@@ -522,16 +533,19 @@ std::string dds_network_refusal(const dds::Settings& s) {
     const std::string what = s.interface != "lo"
                                  ? "dds.interface = '" + s.interface + "' is not the loopback interface (lo)"
                                  : "dds.peers: '" + first_remote_peer(s) + "' is not a loopback address";
-    return what + ", and DDS security is off: anyone on that network could command the robot; set "
-                  "dds.allow_insecure_network: true to accept that (docs/safety.md \"The network\")";
+    return what +
+           ", and DDS security is off: anyone on that network could command the robot; set "
+           "dds.allow_insecure_network: true to accept that (docs/safety.md \"The network\")";
 }
 
 std::string dds_network_line(const dds::Settings& s) {
     std::string l = "dds: domain " + std::to_string(s.domain_id) + ", interface " + s.interface + ", peers " + s.peers;
-    if (!dds_leaves_loopback(s)) return l + (dds_security_on(s) ? ": loopback only, DDS security on" : ": loopback only, DDS security off");
+    if (!dds_leaves_loopback(s))
+        return l + (dds_security_on(s) ? ": loopback only, DDS security on" : ": loopback only, DDS security off");
     if (dds_security_on(s)) return l + ": leaves this machine, DDS security on";
-    return l + ": INSECURE, leaves this machine without DDS security (dds.allow_insecure_network): anyone on that "
-               "network can command the robot";
+    return l +
+           ": INSECURE, leaves this machine without DDS security (dds.allow_insecure_network): anyone on that "
+           "network can command the robot";
 }
 
 }  // namespace ddmr::host

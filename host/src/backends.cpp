@@ -14,8 +14,7 @@ using namespace ddmr::settings;
 
 namespace {
 drivers::CanBackendConfig can_config_of(const AppConfig& cfg) {
-    if (!cfg.can.IsDefined() || cfg.can.IsNull())
-        throw ConfigError(cfg.source + ": can: missing (backend is can)");
+    if (!cfg.can.IsDefined() || cfg.can.IsNull()) throw ConfigError(cfg.source + ": can: missing (backend is can)");
     YamlMap section(cfg.can, cfg.source, "can");
     return drivers::parse_can_config(section);
 }
@@ -29,7 +28,8 @@ void check_torque_limits(const AppConfig& cfg, const drivers::CanBackendConfig& 
     const double fw_nm = cfg.cycle.torque_limit_nm;
     if (!(d.nm > 0.0) || fw_nm <= d.nm * (1.0 + 1e-12)) return;
     char b[160];
-    std::snprintf(b, sizeof b, "limits.torque_nm = %g Nm is above the drives' torque limit %g Nm at the wheel (", fw_nm, d.nm);
+    std::snprintf(b, sizeof b, "limits.torque_nm = %g Nm is above the drives' torque limit %g Nm at the wheel (", fw_nm,
+                  d.nm);
     char fix[120];
     std::snprintf(fix, sizeof fix, "): lower limits.torque_nm to at most %g", d.nm);
     throw ConfigError(cfg.source + ": " + b + d.source + fix +

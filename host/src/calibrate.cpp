@@ -13,17 +13,18 @@
 
 namespace ddmr::host {
 
-
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
 EndError centre_of_gravity(const std::vector<EndError>& runs, const char* which) {
-    if (runs.empty()) throw std::invalid_argument(std::string(which) + ": no run given (UMBmark needs runs in both directions)");
+    if (runs.empty())
+        throw std::invalid_argument(std::string(which) + ": no run given (UMBmark needs runs in both directions)");
     EndError c;
     for (std::size_t i = 0; i < runs.size(); ++i) {
         if (!std::isfinite(runs[i].x_m) || !std::isfinite(runs[i].y_m))
-            throw std::invalid_argument(std::string(which) + " run " + std::to_string(i + 1) + ": the end error is not finite");
+            throw std::invalid_argument(std::string(which) + " run " + std::to_string(i + 1) +
+                                        ": the end error is not finite");
         c.x_m += runs[i].x_m;
         c.y_m += runs[i].y_m;
     }
@@ -42,7 +43,8 @@ std::string fmt(const char* f, double v) {
 
 UmbmarkResult umbmark(double side_m, const std::vector<EndError>& cw, const std::vector<EndError>& ccw,
                       const fw::RobotParams& robot) {
-    if (!(side_m > 0.0) || !std::isfinite(side_m)) throw std::invalid_argument("--side: the square's side must be > 0 m");
+    if (!(side_m > 0.0) || !std::isfinite(side_m))
+        throw std::invalid_argument("--side: the square's side must be > 0 m");
     UmbmarkResult r;
     r.cg_cw = centre_of_gravity(cw, "--cw");
     r.cg_ccw = centre_of_gravity(ccw, "--ccw");
@@ -56,10 +58,11 @@ UmbmarkResult umbmark(double side_m, const std::vector<EndError>& cw, const std:
     r.beta_rad = (beta_x + beta_y) / 2.0;
     const double limit = 10.0 * kPi / 180.0;  // the small-angle model; beyond it the runs are not systematic errors
     if (std::fabs(r.alpha_rad) > limit || std::fabs(r.beta_rad) > limit)
-        throw std::invalid_argument("the end errors give alpha = " + fmt("%.2f", r.alpha_rad * 180.0 / kPi) +
-                                    " deg, beta = " + fmt("%.2f", r.beta_rad * 180.0 / kPi) +
-                                    " deg: beyond 10 deg the small-angle model does not hold (check --side, the units [m], "
-                                    "the frame: x forward along the first side, y to the left)");
+        throw std::invalid_argument(
+            "the end errors give alpha = " + fmt("%.2f", r.alpha_rad * 180.0 / kPi) +
+            " deg, beta = " + fmt("%.2f", r.beta_rad * 180.0 / kPi) +
+            " deg: beyond 10 deg the small-angle model does not hold (check --side, the units [m], "
+            "the frame: x forward along the first side, y to the left)");
     // Type A: the real turn is 90° − α, so the real track is b · 90° / (90° − α).
     const double b0 = 2.0 * robot.half_track_m;
     r.E_b = (kPi / 2.0) / (kPi / 2.0 - r.alpha_rad);
@@ -67,7 +70,8 @@ UmbmarkResult umbmark(double side_m, const std::vector<EndError>& cw, const std:
     // Type B: each side is an arc of radius R = (S/2) / sin(β/2); E_d = (R + b/2) / (R − b/2).
     const double sb = std::sin(r.beta_rad / 2.0), half_b = r.track_width_m / 2.0;
     if (!(S / 2.0 > half_b * std::fabs(sb)))
-        throw std::invalid_argument("the end errors give an arc of radius below half the track: not a systematic error");
+        throw std::invalid_argument(
+            "the end errors give an arc of radius below half the track: not a systematic error");
     r.E_d = (S / 2.0 + half_b * sb) / (S / 2.0 - half_b * sb);
     // The radii: the ratio corrected by E_d, the mean kept.
     const double rr0 = robot.right_radius_m(), rl0 = robot.left_radius_m(), mean = (rr0 + rl0) / 2.0;
@@ -110,12 +114,11 @@ std::vector<std::pair<double, double>> umbmark_square(double side_m, bool clockw
     // corners: the fourth turn would happen at the end point, where it moves nothing (as in the
     // paper's test, whose last turn on the spot does not change the end position).
     const double cx[3] = {S - rc, S - rc, rc}, cy[3] = {rc, S - rc, S - rc};  // the arcs' centres
-    const double a0[3] = {-kPi / 2.0, 0.0, kPi / 2.0};                          // each arc's start angle
+    const double a0[3] = {-kPi / 2.0, 0.0, kPi / 2.0};                        // each arc's start angle
     const auto straight = [&](double x0, double y0, double x1, double y1, bool last) {
         const double len = std::hypot(x1 - x0, y1 - y0);
         const int n = std::max(1, static_cast<int>(std::ceil(len / spacing_m)));
-        for (int i = 0; i < n + (last ? 1 : 0); ++i)
-            p.emplace_back(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n);
+        for (int i = 0; i < n + (last ? 1 : 0); ++i) p.emplace_back(x0 + (x1 - x0) * i / n, y0 + (y1 - y0) * i / n);
     };
     const auto arc = [&](int k) {
         const int n = std::max(2, static_cast<int>(std::ceil(rc * kPi / 2.0 / spacing_m)));
@@ -139,7 +142,8 @@ std::vector<std::pair<double, double>> umbmark_square(double side_m, bool clockw
 int run_calibrate(const CalibrateOptions& o) {
     try {
         if (o.which == CalibrateOptions::Which::square) {
-            std::string csv = "# UMBmark square, side " + fmt("%g", o.side_m) + " m, " + (o.clockwise ? "clockwise" : "counter-clockwise") +
+            std::string csv = "# UMBmark square, side " + fmt("%g", o.side_m) + " m, " +
+                              (o.clockwise ? "clockwise" : "counter-clockwise") +
                               ", from (0, 0) heading +x (initial_pose 0, 0, 0); x,y [m]\n";
             for (const auto& [x, y] : umbmark_square(o.side_m, o.clockwise, o.corner_radius_m))
                 csv += fmt("%.6f", x) + "," + fmt("%.6f", y) + "\n";

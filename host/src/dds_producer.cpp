@@ -103,7 +103,8 @@ public:
             node_.reset();  // no sink call after this
             char b[200];
             std::snprintf(b, sizeof b, "dds: received cmd_vel %llu, path %llu, command %llu; refused by the node %llu",
-                          static_cast<unsigned long long>(k.accepted[0]), static_cast<unsigned long long>(k.accepted[1]),
+                          static_cast<unsigned long long>(k.accepted[0]),
+                          static_cast<unsigned long long>(k.accepted[1]),
                           static_cast<unsigned long long>(k.accepted[2]),
                           static_cast<unsigned long long>(k.refused[0] + k.refused[1] + k.refused[2]));
             const std::lock_guard<std::mutex> l(m_);
@@ -115,9 +116,11 @@ public:
                            std::to_string(a.endpoints));
             for (const dds::AuditEntry& e : a.entries)
                 log_.push_back(std::string("dds security: refused ") + dds::to_string(e.refusal.kind) + " " +
-                               (e.refusal.who.empty() ? "?" : e.refusal.who) + (e.refusal.topic.empty() ? "" : " on " + e.refusal.topic) +
-                               " x" + std::to_string(e.count));
-            if (a.dropped_entries > 0) log_.push_back("dds security: " + std::to_string(a.dropped_entries) + " more refusals not kept");
+                               (e.refusal.who.empty() ? "?" : e.refusal.who) +
+                               (e.refusal.topic.empty() ? "" : " on " + e.refusal.topic) + " x" +
+                               std::to_string(e.count));
+            if (a.dropped_entries > 0)
+                log_.push_back("dds security: " + std::to_string(a.dropped_entries) + " more refusals not kept");
         }
     }
 
@@ -157,8 +160,8 @@ public:
         }
         if (!st.ok()) {
             char b[160];
-            std::snprintf(b, sizeof b, "path of %zu poses refused before posting: %s (point %u, slowdown %.3g)", pts.size(),
-                          fw::to_string(st.reason), st.index, st.slowdown);
+            std::snprintf(b, sizeof b, "path of %zu poses refused before posting: %s (point %u, slowdown %.3g)",
+                          pts.size(), fw::to_string(st.reason), st.index, st.slowdown);
             refuse(std::string("path: ") + fw::to_string(st.reason), b);
         } else {
             paths_posted_.fetch_add(1, std::memory_order_relaxed);
@@ -167,7 +170,8 @@ public:
     void on_command(const dds::OperatorInput& c) override {
         const fw::OperatorCommand oc{action_of(c.command), receive_ns(c.receive_mono_ns)};
         if (!in_->post_operator(oc))
-            refuse("command: queue_full", std::string(dds::to_string(c.command)) + " dropped: the operator command ring is full");
+            refuse("command: queue_full",
+                   std::string(dds::to_string(c.command)) + " dropped: the operator command ring is full");
     }
 
 private:
@@ -264,9 +268,10 @@ private:
 
     void publish_loop() {
         using clk = std::chrono::steady_clock;
-        const auto state_period = std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / settings_.odom_rate_hz));
-        const auto diag_period =
-            std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / settings_.diagnostics_rate_hz));
+        const auto state_period =
+            std::chrono::duration_cast<clk::duration>(std::chrono::duration<double>(1.0 / settings_.odom_rate_hz));
+        const auto diag_period = std::chrono::duration_cast<clk::duration>(
+            std::chrono::duration<double>(1.0 / settings_.diagnostics_rate_hz));
         auto next_state = clk::now(), next_diag = clk::now();
         fw::Record latest{};
         bool have = false;

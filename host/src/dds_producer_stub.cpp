@@ -7,6 +7,7 @@
 namespace ddmr::host {
 
 std::unique_ptr<LiveProducer> make_dds_producer(const AppConfig&) {
-    throw std::runtime_error("this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS not found)");
+    throw std::runtime_error(
+        "this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS not found)");
 }
 }  // namespace ddmr::host

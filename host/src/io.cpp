@@ -14,7 +14,6 @@
 
 namespace ddmr::host {
 
-
 std::string trim(const std::string& s) {
     const auto a = s.find_first_not_of(" \t\r");
     if (a == std::string::npos) return "";
@@ -58,12 +57,12 @@ std::vector<Eigen::Vector2d> parse_waypoints_csv(const std::string& text, const 
         if (!pts.empty() && (pts.back() - Eigen::Vector2d(x, y)).norm() < 1e-9)
             throw InputError(name + ": row " + std::to_string(row) + ": repeats the previous waypoint");
         if (pts.size() == fw::kMaxWaypoints)
-            throw InputError(name + ": row " + std::to_string(row) + ": more than " + std::to_string(fw::kMaxWaypoints) +
+            throw InputError(name + ": row " + std::to_string(row) + ": more than " +
+                             std::to_string(fw::kMaxWaypoints) +
                              " waypoints (the firmware's fixed capacity, fw::kMaxWaypoints)");
         pts.emplace_back(x, y);
     }
-    if (pts.size() < 2)
-        throw InputError(name + ": needs at least 2 waypoints, found " + std::to_string(pts.size()));
+    if (pts.size() < 2) throw InputError(name + ": needs at least 2 waypoints, found " + std::to_string(pts.size()));
     return pts;
 }
 

@@ -8,12 +8,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/io.hpp"
+#include "ddmr/linux/monotonic_clock.hpp"
 
 namespace ddmr::host {
-
 
 std::int64_t LiveClock::now_ns() const noexcept {
     if (realtime_) return linux_clock::monotonic_now_ns();
@@ -98,8 +97,8 @@ std::vector<ScriptRow> parse_live_script(const std::string& text, const std::str
         } else if (kind == "arm" || kind == "stop" || kind == "estop" || kind == "reset") {
             count(2, "time_s, arm|stop|estop|reset");
             r.kind = ScriptRow::Kind::op;
-            r.action = kind == "arm" ? fw::OperatorAction::arm
-                       : kind == "stop" ? fw::OperatorAction::stop
+            r.action = kind == "arm"     ? fw::OperatorAction::arm
+                       : kind == "stop"  ? fw::OperatorAction::stop
                        : kind == "estop" ? fw::OperatorAction::estop
                                          : fw::OperatorAction::reset;
         } else {
@@ -137,15 +136,17 @@ void ScriptedProducer::run(fw::LiveInputs& in, const fw::LiveConfig& cfg, double
     };
     std::size_t i = 0;
     const auto publish_due = [&] {
-        const std::int64_t due = i < rows_.size() ? std::llround(rows_[i].t_s * 1e9) : std::numeric_limits<std::int64_t>::max();
+        const std::int64_t due =
+            i < rows_.size() ? std::llround(rows_[i].t_s * 1e9) : std::numeric_limits<std::int64_t>::max();
         next_due_ns_.store(due, std::memory_order_release);
     };
     publish_due();
     while (!done_.load()) {
         // The rows due: t ≤ 0 at once (before the first cycle), later ones on the cycle's clock.
         // (in integer ns, the pacing's own comparison: no rounding can make the two disagree)
-        while (i < rows_.size() && (rows_[i].t_s <= 0.0 || (clock.loop_started() &&
-                                                          clock.cycle_time_ns() >= std::llround(rows_[i].t_s * 1e9)))) {
+        while (i < rows_.size() &&
+               (rows_[i].t_s <= 0.0 ||
+                (clock.loop_started() && clock.cycle_time_ns() >= std::llround(rows_[i].t_s * 1e9)))) {
             const ScriptRow& r = rows_[i];
             const std::int64_t now = clock.now_ns();
             switch (r.kind) {
@@ -195,15 +196,20 @@ std::string format_live_event(const fw::LiveEvent& e) {
     const double t = e.t_s;
     int n = std::snprintf(b, sizeof b, "t %.3f s: %s", t, fw::to_string(e.kind));
     const auto more = [&](const char* f, auto... a) {
-        if (n > 0 && static_cast<std::size_t>(n) < sizeof b) n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), f, a...);
+        if (n > 0 && static_cast<std::size_t>(n) < sizeof b)
+            n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), f, a...);
     };
     switch (e.kind) {
         case fw::LiveEventKind::operator_accepted: more(" %s", fw::to_string(e.action)); break;
-        case fw::LiveEventKind::operator_refused: more(" %s (%s)", fw::to_string(e.action), fw::to_string(e.reason)); break;
+        case fw::LiveEventKind::operator_refused:
+            more(" %s (%s)", fw::to_string(e.action), fw::to_string(e.reason));
+            break;
         case fw::LiveEventKind::velocity_clamped: more(" (%.6g beyond the limit)", e.value); break;
         case fw::LiveEventKind::velocity_timeout: more(" (last command %.3f s old)", e.value); break;
         case fw::LiveEventKind::path_accepted: more(" path %u (%.3f s)", e.seq, e.value); break;
-        case fw::LiveEventKind::path_refused: more(" path %u (%s, %.6g)", e.seq, fw::to_string(e.reason), e.value); break;
+        case fw::LiveEventKind::path_refused:
+            more(" path %u (%s, %.6g)", e.seq, fw::to_string(e.reason), e.value);
+            break;
         case fw::LiveEventKind::path_finished: more(" path %u", e.seq); break;
         case fw::LiveEventKind::path_aborted: more(" path %u (%s)", e.seq, fw::to_string(e.reason)); break;
         case fw::LiveEventKind::velocity_dropped: more(" (%s)", fw::to_string(e.reason)); break;

@@ -56,7 +56,8 @@ void check_readable(const fs::path& p) {
     std::error_code ec;
     const fs::file_status s = fs::status(p, ec);
     if (ec || !fs::exists(s)) throw ConfigError(p.string() + ": a link to nothing (" + ec.message() + ")");
-    if (!fs::is_regular_file(s)) throw ConfigError(p.string() + ": not a regular file (a configuration must be a YAML file)");
+    if (!fs::is_regular_file(s))
+        throw ConfigError(p.string() + ": not a regular file (a configuration must be a YAML file)");
     const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw ConfigError(p.string() + ": cannot read the configuration file: " + std::strerror(errno));
     ::close(fd);
@@ -96,9 +97,9 @@ void check_output_dir(const std::string& dir) {
     while (!present(p) && p.has_relative_path()) p = p.parent_path();
     const bool exists = p == target;
     if (!fs::is_directory(p, ec))
-        throw ConfigError("output.dir = '" + dir + "': " +
-                          (exists ? std::string("not a folder")
-                                  : "cannot create the folder: " + p.string() + " is not a folder"));
+        throw ConfigError(
+            "output.dir = '" + dir + "': " +
+            (exists ? std::string("not a folder") : "cannot create the folder: " + p.string() + " is not a folder"));
     const std::string probe = (p / (".ddmr-write-check-" + std::to_string(::getpid()))).string();
     const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
     if (fd < 0)

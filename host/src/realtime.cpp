@@ -15,7 +15,6 @@
 
 namespace ddmr::host {
 
-
 namespace {
 
 class LinuxRtSystem final : public RtSystem {
@@ -72,8 +71,10 @@ private:
     }
 };
 
-std::string errno_text(int e) { return std::string(strerrordesc_np(e) ? strerrordesc_np(e) : "unknown error") +
-                                       " (" + (strerrorname_np(e) ? strerrorname_np(e) : "?") + ")"; }
+std::string errno_text(int e) {
+    return std::string(strerrordesc_np(e) ? strerrordesc_np(e) : "unknown error") + " (" +
+           (strerrorname_np(e) ? strerrorname_np(e) : "?") + ")";
+}
 
 std::string limit_text(long v, const char* unit) { return v < 0 ? std::string("unlimited") : std::to_string(v) + unit; }
 
@@ -96,9 +97,9 @@ RtSettingReport fifo_report(const RealtimeConfig& cfg, RtSystem& sys, int rc) {
     r.detail = "SCHED_FIFO " + std::to_string(p) + " refused: " + errno_text(rc);
     if (rc == EPERM)
         r.detail += "; needs CAP_SYS_NICE or RLIMIT_RTPRIO >= " + std::to_string(p) + " (now " +
-                    limit_text(sys.rtprio_limit(), "") + "): run as root, setcap cap_sys_nice+ep, or 'rtprio' in limits.conf";
-    else if (rc == EINVAL)
-        r.detail += "; priority must be 1.." + std::to_string(sys.max_fifo_priority());
+                    limit_text(sys.rtprio_limit(), "") +
+                    "): run as root, setcap cap_sys_nice+ep, or 'rtprio' in limits.conf";
+    else if (rc == EINVAL) r.detail += "; priority must be 1.." + std::to_string(sys.max_fifo_priority());
     r.detail += "; running at SCHED_OTHER";
     return r;
 }
@@ -130,7 +131,8 @@ RtSettingReport mlock_report(const RealtimeConfig& cfg, RtSystem& sys, int rc) {
     r.status = RtStatus::refused;
     r.detail = "mlockall(MCL_CURRENT | MCL_FUTURE) refused: " + errno_text(rc);
     if (rc == EPERM || rc == ENOMEM)
-        r.detail += "; needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK (now " + limit_text(sys.memlock_limit_kb(), " KiB") +
+        r.detail += "; needs CAP_IPC_LOCK or a larger RLIMIT_MEMLOCK (now " +
+                    limit_text(sys.memlock_limit_kb(), " KiB") +
                     "): run as root, setcap cap_ipc_lock+ep, or 'memlock unlimited' in limits.conf";
     r.detail += "; memory may be paged";
     return r;

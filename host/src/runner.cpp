@@ -1,6 +1,7 @@
 #include "ddmr/host/runner.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -8,13 +9,12 @@
 #include <sstream>
 #include <stdexcept>
 #include <thread>
-#include <chrono>
 
 #include "ddmr/firmware/executive.hpp"
-#include "ddmr/linux/monotonic_clock.hpp"
-#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/host/io.hpp"
+#include "ddmr/linux/monotonic_clock.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/sim/sim_drives.hpp"
 
 namespace ddmr::host {
 
@@ -173,19 +173,26 @@ ReferencePlan plan_reference(const AppConfig& given) {
         bounds(rc.stop, "stop", ts.stop_sdd_max, ts.stop_sddd_max);
     }
 
-    if (ramps && (lim.accel_m_s2 > 0.0 || lim.alpha_rad_s2 > 0.0 || lim.jerk_m_s3 > 0.0 || lim.angular_jerk_rad_s3 > 0.0)) {
+    if (ramps &&
+        (lim.accel_m_s2 > 0.0 || lim.alpha_rad_s2 > 0.0 || lim.jerk_m_s3 > 0.0 || lim.angular_jerk_rad_s3 > 0.0)) {
         // The bounds above are exact for a constant-speed path; on one whose own speed changes the
         // chain rule's cross terms add to the jerk. So the time-scaled reference itself is checked:
         // the start ramp, and stops begun at the start ramp's middle and end and where the
         // trajectory peaks, each sampled every period to rest.
         const fw::TimeScaledSource probe(*plan.trajectory, ts);
         const double ramp = probe.start_ramp_s(), lag = ramp / 2.0;  // the path time lags by ~ramp/2
-        const double stops[] = {-1.0, ramp / 2.0, ramp, plan.peaks.t_v + lag, plan.peaks.t_w + lag,
-                                plan.peaks.t_dv + lag, plan.peaks.t_dw + lag};
+        const double stops[] = {-1.0,
+                                ramp / 2.0,
+                                ramp,
+                                plan.peaks.t_v + lag,
+                                plan.peaks.t_w + lag,
+                                plan.peaks.t_dv + lag,
+                                plan.peaks.t_dw + lag};
         const double h = cfg.dt_s();
         for (double t_stop : stops) {
             fw::TimeScaledSource src(*plan.trajectory, ts);
-            const double t_end = t_stop < 0.0 ? ramp + 10.0 * h : t_stop + 2.0 * probe.stop_distance() + ramp + 10.0 * h;
+            const double t_end =
+                t_stop < 0.0 ? ramp + 10.0 * h : t_stop + 2.0 * probe.stop_distance() + ramp + 10.0 * h;
             const char* phase = t_stop < 0.0 ? "the start ramp" : "a stop";
             fw::Reference prev{};
             // Before its stop the source is a pure function of t: sampling starts just before it.
@@ -195,12 +202,13 @@ ReferencePlan plan_reference(const AppConfig& given) {
                 const double t = t_begin + static_cast<double>(i) * h;
                 if (t_stop >= 0.0 && t >= t_stop) src.request_stop();
                 const fw::Reference r = src.next(t);
-                const auto beyond = [&](double value, double limit, const char* what, const char* key, const char* unit) {
+                const auto beyond = [&](double value, double limit, const char* what, const char* key,
+                                        const char* unit) {
                     if (limit > 0.0 && std::fabs(value) > limit * (1.0 + 1e-6) + 1e-9)
                         throw ConfigError(where + "in " + phase +
-                                          (t_stop >= 0.0 ? fmt(" (begun at t = %.3f s)", t_stop) : std::string()) + ": " +
-                                          what + fmt(" = %.6g ", std::fabs(value)) + unit + fmt(" at t = %.3f s", t) +
-                                          " exceeds limits." + key + fmt(" = %g", limit) +
+                                          (t_stop >= 0.0 ? fmt(" (begun at t = %.3f s)", t_stop) : std::string()) +
+                                          ": " + what + fmt(" = %.6g ", std::fabs(value)) + unit +
+                                          fmt(" at t = %.3f s", t) + " exceeds limits." + key + fmt(" = %g", limit) +
                                           " (the trajectory's own speed changes add to the ramp's): lower "
                                           "reference.start / reference.stop or slow the trajectory");
                 };
@@ -224,23 +232,25 @@ ReferencePlan plan_reference(const AppConfig& given) {
     const double dth = std::fabs(fw::wrap_angle(start.theta_rad - robot.theta_rad));
     if ((rc.max_start_offset_m > 0.0 && d > rc.max_start_offset_m) ||
         (rc.max_start_offset_rad > 0.0 && dth > rc.max_start_offset_rad))
-        throw ConfigError(cfg.source + ": refusing to arm: the robot stands at " +
-                          fmt("(x %.3f m, y %.3f m, theta %.3f rad)", robot.x_m, robot.y_m, robot.theta_rad) +
-                          " (initial_pose), the reference starts at " +
-                          fmt("(x %.3f m, y %.3f m, theta %.3f rad)", start.x_m, start.y_m, start.theta_rad) + ": " +
-                          fmt("%.3f m and %.3f rad apart, beyond reference.max_start_offset_m = %g / max_start_offset_rad = %g",
-                              d, dth, rc.max_start_offset_m, rc.max_start_offset_rad) +
-                          " (place the robot on the start, or set reference.relative_to_start)");
+        throw ConfigError(
+            cfg.source + ": refusing to arm: the robot stands at " +
+            fmt("(x %.3f m, y %.3f m, theta %.3f rad)", robot.x_m, robot.y_m, robot.theta_rad) +
+            " (initial_pose), the reference starts at " +
+            fmt("(x %.3f m, y %.3f m, theta %.3f rad)", start.x_m, start.y_m, start.theta_rad) + ": " +
+            fmt("%.3f m and %.3f rad apart, beyond reference.max_start_offset_m = %g / max_start_offset_rad = %g", d,
+                dth, rc.max_start_offset_m, rc.max_start_offset_rad) +
+            " (place the robot on the start, or set reference.relative_to_start)");
     if (plan.time_scaled) {
         const fw::TimeScaledSource probe(*plan.trajectory, ts);
         // The longest stop (from full speed, or during the start ramp: its acceleration unwound
         // first) must end before the supervisor's bound, or every such stop would trip.
         const double longest_stop_s = 2.0 * probe.stop_distance() + ts.start_sdd_max / ts.start_sddd_max;
         if (cfg.cycle.supervisor.stop_decelerates && longest_stop_s >= cfg.cycle.supervisor.stop_timeout_s)
-            throw ConfigError(cfg.source + ": " +
-                              fmt("the decelerating stop takes up to %.3f s, not less than supervisor.stop_timeout_s = %g",
-                                  longest_stop_s, cfg.cycle.supervisor.stop_timeout_s) +
-                              ": raise reference.stop.decel_m_s2 / jerk_m_s3 or the timeout");
+            throw ConfigError(
+                cfg.source + ": " +
+                fmt("the decelerating stop takes up to %.3f s, not less than supervisor.stop_timeout_s = %g",
+                    longest_stop_s, cfg.cycle.supervisor.stop_timeout_s) +
+                ": raise reference.stop.decel_m_s2 / jerk_m_s3 or the timeout");
         std::string n = rc.start_from_rest ? fmt("starts from rest (%.3f s ramp)", probe.start_ramp_s())
                                            : std::string("starts at full speed");
         if (cfg.cycle.supervisor.stop_decelerates)
@@ -263,8 +273,9 @@ void check_clock_choice(const AppConfig& cfg) {
         throw ConfigError(cfg.source + ": loop.realtime is false but backend is " + cfg.backend +
                           ": real drives keep real time, set loop.realtime: true (or --realtime)");
     if (cfg.dds.enabled && !cfg.realtime)
-        throw ConfigError(cfg.source + ": dds.enabled needs loop.realtime: true (or --realtime): commands and odometry "
-                                       "on the wire are on the wall clock, the lock-step clock runs faster");
+        throw ConfigError(cfg.source +
+                          ": dds.enabled needs loop.realtime: true (or --realtime): commands and odometry "
+                          "on the wire are on the wall clock, the lock-step clock runs faster");
 }
 
 // The live inputs (docs/live.md): every mailbox and path slot, made before the first cycle; the
@@ -298,7 +309,8 @@ void check_script_arms_at_start(const AppConfig& cfg, const std::vector<ScriptRo
 void make_live_parts(const AppConfig& cfg, const RunHooks& hooks, LiveParts& live, RunResult& res) {
     if (!cfg.live.enabled) {
         if (!cfg.live_commands_file.empty())
-            throw ConfigError("--commands " + cfg.live_commands_file + ": needs live.enabled: true in the configuration");
+            throw ConfigError("--commands " + cfg.live_commands_file +
+                              ": needs live.enabled: true in the configuration");
         return;
     }
     std::vector<ScriptRow> rows;
@@ -319,9 +331,10 @@ void make_live_parts(const AppConfig& cfg, const RunHooks& hooks, LiveParts& liv
         live.producer = hooks.live_producer;
     }
     res.live = true;
-    res.reference_note = fmt("live: starts at rest at (%.3f m, %.3f m, %.3f rad), command timeout %.3g s", cfg.cycle.initial_pose.x_m,
-                             cfg.cycle.initial_pose.y_m, cfg.cycle.initial_pose.theta_rad, cfg.live.command_timeout_s) +
-                         (cfg.live.start_disarmed ? ", started disarmed (waits for arm)" : "");
+    res.reference_note =
+        fmt("live: starts at rest at (%.3f m, %.3f m, %.3f rad), command timeout %.3g s", cfg.cycle.initial_pose.x_m,
+            cfg.cycle.initial_pose.y_m, cfg.cycle.initial_pose.theta_rad, cfg.live.command_timeout_s) +
+        (cfg.live.start_disarmed ? ", started disarmed (waits for arm)" : "");
 }
 
 // The backend's drives: the simulated robot in-process, or the executable's CAN backend.
@@ -404,8 +417,8 @@ void collect_live(LiveParts& live, RunResult& res) {
                   "velocity commands %u taken (%u clamped, %u dropped), %u timeouts; paths %u accepted, %u refused; "
                   "operator commands %u accepted, %u refused; %u events dropped",
                   k.velocity_taken.load(), k.velocity_clamped.load(), k.velocity_dropped.load(), k.timeouts.load(),
-                  k.paths_accepted.load(), k.paths_refused.load(), k.operator_accepted.load(), k.operator_refused.load(),
-                  k.events_dropped.load());
+                  k.paths_accepted.load(), k.paths_refused.load(), k.operator_accepted.load(),
+                  k.operator_refused.load(), k.events_dropped.load());
     res.live_counters = b;
 }
 
@@ -457,11 +470,12 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
     hal::Clock* const io_clock = cfg.realtime ? &clock : nullptr;
     std::optional<fw::Cycle> cycle_store;  // on the live source, the time-scaled one, or the trajectory itself
     if (live.src)
-        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live.src), kin, dyn, ring_ptr, io_clock);
+        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*live.src), kin, dyn, ring_ptr,
+                            io_clock);
     else if (scaled)
-        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*scaled), kin, dyn, ring_ptr, io_clock);
-    else
-        cycle_store.emplace(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, io_clock);
+        cycle_store.emplace(cfg.cycle, model, *drives, static_cast<fw::ReferenceSource&>(*scaled), kin, dyn, ring_ptr,
+                            io_clock);
+    else cycle_store.emplace(cfg.cycle, model, *drives, *traj, kin, dyn, ring_ptr, io_clock);
     fw::Cycle& cycle = *cycle_store;
     if (live.hook) cycle.set_step_hook(&*live.hook);
 
@@ -528,7 +542,8 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
         };
         CycleThreadResult ct = run_on_cycle_thread(cfg.rt, sys, body, [&](const RealtimeReport& rep) {
             // Said once: as a warning when the run goes on; when required, the start-up error says it.
-            if (rep.any_refused() && hooks.warn && !cfg.rt.required) hooks.warn("running on without: " + rep.refusals());
+            if (rep.any_refused() && hooks.warn && !cfg.rt.required)
+                hooks.warn("running on without: " + rep.refusals());
         });
         res.realtime = ct.report;
         if (!ct.ran) {
@@ -585,11 +600,11 @@ RunResult run(const AppConfig& given, const RunHooks& hooks) {
 
 std::string format_timing_stats(const fw::TimingHistogram& h) {
     char b[256];
-    const int n = std::snprintf(b, sizeof b, "min %.1f us, mean %.1f us, p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f us",
-                                static_cast<double>(h.min_ns()) * 1e-3, h.mean_ns() * 1e-3,
-                                static_cast<double>(h.percentile_ns(0.5)) * 1e-3,
-                                static_cast<double>(h.percentile_ns(0.99)) * 1e-3,
-                                static_cast<double>(h.percentile_ns(0.999)) * 1e-3, static_cast<double>(h.max_ns()) * 1e-3);
+    const int n = std::snprintf(
+        b, sizeof b, "min %.1f us, mean %.1f us, p50 %.0f us, p99 %.0f us, p99.9 %.0f us, max %.1f us",
+        static_cast<double>(h.min_ns()) * 1e-3, h.mean_ns() * 1e-3, static_cast<double>(h.percentile_ns(0.5)) * 1e-3,
+        static_cast<double>(h.percentile_ns(0.99)) * 1e-3, static_cast<double>(h.percentile_ns(0.999)) * 1e-3,
+        static_cast<double>(h.max_ns()) * 1e-3);
     std::string s(b, n > 0 ? static_cast<std::size_t>(n) : 0);
     if (h.overflow() > 0)
         s += ", " + std::to_string(h.overflow()) + " >= " + std::to_string(fw::TimingHistogram::kBins / 1000) + " ms";
@@ -600,10 +615,10 @@ std::string format_stop_line(const hal::StopResult& s) {
     char b[512];
     const long long ms = static_cast<long long>((s.elapsed_ns + 500'000) / 1'000'000);
     int n = 0;
-    if (s.confirmed)
-        n = std::snprintf(b, sizeof b, "drives stop: CONFIRMED (%s) in %lld ms", s.message, ms);
+    if (s.confirmed) n = std::snprintf(b, sizeof b, "drives stop: CONFIRMED (%s) in %lld ms", s.message, ms);
     else
-        n = std::snprintf(b, sizeof b, "drives stop: NOT CONFIRMED: %s after %lld ms", s.message[0] ? s.message : "no answer", ms);
+        n = std::snprintf(b, sizeof b, "drives stop: NOT CONFIRMED: %s after %lld ms",
+                          s.message[0] ? s.message : "no answer", ms);
     std::string line(b, n > 0 ? std::min(static_cast<std::size_t>(n), sizeof b - 1) : 0);
     if (s.frames_refused > 0) {
         std::snprintf(b, sizeof b, "; %u frame send%s refused by the bus (TX queue full), retried", s.frames_refused,
@@ -611,7 +626,8 @@ std::string format_stop_line(const hal::StopResult& s) {
         line += b;
     }
     if (s.frames_given_up > 0) {
-        std::snprintf(b, sizeof b, "; %u stop frame%s NEVER SENT", s.frames_given_up, s.frames_given_up == 1 ? "" : "s");
+        std::snprintf(b, sizeof b, "; %u stop frame%s NEVER SENT", s.frames_given_up,
+                      s.frames_given_up == 1 ? "" : "s");
         line += b;
     }
     return line;
@@ -622,8 +638,8 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
     char b[4096];
     std::ostringstream o;
     std::snprintf(b, sizeof b, "ddmr run: %s + %s on %s, backend %s, %.0f Hz, %s\n", to_string(cfg.dynamic_law),
-                  to_string(cfg.kinematic_law), cfg.live.enabled ? "live inputs" : to_string(cfg.trajectory.type), cfg.backend.c_str(), cfg.rate_hz,
-                  cfg.realtime ? "real time" : "lock-step (as fast as possible)");
+                  to_string(cfg.kinematic_law), cfg.live.enabled ? "live inputs" : to_string(cfg.trajectory.type),
+                  cfg.backend.c_str(), cfg.rate_hz, cfg.realtime ? "real time" : "lock-step (as fast as possible)");
     o << b;
     std::snprintf(b, sizeof b, "  cycles run              %llu (overruns %llu, skipped slots %llu)\n",
                   static_cast<unsigned long long>(r.exec.cycles), static_cast<unsigned long long>(r.exec.overruns),
@@ -638,18 +654,19 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
                       r.supervisor.value(), r.fault_code, r.fault_code);
         o << b;
         if (r.stop_ran && r.stop.tx_dropped > m.bus_tx_dropped) {
-            std::snprintf(b, sizeof b,
-                          "  trip's last frames      %u refused by the bus after the trip (zero torque / e-stop); the drives' "
-                          "stop below resent torque 0 and disable\n",
-                          r.stop.tx_dropped - m.bus_tx_dropped);
+            std::snprintf(
+                b, sizeof b,
+                "  trip's last frames      %u refused by the bus after the trip (zero torque / e-stop); the drives' "
+                "stop below resent torque 0 and disable\n",
+                r.stop.tx_dropped - m.bus_tx_dropped);
             o << b;
         }
     }
     o << "  supervisor transitions ";
     for (std::size_t i = 0; i < r.supervisor.log_size(); ++i) {
         const fw::Transition& t = r.supervisor.log()[i];
-        std::snprintf(b, sizeof b, "%s%s->%s (%s, cycle %llu)", i ? ", " : " ", fw::to_string(t.from), fw::to_string(t.to),
-                      fw::to_string(t.reason), static_cast<unsigned long long>(t.cycle));
+        std::snprintf(b, sizeof b, "%s%s->%s (%s, cycle %llu)", i ? ", " : " ", fw::to_string(t.from),
+                      fw::to_string(t.to), fw::to_string(t.reason), static_cast<unsigned long long>(t.cycle));
         o << b;
     }
     if (r.supervisor.transitions() > r.supervisor.log_size())
@@ -673,24 +690,33 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
         std::snprintf(b, sizeof b, "  distance, odometry's    RMS %.6f m, max %.6f m (the firmware's estimated pose)\n",
                       m.rms_distance(), m.max_d);
         o << b;
-        std::snprintf(b, sizeof b, "  odometry error          position RMS %.3g m, max %.3g m; heading RMS %.3g rad, max %.3g rad (estimated - true)\n",
+        std::snprintf(b, sizeof b,
+                      "  odometry error          position RMS %.3g m, max %.3g m; heading RMS %.3g rad, max %.3g rad "
+                      "(estimated - true)\n",
                       m.rms(m.odo_pos), m.odo_pos.max, m.rms(m.odo_theta), m.odo_theta.max);
         o << b;
-        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (true - kinematic command)\n",
+        std::snprintf(b, sizeof b,
+                      "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (true - kinematic command)\n",
                       m.rms(m.ev_true), m.rms(m.ew_true));
         o << b;
-        std::snprintf(b, sizeof b, "  measured velocity errs  v %.6f m/s, omega %.6f rad/s (estimated by %s - command: what the loop sees)\n",
-                      m.rms_ev(), m.rms_ew(), to_string(cfg.cycle.inner_estimator));
+        std::snprintf(
+            b, sizeof b,
+            "  measured velocity errs  v %.6f m/s, omega %.6f rad/s (estimated by %s - command: what the loop sees)\n",
+            m.rms_ev(), m.rms_ew(), to_string(cfg.cycle.inner_estimator));
         o << b;
-        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (true - the trajectory's)\n",
+        std::snprintf(b, sizeof b,
+                      "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (true - the trajectory's)\n",
                       m.rms(m.ev_traj_true), m.rms(m.ew_traj_true));
         o << b;
     } else {
-        std::snprintf(b, sizeof b, "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (estimated by %s - kinematic command)\n",
+        std::snprintf(b, sizeof b,
+                      "  velocity errors RMS     v %.6f m/s, omega %.6f rad/s (estimated by %s - kinematic command)\n",
                       m.rms_ev(), m.rms_ew(), to_string(cfg.cycle.inner_estimator));
         o << b;
-        std::snprintf(b, sizeof b, "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (estimated by %s - the trajectory's)\n",
-                      m.rms(m.ev_traj), m.rms(m.ew_traj), to_string(cfg.cycle.inner_estimator));
+        std::snprintf(
+            b, sizeof b,
+            "  vs trajectory velocity  v %.6f m/s, omega %.6f rad/s RMS (estimated by %s - the trajectory's)\n",
+            m.rms(m.ev_traj), m.rms(m.ew_traj), to_string(cfg.cycle.inner_estimator));
         o << b;
     }
     std::snprintf(b, sizeof b, "  torque total variation  %.3f Nm/s (sum of both wheels)\n", m.tv_per_s());
@@ -702,22 +728,26 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
                   m.last_violation_w_s);
     o << b;
     if (cfg.dynamic_law == fw::DynamicLaw::tsm) {
-        std::snprintf(b, sizeof b, "  TSM singularity guard   %llu cycles\n", static_cast<unsigned long long>(m.guard_hits));
+        std::snprintf(b, sizeof b, "  TSM singularity guard   %llu cycles\n",
+                      static_cast<unsigned long long>(m.guard_hits));
         o << b;
     }
     if (cfg.dynamic_law == fw::DynamicLaw::twotsm) {
-        std::snprintf(b, sizeof b, "  2TSM gains              gamma1 %.4f, gamma2 %.4f (Theorem 1), alpha %.4f, beta %.4f\n",
+        std::snprintf(b, sizeof b,
+                      "  2TSM gains              gamma1 %.4f, gamma2 %.4f (Theorem 1), alpha %.4f, beta %.4f\n",
                       cfg.dynamic.gamma1, r.gamma2, cfg.dynamic.alpha, r.beta);
         o << b;
         if (cfg.dynamic.kappa1 > 0.0 || cfg.dynamic.kappa2 > 0.0) {  // fast terminal form (docs/paper-notes.md N7)
-            std::snprintf(b, sizeof b, "  2TSM fast terminal      kappa1 %.4g 1/s (dead band %.4g), kappa2 %.4g 1/s^2\n",
+            std::snprintf(b, sizeof b,
+                          "  2TSM fast terminal      kappa1 %.4g 1/s (dead band %.4g), kappa2 %.4g 1/s^2\n",
                           cfg.dynamic.kappa1, cfg.dynamic.kappa1_deadband, cfg.dynamic.kappa2);
             o << b;
         }
     }
     if (cfg.backend == "can") {
         // The stop's total includes what the last cycle (a fault's zero torque) could not send.
-        const std::uint32_t dropped = r.stop_ran && r.stop.tx_dropped > m.bus_tx_dropped ? r.stop.tx_dropped : m.bus_tx_dropped;
+        const std::uint32_t dropped =
+            r.stop_ran && r.stop.tx_dropped > m.bus_tx_dropped ? r.stop.tx_dropped : m.bus_tx_dropped;
         std::snprintf(b, sizeof b, "  bus                     rx ignored %u (bad id / DLC / value), tx dropped %u\n",
                       m.bus_rx_ignored, dropped);
         o << b;
@@ -737,11 +767,13 @@ std::string format_summary(const AppConfig& cfg, const RunResult& r) {
     }
     if (cfg.overrun_budget >= 0) {
         std::snprintf(b, sizeof b, "  overrun budget          %lld overruns allowed, %s\n",
-                      static_cast<long long>(cfg.overrun_budget), r.exec.overrun_budget_tripped ? "EXCEEDED (fault)" : "kept");
+                      static_cast<long long>(cfg.overrun_budget),
+                      r.exec.overrun_budget_tripped ? "EXCEEDED (fault)" : "kept");
         o << b;
     }
     if (cfg.realtime) o << r.realtime.format("  ");
-    else if (cfg.rt.any()) o << "  real-time settings      not applied: lock-step run (they apply with loop.realtime)\n";
+    else if (cfg.rt.any())
+        o << "  real-time settings      not applied: lock-step run (they apply with loop.realtime)\n";
     if (r.allocations_counted) {
         std::snprintf(b, sizeof b, "  heap allocations        %llu during %llu cycles (counter built in)\n",
                       static_cast<unsigned long long>(r.cycle_allocations), static_cast<unsigned long long>(m.cycles));

@@ -18,7 +18,8 @@ ConfigKey num_key(std::string path, std::string def, Range r, std::string unit, 
     return k;
 }
 
-ConfigKey int_key(std::string path, std::string def, long long lo, long long hi, std::string unit, std::string meaning) {
+ConfigKey int_key(std::string path, std::string def, long long lo, long long hi, std::string unit,
+                  std::string meaning) {
     ConfigKey k;
     k.path = std::move(path);
     k.type = KeyType::integer;
@@ -175,7 +176,8 @@ std::string format_key_table(const KeyTable& t, bool markdown) {
     };
     const auto line = [&](const std::string& p, const std::string& ty, const std::string& d, const std::string& r,
                           const std::string& u, const std::string& m) {
-        std::string l = pad(p, wp) + "  " + pad(ty, wt) + "  " + pad(d, wd) + "  " + pad(r, wr) + "  " + pad(u, wu) + "  " + m;
+        std::string l =
+            pad(p, wp) + "  " + pad(ty, wt) + "  " + pad(d, wd) + "  " + pad(r, wr) + "  " + pad(u, wu) + "  " + m;
         while (!l.empty() && l.back() == ' ') l.pop_back();
         return l + "\n";
     };

@@ -5,9 +5,9 @@
 #include <cstring>
 #include <stdexcept>
 
-#include "ddmr/settings/config_keys.hpp"
 #include <fstream>
 #include <sstream>
+#include "ddmr/settings/config_keys.hpp"
 
 namespace ddmr::settings {
 
@@ -73,7 +73,8 @@ void YamlMap::check_default(const ConfigKey* r, const std::string& def) const {
     const std::string& want = keys_->can_backend && !r->def_can.empty() ? r->def_can : r->def;
     if (!want.empty() && want.front() == '(') return;  // a description, not one value
     if (want != def)
-        throw std::logic_error("key table: " + r->path + " defaults to " + def + " in the code, " + want + " in its row");
+        throw std::logic_error("key table: " + r->path + " defaults to " + def + " in the code, " + want +
+                               " in its row");
 }
 
 void YamlMap::check_default(const ConfigKey* r, double def) const {
@@ -87,7 +88,8 @@ void YamlMap::check_default(const ConfigKey* r, double def) const {
         throw std::logic_error("key table: " + r->path + ": default '" + want + "' is not a number");
     }
     if (!(std::fabs(w - def) <= 1e-12 * std::max(1.0, std::fabs(def))))
-        throw std::logic_error("key table: " + r->path + " defaults to " + fmt_num(def) + " in the code, " + want + " in its row");
+        throw std::logic_error("key table: " + r->path + " defaults to " + fmt_num(def) + " in the code, " + want +
+                               " in its row");
 }
 
 bool YamlMap::has(const std::string& key) const { return node_.IsMap() && node_[key].IsDefined(); }
@@ -107,8 +109,8 @@ bool YamlMap::find(const std::string& key, YAML::Node& out) {
 double YamlMap::number(const std::string& key, double def, std::optional<Range> given) {
     const ConfigKey* rw = row(key, KeyType::number);
     if (rw != nullptr && rw->type == KeyType::number && given && !(*given == rw->range))
-        throw std::logic_error("key table: " + rw->path + " is read with the range " + given->describe() + ", its row says " +
-                               rw->range.describe());
+        throw std::logic_error("key table: " + rw->path + " is read with the range " + given->describe() +
+                               ", its row says " + rw->range.describe());
     const Range r = rw != nullptr && rw->type == KeyType::number ? rw->range : given.value_or(Range{});
     YAML::Node nn;
     if (!find(key, nn)) {
@@ -142,7 +144,8 @@ double YamlMap::number_required(const std::string& key, std::optional<Range> giv
 
 long long YamlMap::integer(const std::string& key, long long def) {
     const ConfigKey* rw = row(key, KeyType::integer);
-    if (rw == nullptr) throw std::logic_error("key table: " + key_path(key) + " is read without a range and without a table");
+    if (rw == nullptr)
+        throw std::logic_error("key table: " + key_path(key) + " is read without a range and without a table");
     return integer(key, def, rw->lo, rw->hi);
 }
 
@@ -201,7 +204,8 @@ std::string YamlMap::string_value(const std::string& key, const std::string& def
 
 std::string YamlMap::choice(const std::string& key, const std::string& def) {
     const ConfigKey* rw = row(key, KeyType::choice);
-    if (rw == nullptr) throw std::logic_error("key table: " + key_path(key) + " is read without choices and without a table");
+    if (rw == nullptr)
+        throw std::logic_error("key table: " + key_path(key) + " is read without choices and without a table");
     return choice(key, def, rw->choices);
 }
 
@@ -220,7 +224,8 @@ std::string YamlMap::choice(const std::string& key, const std::string& def, cons
 
 std::vector<double> YamlMap::numbers(const std::string& key, const std::vector<double>& def, std::size_t n, Range r) {
     const ConfigKey* rw = row(key, KeyType::number);
-    if (rw != nullptr && rw->type == KeyType::cpu_list && !(r == Range::closed(static_cast<double>(rw->lo), static_cast<double>(rw->hi))))
+    if (rw != nullptr && rw->type == KeyType::cpu_list &&
+        !(r == Range::closed(static_cast<double>(rw->lo), static_cast<double>(rw->hi))))
         throw std::logic_error("key table: " + rw->path + " is read with another range than its row's");
     YAML::Node nn;
     if (!find(key, nn)) return def;

@@ -17,8 +17,11 @@ fw::RobotParams with_payload(fw::RobotParams p, double f) {
 }  // namespace
 
 Plant::Plant(const PlantConfig& cfg)
-    : cfg_(cfg), model_(cfg.true_params), loaded_(with_payload(cfg.true_params, cfg.payload_mass_factor)),
-      h_(cfg.substep_s), rng_(cfg.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull) {
+    : cfg_(cfg),
+      model_(cfg.true_params),
+      loaded_(with_payload(cfg.true_params, cfg.payload_mass_factor)),
+      h_(cfg.substep_s),
+      rng_(cfg.seed * 0x9E3779B97F4A7C15ull + 0x2545F4914F6CDD1Dull) {
     if (!(h_ > 0.0)) refuse(Refusal::substep_not_positive, h_);
     x_.x = cfg.initial_pose.x_m;
     x_.y = cfg.initial_pose.y_m;

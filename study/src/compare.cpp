@@ -86,7 +86,8 @@ AppConfig scenario_config(const AppConfig& base, const std::string& scenario) {
     } else if (scenario == "offpath2m") {
         // 2 m inside the circle at its start, heading along it (the paper's start is 0.7 m off).
         const TrajectoryConfig& t = c.trajectory;
-        c.cycle.initial_pose = {t.circle_cx_m + t.circle_radius_m - 2.0, t.circle_cy_m, t.circle_phase_rad + 1.5707963267948966};
+        c.cycle.initial_pose = {t.circle_cx_m + t.circle_radius_m - 2.0, t.circle_cy_m,
+                                t.circle_phase_rad + 1.5707963267948966};
         for (bool& g : c.initial_pose_given) g = true;  // stated, not the trajectory's default start
     } else {
         throw std::invalid_argument("unknown scenario " + scenario);
@@ -155,7 +156,8 @@ std::vector<CaseResult> run_cases(const std::vector<CaseSpec>& cases, int jobs, 
 // trajectory's (not the kinematic command's).
 std::string metrics_csv(const std::vector<CaseResult>& rs) {
     std::ostringstream o;
-    o << "case,scenario,kinematic,controller,estimator,state,rms_distance_m,max_distance_m,rms_ev_m_s,max_ev_m_s,rms_ew_rad_s,"
+    o << "case,scenario,kinematic,controller,estimator,state,rms_distance_m,max_distance_m,rms_ev_m_s,max_ev_m_s,rms_"
+         "ew_rad_s,"
          "max_ew_rad_s,converge_v_s,converge_w_s,torque_tv_nm_s,peak_torque_nm,tsm_guard_hits,saturated_cycles,"
          "true_state,rms_distance_odometry_m,max_distance_odometry_m,odometry_error_rms_m,odometry_error_max_m,"
          "odometry_heading_rms_rad,rms_ev_measured_m_s,rms_ew_measured_rad_s,rms_ev_traj_m_s,rms_ew_traj_rad_s,error\n";
@@ -181,11 +183,13 @@ std::string metrics_markdown(const std::vector<CaseResult>& rs) {
     std::string scen;
     for (const CaseResult& r : rs) {
         const bool first_est = r.spec.estimator == kInnerEstimatorNames[0].value;
-        const std::string key = r.spec.scenario + (first_est ? "" : std::string(", estimator ") + to_string(r.spec.estimator));
+        const std::string key =
+            r.spec.scenario + (first_est ? "" : std::string(", estimator ") + to_string(r.spec.estimator));
         if (key != scen) {
             scen = key;
             o << "\n### Scenario: " << scen << "\n\n"
-              << "| kinematic | controller | estimator | RMS dist [mm] | max dist [mm] | odometry: RMS dist / error [mm] | "
+              << "| kinematic | controller | estimator | RMS dist [mm] | max dist [mm] | odometry: RMS dist / error "
+                 "[mm] | "
                  "RMS v_e [mm/s] | max v_e [mm/s] | RMS ω_e [mrad/s] | max ω_e [mrad/s] | measured RMS v_e / ω_e | "
                  "RMS v − v_traj / ω − ω_traj | conv. v / ω [s] | torque TV [Nm/s] | peak τ [Nm] | TSM guard |\n"
               << "|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
@@ -227,7 +231,7 @@ std::string verdict(bool holds) { return holds ? "**holds**" : "**does not hold*
 
 // The 2TSM torque split into the terms of its law (dynamic.hpp), each term's total variation from
 // a full-rate telemetry file: u_eq = C⁻¹M(−M⁻¹V(q̇) + q̈_r − γ1 sig(ė)^α − γ2 sig(e)^β), τ = u_eq + u_n.
-// Which term carries the chattering with encoders (issue 14: the −γ1 sig(ė)^α term).
+// Which term carries the chattering with encoders (the −γ1 sig(ė)^α term).
 struct TvSplit {
     bool ok = false;
     double total = 0, gamma1 = 0, gamma2 = 0, feedforward = 0, u_n = 0;  // [Nm/s], both wheels
@@ -243,7 +247,8 @@ TvSplit tv_decomposition(const std::string& telemetry_csv, const AppConfig& cfg)
         std::size_t i = 0;
         for (std::string c; std::getline(h, c, ','); ++i) col[c.substr(0, c.find('['))] = i;
     }
-    const char* need[] = {"v", "omega", "dv_ref", "domega_ref", "ed_v", "ed_omega", "e_v", "e_omega", "u_n_r", "u_n_l", "tau_r", "tau_l"};
+    const char* need[] = {"v",   "omega",   "dv_ref", "domega_ref", "ed_v",  "ed_omega",
+                          "e_v", "e_omega", "u_n_r",  "u_n_l",      "tau_r", "tau_l"};
     std::size_t idx[12];
     for (int i = 0; i < 12; ++i) {
         const auto it = col.find(need[i]);
@@ -266,7 +271,8 @@ TvSplit tv_decomposition(const std::string& telemetry_csv, const AppConfig& cfg)
             p = end + 1;
         }
         if (v.size() <= *std::max_element(std::begin(idx), std::end(idx))) return r;
-        const fw::Vec2 qd(v[idx[0]], v[idx[1]]), qdd_r(v[idx[2]], v[idx[3]]), ed(v[idx[4]], v[idx[5]]), e(v[idx[6]], v[idx[7]]);
+        const fw::Vec2 qd(v[idx[0]], v[idx[1]]), qdd_r(v[idx[2]], v[idx[3]]), ed(v[idx[4]], v[idx[5]]),
+            e(v[idx[6]], v[idx[7]]);
         const fw::Vec2 cur[5] = {fw::Vec2(v[idx[10]], v[idx[11]]), model.C_inv_M * (-g1 * fw::sig(ed, a)),
                                  model.C_inv_M * (-g2 * fw::sig(e, b)),
                                  model.C_inv_M * (-model.M_inv * model.V(qd) + qdd_r), fw::Vec2(v[idx[8]], v[idx[9]])};
@@ -284,7 +290,7 @@ TvSplit tv_decomposition(const std::string& telemetry_csv, const AppConfig& cfg)
     return r;
 }
 
-// Issue 14's extra cases (Kanayama law), per estimator: the targets, the encoder ablation, the
+// The extra cases (Kanayama law), per estimator: the targets, the encoder ablation, the
 // torque limit, the large initial error and the fast eight; the explanation of the encoder case.
 std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>& rs, const std::string& out_dir) {
     const fw::KinematicLaw K = fw::KinematicLaw::kanayama;
@@ -293,16 +299,20 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
     o << "## Beyond the paper: sensors, saturation, large errors (Kanayama law)\n\n"
       << "Issue 14's cases, each for LSM / TSM / 2TSM / PI and each inner-loop estimator (`estimator.inner`). Sensors: "
       << "`quantN` = N counts/rev, no delay; `delay2ms` = ideal encoders, 2 ms feedback delay; `encN` = both "
-      << "(`encoder` is enc4096, the paper study's case); ideal = the paper circle. `torque20`: `limits.torque_nm: 20`. "
+      << "(`encoder` is enc4096, the paper study's case); ideal = the paper circle. `torque20`: `limits.torque_nm: "
+         "20`. "
       << "`offpath2m`: the start 2 m inside the circle, heading along it. `eight_fast`: the eight at half its period. "
       << "Distances are the true robot's (RMS after the transient).\n\n";
     const auto M = [&](const char* sc, D d, fw::InnerEstimator est) -> const fw::RunMetrics* {
         const CaseResult* c = find(rs, sc, K, d, est);
         return c ? &c->run.metrics : nullptr;
     };
-    const auto mm = [](const fw::RunMetrics* m) { return m ? fmt("%.4g", m->best_rms_distance() * 1e3) : std::string("–"); };
+    const auto mm = [](const fw::RunMetrics* m) {
+        return m ? fmt("%.4g", m->best_rms_distance() * 1e3) : std::string("–");
+    };
     const auto tv = [](const fw::RunMetrics* m) { return m ? fmt("%.4g", m->tv_per_s()) : std::string("–"); };
-    // The paper case before issue 14 (docs/results.md of that build): the 10 % bound of its targets.
+    // The paper case as it was before the estimators and the anti-windup (the report's reference
+    // figures): the 10 % bound of its targets.
     constexpr double kPaperRmsMm = 0.05553, kPaperTv = 62.14;
     for (const auto& en : kInnerEstimatorNames) {
         const fw::InnerEstimator est = en.value;
@@ -316,11 +326,13 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
         o << "| target (issue 14) | 2TSM | reference | met |\n|---|---:|---|---|\n";
         if (enc2 && encl)
             o << "| 2TSM torque TV, 4096 cpr + 2 ms: ≤ 500 Nm/s (stretch ≤ 200) and ≤ 2 % of LSM's | " << tv(enc2)
-              << " Nm/s | LSM " << tv(encl) << " Nm/s (" << fmt("%.2f", 100.0 * enc2->tv_per_s() / std::max(encl->tv_per_s(), 1e-12))
-              << " %) | " << (enc2->tv_per_s() <= 500.0 && enc2->tv_per_s() <= 0.02 * encl->tv_per_s() ? "yes" : "**no**") << " |\n";
+              << " Nm/s | LSM " << tv(encl) << " Nm/s ("
+              << fmt("%.2f", 100.0 * enc2->tv_per_s() / std::max(encl->tv_per_s(), 1e-12)) << " %) | "
+              << (enc2->tv_per_s() <= 500.0 && enc2->tv_per_s() <= 0.02 * encl->tv_per_s() ? "yes" : "**no**")
+              << " |\n";
         if (enc2 && encp)
-            o << "| 2TSM true RMS distance, 4096 cpr + 2 ms: ≤ PI's | " << mm(enc2) << " mm | PI " << mm(encp) << " mm | "
-              << (enc2->best_rms_distance() <= encp->best_rms_distance() ? "yes" : "**no**") << " |\n";
+            o << "| 2TSM true RMS distance, 4096 cpr + 2 ms: ≤ PI's | " << mm(enc2) << " mm | PI " << mm(encp)
+              << " mm | " << (enc2->best_rms_distance() <= encp->best_rms_distance() ? "yes" : "**no**") << " |\n";
         if (t2 && tp)
             o << "| 2TSM true RMS distance, 20 Nm limit: ≤ 2 × PI's | " << mm(t2) << " mm | PI " << mm(tp) << " mm ("
               << fmt("%.2f", t2->best_rms_distance() / std::max(tp->best_rms_distance(), 1e-12)) << "×) | "
@@ -332,15 +344,21 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
         if (c2)
             o << "| 2TSM paper case (ideal sensors): within 10 % of " << kPaperRmsMm << " mm, " << kPaperTv
               << " Nm/s, or better | " << mm(c2) << " mm, " << tv(c2) << " Nm/s | before issue 14 | "
-              << (c2->best_rms_distance() * 1e3 <= 1.1 * kPaperRmsMm && c2->tv_per_s() <= 1.1 * kPaperTv ? "yes" : "**no**")
+              << (c2->best_rms_distance() * 1e3 <= 1.1 * kPaperRmsMm && c2->tv_per_s() <= 1.1 * kPaperTv ? "yes"
+                                                                                                         : "**no**")
               << " |\n";
         o << "\n";
         // encoder ablation
         o << "Encoder ablation: torque TV [Nm/s] and true RMS distance [mm] per law; the 2TSM's odometry error.\n\n"
-          << "| sensors | TV LSM | TV TSM | TV 2TSM | TV PI | dist LSM | dist TSM | dist 2TSM | dist PI | 2TSM odometry error RMS [mm] |\n"
+          << "| sensors | TV LSM | TV TSM | TV 2TSM | TV PI | dist LSM | dist TSM | dist 2TSM | dist PI | 2TSM "
+             "odometry error RMS [mm] |\n"
           << "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|\n";
-        for (const char* sc : {"circle", "quant1024", "quant4096", "quant16384", "delay2ms", "enc1024", "encoder", "enc16384"}) {
-            o << "| " << (std::string(sc) == "circle" ? "ideal" : std::string(sc) == "encoder" ? "enc4096 (encoder)" : sc);
+        for (const char* sc :
+             {"circle", "quant1024", "quant4096", "quant16384", "delay2ms", "enc1024", "encoder", "enc16384"}) {
+            o << "| "
+              << (std::string(sc) == "circle"    ? "ideal"
+                  : std::string(sc) == "encoder" ? "enc4096 (encoder)"
+                                                 : sc);
             for (D d : kLaws) o << " | " << tv(M(sc, d, est));
             for (D d : kLaws) o << " | " << mm(M(sc, d, est));
             const fw::RunMetrics* m2 = M(sc, D::twotsm, est);
@@ -353,12 +371,14 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
             for (D d : kLaws) {
                 const fw::RunMetrics* m = M(sc, d, est);
                 if (!m) continue;
-                o << "| " << sc << " | " << law_label(d) << " | " << mm(m) << " | " << fmt("%.4g", m->best_max_distance() * 1e3)
-                  << " | " << tv(m) << " | " << fmt("%.1f", m->peak_torque_nm) << " | " << m->saturated_cycles << " |\n";
+                o << "| " << sc << " | " << law_label(d) << " | " << mm(m) << " | "
+                  << fmt("%.4g", m->best_max_distance() * 1e3) << " | " << tv(m) << " | "
+                  << fmt("%.1f", m->peak_torque_nm) << " | " << m->saturated_cycles << " |\n";
             }
         o << "\n";
         if (t2 && tp && o2 && op) {
-            const double ed0 = base.kinematic.K_y * base.trajectory.circle_speed_m_s * 2.0;  // Kanayama's ω_r step [rad/s]
+            const double ed0 =
+                base.kinematic.K_y * base.trajectory.circle_speed_m_s * 2.0;  // Kanayama's ω_r step [rad/s]
             const double c = base.dynamic.gamma1 * base.dynamic.alpha / (fw::theorem1_beta(base.dynamic.alpha) + 1.0);
             const double x0 = std::pow(ed0, 2.0 - base.dynamic.alpha) / c;
             const bool fast = base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0;  // fast terminal form (N7)
@@ -368,18 +388,24 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
               << fmt("%.2f", t2->best_rms_distance() / std::max(tp->best_rms_distance(), 1e-12))
               << "× PI's (issue 14 measured 24 mm before the anti-windup).\n";
             if (!fast) {
-                o << "- 2 m off the path: the 2TSM clamps on " << o2->saturated_cycles << " cycle(s) only, so what remains is "
-                  << "not wind-up but the law's own large-signal speed: Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = "
-                  << fmt("%.0f", ed0) << " rad/s, and from that velocity error the sliding phase of Theorem 1 (eq. 21, x0 = "
+                o << "- 2 m off the path: the 2TSM clamps on " << o2->saturated_cycles
+                  << " cycle(s) only, so what remains is "
+                  << "not wind-up but the law's own large-signal speed: Kanayama's law asks at once for ω_r ≈ K_y·v·2 "
+                     "m = "
+                  << fmt("%.0f", ed0)
+                  << " rad/s, and from that velocity error the sliding phase of Theorem 1 (eq. 21, x0 = "
                   << "ė^(2−α)/c = " << fmt("%.1f", x0) << ") needs t_c = " << fmt("%.2f", tc)
                   << " s — about the whole transient; PI (double pole at −p) settles in tenths of a second. The gains "
                   << "(γ1 = " << base.dynamic.gamma1 << ") of the paper make the 2TSM slow for large errors";
             } else {
-                o << "- 2 m off the path: " << fmt("%.2f", o2->best_rms_distance() / std::max(op->best_rms_distance(), 1e-12))
+                o << "- 2 m off the path: "
+                  << fmt("%.2f", o2->best_rms_distance() / std::max(op->best_rms_distance(), 1e-12))
                   << "× PI's. Kanayama's law asks at once for ω_r ≈ K_y·v·2 m = " << fmt("%.0f", ed0)
-                  << " rad/s; from that error the paper's sliding phase alone (κ = 0) needs Theorem 1's t_c = " << fmt("%.2f", tc)
-                  << " s (x0 = ė^(2−α)/c = " << fmt("%.1f", x0) << "; issue 14 measured 2.8 mm RMS here, 0.097 mm at 20 Nm): "
-                  << "its powers < 1 are weaker than linear far from the origin. This study's 2TSM is the fast terminal "
+                  << " rad/s; from that error the paper's sliding phase alone (κ = 0) needs Theorem 1's t_c = "
+                  << fmt("%.2f", tc) << " s (x0 = ė^(2−α)/c = " << fmt("%.1f", x0)
+                  << "; issue 14 measured 2.8 mm RMS here, 0.097 mm at 20 Nm): "
+                  << "its powers < 1 are weaker than linear far from the origin. This study's 2TSM is the fast "
+                     "terminal "
                   << "form, ë + γ1 sig(ė)^α + κ1 dz(ė) + γ2 sig(e)^β + κ2 e = 0 with κ1 = " << base.dynamic.kappa1
                   << ", κ2 = " << base.dynamic.kappa2 << ", dead band " << base.dynamic.kappa1_deadband
                   << " (docs/paper-notes.md N4, N7): linear far from the origin, still finite-time near it";
@@ -396,21 +422,27 @@ std::string beyond_markdown(const AppConfig& base, const std::vector<CaseResult>
           << "not delay: 4096 counts/rev without delay give " << tv(q) << " Nm/s, a 2 ms delay with ideal encoders "
           << tv(dl) << " Nm/s (ideal: " << tv(ideal) << "), both " << tv(both) << " Nm/s. ";
         const CaseResult* qc = find(rs, "quant4096", K, D::twotsm, e0);
-        const TvSplit sp = qc ? tv_decomposition((fs::path(out_dir) / "cases" / qc->spec.name / "telemetry.csv").string(),
-                                                 qc->spec.config)
-                              : TvSplit{};
+        const TvSplit sp =
+            qc ? tv_decomposition((fs::path(out_dir) / "cases" / qc->spec.name / "telemetry.csv").string(),
+                                  qc->spec.config)
+               : TvSplit{};
         if (sp.ok)
-            o << "Split into the terms of the law (quant4096, from its full-rate telemetry; TV of each term's wheel torques): "
-              << "−C⁻¹M γ1 sig(ė)^α " << fmt("%.4g", sp.gamma1) << " Nm/s (" << fmt("%.0f", 100.0 * sp.gamma1 / std::max(sp.total, 1e-12))
-              << " % of the torque's " << fmt("%.4g", sp.total) << "), −C⁻¹M γ2 sig(e)^β " << fmt("%.4g", sp.gamma2)
+            o << "Split into the terms of the law (quant4096, from its full-rate telemetry; TV of each term's wheel "
+                 "torques): "
+              << "−C⁻¹M γ1 sig(ė)^α " << fmt("%.4g", sp.gamma1) << " Nm/s ("
+              << fmt("%.0f", 100.0 * sp.gamma1 / std::max(sp.total, 1e-12)) << " % of the torque's "
+              << fmt("%.4g", sp.total) << "), −C⁻¹M γ2 sig(e)^β " << fmt("%.4g", sp.gamma2)
               << ", the model feed-forward C⁻¹M(−M⁻¹V + q̈_r) " << fmt("%.4g", sp.feedforward) << ", u_n "
               << fmt("%.4g", sp.u_n) << " Nm/s. ";
         o << "The drives' PLL velocity from a quantised angle is noisy (measured − command RMS v error "
           << fmt("%.3g", q->rms_ev() * 1e3) << " mm/s against the true " << fmt("%.3g", q->rms(q->ev_true) * 1e3)
           << " mm/s), and that noise enters ė through the power α = " << base.dynamic.alpha
-          << ", whose slope α|ė|^(α−1) is unbounded at ė = 0: the smaller the true error, the more the noise is amplified. "
-          << "The ë estimate enters only s, i.e. the sign of u̇_n, whose step is bounded by (k+μ)·dt; it contributes little. "
-          << "A delay alone barely moves the figure. (Before issue 14 this page blamed the q̈ estimate and the delay.)\n\n";
+          << ", whose slope α|ė|^(α−1) is unbounded at ė = 0: the smaller the true error, the more the noise is "
+             "amplified. "
+          << "The ë estimate enters only s, i.e. the sign of u̇_n, whose step is bounded by (k+μ)·dt; it contributes "
+             "little. "
+          << "A delay alone barely moves the figure. (Before issue 14 this page blamed the q̈ estimate and the "
+             "delay.)\n\n";
     }
     return o.str();
 }
@@ -421,7 +453,8 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
     std::ostringstream o;
     o << "# Results: the paper's claim, measured\n\n"
       << "Produced by `ddmr compare` (regenerate with `tools/update-results` whenever a controller changes).\n"
-      << "Every case: " << base.duration_s << " s at " << base.rate_hz << " Hz in lock-step simulation, the paper robot "
+      << "Every case: " << base.duration_s << " s at " << base.rate_hz
+      << " Hz in lock-step simulation, the paper robot "
       << "(Table 1, docs/paper-notes.md N2), disturbance ρ = sin(10t) + n, |n| ≤ 0.1 (N8), seed " << base.plant.seed
       << ", metrics after a " << base.cycle.transient_s << " s transient. Torque total variation (TV) is "
       << "Σ|Δτ|/T over both wheels: the chattering figure (N9).\n\n"
@@ -430,20 +463,22 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
       << "command. The firmware's own view — its odometry's distance and that odometry's error against the truth, its "
       << "measured (drive-estimated) velocity errors — and the true velocities against the trajectory's are in the "
       << "tables' own columns (issue 14).\n\n"
-      << "The 2TSM of every case is config/paper.yaml's: the paper's law (γ1 = " << base.dynamic.gamma1 << ", α = "
-      << base.dynamic.alpha << ", γ2 from Theorem 1)"
+      << "The 2TSM of every case is config/paper.yaml's: the paper's law (γ1 = " << base.dynamic.gamma1
+      << ", α = " << base.dynamic.alpha << ", γ2 from Theorem 1)"
       << (base.dynamic.kappa1 > 0.0 || base.dynamic.kappa2 > 0.0
               ? " in its fast terminal form, κ1 = " + fmt("%g", base.dynamic.kappa1) + " on ė beyond a dead band of " +
                     fmt("%g", base.dynamic.kappa1_deadband) + ", κ2 = " + fmt("%g", base.dynamic.kappa2) +
                     " on e (`dynamic.kappa1`, `kappa2`, `kappa1_deadband`; docs/paper-notes.md N7): linear terms "
                     "that give exponential convergence from large errors and vanish against the terminal terms near "
-                    "the origin, so finite-time convergence is kept. κ = 0 is the paper's form exactly; before issue 14 "
+                    "the origin, so finite-time convergence is kept. κ = 0 is the paper's form exactly; before issue "
+                    "14 "
                     "it gave 0.0555 mm and 62.14 Nm/s on the paper circle with Kanayama's law"
               : std::string())
       << ".\n\n"
       << "With quantised encoders every law's true distance has a floor that no controller removes: the odometry's "
       << "own error. The drives report floor(angle) (the simulated encoder's counts), so once the wheels turn the "
-      << "odometry runs on average half a count behind, R·π/N at the rim (" << fmt("%.3g", base.model.wheel_radius_m * M_PI / 4096 * 1e3)
+      << "odometry runs on average half a count behind, R·π/N at the rim ("
+      << fmt("%.3g", base.model.wheel_radius_m * M_PI / 4096 * 1e3)
       << " mm at 4096 counts/rev), the `odometry error` column; the distance the firmware itself controls is the "
       << "`odometry's distance` column.\n\n"
       << "The paper's claim (Section 5): its 2TSM controller tracks at least as well as LSM and TSM while its torque "
@@ -462,12 +497,14 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
         o << "- Chattering: 2TSM torque TV " << fmt("%.4g", S.tv_per_s()) << " Nm/s against LSM "
           << fmt("%.4g", L.tv_per_s()) << " and TSM " << fmt("%.4g", T.tv_per_s()) << " Nm/s — "
           << fmt("%.0f", L.tv_per_s() / std::max(S.tv_per_s(), 1e-12)) << "× less than LSM. Continuous, "
-          << "chattering-free torque: " << verdict(S.tv_per_s() < L.tv_per_s() / 100.0 && S.tv_per_s() < T.tv_per_s() / 100.0)
-          << ".\n";
-        o << "- Velocity tracking: RMS ω error 2TSM " << fmt("%.3g", S.best_rms_ew()) << " rad/s, LSM " << fmt("%.3g", L.best_rms_ew())
-          << ", TSM " << fmt("%.3g", T.best_rms_ew()) << "; RMS v error 2TSM " << fmt("%.3g", S.best_rms_ev()) << " m/s, LSM "
-          << fmt("%.3g", L.best_rms_ev()) << ", TSM " << fmt("%.3g", T.best_rms_ev()) << ". At least as good: "
-          << verdict(S.best_rms_ew() <= L.best_rms_ew() && S.best_rms_ew() <= T.best_rms_ew() && S.best_rms_ev() <= L.best_rms_ev() && S.best_rms_ev() <= T.best_rms_ev())
+          << "chattering-free torque: "
+          << verdict(S.tv_per_s() < L.tv_per_s() / 100.0 && S.tv_per_s() < T.tv_per_s() / 100.0) << ".\n";
+        o << "- Velocity tracking: RMS ω error 2TSM " << fmt("%.3g", S.best_rms_ew()) << " rad/s, LSM "
+          << fmt("%.3g", L.best_rms_ew()) << ", TSM " << fmt("%.3g", T.best_rms_ew()) << "; RMS v error 2TSM "
+          << fmt("%.3g", S.best_rms_ev()) << " m/s, LSM " << fmt("%.3g", L.best_rms_ev()) << ", TSM "
+          << fmt("%.3g", T.best_rms_ev()) << ". At least as good: "
+          << verdict(S.best_rms_ew() <= L.best_rms_ew() && S.best_rms_ew() <= T.best_rms_ew() &&
+                     S.best_rms_ev() <= L.best_rms_ev() && S.best_rms_ev() <= T.best_rms_ev())
           << ".\n";
         o << "- Position tracking: RMS distance error 2TSM " << fmt("%.4g", S.best_rms_distance() * 1e3) << " mm, LSM "
           << fmt("%.4g", L.best_rms_distance() * 1e3) << " mm, TSM " << fmt("%.4g", T.best_rms_distance() * 1e3)
@@ -479,7 +516,8 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
             o << "- The pursuit law (eq. 23) settles v_r/K_v = " << fmt("%.3f", expected)
               << " m behind the reference whatever the inner loop does (docs/paper-notes.md N6): measured "
               << fmt("%.4f", L.best_rms_distance()) << " / " << fmt("%.4f", T.best_rms_distance()) << " / "
-              << fmt("%.4f", S.best_rms_distance()) << " m (LSM / TSM / 2TSM). Its distance error says nothing about the "
+              << fmt("%.4f", S.best_rms_distance())
+              << " m (LSM / TSM / 2TSM). Its distance error says nothing about the "
               << "inner loop; Figure 8 of the paper cannot separate the controllers for this reason.\n";
         }
         o << "- TSM's singularity (|e|^(−2/5) at e = 0, N7) was guarded on " << T.guard_hits << " of " << T.cycles
@@ -497,8 +535,10 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
             o << "- Payload +50 % from mid-run, model unchanged: 2TSM RMS distance error "
               << fmt("%.4g", pay->run.metrics.best_rms_distance() * 1e3) << " mm against "
               << fmt("%.4g", nom->run.metrics.best_rms_distance() * 1e3) << " mm nominal ("
-              << fmt("%.2f", pay->run.metrics.best_rms_distance() / std::max(nom->run.metrics.best_rms_distance(), 1e-12))
-              << "×). Robust to the mismatch: " << verdict(pay->run.metrics.best_rms_distance() <= 2.0 * nom->run.metrics.best_rms_distance())
+              << fmt("%.2f",
+                     pay->run.metrics.best_rms_distance() / std::max(nom->run.metrics.best_rms_distance(), 1e-12))
+              << "×). Robust to the mismatch: "
+              << verdict(pay->run.metrics.best_rms_distance() <= 2.0 * nom->run.metrics.best_rms_distance())
               << " (bound: 2× nominal).\n";
         if (nom && enc && encl)
             o << "- Real sensors (4096 counts/rev, 2 ms feedback delay): 2TSM torque TV rises from "
@@ -510,11 +550,13 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
               << "the torque is continuous in law but noisy in practice. Chattering-free on real sensors: "
               << verdict(enc->run.metrics.tv_per_s() < encl->run.metrics.tv_per_s() / 100.0) << ".\n";
         if (nom && pi && encpi)
-            o << "- The PI baseline (same cascade and model feed-forward, K_p = " << base.dynamic.pi_kp << ", K_i = " << base.dynamic.pi_ki
-              << ") tracks the circle with " << fmt("%.4g", pi->run.metrics.best_rms_distance() * 1e3) << " mm RMS and "
+            o << "- The PI baseline (same cascade and model feed-forward, K_p = " << base.dynamic.pi_kp
+              << ", K_i = " << base.dynamic.pi_ki << ") tracks the circle with "
+              << fmt("%.4g", pi->run.metrics.best_rms_distance() * 1e3) << " mm RMS and "
               << fmt("%.4g", pi->run.metrics.tv_per_s()) << " Nm/s TV (ideal sensors), "
               << fmt("%.4g", encpi->run.metrics.best_rms_distance() * 1e3) << " mm and "
-              << fmt("%.4g", encpi->run.metrics.tv_per_s()) << " Nm/s with encoders: what a user gets without sliding modes.\n";
+              << fmt("%.4g", encpi->run.metrics.tv_per_s())
+              << " Nm/s with encoders: what a user gets without sliding modes.\n";
         o << "\n";
     }
 
@@ -533,12 +575,14 @@ std::string results_markdown(const AppConfig& base, const std::vector<CaseResult
       << "\n\n"
       << "| p [rad/s] | sensors | RMS dist [mm] | RMS ω_e [mrad/s] | torque TV [Nm/s] |\n|---:|---|---:|---:|---:|\n";
     for (const auto& [p, r] : sweep)
-        o << "| " << p << " | " << r.spec.scenario << " | " << fmt("%.4f", r.run.metrics.best_rms_distance() * 1e3) << " | "
-          << fmt("%.4f", r.run.metrics.best_rms_ew() * 1e3) << " | " << fmt("%.4g", r.run.metrics.tv_per_s()) << " |\n";
+        o << "| " << p << " | " << r.spec.scenario << " | " << fmt("%.4f", r.run.metrics.best_rms_distance() * 1e3)
+          << " | " << fmt("%.4f", r.run.metrics.best_rms_ew() * 1e3) << " | " << fmt("%.4g", r.run.metrics.tv_per_s())
+          << " |\n";
 
     if (figures) {
         o << "\n## Figures (paper circle)\n\n"
-          << "The paper's Figures 5–9 for this reproduction (pursuit law, as the paper; the Kanayama versions beside them).\n\n";
+          << "The paper's Figures 5–9 for this reproduction (pursuit law, as the paper; the Kanayama versions beside "
+             "them).\n\n";
         for (const char* k : {"pursuit", "kanayama"}) {
             o << "### " << k << " law\n\n";
             o << "![Fig. 5: torques](figures/fig5_torques_" << k << ".png)\n\n"
@@ -601,7 +645,8 @@ int run_compare(const CompareOptions& opt) {
         const double p = ps[i / 2];
         sweep.emplace_back(p, sweep_res[i]);
         if (sweep_res[i].spec.scenario == "encoder" && sweep_res[i].error.empty() &&
-            sweep_res[i].run.state != fw::SupervisorState::fault && sweep_res[i].run.metrics.best_rms_distance() < best) {
+            sweep_res[i].run.state != fw::SupervisorState::fault &&
+            sweep_res[i].run.metrics.best_rms_distance() < best) {
             best = sweep_res[i].run.metrics.best_rms_distance();
             best_p = p;
         }
@@ -610,8 +655,8 @@ int run_compare(const CompareOptions& opt) {
         std::ostringstream o;
         o << "p,scenario,kp,ki,rms_distance_m,rms_ew_rad_s,torque_tv_nm_s\n";
         for (const auto& [p, r] : sweep)
-            o << p << ',' << r.spec.scenario << ',' << 2 * p << ',' << p * p << ',' << r.run.metrics.best_rms_distance() << ','
-              << r.run.metrics.best_rms_ew() << ',' << r.run.metrics.tv_per_s() << '\n';
+            o << p << ',' << r.spec.scenario << ',' << 2 * p << ',' << p * p << ',' << r.run.metrics.best_rms_distance()
+              << ',' << r.run.metrics.best_rms_ew() << ',' << r.run.metrics.tv_per_s() << '\n';
         write_text(out / "pi_tuning.csv", o.str());
     }
 
@@ -647,14 +692,17 @@ int run_compare(const CompareOptions& opt) {
         const int rc = std::system(cmd.c_str());
         if (rc == 0) have_figures = true;
         else if (WIFEXITED(rc) && WEXITSTATUS(rc) == 3)
-            std::fprintf(stderr, "ddmr compare: matplotlib is missing: the tables are written, figures are not. "
-                                 "Install it (tools/setup, or apt-get install python3-matplotlib) and run\n"
-                                 "  /usr/bin/python3 %s %s\n", opt.plot_script.c_str(), out.string().c_str());
+            std::fprintf(stderr,
+                         "ddmr compare: matplotlib is missing: the tables are written, figures are not. "
+                         "Install it (tools/setup, or apt-get install python3-matplotlib) and run\n"
+                         "  /usr/bin/python3 %s %s\n",
+                         opt.plot_script.c_str(), out.string().c_str());
         else std::fprintf(stderr, "ddmr compare: the figure script failed (exit %d)\n", rc);
     }
     write_text(out / "results.md", results_markdown(base, rs, sweep, best_p, have_figures, out.string()));
-    std::printf("ddmr compare: %zu cases (%d failed), PI tuned to p = %g; wrote %s/{metrics.csv,metrics.md,results.md%s}\n",
-                rs.size(), failed, best_p, out.string().c_str(), have_figures ? ",figures/" : "");
+    std::printf(
+        "ddmr compare: %zu cases (%d failed), PI tuned to p = %g; wrote %s/{metrics.csv,metrics.md,results.md%s}\n",
+        rs.size(), failed, best_p, out.string().c_str(), have_figures ? ",figures/" : "");
     return failed ? 1 : 0;
 }
 

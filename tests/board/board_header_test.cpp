@@ -12,10 +12,10 @@
 
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/executive.hpp"
-#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/host/board_header.hpp"
 #include "ddmr/host/runner.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr_scenario.hpp"
 
 namespace {

@@ -9,6 +9,7 @@
 // on the file `ddmr run` loads — and compares: exit 0 when every figure agrees within the
 // tolerances below, 1 otherwise, 2 on bad input. Why these tolerances: docs/benchmarks.md,
 // "The core on a Cortex-M7".
+#include <sys/wait.h>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -18,7 +19,6 @@
 #include <map>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 
 #include "ddmr/host/runner.hpp"
 
@@ -103,7 +103,8 @@ int main(int argc, char** argv) {
     if (!ok) std::printf("FAIL: the target run did not exit 0\n");
     // The instruction counter: the loop's known count within one SysTick count (40) plus 1 %.
     if (!(calib_expected > 0) || std::fabs(calib_measured - calib_expected) > 40 + 0.01 * calib_expected) {
-        std::printf("FAIL: instruction counter check: %.0f instructions measured as %.0f\n", calib_expected, calib_measured);
+        std::printf("FAIL: instruction counter check: %.0f instructions measured as %.0f\n", calib_expected,
+                    calib_measured);
         ok = false;
     }
 
@@ -137,7 +138,8 @@ int main(int argc, char** argv) {
         };
         const auto same = [&](const char* what, const std::string& host, const char* key) {
             const bool eq = host == text(key);
-            std::printf("%-5s %-22s %-24s %-24s %s\n", name, what, host.c_str(), text(key).c_str(), eq ? "equal" : "DIFFERENT");
+            std::printf("%-5s %-22s %-24s %-24s %s\n", name, what, host.c_str(), text(key).c_str(),
+                        eq ? "equal" : "DIFFERENT");
             ok = ok && eq;
         };
         const auto near = [&](const char* what, double host, const char* key) {

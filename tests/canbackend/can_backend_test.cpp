@@ -138,7 +138,8 @@ TEST(CanFactory, Cia402BudgetIsTheProtocols) {
     c.interface = "ddmrnocan0";
     c.is_virtual = true;
     const BusBudget b = can_bus_budget(c, 1000.0);
-    EXPECT_DOUBLE_EQ(b.bits_per_s, ddmr::cia402::cia402_bus_load_bits_per_s(settings_of<ddmr::cia402::Cia402Config>(c), 1000.0));
+    EXPECT_DOUBLE_EQ(b.bits_per_s,
+                     ddmr::cia402::cia402_bus_load_bits_per_s(settings_of<ddmr::cia402::Cia402Config>(c), 1000.0));
     EXPECT_GT(b.bits_per_s, 0.0);
     // The CiA 402 defaults (CST, TPDO2 with statusword + torque actual, SYNC) need 70.6 % of
     // 1 Mbit/s at 1 kHz: refused at the default 70 % ...

@@ -7,8 +7,8 @@
 #include "ddmr/can/fake_bus.hpp"
 #include "ddmr/cia402/descriptor.hpp"
 #include "ddmr/cia402/driver.hpp"
-#include "ddmr/odrive/descriptor.hpp"
 #include "ddmr/drivers/can_config.hpp"
+#include "ddmr/odrive/descriptor.hpp"
 
 using ddmr::drivers::CanBackendConfig;
 using ddmr::settings::ConfigError;
@@ -121,7 +121,8 @@ TEST(CanConfig, UnknownKeyInAWheelIsRejected) {
 }
 
 TEST(CanConfig, UnknownKeyInTheOdriveSectionIsRejected) {
-    EXPECT_EQ(error_of(odrive_yaml("  odrive: {encoder_rate_ms: 1}\n")), "test.yaml: can.odrive.encoder_rate_ms: unknown key");
+    EXPECT_EQ(error_of(odrive_yaml("  odrive: {encoder_rate_ms: 1}\n")),
+              "test.yaml: can.odrive.encoder_rate_ms: unknown key");
 }
 
 TEST(CanConfig, BusLoadShareOutOfRange) {
@@ -138,7 +139,8 @@ TEST(CanConfig, StopTimeoutDefaultsTo500MsAndReachesTheDrivers) {
 
 TEST(CanConfig, StopTimeoutOutOfRangeOrShorterThanAHeartbeat) {
     EXPECT_EQ(error_of(odrive_yaml("  stop_timeout_s: 0\n")), "test.yaml: can.stop_timeout_s = 0: must be in (0, 10]");
-    EXPECT_EQ(error_of(odrive_yaml("  stop_timeout_s: 11\n")), "test.yaml: can.stop_timeout_s = 11: must be in (0, 10]");
+    EXPECT_EQ(error_of(odrive_yaml("  stop_timeout_s: 11\n")),
+              "test.yaml: can.stop_timeout_s = 11: must be in (0, 10]");
     // 10 Hz heartbeats: a 50 ms stop could never see the idle heartbeat that confirms it.
     EXPECT_NE(error_of(odrive_yaml("  stop_timeout_s: 0.05\n"))
                   .find("stop timeout must be longer than one heartbeat period (a heartbeat confirms the stop)"),
@@ -154,7 +156,8 @@ TEST(CanConfig, MaxConsecutiveTxDropsDefaultsToFiveAndReachesBothDrivers) {
     EXPECT_EQ(ddmr::odrive::to_odrive_config(parse(odrive_yaml())).max_consecutive_tx_drops, 5u);
     const CanBackendConfig k = parse(
         "can:\n  interface: can0\n  protocol: cia402\n  max_consecutive_tx_drops: 3\n"
-        "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4}}\n    rated_torque_nm: 2.0\n    max_torque_nm: 10.0\n");
+        "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4}}\n    rated_torque_nm: 2.0\n    max_torque_nm: "
+        "10.0\n");
     ddmr::can::FakeBus bus;
     NoClock clock;
     const auto drv = ddmr::cia402::kProtocol.make_driver(k, bus, clock);
@@ -170,28 +173,34 @@ TEST(CanConfig, MaxConsecutiveTxDropsDefaultsToFiveAndReachesBothDrivers) {
 TEST(CanConfig, EachProtocolStatesItsDriveTorqueLimit) {
     const CanBackendConfig k = parse(
         "can:\n  interface: can0\n  protocol: cia402\n"
-        "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4}}\n    rated_torque_nm: 2.0\n    max_torque_nm: 15\n");
+        "  cia402:\n    wheels: {right: {node: 3}, left: {node: 4}}\n    rated_torque_nm: 2.0\n    max_torque_nm: "
+        "15\n");
     const ddmr::drivers::DriveTorqueLimit lk = ddmr::cia402::kProtocol.drive_torque_limit(k);
     EXPECT_DOUBLE_EQ(lk.nm, 15.0);
     EXPECT_EQ(lk.source, "can.cia402.max_torque_nm = 15");
 
     const ddmr::drivers::DriveTorqueLimit none = ddmr::odrive::kProtocol.drive_torque_limit(parse(odrive_yaml()));
     EXPECT_EQ(none.nm, 0.0);  // not stated: nothing to compare
-    const CanBackendConfig one = parse(odrive_yaml("", "  wheels:\n"
-                                                       "    right: {node_id: 0, gear_ratio: 8, motor_torque_limit_nm: 1.5}\n"
-                                                       "    left: {node_id: 1, direction: -1, gear_ratio: 8}\n"));
+    const CanBackendConfig one =
+        parse(odrive_yaml("",
+                          "  wheels:\n"
+                          "    right: {node_id: 0, gear_ratio: 8, motor_torque_limit_nm: 1.5}\n"
+                          "    left: {node_id: 1, direction: -1, gear_ratio: 8}\n"));
     EXPECT_DOUBLE_EQ(od(one).wheel[0].motor_torque_limit_nm, 1.5);
     const ddmr::drivers::DriveTorqueLimit l1 = ddmr::odrive::kProtocol.drive_torque_limit(one);
     EXPECT_DOUBLE_EQ(l1.nm, 12.0);
     EXPECT_EQ(l1.source, "can.wheels.right.motor_torque_limit_nm = 1.5 × gear_ratio 8");
-    const CanBackendConfig both = parse(odrive_yaml("", "  wheels:\n"
-                                                        "    right: {node_id: 0, gear_ratio: 8, motor_torque_limit_nm: 1.5}\n"
-                                                        "    left: {node_id: 1, direction: -1, gear_ratio: 10, motor_torque_limit_nm: 1.0}\n"));
+    const CanBackendConfig both =
+        parse(odrive_yaml("",
+                          "  wheels:\n"
+                          "    right: {node_id: 0, gear_ratio: 8, motor_torque_limit_nm: 1.5}\n"
+                          "    left: {node_id: 1, direction: -1, gear_ratio: 10, motor_torque_limit_nm: 1.0}\n"));
     const ddmr::drivers::DriveTorqueLimit l2 = ddmr::odrive::kProtocol.drive_torque_limit(both);
     EXPECT_DOUBLE_EQ(l2.nm, 10.0);
     EXPECT_EQ(l2.source, "can.wheels.left.motor_torque_limit_nm = 1 × gear_ratio 10");
-    EXPECT_EQ(error_of(odrive_yaml("", "  wheels:\n    right: {node_id: 0, motor_torque_limit_nm: -1}\n"
-                                       "    left: {node_id: 1}\n")),
+    EXPECT_EQ(error_of(odrive_yaml("",
+                                   "  wheels:\n    right: {node_id: 0, motor_torque_limit_nm: -1}\n"
+                                   "    left: {node_id: 1}\n")),
               "test.yaml: can.wheels.right.motor_torque_limit_nm = -1: must be >= 0");
 }
 
@@ -244,18 +253,21 @@ TEST(CanConfig, BadFirmwareAndBadBoolean) {
 }
 
 TEST(CanConfig, TimeoutsMustCoverTheDrivesPeriods) {
-    EXPECT_NE(error_of(odrive_yaml("  odrive: {heartbeat_rate_hz: 10, heartbeat_timeout_s: 0.05}\n"))
-                  .find("test.yaml: can.odrive.heartbeat_timeout_s = 0.050000: must be longer than one heartbeat period"),
-              std::string::npos);
+    EXPECT_NE(
+        error_of(odrive_yaml("  odrive: {heartbeat_rate_hz: 10, heartbeat_timeout_s: 0.05}\n"))
+            .find("test.yaml: can.odrive.heartbeat_timeout_s = 0.050000: must be longer than one heartbeat period"),
+        std::string::npos);
     EXPECT_NE(error_of(odrive_yaml("  feedback_timeout_s: 0.01\n  odrive: {encoder_rate_hz: 50}\n"))
                   .find("test.yaml: can.feedback_timeout_s = 0.010000: must be longer than one encoder period"),
               std::string::npos);
-    EXPECT_EQ(error_of(odrive_yaml("  start_timeout_s: 0\n")), "test.yaml: can.start_timeout_s = 0: must be in (0, 60]");
+    EXPECT_EQ(error_of(odrive_yaml("  start_timeout_s: 0\n")),
+              "test.yaml: can.start_timeout_s = 0: must be in (0, 60]");
 }
 
 TEST(CanConfig, SectionsOfTheOtherProtocolAreRejected) {
     EXPECT_EQ(error_of(odrive_yaml("  cia402: {mode: profile_torque}\n")),
-              "test.yaml: can.cia402: only used with protocol cia402 (protocol is odrive, whose keys are can.wheels, can.odrive, can.start_timeout_s, can.feedback_timeout_s)");
+              "test.yaml: can.cia402: only used with protocol cia402 (protocol is odrive, whose keys are can.wheels, "
+              "can.odrive, can.start_timeout_s, can.feedback_timeout_s)");
     EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n  wheels: {}\n"),
               "test.yaml: can.wheels: only used with protocol odrive (protocol is cia402, whose keys are can.cia402)");
     EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n  odrive: {}\n"),

@@ -238,7 +238,8 @@ CheckTable host_loss_after(int report_ms, bool idle = true, bool report = true) 
     EXPECT_EQ(tested.size(), 1u);
     const std::int64_t last_write = 1000 * kMs;
     if (report) r.bus.at(last_write + report_ms * kMs, heartbeat(0, kWatchdog, idle ? kIdle : kClosedLoop));
-    const std::int64_t deadline = last_write + static_cast<std::int64_t>((0.25 + pf::host_loss_slack_s(r.e) + 0.5) * 1e9);
+    const std::int64_t deadline =
+        last_write + static_cast<std::int64_t>((0.25 + pf::host_loss_slack_s(r.e) + 0.5) * 1e9);
     std::atomic<bool> stop{false};
     const Heard silent = pf::listen_for_host_loss(r.bus, deadline, tested, *r.p, r.cfg, stop);
     CheckTable t;
@@ -249,14 +250,15 @@ CheckTable host_loss_after(int report_ms, bool idle = true, bool report = true) 
 TEST(PreflightEnable, HostLossOnTimeEarlyLateNotIdleOrAbsent) {
     EXPECT_EQ(found(host_loss_after(260), "node 0 (right) host loss"), "after 0.260 s (torque off)");
     EXPECT_EQ(host_loss_after(260).failures(), 0);
-    EXPECT_NE(found(host_loss_after(100), "node 0 (right) host loss").find("earlier than configured"), std::string::npos);
+    EXPECT_NE(found(host_loss_after(100), "node 0 (right) host loss").find("earlier than configured"),
+              std::string::npos);
     EXPECT_NE(found(host_loss_after(600), "node 0 (right) host loss").find("later than configured"), std::string::npos);
     EXPECT_NE(found(host_loss_after(260, /*idle=*/false), "node 0 (right) host loss").find("still not idle"),
               std::string::npos);
     EXPECT_NE(found(host_loss_after(0, true, /*report=*/false), "node 0 (right) host loss").find("no reaction"),
               std::string::npos);
-    for (const CheckTable& t : {host_loss_after(100), host_loss_after(600), host_loss_after(260, false),
-                                host_loss_after(0, true, false)})
+    for (const CheckTable& t :
+         {host_loss_after(100), host_loss_after(600), host_loss_after(260, false), host_loss_after(0, true, false)})
         EXPECT_EQ(t.failures(), 1);
 }
 

@@ -42,16 +42,16 @@ struct PeerDrives {
     std::atomic<int> closed_loop_requests{0};
     std::atomic<int> idle_requests{0};
     std::atomic<int> torque_frames{0};
-    std::atomic<int> ticks{0};          // loop passes (a starved peer shows few)
-    std::atomic<int> send_refused{0};   // sends the socket refused (ENOBUFS / EAGAIN / error)
+    std::atomic<int> ticks{0};         // loop passes (a starved peer shows few)
+    std::atomic<int> send_refused{0};  // sends the socket refused (ENOBUFS / EAGAIN / error)
     std::atomic<float> last_torque_nm[2] = {0.0f, 0.0f};
     std::thread th;
 
     void run() {
         std::vector<std::uint32_t> ids;
         for (std::uint8_t n : {0, 1})
-            for (odrive::Cmd c : {odrive::Cmd::set_axis_state, odrive::Cmd::set_controller_mode, odrive::Cmd::set_input_torque,
-                                  odrive::Cmd::clear_errors, odrive::Cmd::estop})
+            for (odrive::Cmd c : {odrive::Cmd::set_axis_state, odrive::Cmd::set_controller_mode,
+                                  odrive::Cmd::set_input_torque, odrive::Cmd::clear_errors, odrive::Cmd::estop})
                 ids.push_back(odrive::make_id(n, c));
         // No kernel stamps (the peer does not need them), and received in batches of at most 32
         // per pass: like a real drive, the peer sends its periodic messages every tick however
@@ -90,14 +90,17 @@ struct PeerDrives {
                 if (tick % 10 == 0) {
                     odrive::Heartbeat hb;
                     hb.axis_state = state[a];
-                    if (bus.send(odrive::encode_heartbeat(a, hb, odrive::Firmware::v0_5)) != can::SendResult::ok) ++send_refused;
+                    if (bus.send(odrive::encode_heartbeat(a, hb, odrive::Firmware::v0_5)) != can::SendResult::ok)
+                        ++send_refused;
                 }
             }
             ++tick;
             ++ticks;
         }
     }
-    void start() { th = std::thread([this] { run(); }); }
+    void start() {
+        th = std::thread([this] { run(); });
+    }
     void join() {
         quit = true;
         if (th.joinable()) th.join();
@@ -164,7 +167,8 @@ TEST(VcanBackend, OdrivePairStartsRunsAndStops) {
                               << " sends refused, " << peer.torque_frames.load() << " torque frames taken";
     auto* od = dynamic_cast<odrive::OdriveWheelDrives*>(&cw->protocol_driver());
     ASSERT_NE(od, nullptr);
-    EXPECT_FALSE(od->any_fault()) << "right: " << odrive::fault_name(od->fault(0)) << ", left: " << odrive::fault_name(od->fault(1));
+    EXPECT_FALSE(od->any_fault()) << "right: " << odrive::fault_name(od->fault(0))
+                                  << ", left: " << odrive::fault_name(od->fault(1));
     for (int w = 0; w < 2; ++w) {
         EXPECT_TRUE(fb.wheel[w].valid) << w;
         EXPECT_FALSE(fb.wheel[w].fault) << w << " status " << fb.wheel[w].status;

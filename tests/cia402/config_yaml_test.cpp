@@ -3,8 +3,8 @@
 
 #include <string>
 
-#include "ddmr/cia402/driver.hpp"
 #include "ddmr/cia402/config_yaml.hpp"
+#include "ddmr/cia402/driver.hpp"
 
 namespace ddmr::cia402 {
 namespace {
@@ -71,11 +71,13 @@ TEST(Cia402Yaml, HostHeartbeatKeys) {
     c = parse_text(kMin + "  host_heartbeat_ms: 0\n  abort_connection: keep\n");
     EXPECT_EQ(c.drive_heartbeat_consumer_ms, 0);
     EXPECT_EQ(c.abort_connection, AbortConnection::keep);
-    EXPECT_EQ(parse_text(kMin + "  abort_connection: disable_voltage\n").abort_connection, AbortConnection::disable_voltage);
+    EXPECT_EQ(parse_text(kMin + "  abort_connection: disable_voltage\n").abort_connection,
+              AbortConnection::disable_voltage);
     EXPECT_EQ(error_of(kMin + "  host_node_id: 2\n"),
               "t.yaml: can.cia402.host_node_id = 2: is also wheels.left.node; the host's heartbeat (0x702) would "
               "collide with that drive's");
-    EXPECT_EQ(error_of(kMin + "  host_node_id: 0\n"), "t.yaml: can.cia402.host_node_id = 0: must be an integer in [1, 127]");
+    EXPECT_EQ(error_of(kMin + "  host_node_id: 0\n"),
+              "t.yaml: can.cia402.host_node_id = 0: must be an integer in [1, 127]");
     EXPECT_EQ(error_of(kMin + "  drive_heartbeat_consumer_ms: 100\n"),
               "t.yaml: can.cia402.drive_heartbeat_consumer_ms = 100: must be > host_heartbeat_ms = 100 (3 x is usual)");
     EXPECT_EQ(error_of(kMin + "  host_heartbeat_ms: 0\n  drive_heartbeat_consumer_ms: 300\n"),
@@ -185,12 +187,14 @@ TEST(Cia402Yaml, RangesAndTypes) {
               "t.yaml: can.cia402.wheels.right.channel = 2: must be an integer in [0, 1]");
     EXPECT_EQ(error_of("cia402:\n  wheels: {right: {node: 1, direction: 0}, left: {node: 2}}\n  max_torque_nm: 1\n"),
               "t.yaml: can.cia402.wheels.right.direction = 0: must be 1 or -1 (-1 for a mirror-mounted motor)");
-    EXPECT_EQ(error_of(kMin + "  gear_ratio: fast\n"), "t.yaml: can.cia402.gear_ratio = 'fast': not a number (must be > 0)");
+    EXPECT_EQ(error_of(kMin + "  gear_ratio: fast\n"),
+              "t.yaml: can.cia402.gear_ratio = 'fast': not a number (must be > 0)");
     EXPECT_EQ(error_of(kMin + "  encoder_counts_per_rev: -4096\n"),
               "t.yaml: can.cia402.encoder_counts_per_rev = -4096: must be > 0");
     EXPECT_EQ(error_of(kMin + "  heartbeat_producer_ms: 70000\n"),
               "t.yaml: can.cia402.heartbeat_producer_ms = 70000: must be an integer in [0, 65535]");
-    EXPECT_EQ(error_of(kMin + "  sdo_timeout_ms: 0\n"), "t.yaml: can.cia402.sdo_timeout_ms = 0: must be an integer in [1, 60000]");
+    EXPECT_EQ(error_of(kMin + "  sdo_timeout_ms: 0\n"),
+              "t.yaml: can.cia402.sdo_timeout_ms = 0: must be an integer in [1, 60000]");
     EXPECT_EQ(error_of(kMin + "  torque_feedback: yes please\n"),
               "t.yaml: can.cia402.torque_feedback = 'yes please': must be true or false");
     EXPECT_EQ(error_of(kMin + "  rated_torque_nm: -1\n"), "t.yaml: can.cia402.rated_torque_nm = -1: must be >= 0");
@@ -199,8 +203,9 @@ TEST(Cia402Yaml, RangesAndTypes) {
 TEST(Cia402Yaml, RequiredKeys) {
     EXPECT_EQ(error_of("cia402:\n  max_torque_nm: 1\n"),
               "t.yaml: can.cia402.wheels: missing (a mapping with right: and left:, each {node, channel, direction})");
-    EXPECT_EQ(error_of("cia402:\n  wheels: {right: {node: 1}}\n  max_torque_nm: 1\n"),
-              "t.yaml: can.cia402.wheels.left.node: missing (each wheel needs node, and optionally channel and direction)");
+    EXPECT_EQ(
+        error_of("cia402:\n  wheels: {right: {node: 1}}\n  max_torque_nm: 1\n"),
+        "t.yaml: can.cia402.wheels.left.node: missing (each wheel needs node, and optionally channel and direction)");
     EXPECT_EQ(error_of("cia402:\n" + kWheels), "t.yaml: can.cia402.max_torque_nm: missing (a number > 0 is required)");
     EXPECT_EQ(error_of(kMin + "  torque_unit: current\n"),
               "t.yaml: can.cia402.torque_constant_nm_per_a: missing (a number > 0 is required)");
@@ -209,8 +214,9 @@ TEST(Cia402Yaml, RequiredKeys) {
 }
 
 TEST(Cia402Yaml, KeysOfTheOtherUnitAreErrors) {
-    EXPECT_EQ(error_of(kMin + "  torque_unit: current\n  torque_constant_nm_per_a: 1\n  rated_torque_nm: 2\n"),
-              "t.yaml: can.cia402.rated_torque_nm: only used with torque_unit: per_mille_rated (torque_unit is current)");
+    EXPECT_EQ(
+        error_of(kMin + "  torque_unit: current\n  torque_constant_nm_per_a: 1\n  rated_torque_nm: 2\n"),
+        "t.yaml: can.cia402.rated_torque_nm: only used with torque_unit: per_mille_rated (torque_unit is current)");
     EXPECT_EQ(error_of(kMin + "  torque_constant_nm_per_a: 1\n"),
               "t.yaml: can.cia402.torque_constant_nm_per_a: only used with torque_unit: current (torque_unit is "
               "per_mille_rated)");

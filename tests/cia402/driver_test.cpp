@@ -97,18 +97,14 @@ const V kNode1Config = {
     "601#2B71600000000000",  // target torque 0
 };
 const V kNode2Config = {
-    "602#2F6060000A000000",
-    "602#2300180182010080", "602#2F00180201000000", "602#2F001A0000000000", "602#23001A0120006460",
-    "602#23001A0220006C60", "602#2F001A0002000000", "602#2300180182010000",
+    "602#2F6060000A000000", "602#2300180182010080", "602#2F00180201000000", "602#2F001A0000000000",
+    "602#23001A0120006460", "602#23001A0220006C60", "602#2F001A0002000000", "602#2300180182010000",
     "602#2301180182020080", "602#2F01180201000000", "602#2F011A0000000000", "602#23011A0110004160",
-    "602#23011A0210007760", "602#2F011A0002000000", "602#2301180182020000",
-    "602#2302180182030080", "602#2303180182040080",
-    "602#2300140102020080", "602#2F00140201000000", "602#2F00160000000000", "602#2300160110004060",
-    "602#2300160210007160", "602#2F00160002000000", "602#2300140102020000",
-    "602#2B17100064000000",
-    "602#231610012C017F00", "602#4016100100000000",
-    "602#2B07600003000000", "602#4007600000000000",
-    "602#2B71600000000000",
+    "602#23011A0210007760", "602#2F011A0002000000", "602#2301180182020000", "602#2302180182030080",
+    "602#2303180182040080", "602#2300140102020080", "602#2F00140201000000", "602#2F00160000000000",
+    "602#2300160110004060", "602#2300160210007160", "602#2F00160002000000", "602#2300140102020000",
+    "602#2B17100064000000", "602#231610012C017F00", "602#4016100100000000", "602#2B07600003000000",
+    "602#4007600000000000", "602#2B71600000000000",
 };
 // Both axes to Switched On, node by node; then Enable Operation to both back to back, then the
 // confirmation: no wheel takes torque while the other node is still being walked.
@@ -120,8 +116,8 @@ const V kNode1SwitchOn = {
     "601#4041600000000000",  // → 0x0233 switched on
 };
 const V kNode2SwitchOn = {
-    "602#4041600000000000", "602#2B40600006000000", "602#4041600000000000", "602#2B40600007000000",
-    "602#4041600000000000",
+    "602#4041600000000000", "602#2B40600006000000", "602#4041600000000000",
+    "602#2B40600007000000", "602#4041600000000000",
 };
 const V kEnableBoth = {
     "601#2B4060000F000000", "602#2B4060000F000000",  // enable operation, node 1 then node 2
@@ -139,8 +135,13 @@ TEST_F(TwoNodes, StartUpSendsExactlyTheseFrames) {
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
     // The host's heartbeat (0x77F, [05] operational) first: it is a producer from the start.
-    const V expected = concat({{"77F#05", "000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
-                               kNode1SwitchOn, kNode2SwitchOn, kEnableBoth,
+    const V expected = concat({{"77F#05", "000#8201", "000#8202"},
+                               kNode1Config,
+                               kNode2Config,
+                               {"000#0101", "000#0102"},
+                               kNode1SwitchOn,
+                               kNode2SwitchOn,
+                               kEnableBoth,
                                {"201#0F000000", "202#0F000000", "080#"}});  // first feedback: torque 0 + SYNC
     EXPECT_EQ(sent(bus), expected);
     EXPECT_EQ(s1.nmt(), NmtState::operational);
@@ -150,12 +151,12 @@ TEST_F(TwoNodes, StartUpSendsExactlyTheseFrames) {
 }
 
 TEST_F(TwoNodes, CycleSendsRpdosThenSyncAndDecodesTheTpdosItTriggers) {
-    s1.set(0x6064, 0, 4096, 4);     // one motor turn
-    s1.set(0x606C, 0, 2048, 4);     // half a turn per second
-    s1.set(0x6077, 0, 500, 2);      // 500 ‰ of 2 Nm
+    s1.set(0x6064, 0, 4096, 4);        // one motor turn
+    s1.set(0x606C, 0, 2048, 4);        // half a turn per second
+    s1.set(0x6077, 0, 500, 2);         // 500 ‰ of 2 Nm
     s2.set(0x6064, 0, 0xFFFFF800, 4);  // -2048
     s2.set(0x606C, 0, 1024, 4);
-    s2.set(0x6077, 0, 0xFF06, 2);   // -250 ‰
+    s2.set(0x6077, 0, 0xFF06, 2);  // -250 ‰
     started();
     read(0);
     EXPECT_TRUE(fb.wheel[0].valid);  // start() waited for the first TPDOs
@@ -180,7 +181,7 @@ TEST_F(TwoNodes, CycleSendsRpdosThenSyncAndDecodesTheTpdosItTriggers) {
     EXPECT_EQ(fb.wheel[0].age_ns, 0);
     EXPECT_EQ(fb.wheel[0].sequence, 2u);
     ASSERT_TRUE(fb.wheel[1].valid);
-    EXPECT_NEAR(fb.wheel[1].angle_rad, kPi, 1e-12);          // -2048 counts, mirrored
+    EXPECT_NEAR(fb.wheel[1].angle_rad, kPi, 1e-12);  // -2048 counts, mirrored
     EXPECT_NEAR(fb.wheel[1].velocity_rad_s, -kPi / 2, 1e-12);
     EXPECT_NEAR(fb.wheel[1].torque_nm, 0.5, 1e-12);
     read(2 * kMs);
@@ -360,13 +361,12 @@ TEST_F(TwoNodes, FeedbackTimeoutWhenConfigured) {
 TEST_F(TwoNodes, TorqueIsClampedAndNanCommandsZero) {
     started();
     net.enabled = false;
-    write(0, 100.0, -100.0);  // clamp to ±1.5 Nm = 750 ‰ (0x02EE); left mirrored
+    write(0, 100.0, -100.0);   // clamp to ±1.5 Nm = 750 ‰ (0x02EE); left mirrored
     write(0, -0.001, 0.0005);  // -0.5 ‰ and -0.25 ‰ round to 0
     write(0, std::nan(""), 1.0);
     write(0, 1.0, INFINITY);
     EXPECT_EQ(sent(bus), (V{"201#0F00EE02", "202#0F00EE02", "080#", "77F#05",  // first write: + host heartbeat
-                            "201#0F000000", "202#0F000000", "080#",
-                            "201#0F000000", "202#0F000000", "080#",
+                            "201#0F000000", "202#0F000000", "080#", "201#0F000000", "202#0F000000", "080#",
                             "201#0F000000", "202#0F000000", "080#"}));
 }
 
@@ -466,8 +466,8 @@ TEST_F(TwoNodes, StopSendsZeroTorqueThenQuickStopThenPreOperational) {
     const hal::StopResult st = drv->stop();
     EXPECT_TRUE(st.confirmed) << st.message;
     EXPECT_STREQ(st.message, "right quick stop active, left quick stop active");
-    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#02000000", "202#02000000", "080#",
-                            "000#8001", "000#8002"}));
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#02000000", "202#02000000", "080#", "000#8001",
+                            "000#8002"}));
     EXPECT_EQ(s1.axis(0).state, DriveState::quick_stop_active);
     EXPECT_EQ(s1.nmt(), NmtState::pre_operational);
     EXPECT_FALSE(drv->started());
@@ -481,13 +481,19 @@ TEST_F(TwoNodes, MaskRightHoldsTheLeftInSwitchOnDisabledAndNeverEnablesIt) {
     cfg.enable_mask = 1;
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
-    EXPECT_NE(std::string(r.message).find("left wheel held in switch on disabled (confirmed)"), std::string::npos) << r.message;
+    EXPECT_NE(std::string(r.message).find("left wheel held in switch on disabled (confirmed)"), std::string::npos)
+        << r.message;
     // Both nodes booted, configured and started; the left one's statusword read (0x0250 switch on
     // disabled: confirmed) and never a controlword to it; only the right one walked up.
-    const V expected = concat({{"77F#05", "000#8201", "000#8202"}, kNode1Config, kNode2Config, {"000#0101", "000#0102"},
-                               {"602#4041600000000000"}, kNode1SwitchOn,
-                               {"601#2B4060000F000000", "601#4041600000000000"},
-                               {"201#0F000000", "202#00000000", "080#"}});  // first feedback: the left disable voltage, torque 0
+    const V expected =
+        concat({{"77F#05", "000#8201", "000#8202"},
+                kNode1Config,
+                kNode2Config,
+                {"000#0101", "000#0102"},
+                {"602#4041600000000000"},
+                kNode1SwitchOn,
+                {"601#2B4060000F000000", "601#4041600000000000"},
+                {"201#0F000000", "202#00000000", "080#"}});  // first feedback: the left disable voltage, torque 0
     EXPECT_EQ(sent(bus), expected);
     EXPECT_EQ(s1.axis(0).state, DriveState::operation_enabled);
     EXPECT_EQ(s2.axis(0).state, DriveState::switch_on_disabled);
@@ -507,8 +513,8 @@ TEST_F(TwoNodes, MaskRightHoldsTheLeftInSwitchOnDisabledAndNeverEnablesIt) {
     const hal::StopResult st = drv->stop();
     EXPECT_TRUE(st.confirmed) << st.message;
     EXPECT_STREQ(st.message, "right quick stop active, left switch on disabled");
-    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#00000000", "080#", "201#02000000", "202#00000000", "080#",
-                            "000#8001", "000#8002"}));
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#00000000", "080#", "201#02000000", "202#00000000", "080#", "000#8001",
+                            "000#8002"}));
 }
 
 TEST_F(TwoNodes, MaskLeftDisablesAnEnabledRightFirstAndConfirmsIt) {
@@ -519,9 +525,11 @@ TEST_F(TwoNodes, MaskLeftDisablesAnEnabledRightFirstAndConfirmsIt) {
     const V hold = {"601#4041600000000000",   // → 0x0237 operation enabled
                     "601#2B40600000000000",   // disable voltage
                     "601#4041600000000000"};  // → 0x0250 switch on disabled: confirmed
-    EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, hold, kNode2SwitchOn,
-                                          {"602#2B4060000F000000", "602#4041600000000000"}})),
-              0);
+    EXPECT_GE(
+        find_run(
+            sent(bus),
+            concat({{"000#0101", "000#0102"}, hold, kNode2SwitchOn, {"602#2B4060000F000000", "602#4041600000000000"}})),
+        0);
     for (const std::string& f : sent(bus))  // the right node never gets an enabling controlword
         EXPECT_TRUE(f.rfind("601#2B406000", 0) != 0 || f == "601#2B40600000000000") << f;
     EXPECT_EQ(s1.axis(0).state, DriveState::switch_on_disabled);
@@ -560,8 +568,8 @@ TEST_F(TwoNodes, StopWithDisableOperationAndNmtStop) {
     cfg.stop_nmt = StopNmt::stopped;
     started();
     drv->stop();
-    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#07000000", "202#07000000", "080#",
-                            "000#0201", "000#0202"}));
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#07000000", "202#07000000", "080#", "000#0201",
+                            "000#0202"}));
     EXPECT_EQ(s2.axis(0).state, DriveState::switched_on);
     EXPECT_EQ(s2.nmt(), NmtState::stopped);
 }
@@ -575,8 +583,8 @@ TEST_F(TwoNodes, QueueFullAtTheStopIsRetriedThenConfirmedByTheStatusword) {
     EXPECT_TRUE(st.confirmed) << st.message;
     EXPECT_EQ(st.frames_refused, 9u);
     EXPECT_EQ(st.frames_given_up, 0u);
-    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#02000000", "202#02000000", "080#",
-                            "000#8001", "000#8002"}));
+    EXPECT_EQ(sent(bus), (V{"201#0F000000", "202#0F000000", "080#", "201#02000000", "202#02000000", "080#", "000#8001",
+                            "000#8002"}));
     EXPECT_EQ(s1.axis(0).state, DriveState::quick_stop_active);
     EXPECT_EQ(s2.axis(0).state, DriveState::quick_stop_active);
 }
@@ -614,7 +622,7 @@ TEST_F(TwoNodes, CycleSendsTheHostHeartbeatAtItsPeriodAfterTheSync) {
     net.enabled = false;
     const V cycle = {"201#0F000000", "202#0F000000", "080#"};
     const V with_hb = concat({cycle, {"77F#05"}});  // 0x700 + 127, state 0x05 operational, last in the batch
-    write(5 * kMs, 0.0, 0.0);  // the cycle's first write(): its time base starts here
+    write(5 * kMs, 0.0, 0.0);                       // the cycle's first write(): its time base starts here
     EXPECT_EQ(sent(bus), with_hb);
     // due at 105, 205, 305 (missed: the stall 205 → 480 sends one at 480; no burst), then 580, 680
     const std::int64_t at[] = {6, 104, 105, 106, 204, 205, 480, 481, 579, 580, 581, 680};  // [ms]
@@ -652,7 +660,8 @@ TEST_F(TwoNodes, HostNodeAndConsumerTimeAndReactionFromTheConfiguration) {
     // 0x1016:01 = 0x006403E8; 0x6007 = 1; first the host's heartbeat 0x764
     EXPECT_EQ(sent(bus).front(), "764#05");
     EXPECT_GE(find_run(sent(bus), {"601#2B17100064000000", "601#23161001E8036400", "601#4016100100000000",
-                                   "601#2B07600001000000", "601#4007600000000000", "601#2B71600000000000"}), 0);
+                                   "601#2B07600001000000", "601#4007600000000000", "601#2B71600000000000"}),
+              0);
     EXPECT_EQ(s2.get(0x1016, 1), 0x006403E8u);
     EXPECT_EQ(s2.get(0x6007, 0), 1u);
 }
@@ -739,11 +748,11 @@ TEST_F(TwoNodes, DriveInFaultIsResetThenEnabled) {
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
     const V walk = {
-        "601#4041600000000000",  // → 0x0218 fault
-        "601#2B40600000000000",  // bit 7 low
-        "601#2B40600080000000",  // fault reset: rising edge of bit 7
-        "601#4041600000000000",  // → switch on disabled
-        "601#2B40600006000000",  // then 0x0006
+        "601#4041600000000000",                                                  // → 0x0218 fault
+        "601#2B40600000000000",                                                  // bit 7 low
+        "601#2B40600080000000",                                                  // fault reset: rising edge of bit 7
+        "601#4041600000000000",                                                  // → switch on disabled
+        "601#2B40600006000000",                                                  // then 0x0006
         "601#4041600000000000", "601#2B40600007000000", "601#4041600000000000",  // → switched on
     };
     EXPECT_GE(find_run(sent(bus), concat({{"000#0101", "000#0102"}, walk, kNode2SwitchOn, kEnableBoth})), 0);
@@ -796,7 +805,8 @@ TEST_F(TwoNodes, FailedStartThenStopStillDisablesOverSdo) {
     EXPECT_FALSE(st.confirmed);
     EXPECT_TRUE(st.wheel_confirmed[0]);
     EXPECT_STREQ(st.message, "left wheel (node 2): no statusword since the stop controlword 0x0002");
-    EXPECT_EQ(std::string(r.message).find("node 2"), 0u) << "the start-up failure stays the reported one: " << r.message;
+    EXPECT_EQ(std::string(r.message).find("node 2"), 0u)
+        << "the start-up failure stays the reported one: " << r.message;
     // Node 1 had got only to Switched On (no axis is enabled before all are switched on): the
     // quick-stop controlword takes it to Switch On Disabled.
     EXPECT_EQ(s1.axis(0).state, DriveState::switch_on_disabled);
@@ -808,9 +818,9 @@ TEST_F(TwoNodes, RatedTorqueIsReadWhenNotConfigured) {
     s2.set(0x6076, 0, 1500, 4);
     const hal::StartResult r = start();
     ASSERT_TRUE(r.ok) << r.message;
-    EXPECT_GE(find_run(sent(bus), {"601#2B17100064000000", "601#231610012C017F00", "601#4016100100000000",
-                                   "601#2B07600003000000", "601#4007600000000000", "601#4076600000000000",
-                                   "601#2B71600000000000"}),
+    EXPECT_GE(find_run(sent(bus),
+                       {"601#2B17100064000000", "601#231610012C017F00", "601#4016100100000000", "601#2B07600003000000",
+                        "601#4007600000000000", "601#4076600000000000", "601#2B71600000000000"}),
               0);
     EXPECT_DOUBLE_EQ(drv->rated_torque_nm(0), 2.0);
     EXPECT_DOUBLE_EQ(drv->rated_torque_nm(1), 1.5);
@@ -934,18 +944,15 @@ TEST_F(ZlacNode, StartUpFrames) {
         // TPDO3: statusword (shared), torque actual right, left
         "601#2302180181030080", "601#2F021802FF000000", "601#2B02180314000000", "601#2B0218050A000000",
         "601#2F021A0000000000", "601#23021A0110004160", "601#23021A0210027760", "601#23021A0310017760",
-        "601#2F021A0003000000", "601#2302180181030000",
-        "601#2303180181040080",
+        "601#2F021A0003000000", "601#2302180181030000", "601#2303180181040080",
         // RPDO1: controlword (shared), target torque right, left; event
         "601#2300140101020080", "601#2F001402FF000000", "601#2F00160000000000", "601#2300160110004060",
         "601#2300160210027160", "601#2300160310017160", "601#2F00160003000000", "601#2300140101020000",
-        "601#2B17100064000000",
-        "601#231610012C017F00", "601#4016100100000000",  // consumer of the host, read back
+        "601#2B17100064000000", "601#231610012C017F00", "601#4016100100000000",  // consumer of the host, read back
         // abort connection option 3 (quick stop) per channel, sub-index addressed: right :02, left :01
         "601#2B07600203000000", "601#4007600200000000", "601#2B07600103000000", "601#4007600100000000",
         "601#2B71600200000000", "601#2B71600100000000",  // target torque 0, right then left
-        "000#0101",
-        "601#4041600000000000", "601#2B40600006000000", "601#4041600000000000", "601#2B40600007000000",
+        "000#0101", "601#4041600000000000", "601#2B40600006000000", "601#4041600000000000", "601#2B40600007000000",
         "601#4041600000000000", "601#2B4060000F000000", "601#4041600000000000",
         "201#0F0000000000",  // first feedback: torque 0, no SYNC; the event-driven TPDOs answer
     };
@@ -1037,10 +1044,10 @@ TEST(DualChannelOffset, StartUpAddressesBothAxesAndCycles) {
     EXPECT_EQ(s[2], "605#2F6060000A000000");
     EXPECT_EQ(s[3], "605#2F6068000A000000");
     // one consumer entry for the node, 0x6007 per axis (0x6007, 0x6807), each read back
-    EXPECT_GE(find_run(s, {"605#2B17100064000000", "605#231610012C017F00", "605#4016100100000000",
-                           "605#2B07600003000000", "605#4007600000000000", "605#2B07680003000000",
-                           "605#4007680000000000", "605#2B71600000000000"}),
-              0);
+    EXPECT_GE(
+        find_run(s, {"605#2B17100064000000", "605#231610012C017F00", "605#4016100100000000", "605#2B07600003000000",
+                     "605#4007600000000000", "605#2B07680003000000", "605#4007680000000000", "605#2B71600000000000"}),
+        0);
     EXPECT_GE(find_run(s, {"605#2300160110004060", "605#2300160210007160", "605#2300160310004068",
                            "605#2300160410007168", "605#2F00160004000000"}),
               0);

@@ -127,7 +127,8 @@ TEST(Layout, WithoutTorqueFeedback) {
 // drives + 65 bits × 10/s of the host (host_heartbeat_ms 100).
 TEST(BusLoad, DefaultCstTwoNodes) {
     const Cia402Config c;
-    EXPECT_DOUBLE_EQ(cia402_bus_load_bits_per_s(c, 1000.0), 705.0 * 1000 + 1300.0 + 650.0);  // 706,950 bit/s: 70.7 % of 1 Mbit/s
+    EXPECT_DOUBLE_EQ(cia402_bus_load_bits_per_s(c, 1000.0),
+                     705.0 * 1000 + 1300.0 + 650.0);  // 706,950 bit/s: 70.7 % of 1 Mbit/s
     EXPECT_DOUBLE_EQ(cia402_bus_load_bits_per_s(c, 500.0), 705.0 * 500 + 1300.0 + 650.0);
     Cia402Config quiet = c;  // no host heartbeat: no consumer either
     quiet.host_heartbeat_ms = 0;

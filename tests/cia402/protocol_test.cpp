@@ -26,8 +26,8 @@ TEST(Nmt, DecodesRequestsAndRejectsBadOnes) {
     EXPECT_EQ(d.value.command, NmtCommand::reset_communication);
     EXPECT_EQ(d.value.node, 0);
     EXPECT_EQ(decode_nmt(frame("000#01")).error, DecodeError::wrong_dlc);
-    EXPECT_EQ(decode_nmt(frame("000#0301")).error, DecodeError::bad_value);   // no command 0x03
-    EXPECT_EQ(decode_nmt(frame("000#0180")).error, DecodeError::bad_value);   // node 128
+    EXPECT_EQ(decode_nmt(frame("000#0301")).error, DecodeError::bad_value);  // no command 0x03
+    EXPECT_EQ(decode_nmt(frame("000#0180")).error, DecodeError::bad_value);  // node 128
     EXPECT_EQ(decode_nmt(frame("001#0101")).error, DecodeError::wrong_id);
 }
 

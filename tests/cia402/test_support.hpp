@@ -38,7 +38,8 @@ inline std::string str(const CanFrame& f) {
     char buf[40];
     int n = std::snprintf(buf, sizeof buf, f.extended ? "%08X#" : "%03X#", f.id);
     if (f.rtr) return std::string(buf) + "R";
-    for (int i = 0; i < f.dlc && i < 8; ++i) n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[i]);
+    for (int i = 0; i < f.dlc && i < 8; ++i)
+        n += std::snprintf(buf + n, sizeof buf - static_cast<std::size_t>(n), "%02X", f.data[i]);
     return buf;
 }
 
@@ -103,9 +104,9 @@ public:
     }
 
     // --- knobs ---
-    bool boots = true;          // boot-up after NMT reset communication
-    bool answers_sdo = true;    // false: SDO requests go unanswered
-    bool emcy_on_boot = false;  // send EMCY `boot_emcy` after boot-up
+    bool boots = true;                // boot-up after NMT reset communication
+    bool answers_sdo = true;          // false: SDO requests go unanswered
+    bool emcy_on_boot = false;        // send EMCY `boot_emcy` after boot-up
     bool event_tpdos_on_rpdo = true;  // every RPDO makes the event-driven TPDOs go out (their data "changed")
     bool fault_on_sync = false;       // the first axis goes to Fault when a SYNC comes
     std::uint16_t boot_emcy = 0x2310;
@@ -160,7 +161,9 @@ public:
     }
 
 private:
-    static std::uint32_t key(std::uint16_t index, std::uint8_t sub) { return (static_cast<std::uint32_t>(index) << 8) | sub; }
+    static std::uint32_t key(std::uint16_t index, std::uint8_t sub) {
+        return (static_cast<std::uint32_t>(index) << 8) | sub;
+    }
 
     Axis* axis_with_cw(std::uint16_t index, std::uint8_t sub) {
         for (int i = 0; i < axis_count_; ++i)
@@ -189,7 +192,8 @@ private:
         if ((cw & 0x82) == 0x00) {  // disable voltage
             a.state = DriveState::switch_on_disabled;
         } else if ((cw & 0x86) == 0x02) {  // quick stop
-            a.state = a.state == DriveState::operation_enabled ? DriveState::quick_stop_active : DriveState::switch_on_disabled;
+            a.state = a.state == DriveState::operation_enabled ? DriveState::quick_stop_active
+                                                               : DriveState::switch_on_disabled;
         } else if ((cw & 0x87) == 0x06) {  // shutdown
             if (a.state == DriveState::switch_on_disabled || a.state == DriveState::switched_on ||
                 a.state == DriveState::operation_enabled)
@@ -304,7 +308,8 @@ private:
                 const auto sub = static_cast<std::uint8_t>(e >> 8);
                 const int bytes = static_cast<int>(e & 0xFF) / 8;
                 std::uint32_t v = 0;
-                for (int b = 0; b < bytes && byte < f.dlc; ++b) v |= static_cast<std::uint32_t>(f.data[byte++]) << (8 * b);
+                for (int b = 0; b < bytes && byte < f.dlc; ++b)
+                    v |= static_cast<std::uint32_t>(f.data[byte++]) << (8 * b);
                 if (Axis* a = axis_with_cw(index, sub)) apply_controlword(*a, static_cast<std::uint16_t>(v));
                 auto it = od_.find(key(index, sub));
                 if (it != od_.end()) it->second.value = v;

@@ -32,8 +32,8 @@ TEST(Cia402Cycle, TenThousandCyclesAllocateNothing) {
     ASSERT_TRUE(drv.start().ok);
     net.enabled = false;  // the slave's object dictionary (std::map) stays out of the loop
 
-    const can::CanFrame tpdo[4] = {frame("181#0010000000080000"), frame("281#3706F401"),
-                                   frame("182#0010000000080000"), frame("282#3706F401")};
+    const can::CanFrame tpdo[4] = {frame("181#0010000000080000"), frame("281#3706F401"), frame("182#0010000000080000"),
+                                   frame("282#3706F401")};
     const can::CanFrame hb[2] = {frame("701#05"), frame("702#05")};
     const can::CanFrame junk = frame("183#00");
     const can::CanFrame emcy = frame("082#1023030000000000");
@@ -68,7 +68,7 @@ TEST(Cia402Cycle, TenThousandCyclesAllocateNothing) {
     }
     const std::uint64_t after = ddmr::test::allocations_this_thread();
     EXPECT_EQ(after - before, 0u);
-    EXPECT_EQ(seq, 10'001u);  // start()'s first feedback + one per cycle
+    EXPECT_EQ(seq, 10'001u);         // start()'s first feedback + one per cycle
     EXPECT_TRUE(fb.wheel[1].fault);  // the EMCY arrived
     EXPECT_EQ(fb.wheel[1].fault_kind, hal::DriveFault::drive_error);
     EXPECT_EQ(drv.fault_causes(0), kFaultTxLost);  // first at cycle 9,994, not before

@@ -8,8 +8,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include <Eigen/LU>
 #include <gtest/gtest.h>
+#include <Eigen/LU>
 
 #include "ddmr/firmware/dynamic.hpp"
 
@@ -19,7 +19,7 @@ namespace {
 const int kNoSat[2] = {0, 0};
 // The estimate step's output with q̇ given and q̈ = 0 (the laws' tests need no estimator).
 StateEstimate est(const Vec2& qd) { return StateEstimate{qd, Vec2::Zero(), Vec2::Zero()}; }
-}
+}  // namespace
 
 TEST(DynamicLaws, LsmMatchesTheFormula) {
     const Model m(RobotParams::paper());
@@ -209,8 +209,8 @@ TEST(DynamicAntiWindup, AClampedStepIsNotPaidBackByAnOvershoot) {
         SCOPED_TRACE(static_cast<int>(law));
         std::printf("law %d: clamped %.3f s, overshoot %.4f, final |e| %.2e\n", static_cast<int>(law), r.clamped_s,
                     r.overshoot, r.final_err);
-        EXPECT_GT(r.clamped_s, 0.3);           // the clamp really held
-        EXPECT_LT(r.final_err, 5e-3);           // converged within 10 s (LSM, TSM: to their chattering)
+        EXPECT_GT(r.clamped_s, 0.3);   // the clamp really held
+        EXPECT_LT(r.final_err, 5e-3);  // converged within 10 s (LSM, TSM: to their chattering)
         if (law != DynamicLaw::pi) {
             EXPECT_LT(r.overshoot, 0.02);  // no payback (< 2 % of the step)
         }
@@ -261,8 +261,9 @@ TEST(DynamicFastTerminal, ConvergesFromALargeErrorWhereThePaperFormIsSlow) {
     const Vec2 ed0(0.0, 8.0);
     const PlantRun paper = run_model_plant(DynamicGains{}, ed0, 1e-3, 10.0);
     const PlantRun fast = run_model_plant(fast_gains(), ed0, 1e-3, 10.0);
-    std::printf("settle to 1e-3: paper %.3f s, fast %.3f s; |ė| at 1 s: paper %.4g, fast %.4g; ∫|e|: paper %.4g, fast %.4g\n",
-                paper.settle_s, fast.settle_s, paper.ed_at_1s, fast.ed_at_1s, paper.e_l1, fast.e_l1);
+    std::printf(
+        "settle to 1e-3: paper %.3f s, fast %.3f s; |ė| at 1 s: paper %.4g, fast %.4g; ∫|e|: paper %.4g, fast %.4g\n",
+        paper.settle_s, fast.settle_s, paper.ed_at_1s, fast.ed_at_1s, paper.e_l1, fast.e_l1);
     ASSERT_GT(fast.settle_s, 0.0);
     ASSERT_GT(paper.settle_s, 0.0);
     // Measured: settle 3.88 s vs 4.46 s, |ė| at 1 s 0.59 vs 0.77, ∫|e| 1.08 vs 2.94. ∫|e| is the lag
@@ -290,7 +291,7 @@ TEST(DynamicFastTerminal, AntiWindupSolvesTheFastTrajectory) {
     // Clamped: e = −sig(a) with c^r a^r + λ_s a = |ė| (dynamic.cpp, surface_e()); κ = 4, 4: λ_s = 2.
     EXPECT_DOUBLE_EQ(fast_terminal_rate(4.0, 4.0), 2.0);
     EXPECT_NEAR(fast_terminal_rate(10.0, 16.0), 2.0, 1e-12);  // roots 2 and 8: the slow one
-    EXPECT_DOUBLE_EQ(fast_terminal_rate(2.0, 4.0), 1.0);        // complex: κ1/2
+    EXPECT_DOUBLE_EQ(fast_terminal_rate(2.0, 4.0), 1.0);      // complex: κ1/2
     const Model m(RobotParams::paper());
     const int sat[2] = {1, -1};
     const double c = 1.68, r = 1.0 / 1.4, cr = std::pow(c, r);

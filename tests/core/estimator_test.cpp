@@ -90,8 +90,8 @@ struct Channel {
 };
 
 struct EsoRun {
-    double err_p = 0, err_v = 0, err_d = 0;   // at the end (steady state), estimate − truth
-    double rms_v = 0;                         // RMS of the velocity error over the second half
+    double err_p = 0, err_v = 0, err_d = 0;  // at the end (steady state), estimate − truth
+    double rms_v = 0;                        // RMS of the velocity error over the second half
 };
 
 // d(t) = D t (a ramp disturbance, |ḋ| = D), torque τ₀ held; samples every h, optionally quantised to q.
@@ -177,7 +177,7 @@ TEST(ExtendedStateObserver, PredictsADelayedSampleToNowWithTheStoredTorques) {
         p += v * 1e-3 + 0.5 * a * 1e-6;
         v += a * 1e-3;
     }
-    EXPECT_GT(worst_lag, 1e-3);          // 2 ms × |a| ≈ 1.6 mm/s of lag uncompensated
+    EXPECT_GT(worst_lag, 1e-3);               // 2 ms × |a| ≈ 1.6 mm/s of lag uncompensated
     EXPECT_LT(worst_pred, 0.02 * worst_lag);  // the model prediction removes it (exact model)
 }
 

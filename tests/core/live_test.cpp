@@ -437,7 +437,9 @@ TEST(LiveSource, APathJoinsFromAMovingReferenceContinuouslyAndEndsAtRestOnItsLas
         if (k > k_join + static_cast<int>(0.5 * st.duration_s / kDt)) max_dev = std::max(max_dev, best);
     }
     EXPECT_LT(max_dev, 0.05) << "the reference follows the path's curve once joined (second half of the path)";
-    std::printf("join from 0.5 m/s, 0.2 m ahead, 0.29 m to the side: worst distance to the curve in the second half %.4f m\n", max_dev);
+    std::printf(
+        "join from 0.5 m/s, 0.2 m ahead, 0.29 m to the side: worst distance to the curve in the second half %.4f m\n",
+        max_dev);
     const fw::Reference end = src.last();
     EXPECT_EQ(src.mode(), fw::LiveMode::hold);
     EXPECT_EQ(end.v_m_s, 0.0);

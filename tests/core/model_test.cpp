@@ -10,8 +10,8 @@ TEST(Model, PaperRobotDerivedParameters) {
     EXPECT_DOUBLE_EQ(p.mass_kg, 80.0);
     EXPECT_DOUBLE_EQ(p.wheel_inertia_kgm2, 0.03125);
     EXPECT_NEAR(p.body_inertia_kgm2, 11.7, 1e-12);  // 70·0.15² + 2·5·1² + 2·1·0.25² = 1.575 + 10 + 0.125
-    EXPECT_NEAR(p.A(), 81.0, 1e-12);                 // 80 + 2·0.03125/0.0625
-    EXPECT_NEAR(p.B(), 12.7, 1e-12);                 // 11.7 + 2·1·0.03125/0.0625
+    EXPECT_NEAR(p.A(), 81.0, 1e-12);                // 80 + 2·0.03125/0.0625
+    EXPECT_NEAR(p.B(), 12.7, 1e-12);                // 11.7 + 2·1·0.03125/0.0625
 }
 
 TEST(Model, CTimesCInverseIsIdentity) {

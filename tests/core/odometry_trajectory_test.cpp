@@ -173,5 +173,5 @@ TEST(Trajectory, WaypointCapacityIsTheCompileTimeConstant) {
     const auto over = std::make_unique<WaypointTrajectory>(pts, 1.0);
     EXPECT_EQ(over->status().error, TrajectoryError::too_many_waypoints);
     EXPECT_EQ(std::string(over->status().message), "a waypoint path holds at most " + std::to_string(kMaxWaypoints) +
-                                                      " points, got " + std::to_string(kMaxWaypoints + 1));
+                                                       " points, got " + std::to_string(kMaxWaypoints + 1));
 }

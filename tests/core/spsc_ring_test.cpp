@@ -42,8 +42,7 @@ TEST(SpscRing, ConcurrentProducerConsumerLosesNothingThatWasAccepted) {
     });
     for (std::uint64_t i = 0; i < n; ++i)
         if (!r.push(i)) ++dropped;
-    while (!r.push(UINT64_MAX)) {
-    }
+    while (!r.push(UINT64_MAX)) {}
     consumer.join();
     EXPECT_TRUE(in_order);
     EXPECT_EQ(received + dropped, n);
@@ -113,8 +112,7 @@ TEST(SpscRing, FullSizeTelemetryRecordsCrossTwoThreadsWhole) {
         }
         if ((k / 2000) % 2 == 1) {  // slow phase: let the consumer catch up and wait (~1 µs)
             const auto until = std::chrono::steady_clock::now() + std::chrono::microseconds(1);
-            while (std::chrono::steady_clock::now() < until) {
-            }
+            while (std::chrono::steady_clock::now() < until) {}
         }
     }
     ddmr::fw::Record end;

@@ -68,7 +68,7 @@ TEST(Supervisor, FaultLatchesFirstReasonUntilExplicitReset) {
     Supervisor s = running();
     s.trip(5, FaultReason::feedback_stale, 1, 0.02);
     s.trip(6, FaultReason::non_finite, 0, 0.0);  // ignored: latched
-    s.request_stop(7);                            // ignored too
+    s.request_stop(7);                           // ignored too
     EXPECT_EQ(s.state(), SupervisorState::fault);
     EXPECT_EQ(s.reason(), FaultReason::feedback_stale);
     EXPECT_EQ(s.wheel(), 1);
@@ -179,7 +179,8 @@ TEST(Supervisor, TorqueDemandBeyondTheLimitForLongerThanT) {
     // A break in the saturation restarts the timer.
     Supervisor t = running(c);
     const bool none[2] = {false, false};
-    for (int k = 0; k < 200; ++k) ASSERT_TRUE(t.check_saturation(static_cast<std::uint64_t>(k), k % 40 ? over : none, demand));
+    for (int k = 0; k < 200; ++k)
+        ASSERT_TRUE(t.check_saturation(static_cast<std::uint64_t>(k), k % 40 ? over : none, demand));
 }
 
 TEST(Supervisor, RunawaySpeedAndTrackingError) {

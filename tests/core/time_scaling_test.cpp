@@ -32,8 +32,8 @@ void expect_within(const fw::TimeScaledSource& src, double t0, double t1, double
         ASSERT_LE(std::fabs(x.sdd - prev.sdd) / h, J * (1.0 + 1e-6) + 1e-6) << "t " << t;
         ASSERT_GE(x.sd, -1e-12) << "t " << t;
         ASSERT_LE(x.sd, 1.0 + 1e-12) << "t " << t;
-        ASSERT_NEAR(x.sd, prev.sd, A * h + 1e-12) << "t " << t;           // ṡ continuous
-        ASSERT_NEAR(x.s, prev.s, h * (1.0 + 1e-9)) << "t " << t;           // s continuous
+        ASSERT_NEAR(x.sd, prev.sd, A * h + 1e-12) << "t " << t;   // ṡ continuous
+        ASSERT_NEAR(x.s, prev.s, h * (1.0 + 1e-9)) << "t " << t;  // s continuous
         prev = x;
     }
 }
@@ -45,8 +45,8 @@ TEST(TimeScaling, StartFromRestTrapezoidTakesOneOverAPlusAOverJ) {
     EXPECT_DOUBLE_EQ(src.start_ramp_s(), 1.0 / 0.5 + 0.5 / 1.0);  // 2.5 s
     EXPECT_EQ(src.path(0.0).sd, 0.0);
     EXPECT_EQ(src.path(0.0).sdd, 0.0);
-    EXPECT_NEAR(src.path(0.5).sdd, 0.5, 1e-12);   // jerk phase done: s̈ = A
-    EXPECT_NEAR(src.path(1.25).sd, 0.5, 1e-12);   // symmetric: half way at half time
+    EXPECT_NEAR(src.path(0.5).sdd, 0.5, 1e-12);  // jerk phase done: s̈ = A
+    EXPECT_NEAR(src.path(1.25).sd, 0.5, 1e-12);  // symmetric: half way at half time
     EXPECT_EQ(src.path(2.5).sd, 1.0);
     EXPECT_EQ(src.path(10.0).sd, 1.0);
     EXPECT_NEAR(src.path(10.0).s, 10.0 - 1.25, 1e-9);  // the ramp cost half its time in path time

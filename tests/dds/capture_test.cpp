@@ -53,10 +53,10 @@ Capture capture_run(const std::string& name, const std::string& extra_yaml, cons
     const std::string script =
         "cd " + d + " || exit 1; tcpdump -i lo -U -n -w cap.pcap 'udp portrange " + std::to_string(first) + "-" +
         std::to_string(first + 249) + "' 2> tcpdump.err & echo $! > tcpdump.pid; " +
-        "for i in $(seq 50); do grep -q 'listening on' tcpdump.err && break; sleep 0.1; done; " +
-        "(" + exe + " run --config c.yaml --out out > run.log 2>&1; echo $? > run.rc) & RUN=$!; " +
-        "sleep 1.5; " + exe + " teleop --domain " + std::to_string(kDomain) + " --v 0.2345 --omega 0 --duration 1 --rate 20 " +
-        tool_opts + " > tool.log 2>&1; " + exe + " teleop --domain " + std::to_string(kDomain) + " --command stop " + tool_opts +
+        "for i in $(seq 50); do grep -q 'listening on' tcpdump.err && break; sleep 0.1; done; " + "(" + exe +
+        " run --config c.yaml --out out > run.log 2>&1; echo $? > run.rc) & RUN=$!; " + "sleep 1.5; " + exe +
+        " teleop --domain " + std::to_string(kDomain) + " --v 0.2345 --omega 0 --duration 1 --rate 20 " + tool_opts +
+        " > tool.log 2>&1; " + exe + " teleop --domain " + std::to_string(kDomain) + " --command stop " + tool_opts +
         " >> tool.log 2>&1; wait $RUN; sleep 0.3; kill $(cat tcpdump.pid); wait";
     (void)ddmr::test::run_shell(script);
     Capture c;
@@ -91,10 +91,12 @@ TEST(DdsCapture, InsecureRunShowsTheCommandsInClearText) {
 TEST(DdsCapture, SecuredRunShowsNoCommandPayload) {
     const auto ks = std::filesystem::temp_directory_path() / ("ddmr-capture-keys-" + std::to_string(getpid()));
     std::filesystem::remove_all(ks);
-    const auto k = ddmr::test::run_shell(std::string(DDMR_EXE) + " keys " + ks.string() + " --domain " + std::to_string(kDomain) + " --days 1");
+    const auto k = ddmr::test::run_shell(std::string(DDMR_EXE) + " keys " + ks.string() + " --domain " +
+                                         std::to_string(kDomain) + " --days 1");
     ASSERT_EQ(k.code, 0) << k.out;
-    const Capture c = capture_run("secured", "dds: {security: {keystore: " + ks.string() + ", enclave: /ddmr/firmware}}\n",
-                                  "--keystore " + ks.string() + " --enclave /ddmr/operator");
+    const Capture c =
+        capture_run("secured", "dds: {security: {keystore: " + ks.string() + ", enclave: /ddmr/firmware}}\n",
+                    "--keystore " + ks.string() + " --enclave /ddmr/operator");
     std::filesystem::remove_all(ks);
     ASSERT_EQ(c.run_code, 0) << c.run_log << c.tool_log;
     EXPECT_NE(c.run_log.find("DDS security on"), std::string::npos) << c.run_log;
@@ -103,14 +105,20 @@ TEST(DdsCapture, SecuredRunShowsNoCommandPayload) {
     ASSERT_GT(c.pcap.size(), 10000u) << "the capture holds (almost) nothing: tcpdump did not see the run";
     EXPECT_NE(c.tool_log.find("ddmr teleop: 'stop' on "), std::string::npos) << c.tool_log;
     EXPECT_NE(c.run_log.find("received cmd_vel"), std::string::npos) << c.run_log;
-    EXPECT_EQ(c.run_log.find("received cmd_vel 0,"), std::string::npos) << "the secured commands did not arrive\n" << c.run_log;
-    EXPECT_EQ(c.pcap.find(kCmdVel), std::string::npos) << "cmd_vel 0.2345 in clear text in the capture of a secured run";
-    EXPECT_EQ(c.pcap.find(kStop), std::string::npos) << "the command word 'stop' in clear text in the capture of a secured run";
+    EXPECT_EQ(c.run_log.find("received cmd_vel 0,"), std::string::npos) << "the secured commands did not arrive\n"
+                                                                        << c.run_log;
+    EXPECT_EQ(c.pcap.find(kCmdVel), std::string::npos)
+        << "cmd_vel 0.2345 in clear text in the capture of a secured run";
+    EXPECT_EQ(c.pcap.find(kStop), std::string::npos)
+        << "the command word 'stop' in clear text in the capture of a secured run";
     // Not a secret under DDS Security: the topic names (each side's permissions document, which
     // names them, is sent in the authentication handshake unencrypted, as the standard has it).
-    const bool topic = c.pcap.find("rt/cmd_vel") != std::string::npos, grant = c.pcap.find("<grant") != std::string::npos;
-    std::printf("secured capture: %zu bytes; in clear: the topic name rt/cmd_vel %s, a permissions <grant> %s; the payloads not\n",
-                c.pcap.size(), topic ? "yes" : "no", grant ? "yes" : "no");
+    const bool topic = c.pcap.find("rt/cmd_vel") != std::string::npos,
+               grant = c.pcap.find("<grant") != std::string::npos;
+    std::printf(
+        "secured capture: %zu bytes; in clear: the topic name rt/cmd_vel %s, a permissions <grant> %s; the payloads "
+        "not\n",
+        c.pcap.size(), topic ? "yes" : "no", grant ? "yes" : "no");
 }
 
 }  // namespace

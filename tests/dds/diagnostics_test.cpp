@@ -18,13 +18,13 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
-#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/dds_producer.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/sim/sim_drives.hpp"
+#include "dds_test_util.hpp"
 
 using namespace ddmr;
 
@@ -118,7 +118,8 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
             for (std::uint32_t i = 0; i < a.status._length; ++i) {
                 const auto& st = a.status._buffer[i];
                 Values& v = d.status[st.name];
-                for (std::uint32_t k = 0; k < st.values._length; ++k) v[st.values._buffer[k].key] = st.values._buffer[k].value;
+                for (std::uint32_t k = 0; k < st.values._length; ++k)
+                    v[st.values._buffer[k].key] = st.values._buffer[k].value;
             }
             got.push_back(std::move(d));
         }
@@ -163,8 +164,9 @@ TEST(DdsDiagnostics, CarryTheBackendsBusCountersTheExecutivesOverrunsAndTheCycle
     }
     EXPECT_GE(before, 2u) << "diagnostics messages before the allocating read";
     EXPECT_GE(after, 2u) << "diagnostics messages after it";
-    std::printf("[ figures  ] %zu diagnostics messages (%zu with the cycle's record), %zu before the allocations, %zu after; "
-                "overruns: last message %llu, the run %llu\n",
-                got.size(), with_bus, before, after, static_cast<unsigned long long>(last_overruns),
-                static_cast<unsigned long long>(res.exec.overruns));
+    std::printf(
+        "[ figures  ] %zu diagnostics messages (%zu with the cycle's record), %zu before the allocations, %zu after; "
+        "overruns: last message %llu, the run %llu\n",
+        got.size(), with_bus, before, after, static_cast<unsigned long long>(last_overruns),
+        static_cast<unsigned long long>(res.exec.overruns));
 }

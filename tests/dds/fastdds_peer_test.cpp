@@ -25,6 +25,8 @@
 
 #include <gtest/gtest.h>
 
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastrtps/utils/IPLocator.h>
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -34,12 +36,10 @@
 #include <fastdds/dds/subscriber/Subscriber.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastrtps/utils/IPLocator.h>
 
-#include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
+#include "dds_test_util.hpp"
 #include "fastdds/geometry_msgsPubSubTypes.h"
 #include "fastdds/nav_msgsPubSubTypes.h"
 
@@ -55,7 +55,9 @@ constexpr std::uint32_t kDomain = 151;
 constexpr std::uint32_t kFastParticipantId = 7;  // fixed, so that its ports are known
 
 // The well-known RTPS ports (PB 7400, DG 250, PG 2, d1 10, d3 11).
-std::uint32_t metatraffic_unicast_port(std::uint32_t domain, std::uint32_t pid) { return 7400 + 250 * domain + 10 + 2 * pid; }
+std::uint32_t metatraffic_unicast_port(std::uint32_t domain, std::uint32_t pid) {
+    return 7400 + 250 * domain + 10 + 2 * pid;
+}
 std::uint32_t user_unicast_port(std::uint32_t domain, std::uint32_t pid) { return 7400 + 250 * domain + 11 + 2 * pid; }
 
 Locator_t loopback_locator(std::uint32_t port) {
@@ -88,13 +90,16 @@ struct FastPeer {
         auto& b = pq.wire_protocol().builtin;
         pq.wire_protocol().participant_id = static_cast<int32_t>(kFastParticipantId);
         b.metatrafficUnicastLocatorList.clear();
-        b.metatrafficUnicastLocatorList.push_back(loopback_locator(metatraffic_unicast_port(domain, kFastParticipantId)));
+        b.metatrafficUnicastLocatorList.push_back(
+            loopback_locator(metatraffic_unicast_port(domain, kFastParticipantId)));
         b.metatrafficMulticastLocatorList.clear();  // with a unicast list given: no multicast
         pq.wire_protocol().default_unicast_locator_list.clear();
-        pq.wire_protocol().default_unicast_locator_list.push_back(loopback_locator(user_unicast_port(domain, kFastParticipantId)));
+        pq.wire_protocol().default_unicast_locator_list.push_back(
+            loopback_locator(user_unicast_port(domain, kFastParticipantId)));
         pq.wire_protocol().default_multicast_locator_list.clear();
         for (std::uint32_t pid = 0; pid < 10; ++pid)
-            if (pid != kFastParticipantId) b.initialPeersList.push_back(loopback_locator(metatraffic_unicast_port(domain, pid)));
+            if (pid != kFastParticipantId)
+                b.initialPeersList.push_back(loopback_locator(metatraffic_unicast_port(domain, pid)));
         participant = fdds::DomainParticipantFactory::get_instance()->create_participant(domain, pq);
         if (participant == nullptr) return;
         twist_type.register_type(participant);
@@ -154,10 +159,12 @@ TEST(FastDdsInterop, CmdVelInOdomOut) {
     ASSERT_NE(peer.reader, nullptr);
     // Discovery both ways (Fast DDS matches only an equal type name: a match proves it).
     ASSERT_TRUE(test::wait_for([&] { return peer.writer_matched() == 1 && node.matched_cmd_vel_writers() == 1; }, 10.0))
-        << "cmd_vel: fast writer matched " << peer.writer_matched() << ", cyclone reader " << node.matched_cmd_vel_writers();
+        << "cmd_vel: fast writer matched " << peer.writer_matched() << ", cyclone reader "
+        << node.matched_cmd_vel_writers();
     ASSERT_TRUE(test::wait_for([&] { return peer.reader_matched() == 1 && node.matched_odom_readers() == 1; }, 10.0))
         << "odom: fast reader matched " << peer.reader_matched() << ", cyclone writer " << node.matched_odom_readers();
-    const double discovery_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double discovery_ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     std::printf("Fast DDS <-> Cyclone discovery on loopback: %.0f ms\n", discovery_ms);
 
     // Fast DDS -> Cyclone: TwistStamped on rt/cmd_vel.
@@ -212,7 +219,8 @@ TEST(FastDdsInterop, CmdVelInOdomOut) {
     EXPECT_DOUBLE_EQ(o.twist().covariance()[7], 2e-3);
     EXPECT_DOUBLE_EQ(o.twist().twist().linear().x(), 0.4375);
     EXPECT_DOUBLE_EQ(o.twist().twist().angular().z(), -1.25);
-    std::printf("Fast DDS -> Cyclone cmd_vel delivery %.2f ms, Cyclone -> Fast DDS odom %.2f ms\n", one_way_ms, odom_ms);
+    std::printf("Fast DDS -> Cyclone cmd_vel delivery %.2f ms, Cyclone -> Fast DDS odom %.2f ms\n", one_way_ms,
+                odom_ms);
 
     // The Cyclone side's view of the Fast DDS writer: its type name as sent in discovery.
     // (The node's reader is not exposed; a second Cyclone reader on rt/cmd_vel sees the same writer.)
@@ -251,8 +259,12 @@ TEST(FastDdsInterop, RoundTripLatency) {
     sink.node = &node;
     FastPeer peer(kDomain + 1);
     ASSERT_NE(peer.reader, nullptr);
-    ASSERT_TRUE(test::wait_for([&] { return peer.writer_matched() == 1 && peer.reader_matched() == 1 &&
-                                            node.matched_cmd_vel_writers() == 1 && node.matched_odom_readers() == 1; }, 10.0));
+    ASSERT_TRUE(test::wait_for(
+        [&] {
+            return peer.writer_matched() == 1 && peer.reader_matched() == 1 && node.matched_cmd_vel_writers() == 1 &&
+                   node.matched_odom_readers() == 1;
+        },
+        10.0));
     std::vector<double> us;
     for (int k = 0; k < 200; ++k) {
         geometry_msgs::msg::dds_::TwistStamped_ m;
@@ -265,7 +277,8 @@ TEST(FastDdsInterop, RoundTripLatency) {
         bool got = false;
         while (!got && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(2)) {
             if (!peer.reader->wait_for_unread_message(eprosima::fastrtps::Duration_t(0, 100000000))) continue;
-            got = peer.reader->take_next_sample(&o, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK && info.valid_data;
+            got = peer.reader->take_next_sample(&o, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK &&
+                  info.valid_data;
         }
         ASSERT_TRUE(got) << "round trip " << k;
         EXPECT_DOUBLE_EQ(o.twist().twist().linear().x(), 0.001 * (k + 1));
@@ -273,8 +286,10 @@ TEST(FastDdsInterop, RoundTripLatency) {
     }
     std::sort(us.begin(), us.end());
     const double p50 = us[us.size() / 2], p99 = us[us.size() * 99 / 100], mx = us.back();
-    std::printf("Fast DDS -> Cyclone node -> Fast DDS round trip (cmd_vel in, odom out), 200 runs: p50 %.0f us, p99 %.0f us, max %.0f us\n",
-                p50, p99, mx);
+    std::printf(
+        "Fast DDS -> Cyclone node -> Fast DDS round trip (cmd_vel in, odom out), 200 runs: p50 %.0f us, p99 %.0f us, "
+        "max %.0f us\n",
+        p50, p99, mx);
     EXPECT_LT(p99, 50000.0);
 }
 
@@ -302,7 +317,8 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
     const bool matched = test::wait_for([&] { return peer.writer_matched() == 1 && peer.reader_matched() == 1; }, 10.0);
     if (!matched) {
         run.join();
-        FAIL() << "ddmr run's node not matched (writer " << peer.writer_matched() << ", reader " << peer.reader_matched() << ")";
+        FAIL() << "ddmr run's node not matched (writer " << peer.writer_matched() << ", reader "
+               << peer.reader_matched() << ")";
     }
     const auto t0 = std::chrono::steady_clock::now();
     // The odometry's twist from 1.3 s after the robot began to move (the ramp to 0.3 m/s takes
@@ -348,7 +364,8 @@ TEST(FastDdsInterop, DrivesTheSimulatedRobotThroughDdmrRunAndReadsItsOdometry) {
     }
     EXPECT_GT(std::hypot(x_last, y_last), 0.3);
     EXPECT_NE(text.find("velocity commands "), std::string::npos) << text;
-    std::printf("Fast DDS peer drove ddmr run: moving %.0f ms after the match, %zu odom messages read at steady speed, at "
-                "(%.3f m, %.3f m)\n",
-                std::chrono::duration<double, std::milli>(*moving - t0).count(), v.size(), x_last, y_last);
+    std::printf(
+        "Fast DDS peer drove ddmr run: moving %.0f ms after the match, %zu odom messages read at steady speed, at "
+        "(%.3f m, %.3f m)\n",
+        std::chrono::duration<double, std::milli>(*moving - t0).count(), v.size(), x_last, y_last);
 }

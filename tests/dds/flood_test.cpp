@@ -20,14 +20,14 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
-#include "text_file.hpp"
 #include "telemetry_csv.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
 
-using ddmr::test::slurp;
 using ddmr::test::number_after;
+using ddmr::test::slurp;
 
 namespace {
 
@@ -49,14 +49,16 @@ RunOut secured_run(const fs::path& dir, const std::string& ks, const std::string
                                   << ", enclave: /ddmr/firmware}\n";
     const std::string d = " --domain " + std::to_string(kDomain);
     const std::string wrong_ca = " --keystore " + other + " --enclave /ddmr/planner";
-    std::string script =
-        "cd " + dir.string() + " || exit 1; rm -rf out run.rc; (" + kExe + " run --config c.yaml --out out > run.log 2>&1; echo $? > run.rc) & RUN=$!; ";
+    std::string script = "cd " + dir.string() + " || exit 1; rm -rf out run.rc; (" + kExe +
+                         " run --config c.yaml --out out > run.log 2>&1; echo $? > run.rc) & RUN=$!; ";
     if (flood)
-        script += "sleep 1.5; "
-                  "(" + kExe + " teleop" + d + wrong_ca + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f1.log 2>&1) & " +
-                  "(" + kExe + " teleop" + d + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f2.log 2>&1) & " +
-                  "(for i in 1 2 3 4 5 6 7 8; do " + kExe + " teleop" + d + wrong_ca +
-                  " --v 0.5 --duration 0.4 --rate 200 --wait 0; done > f3.log 2>&1) & ";
+        script +=
+            "sleep 1.5; "
+            "(" +
+            kExe + " teleop" + d + wrong_ca + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f1.log 2>&1) & " + "(" +
+            kExe + " teleop" + d + " --v 0.5 --duration 4 --rate 1000 --wait 0 > f2.log 2>&1) & " +
+            "(for i in 1 2 3 4 5 6 7 8; do " + kExe + " teleop" + d + wrong_ca +
+            " --v 0.5 --duration 0.4 --rate 200 --wait 0; done > f3.log 2>&1) & ";
     script += "wait $RUN; wait";
     (void)run_shell(script);
     return {slurp(dir / "run.log"), std::atoi(slurp(dir / "run.rc").c_str())};
@@ -84,12 +86,13 @@ TEST(DdsFlood, RefusedPeersDoNotMoveTheRobotAndAreCountedAndItsTimingIsPrinted) 
     const std::string& log = flood.log;
 
     EXPECT_NE(log.find("dds: received cmd_vel 0,"), std::string::npos) << log;  // nothing reached the node
-    EXPECT_EQ(number_after(log, "heap allocations        "), 0) << log;        // the cycle allocated nothing
+    EXPECT_EQ(number_after(log, "heap allocations        "), 0) << log;         // the cycle allocated nothing
     EXPECT_NE(log.find("dds security: refused participants "), std::string::npos) << log;
     const double participants = number_after(log, "dds security: refused participants ");
     const double endpoints = number_after(log, ", endpoints ");
     std::printf("flood: audit refused participants %g, endpoints %g\n", participants, endpoints);
-    for (std::string::size_type at = log.find("dds security: refused "); at != std::string::npos; at = log.find("dds security: refused ", at + 1))
+    for (std::string::size_type at = log.find("dds security: refused "); at != std::string::npos;
+         at = log.find("dds security: refused ", at + 1))
         std::printf("  %s\n", log.substr(at, log.find('\n', at) - at).c_str());
     EXPECT_GE(participants, 9) << "the wrong-CA peers' refusals (1 + 8 participants) were not counted\n" << log;
     EXPECT_NE(log.find("dds security: refused participant /CN=/ddmr/planner x"), std::string::npos) << log;  // who
@@ -104,13 +107,18 @@ TEST(DdsFlood, RefusedPeersDoNotMoveTheRobotAndAreCountedAndItsTimingIsPrinted) 
     }
     EXPECT_GT(rows, 5000u);
     EXPECT_EQ(v_traj_max, 0.0);
-    EXPECT_LT(v_max, 5e-3);  // the hold at rest on the simulated noise (up to 0.7 mm/s seen under load; the flood's 0.5 m/s never arrives)
+    EXPECT_LT(
+        v_max,
+        5e-3);  // the hold at rest on the simulated noise (up to 0.7 mm/s seen under load; the flood's 0.5 m/s never arrives)
     // Not slowed: the wake-up latency and overruns with the flood against without (printed: on a
     // shared machine without PREEMPT_RT they vary run to run; the bound is loose on purpose).
     const double q99 = wake_p(quiet.log, "p99"), f99 = wake_p(log, "p99");
     const double q_over = number_after(quiet.log, "(overruns "), f_over = number_after(log, "(overruns ");
-    std::printf("flood: %zu cycles, |v| <= %.2e m/s; cycle at %s: wake-up p99 %g us (quiet %g us, ratio %.2f), overruns %g (quiet %g)\n",
-                rows, v_max, geteuid() == 0 ? "SCHED_FIFO 80" : "SCHED_OTHER", f99, q99, q99 > 0 ? f99 / q99 : 0.0, f_over, q_over);
+    std::printf(
+        "flood: %zu cycles, |v| <= %.2e m/s; cycle at %s: wake-up p99 %g us (quiet %g us, ratio %.2f), overruns %g "
+        "(quiet %g)\n",
+        rows, v_max, geteuid() == 0 ? "SCHED_FIFO 80" : "SCHED_OTHER", f99, q99, q99 > 0 ? f99 / q99 : 0.0, f_over,
+        q_over);
     EXPECT_EQ(number_after(quiet.log, "heap allocations        "), 0) << quiet.log;
     fs::remove_all(dir);
 }

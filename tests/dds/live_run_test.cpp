@@ -18,7 +18,6 @@
 #include <vector>
 
 #include "alloc_counter.hpp"
-#include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/firmware/live.hpp"
@@ -26,6 +25,7 @@
 #include "ddmr/host/dds_producer.hpp"
 #include "ddmr/host/runner.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "dds_test_util.hpp"
 #include "telemetry_csv.hpp"
 
 using namespace ddmr;
@@ -34,8 +34,8 @@ using dds::Profile;
 
 namespace {
 
-using test::Telemetry;
 using test::load_telemetry;
+using test::Telemetry;
 
 // The ROS 2 node on the other side: cmd_vel and command out, odom in.
 struct Peer {
@@ -103,7 +103,9 @@ std::string fresh_dir(const char* name) {
     std::filesystem::create_directories(d);
     return d.string();
 }
-double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
+double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) {
+    return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9;
+}
 // When telemetry row i's cycle had done its work, on the same clock as cycle_time_s: its slot,
 // the wake-up's lateness, the I/O and the compute (a command read in it arrived before this).
 double cycle_end_s(const Telemetry& tm, std::size_t i) {
@@ -179,7 +181,8 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     // before a command it read after waking.
     EXPECT_GT(t_moves_end, t_first) << "the reference moved in a cycle that ended before the first command";
     EXPECT_LT(t_moves - t_first, 1.0) << "first command to the first cycle that takes it";
-    std::printf("[ figures  ] first cmd_vel written -> first cycle whose reference moves: %.2f ms\n", (t_moves - t_first) * 1e3);
+    std::printf("[ figures  ] first cmd_vel written -> first cycle whose reference moves: %.2f ms\n",
+                (t_moves - t_first) * 1e3);
     EXPECT_GT(steady, 300u);  // cycles enough to judge (1.5 s of slots; executed cycles, not a rate)
     EXPECT_LT(max_ev, 0.01) << "true v against the commanded 0.3 m/s";
     EXPECT_LT(max_ew, 0.01) << "true omega against the commanded 0.2 rad/s";
@@ -201,9 +204,10 @@ TEST(DdsLiveRun, CmdVelDrivesTheRobotOdomAgreesWithTheTruthAndItStopsAfterTheTim
     EXPECT_LT(max_v_rest, 0.005) << "true |v| after the stop";
     EXPECT_LT(max_w_rest, 0.01) << "true |omega| after the stop";
     EXPECT_GT(at_rest, 100u);
-    std::printf("[ figures  ] first command at t %.3f s, last %.3f s, stop %.3f s: at rest by %.3f s (|v| %.2g m/s, |w| %.2g "
-                "rad/s from then); max |v - 0.3| %.4f m/s, max |w - 0.2| %.4f rad/s\n",
-                t_first, t_last, stop_s, t_rest, max_v_rest, max_w_rest, max_ev, max_ew);
+    std::printf(
+        "[ figures  ] first command at t %.3f s, last %.3f s, stop %.3f s: at rest by %.3f s (|v| %.2g m/s, |w| %.2g "
+        "rad/s from then); max |v - 0.3| %.4f m/s, max |w - 0.2| %.4f rad/s\n",
+        t_first, t_last, stop_s, t_rest, max_v_rest, max_w_rest, max_ev, max_ew);
 
     // odom: at the odom rate (50 Hz, 20 % slack), each message the record of its stamp (mapped to
     // the cycle's time), against the truth of that cycle within 1 cm, 0.01 rad, 0.02 m/s.
@@ -294,10 +298,12 @@ TEST(DdsLiveRun, AnEstopMidRunGivesZeroTorqueFromItsCycleAndTheCycleAllocatesNot
     const double latency_ms = (tm.at(k, "t") - cycle_time_s(estop_ns, res)) * 1e3;
     // causal, and a hang guard (the latency is a benchmark's; docs/hil.md "Wall-clock bounds"): the
     // e-stop's own guarantee, zero torque from its cycle on, is checked per cycle above
-    EXPECT_GE(cycle_end_s(tm, k), cycle_time_s(estop_ns, res)) << "the e-stop taken in a cycle that ended before it was written";
+    EXPECT_GE(cycle_end_s(tm, k), cycle_time_s(estop_ns, res))
+        << "the e-stop taken in a cycle that ended before it was written";
     EXPECT_LT(latency_ms, 500.0);
-    std::printf("[ figures  ] estop written at t %.3f s, taken in the cycle at %.3f s: %.2f ms; cycle allocations %llu\n",
-                cycle_time_s(estop_ns, res), tm.at(k, "t"), latency_ms, static_cast<unsigned long long>(res.cycle_allocations));
+    std::printf(
+        "[ figures  ] estop written at t %.3f s, taken in the cycle at %.3f s: %.2f ms; cycle allocations %llu\n",
+        cycle_time_s(estop_ns, res), tm.at(k, "t"), latency_ms, static_cast<unsigned long long>(res.cycle_allocations));
 }
 
 TEST(DdsLiveRun, DdsNeedsLiveInputsAndRealTime) {
@@ -307,7 +313,8 @@ TEST(DdsLiveRun, DdsNeedsLiveInputsAndRealTime) {
         (void)host::load_app_config(dir + "/no-live.yaml");
         FAIL() << "dds.enabled without live.enabled was accepted";
     } catch (const settings::ConfigError& e) {
-        EXPECT_NE(std::string(e.what()).find("dds.enabled = true needs live.enabled: true"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("dds.enabled = true needs live.enabled: true"), std::string::npos)
+            << e.what();
     }
     host::AppConfig cfg = config(192, 1.0, dir);
     cfg.realtime = false;

@@ -19,12 +19,12 @@
 #include <thread>
 #include <vector>
 
-#include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/dds_producer.hpp"
 #include "ddmr/host/runner.hpp"
+#include "dds_test_util.hpp"
 #include "telemetry_csv.hpp"
 
 using namespace ddmr;
@@ -46,8 +46,8 @@ constexpr double kRmsM = 0.007, kMaxM = 0.018, kEndM = 0.004;              // th
 constexpr double kRmsJoinM = 0.006, kMaxJoinM = 0.011, kEndJoinM = 0.007;  // the replacing path
 constexpr double kJoinStepNm = 0.32;  // [Nm] per cycle, from 2 cycles before the join's cycle to 20 after
 
-using test::Telemetry;
 using test::load_telemetry;
+using test::Telemetry;
 
 struct Pt {
     double x, y;
@@ -66,7 +66,9 @@ std::vector<Pt> line_then_arc(double x0, double y0, double th0, double straight_
     for (int k = 1; k <= n; ++k) {
         for (int j = 0; j < sub; ++j) {
             const double s = ((k - 1) + (j + 0.5) / sub) * ds;
-            const double kappa = s < straight_m ? 0.0 : s < straight_m + ramp_m ? (s - straight_m) / ramp_m / radius_m : 1.0 / radius_m;
+            const double kappa = s < straight_m            ? 0.0
+                                 : s < straight_m + ramp_m ? (s - straight_m) / ramp_m / radius_m
+                                                           : 1.0 / radius_m;
             const double h = ds / sub;
             x += h * std::cos(th + 0.5 * h * kappa);
             y += h * std::sin(th + 0.5 * h * kappa);
@@ -117,8 +119,9 @@ struct Planner {
         for (std::size_t k = 0; k < p.size(); ++k) {
             const std::size_t a = k + 1 < p.size() ? k : k - 1;
             const double yaw = std::atan2(p[a + 1].y - p[a].y, p[a + 1].x - p[a].x);
-            poses[k].header.stamp = dds::to_time(now + static_cast<std::int64_t>(duration_s * 1e9 * static_cast<double>(k) /
-                                                                                  static_cast<double>(p.size() - 1)));
+            poses[k].header.stamp =
+                dds::to_time(now + static_cast<std::int64_t>(duration_s * 1e9 * static_cast<double>(k) /
+                                                             static_cast<double>(p.size() - 1)));
             poses[k].header.frame_id = dds::c_str("odom");
             poses[k].pose.position.x = p[k].x;
             poses[k].pose.position.y = p[k].y;
@@ -127,7 +130,8 @@ struct Planner {
         nav_msgs_msg_dds__Path_ m{};
         m.header.stamp = dds::to_time(now);
         m.header.frame_id = dds::c_str("odom");
-        m.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(), static_cast<std::uint32_t>(poses.size()));
+        m.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(
+            poses.data(), static_cast<std::uint32_t>(poses.size()));
         ASSERT_EQ(dds_write(path_writer.get(), &m), DDS_RETCODE_OK);
     }
     // The newest odom pose (x, y, yaw), waiting up to 1 s for one.
@@ -169,7 +173,9 @@ std::string fresh_dir(const char* name) {
     std::filesystem::create_directories(d);
     return d.string();
 }
-double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) { return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9; }
+double cycle_time_s(std::int64_t mono_ns, const host::RunResult& r) {
+    return static_cast<double>(mono_ns - r.t0_clock_ns) * 1e-9;
+}
 
 struct Running {
     host::AppConfig cfg;
@@ -254,9 +260,12 @@ TEST(DdsPathTrack, ATimedPathIsFollowedByTheTrueRobotAndEndsAtItsLastPointAtRest
     }
     double v_peak = 0.0;
     for (std::size_t i = 0; i < tm.rows.size(); ++i) v_peak = std::max(v_peak, tm.at(i, "v_true"));
-    std::printf("[ figures  ] path sent at t %.3f s, robot moves at %.3f s; peak v %.3f m/s; true robot to the path: RMS %.3f mm, "
-                "max %.3f mm (RMS over the %zu cycles with |v| >= 0.01 m/s); end %.2f mm from the last point, last 0.5 s |v| <= %.2g m/s, |w| <= %.2g rad/s\n",
-                t_sent, t_moves, v_peak, rms * 1e3, dmax * 1e3, n, end_err * 1e3, v_end, w_end);
+    std::printf(
+        "[ figures  ] path sent at t %.3f s, robot moves at %.3f s; peak v %.3f m/s; true robot to the path: RMS %.3f "
+        "mm, "
+        "max %.3f mm (RMS over the %zu cycles with |v| >= 0.01 m/s); end %.2f mm from the last point, last 0.5 s |v| "
+        "<= %.2g m/s, |w| <= %.2g rad/s\n",
+        t_sent, t_moves, v_peak, rms * 1e3, dmax * 1e3, n, end_err * 1e3, v_end, w_end);
     EXPECT_GT(v_peak, 0.4) << "the path's speed (0.47 m/s peak)";
     EXPECT_LT(rms, kRmsM);
     EXPECT_LT(dmax, kMaxM);
@@ -296,7 +305,8 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
     ASSERT_EQ(run.error, "");
     ASSERT_TRUE(run.res.live_armed);
     bool superseded = false;
-    for (const std::string& l : run.res.live_log) superseded = superseded || l.find("superseded_by_path") != std::string::npos;
+    for (const std::string& l : run.res.live_log)
+        superseded = superseded || l.find("superseded_by_path") != std::string::npos;
     EXPECT_TRUE(superseded) << "the live log names no path superseded by the second";
     // ... in the cycle that accepted B: both events carry that cycle's time
     std::string t_abort, t_accept;
@@ -318,7 +328,8 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
     std::vector<double> steps_a;
     for (std::size_t i = 1; i < tm.rows.size(); ++i) {
         const double t = tm.at(i, "t");
-        const double d = std::max(std::fabs(tm.at(i, "tau_r") - tm.at(i - 1, "tau_r")), std::fabs(tm.at(i, "tau_l") - tm.at(i - 1, "tau_l")));
+        const double d = std::max(std::fabs(tm.at(i, "tau_r") - tm.at(i - 1, "tau_r")),
+                                  std::fabs(tm.at(i, "tau_l") - tm.at(i - 1, "tau_l")));
         if (t > t_a + 0.5 && t < t_b) steps_a.push_back(d);
         // A cycle woken a period late, or after skipped slots, held its torque on the plant for
         // longer: its step measures the host, not the join (docs/hil.md "Wall-clock bounds"), so
@@ -360,14 +371,19 @@ TEST(DdsPathTrack, ASecondPathReplacesTheFirstMidWayJoinedWithoutATorqueStep) {
         v_min_b = std::min(v_min_b, tm.at(i, "v_traj"));
         v_max_b = std::max(v_max_b, tm.at(i, "v_traj"));
     }
-    std::printf("[ figures  ] true v when B was sent %.3f m/s; the reference's v from there for 3 s in [%.4f, %.4f] m/s\n", v_b, v_min_b, v_max_b);
+    std::printf(
+        "[ figures  ] true v when B was sent %.3f m/s; the reference's v from there for 3 s in [%.4f, %.4f] m/s\n", v_b,
+        v_min_b, v_max_b);
     EXPECT_GT(v_b, 0.35) << "B was meant to join at speed";
     EXPECT_GE(v_min_b, -1e-6) << "the reference reversed at the join";
     EXPECT_LT(v_max_b, 0.6) << "the reference chased B";
-    std::printf("[ figures  ] A at t %.3f s, B at %.3f s (odom pose %.3f, %.3f, %.3f rad); largest torque step per cycle: "
-                "following A p99 %.4f Nm, max %.4f Nm; join cycle (t %.3f s) -2..+20 cycles %.4f Nm (at %.3f s); on B from its arrival RMS %.3f mm, max %.3f "
-                "mm; end %.2f mm from B's end (%.0f mm from A's), last 0.5 s |v| <= %.2g m/s\n",
-                t_a, t_b, x, y, yaw, step_a99, step_a, t_join, step_join, t_step_join, rms_b * 1e3, dmax * 1e3, end_b * 1e3, end_a * 1e3, v_end);
+    std::printf(
+        "[ figures  ] A at t %.3f s, B at %.3f s (odom pose %.3f, %.3f, %.3f rad); largest torque step per cycle: "
+        "following A p99 %.4f Nm, max %.4f Nm; join cycle (t %.3f s) -2..+20 cycles %.4f Nm (at %.3f s); on B from its "
+        "arrival RMS %.3f mm, max %.3f "
+        "mm; end %.2f mm from B's end (%.0f mm from A's), last 0.5 s |v| <= %.2g m/s\n",
+        t_a, t_b, x, y, yaw, step_a99, step_a, t_join, step_join, t_step_join, rms_b * 1e3, dmax * 1e3, end_b * 1e3,
+        end_a * 1e3, v_end);
     EXPECT_GT(step_a, 0.0);
     EXPECT_LT(step_join, kJoinStepNm) << "a torque step at the join";
     EXPECT_GE(t_join, t_b) << "the join's cycle from the live log";

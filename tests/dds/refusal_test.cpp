@@ -7,9 +7,9 @@
 
 #include <gtest/gtest.h>
 
-#include "dds_test_util.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
+#include "dds_test_util.hpp"
 
 using namespace ddmr;
 using dds::Entity;
@@ -26,7 +26,8 @@ struct Fixture {
     test::RecordingSink sink;
     std::unique_ptr<dds::Node> node;
     Entity pp, t_cmd, w_cmd, t_path, w_path, t_command, w_command;
-    explicit Fixture(std::uint32_t domain, const std::function<void(dds::Settings&)>& tweak = {}) : s(test::loopback(domain)) {
+    explicit Fixture(std::uint32_t domain, const std::function<void(dds::Settings&)>& tweak = {})
+        : s(test::loopback(domain)) {
         if (tweak) tweak(s);
         node = std::make_unique<dds::Node>(s, &sink);
         pp = dds::create_participant(s);
@@ -60,7 +61,8 @@ struct Fixture {
             if (sink.refused.empty()) return std::string();
             EXPECT_EQ(sink.refused.back().kind, kind);
             EXPECT_EQ(sink.refused.back().why, why);
-            EXPECT_EQ(after.last_refusal, std::string(dds::to_string(kind)) + ": " + dds::to_string(why) + ": " + sink.refused.back().text);
+            EXPECT_EQ(after.last_refusal,
+                      std::string(dds::to_string(kind)) + ": " + dds::to_string(why) + ": " + sink.refused.back().text);
             return sink.refused.back().text;
         });
     }
@@ -95,7 +97,10 @@ struct PathMsg {
         msg.header.stamp = dds::to_time(dds::ros_now_ns());
         sync();
     }
-    void sync() { msg.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(), static_cast<std::uint32_t>(poses.size())); }
+    void sync() {
+        msg.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(
+            poses.data(), static_cast<std::uint32_t>(poses.size()));
+    }
 };
 
 TEST(DdsRefusal, CmdVel) {
@@ -112,7 +117,8 @@ TEST(DdsRefusal, CmdVel) {
     m = twist(0.1, 0.2, dds::ros_now_ns() + 1000000000);  // 1 s ahead (dds.stamp_future_s 0.25)
     f.expect_refused(w, &m, InputKind::cmd_vel, Refusal::stamp_future);
     m = twist(0.1, 0.2, dds::ros_now_ns(), "map");
-    EXPECT_NE(f.expect_refused(w, &m, InputKind::cmd_vel, Refusal::frame_id).find("'map' is not '' or dds.base_frame 'base_link'"),
+    EXPECT_NE(f.expect_refused(w, &m, InputKind::cmd_vel, Refusal::frame_id)
+                  .find("'map' is not '' or dds.base_frame 'base_link'"),
               std::string::npos);
     const std::string long_frame(300, 'f');  // dds.max_string_bytes 256
     m = twist(0.1, 0.2, dds::ros_now_ns(), long_frame.c_str());
@@ -137,13 +143,15 @@ TEST(DdsRefusal, Path) {
     PathMsg empty(0, soon, dt);
     f.expect_refused(w, &empty.msg, InputKind::path, Refusal::empty_path);
     PathMsg big(9, soon, dt);  // one more than dds.path_max_poses
-    EXPECT_NE(f.expect_refused(w, &big.msg, InputKind::path, Refusal::oversize).find("9 poses (dds.path_max_poses 8)"), std::string::npos);
+    EXPECT_NE(f.expect_refused(w, &big.msg, InputKind::path, Refusal::oversize).find("9 poses (dds.path_max_poses 8)"),
+              std::string::npos);
     PathMsg nan(3, soon, dt);
     nan.poses[1].pose.position.y = kNaN;
     EXPECT_NE(f.expect_refused(w, &nan.msg, InputKind::path, Refusal::non_finite).find("poses[1]"), std::string::npos);
     PathMsg back(3, soon, dt);
     back.poses[2].header.stamp = back.poses[0].header.stamp;  // not after poses[1]
-    EXPECT_NE(f.expect_refused(w, &back.msg, InputKind::path, Refusal::unordered_stamps).find("poses[2].header.stamp is not after"),
+    EXPECT_NE(f.expect_refused(w, &back.msg, InputKind::path, Refusal::unordered_stamps)
+                  .find("poses[2].header.stamp is not after"),
               std::string::npos);
     PathMsg mixed(3, soon, dt);
     mixed.poses[1].header.stamp = {};
@@ -156,7 +164,8 @@ TEST(DdsRefusal, Path) {
     EXPECT_NE(f.expect_refused(w, &map.msg, InputKind::path, Refusal::frame_id).find("'map'"), std::string::npos);
     PathMsg quat(3, soon, dt);
     quat.poses[0].pose.orientation = {};  // (0, 0, 0, 0)
-    EXPECT_NE(f.expect_refused(w, &quat.msg, InputKind::path, Refusal::bad_orientation).find("length 0"), std::string::npos);
+    EXPECT_NE(f.expect_refused(w, &quat.msg, InputKind::path, Refusal::bad_orientation).find("length 0"),
+              std::string::npos);
     const std::string long_frame(257, 'o');
     PathMsg longf(2, soon, dt);
     longf.msg.header.frame_id = dds::c_str(long_frame);
@@ -170,7 +179,8 @@ TEST(DdsRefusal, Command) {
     Fixture f(124);
     const dds_entity_t w = f.w_command.get();
     std_msgs_msg_dds__String_ m{dds::c_str("ARM!")};
-    EXPECT_NE(f.expect_refused(w, &m, InputKind::command, Refusal::unknown_command).find("'ARM!' is not arm, stop, estop or reset"),
+    EXPECT_NE(f.expect_refused(w, &m, InputKind::command, Refusal::unknown_command)
+                  .find("'ARM!' is not arm, stop, estop or reset"),
               std::string::npos);
     std_msgs_msg_dds__String_ empty{dds::c_str("")};
     f.expect_refused(w, &empty, InputKind::command, Refusal::unknown_command);
@@ -182,7 +192,8 @@ TEST(DdsRefusal, Command) {
     std_msgs_msg_dds__String_ too_big{dds::c_str(giant)};
     const dds::InputCounters before = f.node->counters();
     (void)dds_write(w, &too_big);  // (this process shares the limit: its writer may drop it already)
-    EXPECT_FALSE(test::wait_for([&] { return f.node->counters().refused[2] != before.refused[2] || f.sink.accepted() != 0; }, 0.5));
+    EXPECT_FALSE(test::wait_for(
+        [&] { return f.node->counters().refused[2] != before.refused[2] || f.sink.accepted() != 0; }, 0.5));
     std_msgs_msg_dds__String_ ok{dds::c_str("estop")};
     f.expect_accepted(w, &ok);
     EXPECT_EQ(f.node->counters().by_reason[static_cast<std::size_t>(Refusal::unknown_command)], 2u);
@@ -213,7 +224,8 @@ TEST(DdsRefusal, OnDiagnostics) {
             EXPECT_NE(std::string(s.message).find("cmd_vel: non_finite"), std::string::npos) << s.message;
             bool counted = false;
             for (std::uint32_t v = 0; v < s.values._length; ++v)
-                if (std::string(s.values._buffer[v].key) == "refused_non_finite") counted = std::string(s.values._buffer[v].value) == "1";
+                if (std::string(s.values._buffer[v].key) == "refused_non_finite")
+                    counted = std::string(s.values._buffer[v].value) == "1";
             EXPECT_TRUE(counted);
         }
         EXPECT_TRUE(found);

@@ -4,17 +4,17 @@
 #include <cmath>
 #include <string>
 
-#include <filesystem>
 #include <net/if.h>
 #include <netinet/in.h>
 #include <sys/socket.h>
+#include <filesystem>
 
 #include <gtest/gtest.h>
 
-#include "dds_test_util.hpp"
 #include "ddmr/dds/audit.hpp"
 #include "ddmr/dds/messages.hpp"
 #include "ddmr/dds/participant.hpp"
+#include "dds_test_util.hpp"
 
 using namespace ddmr;
 using dds::Entity;
@@ -26,7 +26,8 @@ namespace {
 template <class T>
 struct Reader {
     Entity topic, reader;
-    Reader(const Entity& pp, const dds_topic_descriptor_t* desc, const dds::Settings& s, const std::string& name, Profile p) {
+    Reader(const Entity& pp, const dds_topic_descriptor_t* desc, const dds::Settings& s, const std::string& name,
+           Profile p) {
         topic = dds::create_topic(pp.get(), desc, s, name);
         reader = dds::create_reader(pp.get(), topic.get(), p);
     }
@@ -93,7 +94,8 @@ TEST(DdsRoundTrip, OdomTfJointStates) {
     const Entity pp = dds::create_participant(s);
     Reader<nav_msgs_msg_dds__Odometry_> odom(pp, &nav_msgs_msg_dds__Odometry__desc, s, "odom", Profile::default_10);
     Reader<tf2_msgs_msg_dds__TFMessage_> tf(pp, &tf2_msgs_msg_dds__TFMessage__desc, s, "tf", Profile::tf);
-    Reader<sensor_msgs_msg_dds__JointState_> js(pp, &sensor_msgs_msg_dds__JointState__desc, s, "joint_states", Profile::default_10);
+    Reader<sensor_msgs_msg_dds__JointState_> js(pp, &sensor_msgs_msg_dds__JointState__desc, s, "joint_states",
+                                                Profile::default_10);
     ASSERT_EQ(dds::wait_matched(odom.reader.get(), false, 1, 5.0), 1);
     ASSERT_EQ(dds::wait_matched(tf.reader.get(), false, 1, 5.0), 1);
     ASSERT_EQ(dds::wait_matched(js.reader.get(), false, 1, 5.0), 1);
@@ -171,11 +173,14 @@ TEST(DdsRoundTrip, Diagnostics) {
     const dds::Settings s = test::loopback(103);
     dds::Node node(s, nullptr);
     const Entity pp = dds::create_participant(s);
-    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s, "diagnostics",
-                                                           Profile::diagnostics);
+    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s,
+                                                           "diagnostics", Profile::diagnostics);
     ASSERT_EQ(dds::wait_matched(diag.reader.get(), false, 1, 5.0), 1);
     dds::DiagnosticsReport extra;
-    extra.status.push_back({dds::DiagnosticsReport::Level::warn, "ddmr: live commands", "arm refused: not in safe", {{"refused_arm", "1"}}});
+    extra.status.push_back({dds::DiagnosticsReport::Level::warn,
+                            "ddmr: live commands",
+                            "arm refused: not in safe",
+                            {{"refused_arm", "1"}}});
     node.publish_diagnostics(some_state(), extra);
     ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& a) {
         EXPECT_EQ(a.header.stamp.sec, 1700000000);
@@ -212,9 +217,11 @@ TEST(DdsRoundTrip, RecordAndLatchedColumns) {
     dds::Node node(s, nullptr, {"t", "x", "y"});
     const Entity pp = dds::create_participant(s);
     // Created after the node wrote the columns: transient local delivers them late.
-    Reader<std_msgs_msg_dds__String_> cols(pp, &std_msgs_msg_dds__String__desc, s, "ddmr/record/columns", Profile::latched);
+    Reader<std_msgs_msg_dds__String_> cols(pp, &std_msgs_msg_dds__String__desc, s, "ddmr/record/columns",
+                                           Profile::latched);
     ASSERT_TRUE(cols.take([&](const std_msgs_msg_dds__String_& c) { EXPECT_STREQ(c.data, "t,x,y"); }));
-    Reader<std_msgs_msg_dds__Float64MultiArray_> rec(pp, &std_msgs_msg_dds__Float64MultiArray__desc, s, "ddmr/record", Profile::sensor_data);
+    Reader<std_msgs_msg_dds__Float64MultiArray_> rec(pp, &std_msgs_msg_dds__Float64MultiArray__desc, s, "ddmr/record",
+                                                     Profile::sensor_data);
     ASSERT_EQ(dds::wait_matched(rec.reader.get(), false, 1, 5.0), 1);
     const double v[3] = {0.001, 4.5, -1e-9};
     node.publish_record(v, 3);
@@ -293,7 +300,8 @@ TEST(DdsRoundTrip, CmdVelUnstamped) {
 struct PathMsg {
     std::vector<geometry_msgs_msg_dds__PoseStamped_> poses;
     nav_msgs_msg_dds__Path_ msg{};
-    PathMsg(std::size_t n, double yaw, const std::function<std::int64_t(std::size_t)>& stamp, const char* frame = "odom") {
+    PathMsg(std::size_t n, double yaw, const std::function<std::int64_t(std::size_t)>& stamp,
+            const char* frame = "odom") {
         poses.resize(n);
         for (std::size_t k = 0; k < n; ++k) {
             poses[k].header.stamp = dds::to_time(stamp(k));
@@ -304,7 +312,8 @@ struct PathMsg {
         }
         msg.header.frame_id = dds::c_str(frame);
         msg.header.stamp = dds::to_time(dds::ros_now_ns());
-        msg.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(), static_cast<std::uint32_t>(n));
+        msg.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(),
+                                                                                    static_cast<std::uint32_t>(n));
     }
 };
 
@@ -318,7 +327,8 @@ TEST(DdsRoundTrip, PathTimedUntimedAndNav2Style) {
     const std::int64_t t0 = dds::ros_now_ns() + 1000000000;
     PathMsg timed(3, -2.0, [&](std::size_t k) { return t0 + static_cast<std::int64_t>(k) * 500000000; });
     w.write(&timed.msg);
-    PathMsg untimed(4, 1.0, [](std::size_t) { return 0; }, "");
+    PathMsg untimed(
+        4, 1.0, [](std::size_t) { return 0; }, "");
     w.write(&untimed.msg);
     // Nav2's planners stamp every pose with the path's stamp: untimed too.
     PathMsg nav2(2, 0.5, [](std::size_t) { return 0; });
@@ -372,7 +382,8 @@ TEST(DdsRoundTrip, TypeNamesAreRos2s) {
     EXPECT_STREQ(nav_msgs_msg_dds__Path__desc.m_typename, "nav_msgs::msg::dds_::Path_");
     EXPECT_STREQ(tf2_msgs_msg_dds__TFMessage__desc.m_typename, "tf2_msgs::msg::dds_::TFMessage_");
     EXPECT_STREQ(sensor_msgs_msg_dds__JointState__desc.m_typename, "sensor_msgs::msg::dds_::JointState_");
-    EXPECT_STREQ(diagnostic_msgs_msg_dds__DiagnosticArray__desc.m_typename, "diagnostic_msgs::msg::dds_::DiagnosticArray_");
+    EXPECT_STREQ(diagnostic_msgs_msg_dds__DiagnosticArray__desc.m_typename,
+                 "diagnostic_msgs::msg::dds_::DiagnosticArray_");
     EXPECT_STREQ(std_msgs_msg_dds__String__desc.m_typename, "std_msgs::msg::dds_::String_");
     EXPECT_STREQ(std_msgs_msg_dds__Float64MultiArray__desc.m_typename, "std_msgs::msg::dds_::Float64MultiArray_");
     // Final types, no key: plain CDR (XCDR1), as ROS 2 writes.
@@ -385,15 +396,18 @@ TEST(DdsRoundTrip, LoopbackConfigAndNetworkChecks) {
     EXPECT_NE(x.find("<Interfaces><NetworkInterface name=\"lo\"/></Interfaces>"), std::string::npos) << x;
     EXPECT_NE(x.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
     EXPECT_NE(x.find("<Peer address=\"127.0.0.1\"/>"), std::string::npos);
-    EXPECT_NE(x.find("<MaxSampleSize>" + std::to_string(dds::max_sample_bytes(s)) + "B</MaxSampleSize>"), std::string::npos);
+    EXPECT_NE(x.find("<MaxSampleSize>" + std::to_string(dds::max_sample_bytes(s)) + "B</MaxSampleSize>"),
+              std::string::npos);
     EXPECT_EQ(dds::max_sample_bytes(s), 65536u + 256u * (96u + 256u) + 1024u);
     EXPECT_EQ(dds::check_network_settings(s), "");
     s.peers = "192.0.2.7";  // not loopback while the interface is lo: refused before anything is sent
-    EXPECT_NE(dds::check_network_settings(s).find("dds.peers: '192.0.2.7' is not a loopback address"), std::string::npos);
+    EXPECT_NE(dds::check_network_settings(s).find("dds.peers: '192.0.2.7' is not a loopback address"),
+              std::string::npos);
     EXPECT_THROW(dds::create_participant(s), dds::DdsError);
     s.peers = "127.0.0.1";
     s.interface = "nosuchif0";
-    EXPECT_NE(dds::check_network_settings(s).find("dds.interface = 'nosuchif0': no such network interface"), std::string::npos);
+    EXPECT_NE(dds::check_network_settings(s).find("dds.interface = 'nosuchif0': no such network interface"),
+              std::string::npos);
     s.interface = "lo";
     s.peers = "not an address";
     EXPECT_NE(dds::check_network_settings(s).find("is not an IPv4 or IPv6 address"), std::string::npos);
@@ -426,7 +440,8 @@ TEST(DdsNetwork, ReceivingSocketsBoundToLoopback) {
         const bool to_127 = (ntohl(a.sin_addr.s_addr) >> 24) == 127;
         EXPECT_TRUE(on_lo || to_127) << "UDP port " << port << " bound to any address on device '" << dev << "'";
     }
-    EXPECT_GE(found, 2) << "no receiving socket of domain " << domain << " found (ports " << first << ".." << last << ")";
+    EXPECT_GE(found, 2) << "no receiving socket of domain " << domain << " found (ports " << first << ".." << last
+                        << ")";
     EXPECT_GE(dds::pin_domain_sockets_to_loopback(domain), 2);  // idempotent: already on lo
 }
 
@@ -441,14 +456,17 @@ TEST(DdsAudit, ClassifiesCycloneSecurityWarnings) {
         std::string who, topic;
     };
     const Case cases[] = {
-        {hdr + "Access control does not allow remote writer 1a2b3c4d:5e6f7081:92a3b4c5:103\n", K::writer, "1a2b3c4d:5e6f7081:92a3b4c5", ""},
-        {hdr + "Access control does not allow remote reader 10f:2:3:4 on rt/cmd_vel\n", K::reader, "10f:2:3", "rt/cmd_vel"},
+        {hdr + "Access control does not allow remote writer 1a2b3c4d:5e6f7081:92a3b4c5:103\n", K::writer,
+         "1a2b3c4d:5e6f7081:92a3b4c5", ""},
+        {hdr + "Access control does not allow remote reader 10f:2:3:4 on rt/cmd_vel\n", K::reader, "10f:2:3",
+         "rt/cmd_vel"},
         {hdr + "Access control does not allow remote topic rt/command\n", K::topic, "", "rt/command"},
         {hdr + "Non secure remote writer 1:2:3:c03 is not allowed.", K::writer, "1:2:3", ""},
         {hdr + "Non secure remote reader ab:cd:ef:4 is not allowed.", K::reader, "ab:cd:ef", ""},
         {hdr + "FSM: handshake failed (lguid=1:2:3:1c1 rguid=aa:bb:cc:1c1)\n", K::participant, "aa:bb:cc", ""},
         {hdr + "Begin handshake reply failed\n", K::participant, "", ""},
-        {hdr + "Begin handshake reply failed: Certificate not valid: error: unable to get local issuer certificate; subject: "
+        {hdr + "Begin handshake reply failed: Certificate not valid: error: unable to get local issuer certificate; "
+               "subject: "
                "/CN=\\/ddmr\\/planner(code: 200)",
          K::participant, "/CN=/ddmr/planner", ""},
         {hdr + "validate_remote_identity: Certificate verification failed (code 134)\n", K::participant, "", ""},
@@ -471,7 +489,8 @@ TEST(DdsAudit, CountsInBoundedStorageAndOnDiagnostics) {
     dds::SecurityAudit& audit = dds::SecurityAudit::instance();
     const dds::AuditSnapshot before = audit.snapshot();
     const std::size_t room = dds::SecurityAudit::kEntries - before.entries.size();
-    for (std::size_t k = 0; k < room + 4; ++k) audit.record({dds::SecurityRefusalKind::writer, "ab:cd:" + std::to_string(k), "rt/cmd_vel"});
+    for (std::size_t k = 0; k < room + 4; ++k)
+        audit.record({dds::SecurityRefusalKind::writer, "ab:cd:" + std::to_string(k), "rt/cmd_vel"});
     audit.record({dds::SecurityRefusalKind::writer, "ab:cd:0", "rt/cmd_vel"});  // the same again: one entry, count 2
     audit.record({dds::SecurityRefusalKind::participant, std::string(500, 'f'), ""});
     const dds::AuditSnapshot a = audit.snapshot();
@@ -484,8 +503,8 @@ TEST(DdsAudit, CountsInBoundedStorageAndOnDiagnostics) {
     const dds::Settings s = test::loopback(196);
     dds::Node node(s, nullptr);
     const Entity pp = dds::create_participant(s);
-    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s, "diagnostics",
-                                                           Profile::diagnostics);
+    Reader<diagnostic_msgs_msg_dds__DiagnosticArray_> diag(pp, &diagnostic_msgs_msg_dds__DiagnosticArray__desc, s,
+                                                           "diagnostics", Profile::diagnostics);
     ASSERT_EQ(dds::wait_matched(diag.reader.get(), false, 1, 5.0), 1);
     node.publish_diagnostics(some_state(), {});
     ASSERT_TRUE(diag.take([&](const diagnostic_msgs_msg_dds__DiagnosticArray_& m) {

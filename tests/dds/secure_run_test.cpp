@@ -20,14 +20,14 @@
 #include <gtest/gtest.h>
 
 #include "run_shell.hpp"
-#include "text_file.hpp"
 #include "telemetry_csv.hpp"
+#include "text_file.hpp"
 
 namespace fs = std::filesystem;
 using ddmr::test::run_shell;
 
-using ddmr::test::slurp;
 using ddmr::test::number_after;
+using ddmr::test::slurp;
 
 namespace {
 
@@ -55,8 +55,8 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
                                   << ", enclave: /ddmr/firmware}\n";
     int run_rc = -1;
     std::thread run([&] {
-        const std::string cmd = kExe + " run --config " + (dir / "c.yaml").string() + " --out " + (dir / "out").string() + " > " +
-                                (dir / "run.log").string() + " 2>&1";
+        const std::string cmd = kExe + " run --config " + (dir / "c.yaml").string() + " --out " +
+                                (dir / "out").string() + " > " + (dir / "run.log").string() + " 2>&1";
         run_rc = std::system(cmd.c_str());
     });
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the run's node is up
@@ -77,7 +77,8 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
         for (auto& t : th) t.join();
     }
     const double t_planner = mono_s();
-    const auto planner = run_shell(kExe + " teleop" + dds + " --keystore " + ks + " --enclave /ddmr/planner --v 0.3 --duration 3 --rate 20");
+    const auto planner = run_shell(kExe + " teleop" + dds + " --keystore " + ks +
+                                   " --enclave /ddmr/planner --v 0.3 --duration 3 --rate 20");
     run.join();
     const std::string log = slurp(dir / "run.log");
     ASSERT_EQ(run_rc, 0) << log;
@@ -89,7 +90,8 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
     EXPECT_NE(ir[2].out.find("Not Allowed By Security"), std::string::npos) << ir[2].out;
     ASSERT_EQ(planner.code, 0) << planner.out;
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(planner.out, m, std::regex("ddmr teleop: ([0-9]+) commands on rt/cmd_vel"))) << planner.out;
+    ASSERT_TRUE(std::regex_search(planner.out, m, std::regex("ddmr teleop: ([0-9]+) commands on rt/cmd_vel")))
+        << planner.out;
     const double sent = std::stod(m[1].str());
     EXPECT_GE(sent, 55);
     // What reached the node: the planner's commands only (a few may go before the match).
@@ -105,8 +107,8 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
     std::size_t rows_quiet = 0;
     double tau_max = 0, v_max_quiet = 0, v_traj_max_quiet = 0, v_max_after = 0;
     for (std::size_t i = 0; i < tm.rows.size(); ++i) {
-        const double t = tm.at(i, "t"), v_traj = tm.at(i, "v_traj"), tau_r = tm.at(i, "tau_r"), tau_l = tm.at(i, "tau_l"),
-                     v_true = tm.at(i, "v_true");
+        const double t = tm.at(i, "t"), v_traj = tm.at(i, "v_traj"), tau_r = tm.at(i, "tau_r"),
+                     tau_l = tm.at(i, "tau_l"), v_true = tm.at(i, "v_true");
         if (t >= a && t <= b) {
             ++rows_quiet;
             tau_max = std::max({tau_max, std::abs(tau_r), std::abs(tau_l)});
@@ -121,12 +123,16 @@ TEST(DdsSecureRun, OnlyTheAuthorisedPlannerDrivesTheRobot) {
     // 3x for a second, docs/hil.md "Wall-clock bounds in the functional tests").
     EXPECT_GT(b - a, 4.0);
     EXPECT_GT(rows_quiet, 2000u);
-    EXPECT_EQ(v_traj_max_quiet, 0.0);         // no command reached the live reference (v_traj)
-    EXPECT_LT(tau_max, 1.5);                  // the hold value at rest: the controller on the simulated noise (< 0.8 Nm seen; 0.3 m/s takes 5 Nm)
-    EXPECT_LT(v_max_quiet, 1e-3);             // the robot did not move
-    EXPECT_GT(v_max_after, 0.25);             // the planner's 0.3 m/s: it did
-    std::printf("secure run: intruders %.1f s (quiet: %zu cycles, |tau| <= %.3f Nm, |v| <= %.2e m/s), planner %g sent, %g received, "
-                "then v %.3f m/s\n",
-                b - a, rows_quiet, tau_max, v_max_quiet, sent, received, v_max_after);
+    EXPECT_EQ(v_traj_max_quiet, 0.0);  // no command reached the live reference (v_traj)
+    EXPECT_LT(
+        tau_max,
+        1.5);  // the hold value at rest: the controller on the simulated noise (< 0.8 Nm seen; 0.3 m/s takes 5 Nm)
+    EXPECT_LT(v_max_quiet, 1e-3);  // the robot did not move
+    EXPECT_GT(v_max_after, 0.25);  // the planner's 0.3 m/s: it did
+    std::printf(
+        "secure run: intruders %.1f s (quiet: %zu cycles, |tau| <= %.3f Nm, |v| <= %.2e m/s), planner %g sent, %g "
+        "received, "
+        "then v %.3f m/s\n",
+        b - a, rows_quiet, tau_max, v_max_quiet, sent, received, v_max_after);
     fs::remove_all(dir);
 }

@@ -73,8 +73,9 @@ const std::time_t kDay = 86400;
 
 TEST(DdsSecurity, KeystoreHasSros2LayoutAndValidates) {
     const fs::path ks = keystore("a");
-    for (const char* f : {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "private/identity_ca.key.pem",
-                          "private/permissions_ca.key.pem", "enclaves/governance.p7s", "enclaves/governance.xml"})
+    for (const char* f :
+         {"public/identity_ca.cert.pem", "public/permissions_ca.cert.pem", "private/identity_ca.key.pem",
+          "private/permissions_ca.key.pem", "enclaves/governance.p7s", "enclaves/governance.xml"})
         EXPECT_TRUE(fs::is_regular_file(ks / f)) << f;
     for (const char* e : {"firmware", "operator", "planner", "viewer"}) {
         const fs::path d = ks / "enclaves" / "ddmr" / e;
@@ -84,12 +85,14 @@ TEST(DdsSecurity, KeystoreHasSros2LayoutAndValidates) {
         EXPECT_EQ(fs::status(d / "key.pem").permissions() & fs::perms::others_all, fs::perms::none);
         EXPECT_EQ(dds::check_security(sec(ks, std::string("/ddmr/") + e), std::time(nullptr)), "");
     }
-    EXPECT_EQ(fs::status(ks / "private" / "identity_ca.key.pem").permissions() & (fs::perms::group_all | fs::perms::others_all),
+    EXPECT_EQ(fs::status(ks / "private" / "identity_ca.key.pem").permissions() &
+                  (fs::perms::group_all | fs::perms::others_all),
               fs::perms::none);
     // The permissions say what the issue asks: the planner publishes cmd_vel and path, not command.
     const std::string planner = slurp(ks / "enclaves/ddmr/planner/permissions.xml");
     EXPECT_TRUE(contains(planner, "<subject_name>CN=/ddmr/planner</subject_name>"));
-    const std::string pub = planner.substr(planner.find("<publish>"), planner.find("</publish>") - planner.find("<publish>"));
+    const std::string pub =
+        planner.substr(planner.find("<publish>"), planner.find("</publish>") - planner.find("<publish>"));
     EXPECT_TRUE(contains(pub, "<topic>rt/cmd_vel</topic>"));
     EXPECT_TRUE(contains(pub, "<topic>rt/path</topic>"));
     EXPECT_FALSE(contains(pub, "rt/command"));
@@ -104,11 +107,12 @@ TEST(DdsSecurity, OpensslCliAcceptsTheKeystore) {
     // The openssl CLI (what SROS2's documents are made and checked with) agrees with our files.
     const fs::path ks = keystore("a");
     const std::string e = (ks / "enclaves/ddmr/operator").string();
-    auto r = run_shell("openssl verify -CAfile " + (ks / "public/identity_ca.cert.pem").string() + " " + e + "/cert.pem 2>&1");
+    auto r = run_shell("openssl verify -CAfile " + (ks / "public/identity_ca.cert.pem").string() + " " + e +
+                       "/cert.pem 2>&1");
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_TRUE(contains(r.out, "OK")) << r.out;
-    r = run_shell("openssl smime -verify -text -in " + e + "/permissions.p7s -CAfile " + (ks / "public/permissions_ca.cert.pem").string() +
-                  " 2>&1");
+    r = run_shell("openssl smime -verify -text -in " + e + "/permissions.p7s -CAfile " +
+                  (ks / "public/permissions_ca.cert.pem").string() + " 2>&1");
     EXPECT_EQ(r.code, 0) << r.out;
     EXPECT_TRUE(contains(r.out, "<grant name=\"/ddmr/operator\">")) << r.out;
     r = run_shell("openssl x509 -noout -subject -in " + e + "/cert.pem");
@@ -147,17 +151,22 @@ TEST(DdsSecurity, UnreadableOrGarbageNamed) {
     EXPECT_EQ(dds::check_readable(d.string()), d.string() + ": not a regular file");
     const fs::path g = temp_dir() / "garbage.pem";
     std::ofstream(g) << "hello\n";
-    const std::string why = dds::check_certificate((keystore("a") / "public/identity_ca.cert.pem").string(), g.string(), std::time(nullptr));
+    const std::string why = dds::check_certificate((keystore("a") / "public/identity_ca.cert.pem").string(), g.string(),
+                                                   std::time(nullptr));
     EXPECT_TRUE(contains(why, g.string() + ": not a PEM certificate")) << why;
-    const std::string why2 = dds::check_private_key((keystore("a") / "enclaves/ddmr/planner/cert.pem").string(), g.string());
+    const std::string why2 =
+        dds::check_private_key((keystore("a") / "enclaves/ddmr/planner/cert.pem").string(), g.string());
     EXPECT_TRUE(contains(why2, g.string() + ": not an unencrypted PEM private key")) << why2;
 }
 
 TEST(DdsSecurity, CertificateOfAnotherCaRefused) {
     const fs::path a = keystore("a"), b = keystore("b", "intruder");
     const std::string cert = (b / "enclaves/ddmr/planner/cert.pem").string();
-    const std::string why = dds::check_certificate((a / "public/identity_ca.cert.pem").string(), cert, std::time(nullptr));
-    EXPECT_TRUE(contains(why, cert + ": certificate does not chain to the CA " + (a / "public/identity_ca.cert.pem").string())) << why;
+    const std::string why =
+        dds::check_certificate((a / "public/identity_ca.cert.pem").string(), cert, std::time(nullptr));
+    EXPECT_TRUE(
+        contains(why, cert + ": certificate does not chain to the CA " + (a / "public/identity_ca.cert.pem").string()))
+        << why;
     // The same through the keystore: b's planner put into a's keystore.
     const fs::path ks = temp_dir() / "mixed";
     fs::copy(a, ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
@@ -181,9 +190,11 @@ TEST(DdsSecurity, ExpiredAndNotYetValidRefused) {
     const fs::path leaf = temp_dir() / "leaf";
     fs::create_directories(leaf);
     const std::string L = leaf.string();
-    const auto r = run_shell("cd " + L + " && openssl ecparam -name prime256v1 -genkey -noout -out k.pem 2>&1 && "
+    const auto r = run_shell("cd " + L +
+                             " && openssl ecparam -name prime256v1 -genkey -noout -out k.pem 2>&1 && "
                              "openssl req -new -key k.pem -subj /CN=shortlived -out r.csr 2>&1 && "
-                             "openssl x509 -req -in r.csr -CA " + ca + " -CAkey " + (a / "private/identity_ca.key.pem").string() +
+                             "openssl x509 -req -in r.csr -CA " +
+                             ca + " -CAkey " + (a / "private/identity_ca.key.pem").string() +
                              " -CAcreateserial -days 1 -out c.pem 2>&1");
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_EQ(dds::check_certificate(ca, L + "/c.pem", now + 60), "");
@@ -192,8 +203,8 @@ TEST(DdsSecurity, ExpiredAndNotYetValidRefused) {
     why = dds::check_certificate(ca, L + "/c.pem", now - 30);
     EXPECT_TRUE(contains(why, L + "/c.pem: certificate is not yet valid")) << why;
     // The permissions document's signer (the permissions CA) expired: refused too.
-    why = dds::check_signed_document((a / "public/permissions_ca.cert.pem").string(), (a / "enclaves/governance.p7s").string(),
-                                     now + 31 * kDay);
+    why = dds::check_signed_document((a / "public/permissions_ca.cert.pem").string(),
+                                     (a / "enclaves/governance.p7s").string(), now + 31 * kDay);
     EXPECT_TRUE(contains(why, "governance.p7s: the signature does not verify")) << why;
 }
 
@@ -215,7 +226,9 @@ TEST(DdsSecurity, TamperedOrForeignSignedDocumentRefused) {
     ASSERT_NE(at, std::string::npos);
     doc.replace(at, 25, "<topic>rt/command</topic>");
     std::ofstream(t, std::ios::binary) << doc;
-    EXPECT_EQ(dds::check_signed_document(pca, (a / "enclaves/ddmr/planner/permissions.p7s").string(), std::time(nullptr)), "");
+    EXPECT_EQ(
+        dds::check_signed_document(pca, (a / "enclaves/ddmr/planner/permissions.p7s").string(), std::time(nullptr)),
+        "");
     std::string why = dds::check_signed_document(pca, t.string(), std::time(nullptr));
     EXPECT_TRUE(contains(why, t.string() + ": the signature does not verify against the permissions CA " + pca)) << why;
     // Signed by another permissions CA.
@@ -230,9 +243,11 @@ TEST(DdsSecurity, TamperedOrForeignSignedDocumentRefused) {
 TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
     const fs::path ks = temp_dir() / "cfgbad";
     fs::copy(keystore("a"), ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
-    fs::copy_file(keystore("a") / "enclaves/ddmr/viewer/key.pem", ks / "enclaves/ddmr/firmware/key.pem", fs::copy_options::overwrite_existing);
+    fs::copy_file(keystore("a") / "enclaves/ddmr/viewer/key.pem", ks / "enclaves/ddmr/firmware/key.pem",
+                  fs::copy_options::overwrite_existing);
     const fs::path cfg = temp_dir() / "bad.yaml";
-    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
+    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string()
+                       << "\n    enclave: /ddmr/firmware\n";
     try {
         host::load_app_config(cfg.string());
         FAIL() << "no ConfigError";
@@ -242,7 +257,8 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
             << e.what();
     }
     const fs::path ok = temp_dir() / "ok.yaml";
-    std::ofstream(ok) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: /ddmr/firmware\n";
+    std::ofstream(ok) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << keystore("a").string()
+                      << "\n    enclave: /ddmr/firmware\n";
     EXPECT_EQ(host::load_app_config(ok.string()).dds.security.enclave, "/ddmr/firmware");
     const fs::path noks = temp_dir() / "noks.yaml";
     std::ofstream(noks) << "dds:\n  security:\n    enclave: /ddmr/firmware\n";
@@ -256,7 +272,8 @@ TEST(DdsSecurity, ConfigurationRefusesBadKeystore) {
         EXPECT_TRUE(contains(e.what(), "dds.security.plugin_dir is set but dds.security.keystore is not")) << e.what();
     }
     const fs::path badenc = temp_dir() / "badenc.yaml";
-    std::ofstream(badenc) << "dds:\n  security:\n    keystore: " << keystore("a").string() << "\n    enclave: ddmr/../x\n";
+    std::ofstream(badenc) << "dds:\n  security:\n    keystore: " << keystore("a").string()
+                          << "\n    enclave: ddmr/../x\n";
     EXPECT_THROW(host::load_app_config(badenc.string()), settings::ConfigError);
     // `ddmr run` on it: exit 2, the file named, nothing started (no summary, no output folder).
     const fs::path out = temp_dir() / "run-out";
@@ -270,8 +287,10 @@ TEST(DdsSecurity, ToolsRefuseBadKeystoreBeforeSending) {
     const fs::path a = keystore("a"), b = keystore("b", "intruder");
     const fs::path ks = temp_dir() / "toolbad";
     fs::copy(a, ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
-    fs::copy_file(b / "enclaves/ddmr/planner/cert.pem", ks / "enclaves/ddmr/planner/cert.pem", fs::copy_options::overwrite_existing);
-    auto r = run_shell(kExe + " teleop --domain 174 --keystore " + ks.string() + " --enclave /ddmr/planner --v 0.1 --duration 0.1 2>&1");
+    fs::copy_file(b / "enclaves/ddmr/planner/cert.pem", ks / "enclaves/ddmr/planner/cert.pem",
+                  fs::copy_options::overwrite_existing);
+    auto r = run_shell(kExe + " teleop --domain 174 --keystore " + ks.string() +
+                       " --enclave /ddmr/planner --v 0.1 --duration 0.1 2>&1");
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_TRUE(contains(r.out, "planner/cert.pem: certificate does not chain to the CA")) << r.out;
     EXPECT_FALSE(contains(r.out, "commands on")) << r.out;  // nothing was published
@@ -287,7 +306,8 @@ TEST(DdsSecurity, DocumentsMustNameTheDomain) {
     EXPECT_EQ(why, (a / "enclaves/ddmr/planner/governance.p7s").lexically_normal().string() +
                        ": names no rule for DDS domain 8 (dds.domain_id; `ddmr keys --domain`)");
     // SROS2's default governance names a range.
-    const std::string sros2 = "<domains>\n  <id_range>\n    <min>0</min>\n    <max>230</max>\n  </id_range>\n</domains>";
+    const std::string sros2 =
+        "<domains>\n  <id_range>\n    <min>0</min>\n    <max>230</max>\n  </id_range>\n</domains>";
     EXPECT_TRUE(dds::names_domain(sros2, 0));
     EXPECT_TRUE(dds::names_domain(sros2, 230));
     EXPECT_FALSE(dds::names_domain(sros2, 231));
@@ -298,8 +318,9 @@ TEST(DdsSecurity, DocumentsMustNameTheDomain) {
     // A plugin folder without the plugins.
     dds::SecuritySettings p = sec(a, "/ddmr/planner");
     p.plugin_dir = temp_dir().string();
-    EXPECT_EQ(dds::check_security(p, std::time(nullptr), 7u),
-              "dds.security.plugin_dir: " + temp_dir().string() + "/libdds_security_auth.so: No such file or directory");
+    EXPECT_EQ(
+        dds::check_security(p, std::time(nullptr), 7u),
+        "dds.security.plugin_dir: " + temp_dir().string() + "/libdds_security_auth.so: No such file or directory");
     // The tools: exit 2 before anything is created.
     const auto r = run_shell(kExe + " echo odom --domain 8 --keystore " + a.string() + " --enclave /ddmr/viewer 2>&1");
     EXPECT_EQ(r.code, 2) << r.out;
@@ -325,7 +346,8 @@ TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
         "<allow_unauthenticated_participants>false</allow_unauthenticated_participants>"
         "<enable_join_access_control>true</enable_join_access_control><topic_access_rules><topic_rule>"
         "<topic_expression>*</topic_expression><enable_write_access_control>true</enable_write_access_control>"
-        "<metadata_protection_kind>ENCRYPT</metadata_protection_kind><data_protection_kind>ENCRYPT</data_protection_kind>"
+        "<metadata_protection_kind>ENCRYPT</metadata_protection_kind><data_protection_kind>ENCRYPT</"
+        "data_protection_kind>"
         "</topic_rule></topic_access_rules></domain_rule></domain_access_rules></dds>";
     EXPECT_EQ(dds::governance_problem(sros2, 7, cmds), "");
     const auto flipped = [&gov](const std::string& from, const std::string& to) {
@@ -335,9 +357,12 @@ TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
         if (at != std::string::npos) g.replace(at, from.size(), to);
         return g;
     };
-    EXPECT_TRUE(contains(dds::governance_problem(flipped("<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true"), 7, cmds),
-                         "allow_unauthenticated_participants"));
-    EXPECT_TRUE(contains(dds::governance_problem(flipped("<enable_join_access_control>true", "<enable_join_access_control>false"), 7, cmds),
+    EXPECT_TRUE(contains(
+        dds::governance_problem(
+            flipped("<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true"), 7, cmds),
+        "allow_unauthenticated_participants"));
+    EXPECT_TRUE(contains(dds::governance_problem(
+                             flipped("<enable_join_access_control>true", "<enable_join_access_control>false"), 7, cmds),
                          "enable_join_access_control"));
     // The first rule matching rt/cmd_vel is its own: write access control off there opens it.
     std::string g = gov;
@@ -345,7 +370,9 @@ TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
     ASSERT_NE(r0, std::string::npos);
     const auto w = g.find("<enable_write_access_control>true", r0);
     g.replace(w, 33, "<enable_write_access_control>false");
-    EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds), "topic rule for rt/cmd_vel does not set enable_write_access_control")) << dds::governance_problem(g, 7, cmds);
+    EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds),
+                         "topic rule for rt/cmd_vel does not set enable_write_access_control"))
+        << dds::governance_problem(g, 7, cmds);
     g = gov;
     const auto dp = g.find("<data_protection_kind>ENCRYPT", g.find("<topic_expression>rt/command</topic_expression>"));
     g.replace(dp, 29, "<data_protection_kind>NONE");
@@ -355,26 +382,32 @@ TEST(DdsSecurity, PermissiveGovernanceIsNotSecurity) {
     g.replace(g.find("<enable_write_access_control>true"), 33, "<enable_write_access_control>false");
     EXPECT_TRUE(contains(dds::governance_problem(g, 7, cmds), "rt/cmd_vel does not set enable_write_access_control"));
     EXPECT_EQ(dds::governance_problem(sros2, 231, cmds), "no domain rule names domain 231");
-    EXPECT_TRUE(contains(dds::governance_problem(flipped("<topic_expression>*</topic_expression>", "<topic_expression>rt/odom</topic_expression>"), 7,
-                                                 {"rt/other_cmd"}),
+    EXPECT_TRUE(contains(dds::governance_problem(flipped("<topic_expression>*</topic_expression>",
+                                                         "<topic_expression>rt/odom</topic_expression>"),
+                                                 7, {"rt/other_cmd"}),
                          "no topic rule matches rt/other_cmd"));
     // Signed by the keystore's own permissions CA, through check_security: refused, the file named.
     const fs::path ks = temp_dir() / "permissive";
     fs::copy(a, ks, fs::copy_options::recursive | fs::copy_options::copy_symlinks);
     const fs::path open_gov = ks / "enclaves/governance.xml";
     fs::remove(open_gov);
-    std::ofstream(open_gov) << flipped("<allow_unauthenticated_participants>false", "<allow_unauthenticated_participants>true");
+    std::ofstream(open_gov) << flipped("<allow_unauthenticated_participants>false",
+                                       "<allow_unauthenticated_participants>true");
     fs::remove(ks / "enclaves/governance.p7s");
-    const auto r = run_shell("openssl smime -sign -text -in " + open_gov.string() + " -out " + (ks / "enclaves/governance.p7s").string() +
-                             " -signer " + (ks / "public/permissions_ca.cert.pem").string() + " -inkey " +
+    const auto r = run_shell("openssl smime -sign -text -in " + open_gov.string() + " -out " +
+                             (ks / "enclaves/governance.p7s").string() + " -signer " +
+                             (ks / "public/permissions_ca.cert.pem").string() + " -inkey " +
                              (ks / "private/permissions_ca.key.pem").string() + " 2>&1");
     ASSERT_EQ(r.code, 0) << r.out;
     EXPECT_EQ(dds::check_security(sec(ks, "/ddmr/firmware"), std::time(nullptr), 7u), "");  // signature and chain fine
     const std::string why = dds::check_security(sec(ks, "/ddmr/firmware"), std::time(nullptr), 7u, cmds);
-    EXPECT_TRUE(contains(why, "governance.p7s: the rule of domain 7 does not set allow_unauthenticated_participants false")) << why;
+    EXPECT_TRUE(
+        contains(why, "governance.p7s: the rule of domain 7 does not set allow_unauthenticated_participants false"))
+        << why;
     // The configuration with that keystore and another interface: refused, not "security on".
     const fs::path cfg = temp_dir() / "permissive.yaml";
-    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string() << "\n    enclave: /ddmr/firmware\n";
+    std::ofstream(cfg) << "dds:\n  domain_id: 7\n  security:\n    keystore: " << ks.string()
+                       << "\n    enclave: /ddmr/firmware\n";
     EXPECT_THROW(host::load_app_config(cfg.string()), settings::ConfigError);
 }
 

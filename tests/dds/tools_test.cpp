@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "dds_test_util.hpp"
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "dds_test_util.hpp"
 #include "run_shell.hpp"
 
 using namespace ddmr;
@@ -47,7 +47,9 @@ TEST(DdsTools, TeleopFixed) {
     });
     EXPECT_NE(r.out.find("commands on rt/cmd_vel"), std::string::npos) << r.out;
     // The start-up line: the interface, loopback only (docs/safety.md "The network").
-    EXPECT_NE(r.out.find("ddmr teleop: dds: domain 161, interface lo, peers 127.0.0.1: loopback only"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("ddmr teleop: dds: domain 161, interface lo, peers 127.0.0.1: loopback only"),
+              std::string::npos)
+        << r.out;
 }
 
 TEST(DdsTools, TeleopKeyboardFromInput) {
@@ -60,7 +62,8 @@ TEST(DdsTools, TeleopKeyboardFromInput) {
     sink.locked([&] {
         const auto& v = sink.velocities;
         bool seen = false;
-        for (const auto& c : v) seen = seen || (std::fabs(c.v_m_s - 0.1) < 1e-12 && std::fabs(c.omega_rad_s - 0.1) < 1e-12);
+        for (const auto& c : v)
+            seen = seen || (std::fabs(c.v_m_s - 0.1) < 1e-12 && std::fabs(c.omega_rad_s - 0.1) < 1e-12);
         EXPECT_TRUE(seen);
         EXPECT_DOUBLE_EQ(v.back().v_m_s, 0.0);
     });
@@ -267,8 +270,10 @@ TEST(DdsTools, BadCommandLineExit2NamingTheOption) {
         {"teleop --v 30", "--v: 30 is not in [-20, 20]"},
         {"teleop --domain 300", "--domain: 300 is not in [0, 232]"},
         {"teleop --peers 192.0.2.1", "--peers: '192.0.2.1' is not a loopback address"},
-        {"echo odom --interface nosuchif0", "--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"},
-        {"echo odom --interface nosuchif0 --allow-insecure-network", "--interface = 'nosuchif0': no such network interface"},
+        {"echo odom --interface nosuchif0",
+         "--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"},
+        {"echo odom --interface nosuchif0 --allow-insecure-network",
+         "--interface = 'nosuchif0': no such network interface"},
         {"echo nosuch", "'nosuch' is not one of cmd_vel"},
         {"echo", "TOPIC is required"},
         {"echo odom --count 0", "--count: 0 is not in [1, 1000000000]"},
@@ -291,10 +296,12 @@ TEST(DdsTools, BadCommandLineExit2NamingTheOption) {
 
 TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
     const YAML::Node good = YAML::Load(
-        "{live: {enabled: true}, supervisor: {stop_mode: decelerate}, limits: {v_m_s: 1, omega_rad_s: 1, accel_m_s2: 0.5,"
+        "{live: {enabled: true}, supervisor: {stop_mode: decelerate}, limits: {v_m_s: 1, omega_rad_s: 1, accel_m_s2: "
+        "0.5,"
         " alpha_rad_s2: 1, jerk_m_s3: 1, angular_jerk_rad_s3: 2},"  // dds.enabled needs live.enabled
         " dds: {enabled: true, domain_id: 7, namespace: robot1/base, interface: lo, peers: '127.0.0.1,127.0.0.2',"
-        " topic: {cmd_vel: nav/cmd_vel, path: plan}, odom_frame: o, base_frame: b, cmd_vel_stamped: false, odom_rate_hz: 25,"
+        " topic: {cmd_vel: nav/cmd_vel, path: plan}, odom_frame: o, base_frame: b, cmd_vel_stamped: false, "
+        "odom_rate_hz: 25,"
         " record_decimation: 0, stamp_past_s: 1.5, path_max_poses: 100, check_frames: false}}");
     const host::AppConfig c = host::parse_app_config(good, "t.yaml");
     EXPECT_TRUE(c.dds.enabled);
@@ -344,11 +351,14 @@ TEST(DdsConfig, KeysParsedAndBadValuesRefused) {
 
 TEST(DdsNetwork, OffLoopbackNeedsTheExplicitKey) {
     const std::pair<const char*, const char*> refused[] = {
-        {"dds: {interface: eth7}", "dds.interface = 'eth7' is not the loopback interface (lo), and DDS security is off"},
+        {"dds: {interface: eth7}",
+         "dds.interface = 'eth7' is not the loopback interface (lo), and DDS security is off"},
         {"dds: {interface: eth7, peers: '192.0.2.7'}", "dds.interface = 'eth7' is not the loopback interface (lo)"},
-        {"dds: {peers: '127.0.0.1,192.0.2.7'}", "dds.peers: '192.0.2.7' is not a loopback address, and DDS security is off"},
+        {"dds: {peers: '127.0.0.1,192.0.2.7'}",
+         "dds.peers: '192.0.2.7' is not a loopback address, and DDS security is off"},
         {"dds: {peers: '::1,2001:db8::1'}", "dds.peers: '2001:db8::1' is not a loopback address"},
-        {"dds: {interface: eth7, allow_insecure_network: false}", "set dds.allow_insecure_network: true to accept that"},
+        {"dds: {interface: eth7, allow_insecure_network: false}",
+         "set dds.allow_insecure_network: true to accept that"},
     };
     for (const auto& [yaml, says] : refused) {
         try {
@@ -361,7 +371,8 @@ TEST(DdsNetwork, OffLoopbackNeedsTheExplicitKey) {
         }
     }
     // With the key: accepted, and the start-up line says INSECURE.
-    const host::AppConfig a = host::parse_app_config(YAML::Load("dds: {interface: eth7, peers: '192.0.2.7', allow_insecure_network: true}"), "a.yaml");
+    const host::AppConfig a = host::parse_app_config(
+        YAML::Load("dds: {interface: eth7, peers: '192.0.2.7', allow_insecure_network: true}"), "a.yaml");
     EXPECT_TRUE(a.dds.allow_insecure_network);
     EXPECT_TRUE(host::dds_leaves_loopback(a.dds));
     EXPECT_EQ(host::dds_network_refusal(a.dds), "");
@@ -369,10 +380,13 @@ TEST(DdsNetwork, OffLoopbackNeedsTheExplicitKey) {
     EXPECT_NE(line.find("interface eth7, peers 192.0.2.7: INSECURE"), std::string::npos) << line;
     EXPECT_EQ(line.find("loopback only"), std::string::npos) << line;
     // The default: loopback, said so; every loopback form of a peer stays loopback.
-    const host::AppConfig d = host::parse_app_config(YAML::Load("dds: {peers: '127.0.0.1, 127.3.4.5,::1,localhost'}"), "d.yaml");
+    const host::AppConfig d =
+        host::parse_app_config(YAML::Load("dds: {peers: '127.0.0.1, 127.3.4.5,::1,localhost'}"), "d.yaml");
     EXPECT_FALSE(d.dds.allow_insecure_network);
     EXPECT_FALSE(host::dds_leaves_loopback(d.dds));
-    EXPECT_NE(host::dds_network_line(d.dds).find("interface lo, peers 127.0.0.1, 127.3.4.5,::1,localhost: loopback only"), std::string::npos)
+    EXPECT_NE(
+        host::dds_network_line(d.dds).find("interface lo, peers 127.0.0.1, 127.3.4.5,::1,localhost: loopback only"),
+        std::string::npos)
         << host::dds_network_line(d.dds);
     EXPECT_EQ(host::dds_network_line(d.dds).find("INSECURE"), std::string::npos);
 }
@@ -385,12 +399,13 @@ TEST(DdsNetwork, RunAndToolsRefuseAnotherInterfaceWithoutTheKey) {
     std::filesystem::remove_all(dir);
     const std::string base = "base: " + src + "/config/live-dds.yaml\nloop: {duration_s: 2}\n";
     const std::string refused = temp_file("net-refused.yaml", base + "dds: {domain_id: 190, interface: nosuchif0}\n");
-    const std::string allowed =
-        temp_file("net-allowed.yaml", base + "dds: {domain_id: 190, interface: nosuchif0, allow_insecure_network: true}\n");
+    const std::string allowed = temp_file(
+        "net-allowed.yaml", base + "dds: {domain_id: 190, interface: nosuchif0, allow_insecure_network: true}\n");
     {
         const auto r = run_shell(kExe + " run --config " + refused + " --out " + (dir / "refused").string());
         EXPECT_EQ(r.code, 2) << r.out;
-        EXPECT_NE(r.out.find("dds.interface = 'nosuchif0' is not the loopback interface (lo)"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("dds.interface = 'nosuchif0' is not the loopback interface (lo)"), std::string::npos)
+            << r.out;
         EXPECT_NE(r.out.find("dds.allow_insecure_network: true"), std::string::npos) << r.out;
         EXPECT_EQ(r.out.find("dds: domain"), std::string::npos) << r.out;  // no start-up line: nothing started
         EXPECT_FALSE(std::filesystem::exists(dir / "refused")) << "a refused run wrote its output folder";
@@ -399,16 +414,22 @@ TEST(DdsNetwork, RunAndToolsRefuseAnotherInterfaceWithoutTheKey) {
         const auto r = run_shell(kExe + " run --config " + allowed + " --out " + (dir / "allowed").string());
         EXPECT_NE(r.code, 0) << r.out;
         EXPECT_EQ(r.out.find("is not the loopback interface"), std::string::npos) << r.out;  // the key let it through
-        EXPECT_NE(r.out.find("dds: domain 190, interface nosuchif0, peers 127.0.0.1: INSECURE"), std::string::npos) << r.out;
+        EXPECT_NE(r.out.find("dds: domain 190, interface nosuchif0, peers 127.0.0.1: INSECURE"), std::string::npos)
+            << r.out;
         EXPECT_NE(r.out.find("dds.interface = 'nosuchif0': no such network interface"), std::string::npos) << r.out;
     }
     const std::string path = temp_file("net-path.csv", "0,0\n1,0\n");
-    for (const std::string& tool : {std::string("teleop --v 0.1 --duration 0.1"), "send-path " + path, std::string("echo odom --count 1")}) {
+    for (const std::string& tool :
+         {std::string("teleop --v 0.1 --duration 0.1"), "send-path " + path, std::string("echo odom --count 1")}) {
         const auto r = run_shell(kExe + " " + tool + " --domain 190 --interface nosuchif0 --wait 0");
         EXPECT_EQ(r.code, 2) << tool << "\n" << r.out;
-        EXPECT_NE(r.out.find("--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"), std::string::npos)
-            << tool << "\n" << r.out;
-        EXPECT_NE(r.out.find("dds.allow_insecure_network: true (--allow-insecure-network)"), std::string::npos) << tool << "\n" << r.out;
+        EXPECT_NE(r.out.find("--interface = 'nosuchif0' is not the loopback interface (lo), and DDS security is off"),
+                  std::string::npos)
+            << tool << "\n"
+            << r.out;
+        EXPECT_NE(r.out.find("dds.allow_insecure_network: true (--allow-insecure-network)"), std::string::npos)
+            << tool << "\n"
+            << r.out;
     }
     {
         const auto r = run_shell(kExe + " teleop --v 0.1 --duration 0.1 --config " + refused + " --wait 0");
@@ -416,7 +437,9 @@ TEST(DdsNetwork, RunAndToolsRefuseAnotherInterfaceWithoutTheKey) {
         EXPECT_NE(r.out.find("dds.interface = 'nosuchif0' is not the loopback interface"), std::string::npos) << r.out;
     }
     {
-        const auto r = run_shell(kExe + " teleop --v 0.1 --duration 0.1 --domain 190 --interface nosuchif0 --allow-insecure-network --wait 0");
+        const auto r = run_shell(
+            kExe +
+            " teleop --v 0.1 --duration 0.1 --domain 190 --interface nosuchif0 --allow-insecure-network --wait 0");
         EXPECT_EQ(r.code, 2) << r.out;
         EXPECT_NE(r.out.find("--interface = 'nosuchif0': no such network interface"), std::string::npos) << r.out;
     }

@@ -10,10 +10,10 @@
 #include "alloc_counter.hpp"
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/executive.hpp"
-#include "ddmr/linux/monotonic_clock.hpp"
-#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/linux/monotonic_clock.hpp"
+#include "ddmr/sim/sim_drives.hpp"
 
 using namespace ddmr;
 

@@ -166,7 +166,8 @@ TEST(OverrunPolicy, SlowWakeUpIsCountedSkippedAndRePhasedWithoutBurst) {
     EXPECT_EQ(d[6], t0 + 9 * kPeriod);
     for (std::size_t i = 7; i < d.size(); ++i) EXPECT_EQ(d[i] - d[i - 1], kPeriod);
     // No catch-up: every deadline after a wake-up lies ahead of that wake-up.
-    for (std::size_t i = 0; i + 1 < d.size(); ++i) EXPECT_GT(d[i + 1], w[i]) << "deadline " << i + 1 << " already passed";
+    for (std::size_t i = 0; i + 1 < d.size(); ++i)
+        EXPECT_GT(d[i + 1], w[i]) << "deadline " << i + 1 << " already passed";
 
     // Reference time keeps phase with the clock: each record's t is its slot · dt.
     const std::vector<fw::Record> recs = rig.records();
@@ -176,7 +177,7 @@ TEST(OverrunPolicy, SlowWakeUpIsCountedSkippedAndRePhasedWithoutBurst) {
     EXPECT_EQ(ks, (std::vector<std::uint64_t>{0, 1, 2, 3, 4, 8, 9, 10, 11, 12, 13, 14}));
     for (std::size_t i = 0; i < recs.size(); ++i) {
         const double slot_t = static_cast<double>(d[i] - t0) * 1e-9;  // the slot this cycle was due in
-        if (i == 5) EXPECT_NEAR(recs[i].t, 8e-3, 1e-12);            // woke in slot 8: re-phased into it
+        if (i == 5) EXPECT_NEAR(recs[i].t, 8e-3, 1e-12);              // woke in slot 8: re-phased into it
         else EXPECT_NEAR(recs[i].t, slot_t, 1e-12);
     }
     EXPECT_NEAR(recs[5].lateness, 0.5e-3, 1e-12);
@@ -242,9 +243,9 @@ TEST(OverrunBudget, NoBudgetNeverTripsAndJustUnderAPeriodIsNoOverrun) {
 TEST(CycleTiming, OneSamplePerCycleWithRawWakeUpLatencyComputeAndIo) {
     Rig rig;
     rig.clock.delay.assign(10, 0);
-    rig.clock.delay[2] = 250'000;            // 250 µs late
+    rig.clock.delay[2] = 250'000;              // 250 µs late
     rig.clock.delay[7] = 2 * kPeriod + 7'000;  // an overrun: raw latency 2.007 ms
-    rig.clock.work_ns = 1'000;               // each clock reading inside the cycle: +1 µs
+    rig.clock.work_ns = 1'000;                 // each clock reading inside the cycle: +1 µs
     auto timing = std::make_unique<fw::CycleTiming>();
     fw::ExecutiveConfig ec;
     ec.max_cycles = 10;

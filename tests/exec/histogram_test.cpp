@@ -21,11 +21,11 @@ TEST(Histogram, EmptyHasZeroStatistics) {
 
 TEST(Histogram, SamplesLandInTheirTruncatedMicrosecondBin) {
     BasicHistogram<10> h;
-    h.add(0);      // bin 0
-    h.add(999);    // bin 0
-    h.add(1000);   // bin 1
-    h.add(1999);   // bin 1
-    h.add(9999);   // bin 9, the last one
+    h.add(0);     // bin 0
+    h.add(999);   // bin 0
+    h.add(1000);  // bin 1
+    h.add(1999);  // bin 1
+    h.add(9999);  // bin 9, the last one
     EXPECT_EQ(h.bin(0), 2u);
     EXPECT_EQ(h.bin(1), 2u);
     EXPECT_EQ(h.bin(9), 1u);
@@ -67,12 +67,12 @@ TEST(Histogram, NegativeSampleCountsInBinZeroAndKeepsItsValueAsMin) {
 TEST(Histogram, PercentilesAreTheBinOfTheCeilRankedSample) {
     BasicHistogram<1000> h;
     for (int us = 1; us <= 100; ++us) h.add(us * 1000 + 400);  // 1.4 µs … 100.4 µs, one each
-    EXPECT_EQ(h.percentile_ns(0.5), 50'000);    // 50th of 100
-    EXPECT_EQ(h.percentile_ns(0.99), 99'000);   // 99th
-    EXPECT_EQ(h.percentile_ns(0.999), 100'000); // ⌈99.9⌉ = 100th
+    EXPECT_EQ(h.percentile_ns(0.5), 50'000);                   // 50th of 100
+    EXPECT_EQ(h.percentile_ns(0.99), 99'000);                  // 99th
+    EXPECT_EQ(h.percentile_ns(0.999), 100'000);                // ⌈99.9⌉ = 100th
     EXPECT_EQ(h.percentile_ns(1.0), 100'000);
-    EXPECT_EQ(h.percentile_ns(0.0), 1'000);     // q = 0: the first sample
-    EXPECT_EQ(h.percentile_ns(0.011), 2'000);   // ⌈1.1⌉ = 2nd
+    EXPECT_EQ(h.percentile_ns(0.0), 1'000);    // q = 0: the first sample
+    EXPECT_EQ(h.percentile_ns(0.011), 2'000);  // ⌈1.1⌉ = 2nd
 }
 
 TEST(Histogram, PercentileInTheOverflowIsTheExactMax) {

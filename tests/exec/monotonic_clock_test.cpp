@@ -43,7 +43,7 @@ TEST(LinuxClock, WaitUntilReturnsNoEarlierThanTheDeadline) {
     const std::int64_t t0 = clk.now_ns();
     const std::int64_t t1 = clk.wait_until(t0 + 1'000'000);
     EXPECT_GE(t1, t0 + 1'000'000);
-    EXPECT_GE(clk.wait_until(t0), t1);  // a past deadline returns at once
+    EXPECT_GE(clk.wait_until(t0), t1);          // a past deadline returns at once
     const std::int64_t t2 = clk.wait_until(0);  // before the clock's origin: at once as well
     EXPECT_LT(t2 - t1, 500'000'000) << "a past deadline slept";
 }

@@ -94,7 +94,8 @@ TEST(RealtimeSettings, AllGrantedAreAppliedOnTheCycleThreadAndReported) {
     std::thread::id body_thread{};
     int reports = 0;
     const CycleThreadResult r = run_on_cycle_thread(
-        all_settings(), sys, [&] { body_thread = std::this_thread::get_id(); }, [&](const RealtimeReport&) { ++reports; });
+        all_settings(), sys, [&] { body_thread = std::this_thread::get_id(); },
+        [&](const RealtimeReport&) { ++reports; });
     ASSERT_TRUE(r.ran) << r.error;
     EXPECT_EQ(reports, 1);
     EXPECT_NE(body_thread, std::this_thread::get_id()) << "the loop must run on its own thread";
@@ -128,10 +129,12 @@ TEST(RealtimeSettings, RefusedSchedFifoIsSaidWithTheReasonAndTheRunGoesOn) {
     bool ran = false;
     int reports = 0;
     std::string said;
-    const CycleThreadResult r = run_on_cycle_thread(all_settings(), sys, [&] { ran = true; }, [&](const RealtimeReport& rep) {
-        ++reports;
-        said = rep.refusals();
-    });
+    const CycleThreadResult r = run_on_cycle_thread(
+        all_settings(), sys, [&] { ran = true; },
+        [&](const RealtimeReport& rep) {
+            ++reports;
+            said = rep.refusals();
+        });
     EXPECT_TRUE(ran);
     EXPECT_TRUE(r.ran);
     EXPECT_EQ(reports, 1);
@@ -271,7 +274,8 @@ TEST(RealtimeConfigKeys, DefaultsRequestNothingAndNoBudget) {
 
 TEST(RealtimeConfigKeys, EveryKeyIsRead) {
     const AppConfig c = parse(
-        "realtime: {sched_fifo_priority: 80, cpu_affinity: [1, 0], mlockall: true, prefault_stack_kb: 512, required: true}\n"
+        "realtime: {sched_fifo_priority: 80, cpu_affinity: [1, 0], mlockall: true, prefault_stack_kb: 512, required: "
+        "true}\n"
         "supervisor: {overrun_budget: 5}\n");
     EXPECT_EQ(c.rt.sched_fifo_priority, 80);
     EXPECT_EQ(c.rt.cpu_affinity, (std::vector<int>{1, 0}));
@@ -376,9 +380,10 @@ TEST(RealtimeRun, AStopTheDrivesDidNotConfirmIsInTheSummaryAndLeavesTheSuperviso
     EXPECT_FALSE(res.stop.confirmed);
     EXPECT_NE(res.supervisor.state(), fw::SupervisorState::safe);
     const std::string summary = format_summary(cfg, res);
-    EXPECT_NE(summary.find("  drives stop: NOT CONFIRMED: left wheel (node 1) still in state 8 (closed_loop_control) after "
-                           "500 ms; 3 frame sends refused by the bus (TX queue full), retried\n"),
-              std::string::npos)
+    EXPECT_NE(
+        summary.find("  drives stop: NOT CONFIRMED: left wheel (node 1) still in state 8 (closed_loop_control) after "
+                     "500 ms; 3 frame sends refused by the bus (TX queue full), retried\n"),
+        std::string::npos)
         << summary;
 }
 
@@ -433,7 +438,6 @@ TEST(RealtimeRun, ACanBackendOnTheLockStepClockIsAConfigError) {
     EXPECT_FALSE(std::filesystem::exists(cfg.out_dir)) << "output written";
 }
 
-
 // A parsed `backend: can` configuration runs its reference through the time scaling: started
 // from rest relative to the robot's pose, the duration's end a decelerating stop held, then safe
 // and the drives' stop; a robot off the reference's start is refused before the backend is made.
@@ -450,16 +454,17 @@ TEST(RealtimeRun, ARealBackendStartsFromRestAndStopsAlongThePathAtTheDurationsEn
         made = d.get();  // compared with nullptr only: the run destroys it
         return d;
     };
-    AppConfig cfg = parse("backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n"
-                          "initial_pose: {x_m: 1, y_m: 2, theta_rad: 0.5}\ntrajectory: {type: line}\n"
-                          "reference: {relative_to_start: true}\nsupervisor: {stop_hold_s: 0.05}\n");
+    AppConfig cfg = parse(
+        "backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n"
+        "initial_pose: {x_m: 1, y_m: 2, theta_rad: 0.5}\ntrajectory: {type: line}\n"
+        "reference: {relative_to_start: true}\nsupervisor: {stop_hold_s: 0.05}\n");
     const RunResult res = run(cfg, hooks);
     ASSERT_NE(made, nullptr);
     EXPECT_TRUE(res.exec.stopped_at_duration_end);
     EXPECT_EQ(res.state, fw::SupervisorState::safe);
     EXPECT_EQ(res.fault, fw::FaultReason::duration_end);
     EXPECT_GT(res.exec.cycles, 200u + 50u);  // the stop and the 50 ms hold ran after the duration
-    EXPECT_EQ(last.torque_nm[0], 0.0);  // the cycle that went safe wrote zero torque
+    EXPECT_EQ(last.torque_nm[0], 0.0);       // the cycle that went safe wrote zero torque
     EXPECT_EQ(last.torque_nm[1], 0.0);
     EXPECT_EQ(stops, 1);
     EXPECT_NE(res.reference_note.find("starts from rest"), std::string::npos) << res.reference_note;
@@ -468,8 +473,9 @@ TEST(RealtimeRun, ARealBackendStartsFromRestAndStopsAlongThePathAtTheDurationsEn
     // The same robot 5 m from the paper circle's start (at the origin, stated: left out, the start
     // pose would be the reference's own with the arming check on): refused, nothing made.
     made = nullptr;
-    cfg = parse("backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n"
-                "initial_pose: {x_m: 0, y_m: 0, theta_rad: 0}\n");
+    cfg = parse(
+        "backend: can\nloop: {realtime: true, duration_s: 0.2}\noutput: {telemetry: false}\n"
+        "initial_pose: {x_m: 0, y_m: 0, theta_rad: 0}\n");
     try {
         (void)run(cfg, hooks);
         FAIL() << "armed 5 m off the reference's start";

@@ -5,8 +5,8 @@
 
 #include <yaml-cpp/yaml.h>
 
-#include "ddmr/host/app_config.hpp"
 #include "ddmr/drivers/can_config.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -24,7 +24,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             ddmr::settings::YamlMap section(c.can, "fuzz.yaml", "can");
             (void)ddmr::drivers::parse_can_config(section);
         }
-    } catch (const ddmr::settings::ConfigError&) {
-    }
+    } catch (const ddmr::settings::ConfigError&) {}
     return 0;
 }

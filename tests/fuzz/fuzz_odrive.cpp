@@ -5,11 +5,11 @@
 #include <cstdlib>
 
 #include "ddmr/can/fake_bus.hpp"
-#include "ddmr/odrive/odrive_wheel_drives.hpp"
-#include "ddmr/odrive/protocol.hpp"
 #include "ddmr/drivers/can_backend.hpp"
 #include "ddmr/odrive/descriptor.hpp"
+#include "ddmr/odrive/odrive_wheel_drives.hpp"
 #include "ddmr/odrive/preflight.hpp"
+#include "ddmr/odrive/protocol.hpp"
 #include "ddmr/sim/can_emulators.hpp"
 #include "fuzz_frames.hpp"
 
@@ -77,6 +77,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const auto d = odrive::decode_set_input_torque(bus.sent(i));
         if (d.error == odrive::DecodeError::ok) check(std::isfinite(d.value));
     }
-    for (int w = 0; w < 2; ++w) check(!fb.wheel[w].valid || (std::isfinite(fb.wheel[w].angle_rad) && std::isfinite(fb.wheel[w].velocity_rad_s)));
+    for (int w = 0; w < 2; ++w)
+        check(!fb.wheel[w].valid ||
+              (std::isfinite(fb.wheel[w].angle_rad) && std::isfinite(fb.wheel[w].velocity_rad_s)));
     return 0;
 }

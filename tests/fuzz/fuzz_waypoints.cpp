@@ -12,7 +12,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         if (pts.size() < 2 || pts.size() > ddmr::fw::kMaxWaypoints) std::abort();
         for (const auto& p : pts)
             if (!std::isfinite(p.x()) || !std::isfinite(p.y())) std::abort();
-    } catch (const ddmr::host::InputError&) {
-    }
+    } catch (const ddmr::host::InputError&) {}
     return 0;
 }

@@ -41,8 +41,8 @@ const can::CanFrame kEstop1 = raw(0x022, {});
 
 can::CanFrame heartbeat(std::uint8_t node, std::uint8_t state, std::uint32_t error = 0, std::int64_t ts = 0) {
     return raw(static_cast<std::uint32_t>(node) << 5 | 0x01,
-               {static_cast<std::uint8_t>(error), static_cast<std::uint8_t>(error >> 8), static_cast<std::uint8_t>(error >> 16),
-                static_cast<std::uint8_t>(error >> 24), state, 0, 0, 0},
+               {static_cast<std::uint8_t>(error), static_cast<std::uint8_t>(error >> 8),
+                static_cast<std::uint8_t>(error >> 16), static_cast<std::uint8_t>(error >> 24), state, 0, 0, 0},
                ts);
 }
 
@@ -140,7 +140,8 @@ TEST(OdriveStart, HeartbeatWithAxisErrorFailsNamingTheCodeAndState) {
     OdriveWheelDrives d(r.cfg, r.bus, r.clock);
     const hal::StartResult res = d.start();
     EXPECT_FALSE(res.ok);
-    EXPECT_NE(msg(res).find("right wheel (node 0): axis error 0x00000040 in state 1 (idle)"), std::string::npos) << res.message;
+    EXPECT_NE(msg(res).find("right wheel (node 0): axis error 0x00000040 in state 1 (idle)"), std::string::npos)
+        << res.message;
 }
 
 TEST(OdriveStart, AxisThatStaysIdleFails) {
@@ -243,10 +244,12 @@ TEST(OdriveMask, AHeldOffAxisThatIsNotIdleFailsTheStart) {
     OdriveWheelDrives d(r.cfg, r.bus, r.clock);
     const hal::StartResult res = d.start();
     EXPECT_FALSE(res.ok);
-    EXPECT_NE(msg(res).find("left wheel (node 1, held off): not confirmed idle: state 8"), std::string::npos) << res.message;
+    EXPECT_NE(msg(res).find("left wheel (node 1, held off): not confirmed idle: state 8"), std::string::npos)
+        << res.message;
     EXPECT_NE(msg(res).find("right wheel (node 0): not asked for closed loop"), std::string::npos) << res.message;
     // the right axis was never asked for closed loop beside a left one that may still be in it
-    for (std::size_t i = 0; i < r.bus.sent_count(); ++i) EXPECT_FALSE(same_frame(r.bus.sent(i), kClosed0)) << "frame " << i;
+    for (std::size_t i = 0; i < r.bus.sent_count(); ++i)
+        EXPECT_FALSE(same_frame(r.bus.sent(i), kClosed0)) << "frame " << i;
     EXPECT_FALSE(d.running());
 }
 
@@ -330,7 +333,8 @@ namespace {
 struct Running : Rig {
     std::optional<OdriveWheelDrives> drv;
     OdriveWheelDrives& d;
-    explicit Running(double gear = 1.0, Firmware fw = Firmware::v0_5, double kt_right = 0.0) : d(make(gear, fw, kt_right)) {
+    explicit Running(double gear = 1.0, Firmware fw = Firmware::v0_5, double kt_right = 0.0)
+        : d(make(gear, fw, kt_right)) {
         const auto res = d.start();
         EXPECT_TRUE(res.ok) << res.message;
         bus.clear_sent();
@@ -461,18 +465,18 @@ TEST(OdriveCycle, BadFramesAreCountedIgnoredAndNeverUsed) {
     const hal::DriveFeedback before = fb;
     const std::uint32_t ignored0 = r.d.read(now, fb).rx_ignored;
 
-    r.bus.inject(raw(0x009, {0x00, 0x00, 0xA0, 0x40}));                                  // encoder, wrong DLC
-    r.bus.inject(raw(0x009, {0x00, 0x00, 0xC0, 0x7F, 0x00, 0x00, 0x00, 0x40}));          // encoder, NaN position
-    r.bus.inject(raw(0x029, {0x00, 0x00, 0xA0, 0x40, 0x00, 0x00, 0x80, 0x7F}));          // encoder, +Inf velocity
-    r.bus.inject(raw(0x001, {0x00, 0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00}));          // heartbeat, unknown state 5
-    r.bus.inject(raw(0x021, {0x00, 0x00, 0x00, 0x00, 0x08, 0x00, 0x00}));                // heartbeat, DLC 7
-    r.bus.inject(raw(0x0A9, {0x00, 0x00, 0xA0, 0x40, 0x00, 0x00, 0x00, 0x40}));          // node 5: foreign
-    r.bus.inject(raw(0x00E, {0x00, 0x00, 0xC0, 0x3F}));                                  // a host command echoed
-    r.bus.inject(raw(0x01C, {0x00, 0x00, 0xC0, 0x7F, 0x00, 0x00, 0xC0, 0x7F}));          // Get_Torques NaN
+    r.bus.inject(raw(0x009, {0x00, 0x00, 0xA0, 0x40}));                          // encoder, wrong DLC
+    r.bus.inject(raw(0x009, {0x00, 0x00, 0xC0, 0x7F, 0x00, 0x00, 0x00, 0x40}));  // encoder, NaN position
+    r.bus.inject(raw(0x029, {0x00, 0x00, 0xA0, 0x40, 0x00, 0x00, 0x80, 0x7F}));  // encoder, +Inf velocity
+    r.bus.inject(raw(0x001, {0x00, 0x00, 0x00, 0x00, 0x05, 0x00, 0x00, 0x00}));  // heartbeat, unknown state 5
+    r.bus.inject(raw(0x021, {0x00, 0x00, 0x00, 0x00, 0x08, 0x00, 0x00}));        // heartbeat, DLC 7
+    r.bus.inject(raw(0x0A9, {0x00, 0x00, 0xA0, 0x40, 0x00, 0x00, 0x00, 0x40}));  // node 5: foreign
+    r.bus.inject(raw(0x00E, {0x00, 0x00, 0xC0, 0x3F}));                          // a host command echoed
+    r.bus.inject(raw(0x01C, {0x00, 0x00, 0xC0, 0x7F, 0x00, 0x00, 0xC0, 0x7F}));  // Get_Torques NaN
     can::CanFrame ext = raw(0x009, {0x00, 0x00, 0xA0, 0x40, 0x00, 0x00, 0x00, 0x40});
-    ext.extended = true;                                                                 // 29-bit id
+    ext.extended = true;  // 29-bit id
     r.bus.inject(ext);
-    r.bus.inject(test::rtr(0x009, 8));                                                   // a remote frame
+    r.bus.inject(test::rtr(0x009, 8));  // a remote frame
     const hal::LinkStatus ls = r.d.read(now, fb);
     EXPECT_EQ(ls.rx_frames, 0u);
     EXPECT_EQ(ls.rx_ignored, ignored0 + 10);
@@ -808,7 +812,8 @@ TEST(OdriveStop, ABusThatRefusesEverythingEndsAtTheDeadlineNotConfirmed) {
     EXPECT_FALSE(s.confirmed);
     EXPECT_EQ(s.frames_given_up, 4u);  // torque 0 and idle, both axes (the first send used up the deadline)
     EXPECT_GE(s.tx_dropped, 4u);
-    EXPECT_NE(std::string(s.message).find("right wheel (node 0): no heartbeat since the stop request"), std::string::npos)
+    EXPECT_NE(std::string(s.message).find("right wheel (node 0): no heartbeat since the stop request"),
+              std::string::npos)
         << s.message;
     EXPECT_LE(r.clock.now - t0, r.cfg.stop_timeout_ns + 2 * r.cfg.start_poll_ns);
     EXPECT_EQ(r.bus.sent_count(), 0u);
@@ -887,7 +892,7 @@ TEST(OdriveBusLoad, WorkedExampleTwoAxesAt1kHzIs460BitsPerCycle) {
 TEST(OdriveBusLoad, HeartbeatTorquesAndIqAddTheirFrames) {
     OdriveConfig c;
     c.encoder_rate_hz = 1000.0;
-    c.heartbeat_rate_hz = 10.0;   // 0.5 default 100 ms
+    c.heartbeat_rate_hz = 10.0;  // 0.5 default 100 ms
     c.torques_rate_hz = 100.0;
     c.iq_rate_hz = 50.0;
     // 460,000 + 2 axes × 135 bits × (10 + 100 + 50) Hz = 460,000 + 43,200

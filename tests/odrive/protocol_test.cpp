@@ -28,7 +28,8 @@ TEST(OdriveEncode, SetInputTorqueNode1OneAndAHalfNm) {
 }
 TEST(OdriveEncode, EstopHasNoPayload) { EXPECT_TRUE(same_frame(encode_estop(0), raw(0x002, {}))); }
 TEST(OdriveEncode, SetAxisStateClosedLoop) {
-    EXPECT_TRUE(same_frame(encode_set_axis_state(1, AxisState::closed_loop_control), raw(0x027, {0x08, 0x00, 0x00, 0x00})));
+    EXPECT_TRUE(
+        same_frame(encode_set_axis_state(1, AxisState::closed_loop_control), raw(0x027, {0x08, 0x00, 0x00, 0x00})));
     EXPECT_TRUE(same_frame(encode_set_axis_state(0, AxisState::idle), raw(0x007, {0x01, 0x00, 0x00, 0x00})));
 }
 TEST(OdriveEncode, SetControllerModeTorquePassthrough) {
@@ -36,10 +37,12 @@ TEST(OdriveEncode, SetControllerModeTorquePassthrough) {
                            raw(0x00B, {0x01, 0x00, 0x00, 0x00, 0x01, 0x00, 0x00, 0x00})));
 }
 TEST(OdriveEncode, SetInputVelWithTorqueFeedForward) {
-    EXPECT_TRUE(same_frame(encode_set_input_vel(2, 2.0f, -1.0f), raw(0x04D, {0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x80, 0xBF})));
+    EXPECT_TRUE(
+        same_frame(encode_set_input_vel(2, 2.0f, -1.0f), raw(0x04D, {0x00, 0x00, 0x00, 0x40, 0x00, 0x00, 0x80, 0xBF})));
 }
 TEST(OdriveEncode, SetLimits) {
-    EXPECT_TRUE(same_frame(encode_set_limits(3, 10.0f, 20.0f), raw(0x06F, {0x00, 0x00, 0x20, 0x41, 0x00, 0x00, 0xA0, 0x41})));
+    EXPECT_TRUE(
+        same_frame(encode_set_limits(3, 10.0f, 20.0f), raw(0x06F, {0x00, 0x00, 0x20, 0x41, 0x00, 0x00, 0xA0, 0x41})));
 }
 TEST(OdriveEncode, ClearErrorsByFirmware) {
     EXPECT_TRUE(same_frame(encode_clear_errors(1, Firmware::v0_5), raw(0x038, {})));
@@ -58,12 +61,14 @@ TEST(OdriveEncode, Heartbeat05Flags) {
     hb.axis_state = 1;
     hb.controller_error_flag = true;
     hb.trajectory_done = true;
-    EXPECT_TRUE(same_frame(encode_heartbeat(1, hb, Firmware::v0_5), raw(0x021, {0x00, 0x08, 0x00, 0x00, 0x01, 0x00, 0x00, 0x81})));
+    EXPECT_TRUE(same_frame(encode_heartbeat(1, hb, Firmware::v0_5),
+                           raw(0x021, {0x00, 0x08, 0x00, 0x00, 0x01, 0x00, 0x00, 0x81})));
     hb = {};
     hb.axis_state = 8;
     hb.motor_error_flag = true;
     hb.encoder_error_flag = true;
-    EXPECT_TRUE(same_frame(encode_heartbeat(0, hb, Firmware::v0_5), raw(0x001, {0x00, 0x00, 0x00, 0x00, 0x08, 0x01, 0x01, 0x00})));
+    EXPECT_TRUE(same_frame(encode_heartbeat(0, hb, Firmware::v0_5),
+                           raw(0x001, {0x00, 0x00, 0x00, 0x00, 0x08, 0x01, 0x01, 0x00})));
 }
 TEST(OdriveEncode, Heartbeat06ProcedureResultAndTrajectoryDone) {
     Heartbeat hb;
@@ -71,18 +76,23 @@ TEST(OdriveEncode, Heartbeat06ProcedureResultAndTrajectoryDone) {
     hb.axis_state = 8;
     hb.procedure_result = 2;
     hb.trajectory_done = true;
-    EXPECT_TRUE(same_frame(encode_heartbeat(2, hb, Firmware::v0_6), raw(0x041, {0x00, 0x00, 0x00, 0x01, 0x08, 0x02, 0x01, 0x00})));
+    EXPECT_TRUE(same_frame(encode_heartbeat(2, hb, Firmware::v0_6),
+                           raw(0x041, {0x00, 0x00, 0x00, 0x01, 0x08, 0x02, 0x01, 0x00})));
 }
 TEST(OdriveEncode, EncoderEstimates) {
-    EXPECT_TRUE(same_frame(encode_encoder_estimates(0, 1.0f, -2.5f), raw(0x009, {0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x20, 0xC0})));
+    EXPECT_TRUE(same_frame(encode_encoder_estimates(0, 1.0f, -2.5f),
+                           raw(0x009, {0x00, 0x00, 0x80, 0x3F, 0x00, 0x00, 0x20, 0xC0})));
 }
 TEST(OdriveEncode, GetError) {
-    EXPECT_TRUE(same_frame(encode_get_error(1, {0x12345678, 0x00000040}), raw(0x023, {0x78, 0x56, 0x34, 0x12, 0x40, 0x00, 0x00, 0x00})));
+    EXPECT_TRUE(same_frame(encode_get_error(1, {0x12345678, 0x00000040}),
+                           raw(0x023, {0x78, 0x56, 0x34, 0x12, 0x40, 0x00, 0x00, 0x00})));
 }
 TEST(OdriveEncode, IqTorquesBusVoltageCurrent) {
     EXPECT_TRUE(same_frame(encode_iq(0, 3.0f, 2.5f), raw(0x014, {0x00, 0x00, 0x40, 0x40, 0x00, 0x00, 0x20, 0x40})));
-    EXPECT_TRUE(same_frame(encode_torques(1, 0.5f, 0.25f), raw(0x03C, {0x00, 0x00, 0x00, 0x3F, 0x00, 0x00, 0x80, 0x3E})));
-    EXPECT_TRUE(same_frame(encode_bus_voltage_current(0, 24.0f, 1.5f), raw(0x017, {0x00, 0x00, 0xC0, 0x41, 0x00, 0x00, 0xC0, 0x3F})));
+    EXPECT_TRUE(
+        same_frame(encode_torques(1, 0.5f, 0.25f), raw(0x03C, {0x00, 0x00, 0x00, 0x3F, 0x00, 0x00, 0x80, 0x3E})));
+    EXPECT_TRUE(same_frame(encode_bus_voltage_current(0, 24.0f, 1.5f),
+                           raw(0x017, {0x00, 0x00, 0xC0, 0x41, 0x00, 0x00, 0xC0, 0x3F})));
 }
 
 // ---- drive → host decoders (used by the driver) ----

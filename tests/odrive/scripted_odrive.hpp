@@ -24,11 +24,11 @@ public:
 
 // What an axis does when asked for closed loop (Set_Axis_State 8).
 enum class AxisBehaviour {
-    good,           // heartbeat state 8, error 0, then one encoder estimate
-    silent,         // nothing at all
-    error,          // heartbeat state 1 (idle), axis error 0x00000040
-    stays_idle,     // heartbeat state 1, error 0
-    no_encoder,     // heartbeat state 8, no encoder estimate
+    good,        // heartbeat state 8, error 0, then one encoder estimate
+    silent,      // nothing at all
+    error,       // heartbeat state 1 (idle), axis error 0x00000040
+    stays_idle,  // heartbeat state 1, error 0
+    no_encoder,  // heartbeat state 8, no encoder estimate
 };
 
 struct ScriptedOdrive {
@@ -42,13 +42,14 @@ struct ScriptedOdrive {
         auto* self = static_cast<ScriptedOdrive*>(user);
         for (int i = 0; i < 2; ++i) {
             const std::uint32_t base = static_cast<std::uint32_t>(self->node[i]) << 5;
-            const bool closed_loop_request =
-                sent.id == (base | 0x07) && sent.dlc == 4 && sent.data[0] == 0x08 && sent.data[1] == 0 && sent.data[2] == 0 && sent.data[3] == 0;
-            const bool idle_request =
-                sent.id == (base | 0x07) && sent.dlc == 4 && sent.data[0] == 0x01 && sent.data[1] == 0 && sent.data[2] == 0 && sent.data[3] == 0;
+            const bool closed_loop_request = sent.id == (base | 0x07) && sent.dlc == 4 && sent.data[0] == 0x08 &&
+                                             sent.data[1] == 0 && sent.data[2] == 0 && sent.data[3] == 0;
+            const bool idle_request = sent.id == (base | 0x07) && sent.dlc == 4 && sent.data[0] == 0x01 &&
+                                      sent.data[1] == 0 && sent.data[2] == 0 && sent.data[3] == 0;
             if (idle_request)
-                bus.inject(raw(base | 0x01, {0x00, 0x00, 0x00, 0x00, static_cast<std::uint8_t>(self->goes_idle[i] ? 0x01 : 0x08),
-                                             0x00, 0x00, 0x00}));
+                bus.inject(
+                    raw(base | 0x01, {0x00, 0x00, 0x00, 0x00,
+                                      static_cast<std::uint8_t>(self->goes_idle[i] ? 0x01 : 0x08), 0x00, 0x00, 0x00}));
             if (!closed_loop_request) continue;
             switch (self->behaviour[i]) {
                 case AxisBehaviour::good:

@@ -29,7 +29,8 @@ CanFrame frame(const std::string& s) {
         return f;
     }
     f.dlc = static_cast<std::uint8_t>(d.size() / 2);
-    for (std::size_t i = 0; i < f.dlc; ++i) f.data[i] = static_cast<std::uint8_t>(std::stoul(d.substr(2 * i, 2), nullptr, 16));
+    for (std::size_t i = 0; i < f.dlc; ++i)
+        f.data[i] = static_cast<std::uint8_t>(std::stoul(d.substr(2 * i, 2), nullptr, 16));
     return f;
 }
 
@@ -219,13 +220,13 @@ TEST(Cia402Preflight, WheelPoweredFromTheTpdoStatusword) {
     ddmr::cia402::Cia402Config c;
     const auto cfg = ddmr::cia402::cia402_can_config(c);
     const auto* p = ddmr::cia402::kProtocol.preflight;
-    EXPECT_EQ(p->wheel_powered(cfg, frame("281#37020000"), 0), 1);   // 0x0237 operation enabled
-    EXPECT_EQ(p->wheel_powered(cfg, frame("281#17020000"), 0), 1);   // 0x0217 quick stop active
-    EXPECT_EQ(p->wheel_powered(cfg, frame("282#50020000"), 1), 0);   // 0x0250 switch on disabled
-    EXPECT_EQ(p->wheel_powered(cfg, frame("282#33020000"), 1), 0);   // 0x0233 switched on: no torque
-    EXPECT_EQ(p->wheel_powered(cfg, frame("282#37020000"), 0), -1);  // the other wheel's node
+    EXPECT_EQ(p->wheel_powered(cfg, frame("281#37020000"), 0), 1);           // 0x0237 operation enabled
+    EXPECT_EQ(p->wheel_powered(cfg, frame("281#17020000"), 0), 1);           // 0x0217 quick stop active
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#50020000"), 1), 0);           // 0x0250 switch on disabled
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#33020000"), 1), 0);           // 0x0233 switched on: no torque
+    EXPECT_EQ(p->wheel_powered(cfg, frame("282#37020000"), 0), -1);          // the other wheel's node
     EXPECT_EQ(p->wheel_powered(cfg, frame("181#0000000000000000"), 0), -1);  // TPDO1: position, velocity
-    EXPECT_EQ(p->wheel_powered(cfg, frame("701#05"), 0), -1);        // a heartbeat says the NMT state only
+    EXPECT_EQ(p->wheel_powered(cfg, frame("701#05"), 0), -1);                // a heartbeat says the NMT state only
 }
 
 TEST(OdrivePreflight, WheelPoweredFromTheAxisHeartbeat) {
@@ -245,7 +246,6 @@ TEST(OdrivePreflight, WheelPoweredFromTheAxisHeartbeat) {
 
 // ---- CiA 402: the configured host-loss reaction, read back over SDO ----
 
-
 namespace {
 
 struct StepClock final : ddmr::hal::Clock {
@@ -263,7 +263,8 @@ void answer(ddmr::can::FakeBus& bus, const CanFrame& sent, void* user) {
     if (!r.empty() && sent.id == 0x601 && sent.data[0] == 0x40) bus.inject(frame(r));
 }
 
-bool reaction(ddmr::cia402::AbortConnection ac, const std::string& reply, std::string& msg, CanFrame* request = nullptr) {
+bool reaction(ddmr::cia402::AbortConnection ac, const std::string& reply, std::string& msg,
+              CanFrame* request = nullptr) {
     ddmr::cia402::Cia402Config c;
     c.abort_connection = ac;
     const auto cfg = ddmr::cia402::cia402_can_config(c);

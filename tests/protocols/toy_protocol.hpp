@@ -23,8 +23,8 @@
 #include "ddmr/can/bus.hpp"
 #include "ddmr/drivers/protocol.hpp"
 #include "ddmr/drivers/supervision.hpp"
-#include "ddmr/sim/can_emulators.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/sim/can_emulators.hpp"
 
 namespace ddmr::toy {
 
@@ -152,8 +152,10 @@ public:
                 Wheel& k = wheel_[w];
                 sup_[w].latch_if((k.status & kFault) != 0, kDriveError);
                 sup_[w].latch_if((k.status & kEnabled) == 0, kNotEnabled);
-                sup_[w].latch_if(k.heartbeat.expired(now_ns, static_cast<std::int64_t>(s_.heartbeat_timeout_s * 1e9)), kHeartbeat);
-                sup_[w].latch_if(k.feedback.expired(now_ns, static_cast<std::int64_t>(s_.feedback_timeout_s * 1e9)), kFeedbackLost);
+                sup_[w].latch_if(k.heartbeat.expired(now_ns, static_cast<std::int64_t>(s_.heartbeat_timeout_s * 1e9)),
+                                 kHeartbeat);
+                sup_[w].latch_if(k.feedback.expired(now_ns, static_cast<std::int64_t>(s_.feedback_timeout_s * 1e9)),
+                                 kFeedbackLost);
             }
         }
         for (int w = 0; w < 2; ++w) {
@@ -180,7 +182,8 @@ public:
         const bool zero = drivers::must_zero_torque(sup_, cmd);
         can::CanFrame f[2];
         for (int w = 0; w < 2; ++w) {
-            const double mnm = zero ? 0.0 : std::fmax(-32767.0, std::fmin(32767.0, cmd.torque_nm[w] * s_.direction[w] * 1e3));
+            const double mnm =
+                zero ? 0.0 : std::fmax(-32767.0, std::fmin(32767.0, cmd.torque_nm[w] * s_.direction[w] * 1e3));
             f[w] = encode_torque(s_.node[w], static_cast<std::int16_t>(std::lround(mnm)));
         }
         counters_.sent(2, bus_.send_batch(f, 2));
@@ -196,11 +199,14 @@ public:
         for (int w = 0; w < 2; ++w) (void)seq.send(encode_enable(s_.node[w], false));
         running_ = false;
         auto off = [&](int w) { return sup_[w].sequence() != before[w] && !wheel_[w].enabled; };
-        (void)seq.await(0, [&] {
-            const std::int64_t now = clock_.now_ns();
-            counters_.drain(bus_, 64, [&](const can::CanFrame& f) { return handle(f, now); });
-            return off(0) && off(1);
-        }, [] {});
+        (void)seq.await(
+            0,
+            [&] {
+                const std::int64_t now = clock_.now_ns();
+                counters_.drain(bus_, 64, [&](const can::CanFrame& f) { return handle(f, now); });
+                return off(0) && off(1);
+            },
+            [] {});
         for (int w = 0; w < 2; ++w) r.wheel_confirmed[w] = off(w);
         seq.report(r);
         std::snprintf(r.message, sizeof r.message, "right %s, left %s", off(0) ? "disabled" : "STILL ENABLED",
@@ -295,7 +301,9 @@ public:
     const sim::EmulatorStatus& status() const noexcept override { return st_; }
     const char* protocol() const noexcept override { return "toy"; }
     bool is_feedback_frame(const can::CanFrame& f) const noexcept override { return toy::is_feedback_frame(f); }
-    std::vector<std::uint32_t> rx_ids() const override { return {kEnableId, torque_id(s_.node[0]), torque_id(s_.node[1])}; }
+    std::vector<std::uint32_t> rx_ids() const override {
+        return {kEnableId, torque_id(s_.node[0]), torque_id(s_.node[1])};
+    }
 
 private:
     std::uint8_t status(int w) const noexcept {
@@ -343,13 +351,17 @@ inline std::vector<std::uint32_t> rx_ids(const drivers::CanBackendConfig& c) {
 inline drivers::BusLoadBits bus_load(const drivers::CanBackendConfig& c, double loop_rate_hz) {
     const Settings& s = drivers::settings_of<Settings>(c);
     const double tx = 2.0 * can::worst_case_frame_bits(2) * loop_rate_hz;
-    const double rx = 2.0 * (can::worst_case_frame_bits(8) * s.feedback_rate_hz + can::worst_case_frame_bits(1) * s.heartbeat_rate_hz);
+    const double rx = 2.0 * (can::worst_case_frame_bits(8) * s.feedback_rate_hz +
+                             can::worst_case_frame_bits(1) * s.heartbeat_rate_hz);
     return {tx + rx, tx, rx};
 }
-inline std::unique_ptr<hal::WheelDrives> make_driver(const drivers::CanBackendConfig& c, can::CanBus& bus, hal::Clock& clock) {
+inline std::unique_ptr<hal::WheelDrives> make_driver(const drivers::CanBackendConfig& c, can::CanBus& bus,
+                                                     hal::Clock& clock) {
     return std::make_unique<ToyWheelDrives>(drivers::settings_of<Settings>(c), bus, clock);
 }
-inline std::string bench_overrides(double) { return "can: {toy: {heartbeat_timeout_s: 1.0, feedback_timeout_s: 1.0}}\n"; }
+inline std::string bench_overrides(double) {
+    return "can: {toy: {heartbeat_timeout_s: 1.0, feedback_timeout_s: 1.0}}\n";
+}
 inline drivers::DriveTorqueLimit drive_torque_limit(const drivers::CanBackendConfig&) { return {}; }  // not stated
 inline std::unique_ptr<sim::DriveEmulator> make_emulator(const drivers::CanBackendConfig& c) {
     return std::make_unique<ToyEmulator>(drivers::settings_of<Settings>(c));
@@ -357,8 +369,12 @@ inline std::unique_ptr<sim::DriveEmulator> make_emulator(const drivers::CanBacke
 
 inline constexpr const char* kKeys[] = {"toy"};
 inline const drivers::ProtocolDescriptor kProtocol{
-    "toy", kKeys, parse, validate, rx_ids, bus_load, make_driver, is_feedback_frame, bench_overrides,
-    drive_torque_limit, nullptr,
+    "toy",           kKeys,
+    parse,           validate,
+    rx_ids,          bus_load,
+    make_driver,     is_feedback_frame,
+    bench_overrides, drive_torque_limit,
+    nullptr,
 };
 inline const sim::EmulatorDescriptor kEmulator{"toy", make_emulator};
 

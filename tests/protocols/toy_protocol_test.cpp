@@ -13,10 +13,10 @@
 
 #include "ddmr/can/loopback_bus.hpp"
 #include "ddmr/drivers/can_backend.hpp"
+#include "ddmr/drivers/can_config.hpp"
 #include "ddmr/sim/can_emulators.hpp"
 #include "ddmr/sim/sim_node.hpp"
 #include "ddmr/tools/cli.hpp"
-#include "ddmr/drivers/can_config.hpp"
 #include "toy_protocol.hpp"
 
 using namespace ddmr;
@@ -33,7 +33,8 @@ const bool kRegistered = [] {
 const std::string kToy =
     "can:\n  interface: vcan0\n  protocol: toy\n  virtual: true\n"
     "  toy:\n    wheels: {right: {node: 3}, left: {node: 4, direction: -1}}\n"
-    "    feedback_rate_hz: 1000\n    heartbeat_rate_hz: 20\n    heartbeat_timeout_s: 0.2\n    feedback_timeout_s: 0.02\n";
+    "    feedback_rate_hz: 1000\n    heartbeat_rate_hz: 20\n    heartbeat_timeout_s: 0.2\n    feedback_timeout_s: "
+    "0.02\n";
 
 drivers::CanBackendConfig parse(const std::string& text) {
     const YAML::Node root = YAML::Load(text);
@@ -61,7 +62,8 @@ TEST(ToyCodec, FramesByteForByte) {
     can::CanFrame f{};
     f.id = 0x304;
     f.dlc = 8;
-    const std::uint8_t bytes[8] = {0x40, 0x42, 0x0F, 0x00, 0x18, 0xFC, 0x03, 0x00};  // 1e6 µrad, -1000 mrad/s, enabled+fault
+    const std::uint8_t bytes[8] = {0x40, 0x42, 0x0F, 0x00,
+                                   0x18, 0xFC, 0x03, 0x00};  // 1e6 µrad, -1000 mrad/s, enabled+fault
     for (int i = 0; i < 8; ++i) f.data[i] = bytes[i];
     toy::Feedback v;
     ASSERT_TRUE(toy::decode_feedback(f, v));
@@ -84,8 +86,10 @@ TEST(ToyRegistry, TheParserKnowsItsKeysAndItsErrors) {
     EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: canopen\n"),
               "t.yaml: can.protocol = 'canopen': must be one of odrive, cia402, toy");
     EXPECT_EQ(error_of(kToy + "    bogus: 1\n"), "t.yaml: can.toy.bogus: unknown key");
-    EXPECT_EQ(error_of(kToy + "  wheels: {}\n"), "t.yaml: can.wheels: only used with protocol odrive (protocol is toy, whose keys are can.toy)");
-    EXPECT_EQ(error_of(kToy + "  cia402: {}\n"), "t.yaml: can.cia402: only used with protocol cia402 (protocol is toy, whose keys are can.toy)");
+    EXPECT_EQ(error_of(kToy + "  wheels: {}\n"),
+              "t.yaml: can.wheels: only used with protocol odrive (protocol is toy, whose keys are can.toy)");
+    EXPECT_EQ(error_of(kToy + "  cia402: {}\n"),
+              "t.yaml: can.cia402: only used with protocol cia402 (protocol is toy, whose keys are can.toy)");
     EXPECT_EQ(error_of("can:\n  interface: can0\n  protocol: cia402\n  toy: {}\n"),
               "t.yaml: can.toy: only used with protocol toy (protocol is cia402, whose keys are can.cia402)");
 }
@@ -95,7 +99,8 @@ TEST(ToyRegistry, TheBusBudgetIsItsOwn) {
     // tx 2 × 79 bit × 1000 Hz = 158,000; rx 2 × (135 × 1000 + 55 × 20) = 272,200 (worst-case stuffed frames)
     const drivers::BusBudget b = drivers::can_bus_budget(c, 1000.0);
     EXPECT_DOUBLE_EQ(b.tx_bits_per_s, 2.0 * can::worst_case_frame_bits(2) * 1000.0);
-    EXPECT_DOUBLE_EQ(b.rx_bits_per_s, 2.0 * (can::worst_case_frame_bits(8) * 1000.0 + can::worst_case_frame_bits(1) * 20.0));
+    EXPECT_DOUBLE_EQ(b.rx_bits_per_s,
+                     2.0 * (can::worst_case_frame_bits(8) * 1000.0 + can::worst_case_frame_bits(1) * 20.0));
     EXPECT_DOUBLE_EQ(b.bits_per_s, b.tx_bits_per_s + b.rx_bits_per_s);
     EXPECT_NO_THROW(drivers::check_bus_budget(c, 1000.0));
     c.bitrate_bit_s = 250'000;
@@ -216,11 +221,13 @@ TEST(ToyRegistry, EveryProtocolOfTheTableHasSimulatedDrives) {
 
 TEST(ToyRegistry, TheCommandLineTakesItsNameFromTheTable) {
     tools::CommandLine cl;
-    const tools::CliOutcome ok = tools::parse_command_line({"sim-node", "--protocol", "toy"}, {"config", "plot.py"}, cl);
+    const tools::CliOutcome ok =
+        tools::parse_command_line({"sim-node", "--protocol", "toy"}, {"config", "plot.py"}, cl);
     EXPECT_EQ(ok.exit_code, -1) << ok.text;
     EXPECT_EQ(cl.sim_node.protocol, std::optional<std::string>("toy"));
     tools::CommandLine bad;
-    const tools::CliOutcome refused = tools::parse_command_line({"sim-node", "--protocol", "canopen"}, {"config", "plot.py"}, bad);
+    const tools::CliOutcome refused =
+        tools::parse_command_line({"sim-node", "--protocol", "canopen"}, {"config", "plot.py"}, bad);
     EXPECT_EQ(refused.exit_code, 2);
     EXPECT_NE(refused.text.find("'canopen' is not one of odrive, cia402, toy"), std::string::npos) << refused.text;
 }

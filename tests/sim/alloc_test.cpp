@@ -2,9 +2,9 @@
 // allocator over every malloc / operator new of this thread).
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <thread>
 #include <vector>
-#include <cmath>
 
 #include <gtest/gtest.h>
 
@@ -222,10 +222,11 @@ TEST(ZeroAllocation, TheLiveSourceWithAProducerPostingCommandsPathsAndOperatorCo
             const std::int64_t now = static_cast<std::int64_t>(in->counters.cycles.load()) * 1'000'000;
             in->post_velocity({i % 7 == 0 ? 3.0 : 0.4, i % 11 == 0 ? std::nan("") : 0.1, false, 0, now});
             if (i % 40 == 0 && in->post_path(path, lc, 1e-3, now).ok()) ++paths_posted;
-            if (i % 25 == 0) in->post_operator({i % 50 == 0 ? fw::OperatorAction::reset : fw::OperatorAction::arm, now});
-            if (!stop_sent && in->counters.cycles.load() >= 6000) stop_sent = in->post_operator({fw::OperatorAction::stop, now});
-            while (in->pop_event(e)) {
-            }
+            if (i % 25 == 0)
+                in->post_operator({i % 50 == 0 ? fw::OperatorAction::reset : fw::OperatorAction::arm, now});
+            if (!stop_sent && in->counters.cycles.load() >= 6000)
+                stop_sent = in->post_operator({fw::OperatorAction::stop, now});
+            while (in->pop_event(e)) {}
             std::this_thread::sleep_for(std::chrono::microseconds(200));
         }
     });

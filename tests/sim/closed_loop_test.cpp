@@ -10,21 +10,21 @@
 #include "ddmr/firmware/cycle.hpp"
 #include "ddmr/firmware/dynamic.hpp"
 #include "ddmr/firmware/executive.hpp"
-#include "ddmr/sim/plant.hpp"
-#include "ddmr/sim/sim_drives.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/sim/plant.hpp"
+#include "ddmr/sim/sim_drives.hpp"
 
 using namespace ddmr;
 
 namespace {
 
 struct VelocityLoopTrace {
-    double max_step_nm = 0.0;          // largest |Δτ| over the run (after the first step)
-    double max_excess_nm = -1e9;       // max of |Δτ| − bound (must be ≤ 0 for 2TSM)
-    int big_jumps = 0;                 // steps with |Δτ| > 5 Nm
-    double max_ed_after = 0.0;         // max |ė| after t_settle
-    double first_time_small = -1.0;    // first time ‖ė‖∞ < tol and stays
+    double max_step_nm = 0.0;        // largest |Δτ| over the run (after the first step)
+    double max_excess_nm = -1e9;     // max of |Δτ| − bound (must be ≤ 0 for 2TSM)
+    int big_jumps = 0;               // steps with |Δτ| > 5 Nm
+    double max_ed_after = 0.0;       // max |ė| after t_settle
+    double first_time_small = -1.0;  // first time ‖ė‖∞ < tol and stays
 };
 
 // The inner loop alone: constant reference velocity, the paper's disturbance, ideal sensing.
@@ -34,7 +34,7 @@ VelocityLoopTrace run_velocity_loop(fw::DynamicLaw law, double seconds, double t
     fw::DynamicGains g;
     fw::DynamicController c(law, model, g);
     fw::BackwardDifference bd(fw::EstimatorGains{}.accel_filter_hz);  // q̈ as the paper scenario estimates it
-    sim::PlantConfig pc;  // disturbance on (N8)
+    sim::PlantConfig pc;                                              // disturbance on (N8)
     sim::Plant plant(pc);
     const fw::Vec2 qd_r(0.5, 0.1), qdd_r(0.0, 0.0);
     const int no_sat[2] = {0, 0};
@@ -157,7 +157,8 @@ TEST(Determinism, SameSeedAndConfigGiveByteIdenticalTelemetry) {
     c.out_dir = (base / "c").string();
     c.plant.seed = 2;
     const auto rc = host::run(c);
-    const std::string a = read_file(ra.telemetry_path), b = read_file(rb.telemetry_path), d = read_file(rc.telemetry_path);
+    const std::string a = read_file(ra.telemetry_path), b = read_file(rb.telemetry_path),
+                      d = read_file(rc.telemetry_path);
     ASSERT_GT(a.size(), 100000u);
     EXPECT_TRUE(a == b) << "same seed, different bytes";
     EXPECT_FALSE(a == d) << "another seed must change the noise";

@@ -109,7 +109,7 @@ TEST(LatencyCompensation, AccelerationEstimateUsesTheSamplesIntervalAndHoldsWith
         r->drives.set(0.0, 4.0, 1'000'000, 2);
         r->cycle->step(1'000'000, 0);
     }
-    const double edd_on_1 = on.cycle->last().edd_v + on.cycle->last().dv_ref;   // = q̈ estimate (v)
+    const double edd_on_1 = on.cycle->last().edd_v + on.cycle->last().dv_ref;  // = q̈ estimate (v)
     const double edd_off_1 = off.cycle->last().edd_v + off.cycle->last().dv_ref;
     EXPECT_NEAR(edd_on_1, 0.0, 1e-12);
     EXPECT_NEAR(edd_off_1, 0.0, 1e-12);

@@ -85,8 +85,10 @@ TEST(LiveClosedLoop, VelocityCommandsDriveTheRobotAtTheCommandedSpeedsThenItStop
             t_still = rig.t();
     }
     // Stated tolerance: RMS of (true − commanded) within 5 mm/s and 5 mrad/s in steady state.
-    std::printf("live velocity commands: true - commanded RMS v %.6f m/s, omega %.6f rad/s; at rest %.3f s after the last command\n",
-                std::sqrt(sum_ev2 / n), std::sqrt(sum_ew2 / n), t_still - t_last);
+    std::printf(
+        "live velocity commands: true - commanded RMS v %.6f m/s, omega %.6f rad/s; at rest %.3f s after the last "
+        "command\n",
+        std::sqrt(sum_ev2 / n), std::sqrt(sum_ew2 / n), t_still - t_last);
     EXPECT_LT(std::sqrt(sum_ev2 / n), 0.005);
     EXPECT_LT(std::sqrt(sum_ew2 / n), 0.005);
     EXPECT_NEAR(v_at_timeout, v_cmd, 0.01) << "still driving just before the timeout";
@@ -287,7 +289,8 @@ TEST(LiveClosedLoop, APathSentWhileDrivingAtSpeedIsJoinedWithoutReversingAndFoll
         if (tau0 < 0.0) tau0 = rig.source.path_time_s();  // where the path's clock started
         // While the path moves (its clock before its end) the reference never reverses; after its
         // end the settling on its last point may (as from rest: the same -8.4 mm/s on this path).
-        if (rig.source.mode() == fw::LiveMode::path && rig.source.path_time_s() < st.duration_s) v_min = std::min(v_min, r.v_m_s);
+        if (rig.source.mode() == fw::LiveMode::path && rig.source.path_time_s() < st.duration_s)
+            v_min = std::min(v_min, r.v_m_s);
         else v_min_settle = std::min(v_min_settle, r.v_m_s);
         v_max = std::max(v_max, r.v_m_s);
         // the limits at every step (as the shaper's own test): no reference-acceleration step
@@ -297,7 +300,8 @@ TEST(LiveClosedLoop, APathSentWhileDrivingAtSpeedIsJoinedWithoutReversingAndFoll
         ASSERT_LE(std::fabs(r.dv_m_s2), l.accel_m_s2 + kTol);
         ASSERT_LE(std::fabs(r.dw_rad_s2), l.alpha_rad_s2 + kTol);
         ASSERT_LE(std::fabs(r.dv_m_s2 - rprev.dv_m_s2) / 1e-3, l.jerk_m_s3 * (1 + 1e-6) + kTol) << "t " << rig.t();
-        ASSERT_LE(std::fabs(r.dw_rad_s2 - rprev.dw_rad_s2) / 1e-3, l.angular_jerk_rad_s3 * (1 + 1e-6) + kTol) << "t " << rig.t();
+        ASSERT_LE(std::fabs(r.dw_rad_s2 - rprev.dw_rad_s2) / 1e-3, l.angular_jerk_rad_s3 * (1 + 1e-6) + kTol)
+            << "t " << rig.t();
         step_join = std::max({step_join, std::fabs(rec.tau_r - prev.tau_r), std::fabs(rec.tau_l - prev.tau_l)});
         prev = rec;
         rprev = r;
@@ -309,13 +313,15 @@ TEST(LiveClosedLoop, APathSentWhileDrivingAtSpeedIsJoinedWithoutReversingAndFoll
     }
     const hal::TrueState end = rig.truth();
     const fw::Reference rend = rig.source.last();
-    std::printf("path joined at 0.5 m/s: its clock from %.3f s of %.3f s; reference v in [%.4f, %.4f] m/s while the path moves, "
-                "min %.4f m/s settling after its end; to the path's curve: reference worst %.5f m, "
-                "true robot worst %.5f m; torque step per cycle: join and path %.4f Nm, on the commands %.4f Nm; "
-                "end: true %.4f m from the last point, reference %.4f m\n",
-                tau0, st.duration_s, v_min, v_max, v_min_settle, worst_ref, worst_true, step_join, step_cmd,
-                std::hypot(end.x_m - pts.back().x_m, end.y_m - pts.back().y_m),
-                std::hypot(rend.pose.x_m - pts.back().x_m, rend.pose.y_m - pts.back().y_m));
+    std::printf(
+        "path joined at 0.5 m/s: its clock from %.3f s of %.3f s; reference v in [%.4f, %.4f] m/s while the path "
+        "moves, "
+        "min %.4f m/s settling after its end; to the path's curve: reference worst %.5f m, "
+        "true robot worst %.5f m; torque step per cycle: join and path %.4f Nm, on the commands %.4f Nm; "
+        "end: true %.4f m from the last point, reference %.4f m\n",
+        tau0, st.duration_s, v_min, v_max, v_min_settle, worst_ref, worst_true, step_join, step_cmd,
+        std::hypot(end.x_m - pts.back().x_m, end.y_m - pts.back().y_m),
+        std::hypot(rend.pose.x_m - pts.back().x_m, rend.pose.y_m - pts.back().y_m));
     EXPECT_GE(v_min, -1e-6) << "the reference reversed on a forward path";  // the shaper's J h² (live.hpp)
     const double v_path = fw::sample_peaks(*slot->trajectory, slot->duration_s, 1e-3).v;
     std::printf("path's own peak speed %.4f m/s\n", v_path);

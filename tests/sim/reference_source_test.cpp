@@ -52,7 +52,7 @@ TEST(ReferenceSource, VelocityCommandsFromOutsideTheCycleDriveTheRobot) {
     const fw::Record& r = rig.cycle->last();
     EXPECT_EQ(r.v_traj, 1.0);
     EXPECT_EQ(r.omega_traj, 0.2);
-    EXPECT_LT(r.distance, 0.01);                       // on the commanded arc
+    EXPECT_LT(r.distance, 0.01);                                      // on the commanded arc
     EXPECT_NEAR(r.x_ref, 5.0 * std::sin(0.2 * (10.0 - 1e-3)), 1e-6);  // the source's own integration
 
     // A new command from outside, mid-run: the same Cycle follows it.

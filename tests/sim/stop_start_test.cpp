@@ -107,8 +107,7 @@ TEST(DeceleratingStop, TheTorqueRampStopLeavesTheRobotRolling) {
     Rig rig(false, true);
     for (int i = 0; i < 8000; ++i) rig.step();
     rig.cycle->request_stop();
-    while (rig.step() == fw::SupervisorState::stopping) {
-    }
+    while (rig.step() == fw::SupervisorState::stopping) {}
     ASSERT_EQ(rig.cycle->state(), fw::SupervisorState::safe);
     EXPECT_GT(rig.robot.plant().state().v, 0.9);
     EXPECT_GT(rig.coast_distance(2.0), 1.5);

@@ -30,14 +30,16 @@ TEST(CoSimClosedLoop, PaperCircleOverCanopenIsWithinTwiceTheInProcessError) {
     EXPECT_EQ(st.cycles, static_cast<std::uint64_t>(kSeconds * 1000));
     EXPECT_EQ(st.overruns, 0u);
     ASSERT_EQ(co->cycle.state(), fw::SupervisorState::run)
-        << fw::to_string(co->cycle.fault()) << " wheel " << co->cycle.fault_wheel() << " code " << co->cycle.fault_code();
+        << fw::to_string(co->cycle.fault()) << " wheel " << co->cycle.fault_wheel() << " code "
+        << co->cycle.fault_code();
 
     const double rms_can = co->cycle.metrics().rms_distance();
     const double rms_ref = in_process.metrics.rms_distance();
-    std::printf("[ simcan  ] paper circle %.0f s, RMS distance error after %.0f s: over CiA 402 co-sim %.3f mm "
-                "(max %.3f mm), in-process %.3f mm (max %.3f mm); start-up %.4f s simulated\n",
-                kSeconds, s.app.cycle.transient_s, rms_can * 1e3, co->cycle.metrics().max_d * 1e3, rms_ref * 1e3,
-                in_process.metrics.max_d * 1e3, t_start);
+    std::printf(
+        "[ simcan  ] paper circle %.0f s, RMS distance error after %.0f s: over CiA 402 co-sim %.3f mm "
+        "(max %.3f mm), in-process %.3f mm (max %.3f mm); start-up %.4f s simulated\n",
+        kSeconds, s.app.cycle.transient_s, rms_can * 1e3, co->cycle.metrics().max_d * 1e3, rms_ref * 1e3,
+        in_process.metrics.max_d * 1e3, t_start);
     ::testing::Test::RecordProperty("rms_mm_cia402_cosim", std::to_string(rms_can * 1e3));
     ::testing::Test::RecordProperty("rms_mm_in_process", std::to_string(rms_ref * 1e3));
     EXPECT_LE(rms_can, 0.010);

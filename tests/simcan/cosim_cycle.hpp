@@ -25,7 +25,8 @@ struct CoSimCycle {
     static fw::CircleTrajectory circle(const Scenario& s) {
         const host::TrajectoryConfig& t = s.app.trajectory;
         if (t.type != host::TrajectoryType::circle) throw std::invalid_argument("the closed-loop tests run the circle");
-        return fw::CircleTrajectory(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s, t.circle_phase_rad);
+        return fw::CircleTrajectory(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s,
+                                    t.circle_phase_rad);
     }
 
     // start() + begin(): false with the reason in `message`.

@@ -16,7 +16,9 @@ namespace {
 using cia402::DriveState;
 using cia402::NmtState;
 
-double truth_angle(const Rig& r, int w) { return w == 0 ? r.robot.plant().state().phi_r : r.robot.plant().state().phi_l; }
+double truth_angle(const Rig& r, int w) {
+    return w == 0 ? r.robot.plant().state().phi_r : r.robot.plant().state().phi_l;
+}
 double truth_rate(const Rig& r, int w) {
     return w == 0 ? r.robot.plant().wheel_rate_r() : r.robot.plant().wheel_rate_l();
 }
@@ -76,7 +78,8 @@ TEST(CoSimCst, TorqueMovesBothWheelsWithTheRightSignAndFeedbackMatchesTheTruth) 
             ASSERT_FALSE(f.fault) << f.error;
             // The TPDO was sampled one node tick before this read (the SYNC of the last write).
             const double rate = truth_rate(*rig, w);
-            const double angle_tol = std::fabs(rate) * tick * 1.2 + 2.0 * 6.283185307179586 / s.cia402().encoder_counts_per_rev;
+            const double angle_tol =
+                std::fabs(rate) * tick * 1.2 + 2.0 * 6.283185307179586 / s.cia402().encoder_counts_per_rev;
             const double angle_err = std::fabs(f.angle_rad - truth_angle(*rig, w));
             EXPECT_LE(angle_err, angle_tol) << "wheel " << w << " k " << k;
             const double vel_err = std::fabs(f.velocity_rad_s - rate);
@@ -112,8 +115,8 @@ TEST(CoSimCst, TorqueMovesBothWheelsWithTheRightSignAndFeedbackMatchesTheTruth) 
 TEST(CoSimCst, PositionWrapsInTheDriveAndUnwrapsInTheDriver) {
     const Scenario s = cst_scenario();
     sim::Cia402EmulatorOptions opt;
-    opt.position_offset_counts[0] = 0x7FFFF000;         // right counts up through +2^31
-    opt.position_offset_counts[1] = -0x7FFFF000;        // mirrored left counts down through -2^31
+    opt.position_offset_counts[0] = 0x7FFFF000;   // right counts up through +2^31
+    opt.position_offset_counts[1] = -0x7FFFF000;  // mirrored left counts down through -2^31
     auto rig = std::make_unique<Rig>(s, sim::FaultSwitches{}, opt);
     ASSERT_TRUE(rig->start().ok);
     rig->cycle(0.0, 0.0);
@@ -122,7 +125,8 @@ TEST(CoSimCst, PositionWrapsInTheDriveAndUnwrapsInTheDriver) {
     for (int k = 0; k < 1500; ++k) rig->cycle(20.0, 20.0);
     for (int w = 0; w < 2; ++w) {
         const double moved = truth_angle(*rig, w) - t0[w];
-        EXPECT_GT(moved * s.cia402().encoder_counts_per_rev / 6.283185307179586, 4096.0) << "the wheel must cross the int32 wrap";
+        EXPECT_GT(moved * s.cia402().encoder_counts_per_rev / 6.283185307179586, 4096.0)
+            << "the wheel must cross the int32 wrap";
         EXPECT_NEAR(rig->fb.wheel[w].angle_rad - a0[w], moved, std::fabs(truth_rate(*rig, w)) * 6e-4 + 1e-3) << w;
     }
 }
@@ -142,8 +146,8 @@ TEST(CoSimCst, InjectedDriveErrorIsReportedWithTheEmcyCode) {
     ASSERT_GE(fault_seen_s, 0.3);
     EXPECT_LE(fault_seen_s, 0.3 + 0.0025);  // within two periods
     const std::uint32_t e = rig->fb.wheel[1].error;
-    EXPECT_EQ(e & 0xFFFFu, 0x2310u);        // the EMCY code
-    EXPECT_EQ((e >> 16) & 0xFFu, 0x03u);    // its error register
+    EXPECT_EQ(e & 0xFFFFu, 0x2310u);      // the EMCY code
+    EXPECT_EQ((e >> 16) & 0xFFu, 0x03u);  // its error register
     EXPECT_NE((e >> 24) & cia402::kFaultEmcy, 0u);
     EXPECT_NE((e >> 24) & cia402::kFaultDriveFault, 0u);  // and the statusword in the TPDO
     EXPECT_EQ(rig->fb.wheel[1].status & 0x4Fu, 0x08u);    // Fault
@@ -209,11 +213,12 @@ TEST(CoSimCst, TenPercentFeedbackDropIsTolerated) {
     }
     EXPECT_LT(max_age, 10'000'000);  // below the cycle's 10 ms feedback timeout
     EXPECT_GT(rig->node.counters().tx_dropped, 300u);
-    std::printf("[ simcan  ] 10 %% drop: %d (right) and %d (left) of %d cycles without new feedback, max age %.1f ms; "
-                "%llu of %llu frames dropped\n",
-                stale[0], stale[1], n, static_cast<double>(max_age) * 1e-6,
-                static_cast<unsigned long long>(rig->node.counters().tx_dropped),
-                static_cast<unsigned long long>(rig->node.counters().tx_dropped + rig->node.counters().tx_frames));
+    std::printf(
+        "[ simcan  ] 10 %% drop: %d (right) and %d (left) of %d cycles without new feedback, max age %.1f ms; "
+        "%llu of %llu frames dropped\n",
+        stale[0], stale[1], n, static_cast<double>(max_age) * 1e-6,
+        static_cast<unsigned long long>(rig->node.counters().tx_dropped),
+        static_cast<unsigned long long>(rig->node.counters().tx_dropped + rig->node.counters().tx_frames));
 }
 
 TEST(CoSimCst, DriveWithoutCstRefusesTheModeAndStartFailsNamingIt) {

@@ -86,12 +86,11 @@ protected:
     void map_like_the_driver_node1() {
         const V req = {
             "601#2300180181010080", "601#2F00180201000000", "601#2F001A0000000000", "601#23001A0120006460",
-            "601#23001A0220006C60", "601#2F001A0002000000", "601#2300180181010000",
-            "601#2301180181020080", "601#2F01180201000000", "601#2F011A0000000000", "601#23011A0110004160",
-            "601#23011A0210007760", "601#2F011A0002000000", "601#2301180181020000",
-            "601#2300140101020080", "601#2F00140201000000", "601#2F00160000000000", "601#2300160110004060",
-            "601#2300160210007160", "601#2F00160002000000", "601#2300140101020000",
-            "601#2F6060000A000000",
+            "601#23001A0220006C60", "601#2F001A0002000000", "601#2300180181010000", "601#2301180181020080",
+            "601#2F01180201000000", "601#2F011A0000000000", "601#23011A0110004160", "601#23011A0210007760",
+            "601#2F011A0002000000", "601#2301180181020000", "601#2300140101020080", "601#2F00140201000000",
+            "601#2F00160000000000", "601#2300160110004060", "601#2300160210007160", "601#2F00160002000000",
+            "601#2300140101020000", "601#2F6060000A000000",
         };
         for (const auto& r : req) {
             // download response: 0x60, same index and sub-index, data 0
@@ -118,8 +117,8 @@ TEST_F(Emulator, PowerOnSendsOneBootUpPerNode) {
 
 TEST_F(Emulator, RxIdsAreNmtSyncRpdosAndSdoRequestsOfItsNodes) {
     make();
-    EXPECT_EQ(emu->rx_ids(), (std::vector<std::uint32_t>{0x000, 0x080, 0x201, 0x301, 0x401, 0x501, 0x601, 0x202,
-                                                          0x302, 0x402, 0x502, 0x602, 0x77F}));  // + host heartbeat
+    EXPECT_EQ(emu->rx_ids(), (std::vector<std::uint32_t>{0x000, 0x080, 0x201, 0x301, 0x401, 0x501, 0x601, 0x202, 0x302,
+                                                         0x402, 0x502, 0x602, 0x77F}));  // + host heartbeat
     EXPECT_STREQ(emu->protocol(), "cia402");
 }
 
@@ -169,7 +168,7 @@ TEST_F(Emulator, ResetCommunicationKeepsTheApplicationResetNodeDoesNot) {
     EXPECT_EQ(rx("601#4017100000000000"), V{"581#4B17100000000000"});  // heartbeat back to 0
     rx("000#8101");
     EXPECT_EQ(rx("601#4060600000000000"), V{"581#4F60600000000000"});  // mode back to 0
-    EXPECT_TRUE(is_not_ready(sw(0)));  // application restart ...
+    EXPECT_TRUE(is_not_ready(sw(0)));                                  // application restart ...
     tick();
     EXPECT_TRUE(is_switch_on_disabled(sw(0)));  // ... then switch-on disabled
 }
@@ -264,7 +263,7 @@ TEST_F(Emulator, InjectedErrorFaultsWithEmcyAndFaultResetOnTheRisingEdgeOfBit7) 
     EXPECT_TRUE(is_fault(sw(0)));
     EXPECT_EQ(rx("601#4041600000000000"), V{"581#4B41600018020000"});
     EXPECT_EQ(rx("601#4001100000000000"), V{"581#4F01100003000000"});  // error register 0x1001
-    cw(1, 0x000F);  // no fault reset: stays
+    cw(1, 0x000F);                                                     // no fault reset: stays
     EXPECT_TRUE(is_fault(sw(0)));
     cw(1, 0x0000);
     EXPECT_EQ(rx("601#2B40600080000000"), (V{"081#0000000000000000", "581#6040600000000000"}));  // error reset
@@ -534,7 +533,7 @@ TEST_F(Emulator, EventDrivenTpdosOnEnteringOperationalAtTheEventTimerAndOnChange
                 if (f.rfind("281#", 0) == 0) sent_at.push_back(t);
     };
     const double t0 = t;
-    run(61);  // 30.5 ms, nothing changes
+    run(61);                        // 30.5 ms, nothing changes
     ASSERT_EQ(sent_at.size(), 4u);  // on entering operational, then every 10 ms
     EXPECT_NEAR(sent_at[0] - t0, 0.0005, 1e-9);
     EXPECT_NEAR(sent_at[1] - sent_at[0], 0.010, 1e-9);
@@ -584,7 +583,7 @@ TEST_F(DualChannel, NoCstPerChannelSubIndicesSharedControlword) {
     EXPECT_EQ(rx("601#4071600300000000"), V{"581#8071600311000906"});  // no motor 3
     EXPECT_EQ(rx("601#4071680000000000"), V{"581#8071680000000206"});  // no 0x800 offset here
     EXPECT_EQ(rx("601#4076600100000000"), V{"581#43766001E8030000"});  // rated torque per channel (1 Nm default)
-    cw(1, 0x0006);  // one controlword for both motors
+    cw(1, 0x0006);                                                     // one controlword for both motors
     EXPECT_TRUE(is_ready(sw(0)));
     EXPECT_TRUE(is_ready(sw(1)));
     EXPECT_EQ(rx("601#2B71600210270000"), V{"581#6071600200000000"});  // 10 A before enabling ...
@@ -611,9 +610,9 @@ TEST_F(DualChannel, NoCstPerChannelSubIndicesSharedControlword) {
 TEST_F(DualChannel, RpdoWithTheSharedControlwordAndBothTargets) {
     make();
     // RPDO1 = [controlword, target :02 (right), target :01 (left)], event-driven: acts at once.
-    const V req = {"601#2300140101020080", "601#2F001402FF000000", "601#2F00160000000000", "601#2300160110004060",
-                   "601#2300160210027160", "601#2300160310017160", "601#2F00160003000000", "601#2300140101020000",
-                   "601#2F60600004000000"};
+    const V req = {"601#2300140101020080", "601#2F001402FF000000", "601#2F00160000000000",
+                   "601#2300160110004060", "601#2300160210027160", "601#2300160310017160",
+                   "601#2F00160003000000", "601#2300140101020000", "601#2F60600004000000"};
     for (const auto& r : req) EXPECT_EQ(rx(r), V{"581#60" + r.substr(6, 6) + "00000000"}) << r;
     rx("000#0101");
     enable(1);

@@ -9,10 +9,10 @@
 #include "cia402_emulator.hpp"
 #include "ddmr/can/loopback_bus.hpp"
 #include "ddmr/cia402/driver.hpp"
-#include "ddmr/sim/sim_node.hpp"
-#include "ddmr/host/app_config.hpp"
 #include "ddmr/drivers/can_config.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/sim/sim_node.hpp"
 
 namespace ddmr::simcan_test {
 

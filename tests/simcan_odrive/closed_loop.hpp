@@ -17,7 +17,7 @@ namespace ddmr::simtest {
 struct CanRun {
     bool started = false;
     std::string start_message;
-    double startup_s = 0.0;          // simulated start-up time
+    double startup_s = 0.0;  // simulated start-up time
     fw::RunMetrics metrics{};
     fw::ExecutiveStats exec{};
     fw::SupervisorState state = fw::SupervisorState::run;
@@ -36,7 +36,8 @@ inline CanRun run_circle_over_can(const host::AppConfig& cfg, const drivers::Can
     CanRun r;
     const fw::Model model(cfg.model);
     const host::TrajectoryConfig& t = cfg.trajectory;
-    const fw::CircleTrajectory traj(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s, t.circle_phase_rad);
+    const fw::CircleTrajectory traj(t.circle_cx_m, t.circle_cy_m, t.circle_radius_m, t.circle_speed_m_s,
+                                    t.circle_phase_rad);
     const fw::KinematicController kin(cfg.kinematic_law, cfg.kinematic);
     fw::DynamicController dyn(cfg.dynamic_law, model, cfg.dynamic);
     CoSim s(can, faults, {}, cfg.plant, cfg.sensors);

@@ -28,21 +28,24 @@ TEST(OdriveClosedLoop, PaperCircleOverCoSimulatedCanMatchesTheInProcessRun) {
 
     const CanRun can = run_circle_over_can(cfg, shipped_can_config());
     ASSERT_TRUE(can.started) << can.start_message;
-    EXPECT_EQ(can.state, fw::SupervisorState::run) << fw::to_string(can.fault) << " wheel " << can.fault_wheel
-                                                   << " code " << can.fault_code;
+    EXPECT_EQ(can.state, fw::SupervisorState::run)
+        << fw::to_string(can.fault) << " wheel " << can.fault_wheel << " code " << can.fault_code;
     EXPECT_EQ(can.exec.cycles, 20000u);
     EXPECT_EQ(can.exec.overruns, 0u);
 
     const double rms_can = can.metrics.rms_distance();
     const double rms_ref = ref.metrics.rms_distance();
-    std::printf("[ measure  ] paper circle 20 s, RMS distance after 5 s: in-process %.6f m (max %.6f), "
-                "co-simulated CAN %.6f m (max %.6f), ratio %.2f; start-up %.4f s simulated\n",
-                rms_ref, ref.metrics.max_d, rms_can, can.metrics.max_d, rms_can / rms_ref, can.startup_s);
-    std::printf("[ measure  ] peak torque in-process %.2f Nm, CAN %.2f Nm; drives: rx %llu, ignored %llu, "
-                "refused torque %llu; node tx %llu\n",
-                ref.metrics.peak_torque_nm, can.metrics.peak_torque_nm,
-                static_cast<unsigned long long>(can.drives.rx_frames), static_cast<unsigned long long>(can.drives.rx_ignored),
-                static_cast<unsigned long long>(can.drives.refused_torque), static_cast<unsigned long long>(can.node.tx_frames));
+    std::printf(
+        "[ measure  ] paper circle 20 s, RMS distance after 5 s: in-process %.6f m (max %.6f), "
+        "co-simulated CAN %.6f m (max %.6f), ratio %.2f; start-up %.4f s simulated\n",
+        rms_ref, ref.metrics.max_d, rms_can, can.metrics.max_d, rms_can / rms_ref, can.startup_s);
+    std::printf(
+        "[ measure  ] peak torque in-process %.2f Nm, CAN %.2f Nm; drives: rx %llu, ignored %llu, "
+        "refused torque %llu; node tx %llu\n",
+        ref.metrics.peak_torque_nm, can.metrics.peak_torque_nm, static_cast<unsigned long long>(can.drives.rx_frames),
+        static_cast<unsigned long long>(can.drives.rx_ignored),
+        static_cast<unsigned long long>(can.drives.refused_torque),
+        static_cast<unsigned long long>(can.node.tx_frames));
     RecordProperty("rms_distance_can_m", std::to_string(rms_can));
     RecordProperty("rms_distance_in_process_m", std::to_string(rms_ref));
     EXPECT_GT(can.metrics.samples_after_transient, 14000u);

@@ -9,12 +9,12 @@
 
 #include "ddmr/can/loopback_bus.hpp"
 #include "ddmr/drivers/can_backend.hpp"
+#include "ddmr/drivers/can_config.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/odrive/descriptor.hpp"
 #include "ddmr/odrive/odrive_wheel_drives.hpp"
-#include "ddmr/sim/sim_node.hpp"
-#include "ddmr/host/app_config.hpp"
-#include "ddmr/drivers/can_config.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/sim/sim_node.hpp"
 #include "odrive_emulator.hpp"
 #include "odrive_settings.hpp"
 

@@ -32,8 +32,10 @@ TEST(OdriveCoSim, StartSucceedsThroughTheRealStartUpSequence) {
     ASSERT_TRUE(r.ok) << r.message;
     EXPECT_TRUE(s.drv->running());
     const double startup_s = s.t_s();
-    std::printf("[ measure  ] start-up: %.4f s simulated (clear errors, torque mode, 0 Nm, closed loop; "
-                "first closed-loop heartbeat + encoder estimate)\n", startup_s);
+    std::printf(
+        "[ measure  ] start-up: %.4f s simulated (clear errors, torque mode, 0 Nm, closed loop; "
+        "first closed-loop heartbeat + encoder estimate)\n",
+        startup_s);
     RecordProperty("startup_simulated_s", std::to_string(startup_s));
     EXPECT_LE(startup_s, 0.005);
     const sim::EmulatorStatus& st = s.emu->status();
@@ -55,10 +57,10 @@ TEST(OdriveCoSim, TorqueMovesBothWheelsWithTheRightSign) {
     for (int k = 0; k < 500; ++k) s.cycle(3.0, 3.0);
     ASSERT_FALSE(s.drv->any_fault());
     const sim::PlantState& p = s.robot->plant().state();
-    EXPECT_GT(p.v, 0.05);          // forward
+    EXPECT_GT(p.v, 0.05);  // forward
     EXPECT_GT(p.phi_r, 0.05);
     EXPECT_GT(p.phi_l, 0.05);
-    EXPECT_NEAR(p.w, 0.0, 0.05);   // straight (the disturbance acts on both channels)
+    EXPECT_NEAR(p.w, 0.0, 0.05);  // straight (the disturbance acts on both channels)
     EXPECT_DOUBLE_EQ(s.emu->status().commanded_torque_nm[0], 3.0);
     EXPECT_DOUBLE_EQ(s.emu->status().commanded_torque_nm[1], 3.0);
     EXPECT_EQ(s.emu->axis(0).input_torque_nm, 3.0f);   // node 0, direction +1
@@ -81,7 +83,8 @@ void expect_feedback_is_the_truth(CoSim& s) {
         EXPECT_FALSE(f.fault);
         // float32 turns on the bus: relative 1e-6
         EXPECT_NEAR(f.angle_rad, truth.angle_rad, 1e-6 * std::abs(truth.angle_rad) + 1e-6) << "wheel " << i;
-        EXPECT_NEAR(f.velocity_rad_s, truth.velocity_rad_s, 1e-6 * std::abs(truth.velocity_rad_s) + 1e-6) << "wheel " << i;
+        EXPECT_NEAR(f.velocity_rad_s, truth.velocity_rad_s, 1e-6 * std::abs(truth.velocity_rad_s) + 1e-6)
+            << "wheel " << i;
     }
 }
 }  // namespace
@@ -137,7 +140,7 @@ TEST(OdriveCoSim, InjectedDriveErrorIsReportedWithItsCode) {
     EXPECT_EQ(s.drv->fault(0), Fault::none);
     EXPECT_TRUE(s.fb.wheel[1].fault);
     EXPECT_EQ(s.fb.wheel[1].error, sim::odrive_codes::kAxisMotorFailed);  // 0x40
-    EXPECT_EQ(s.fb.wheel[1].status, 1u);                                 // idle
+    EXPECT_EQ(s.fb.wheel[1].status, 1u);                                  // idle
     // The driver zeroes both wheels and sends Estop to both axes (estop_on_fault): both latch it.
     for (int k = 0; k < 30; ++k) s.cycle(1.0, 1.0);
     EXPECT_EQ(s.emu->status().error[0], sim::odrive_codes::kAxisEstopRequested);
@@ -255,7 +258,8 @@ TEST(OdriveCoSim, AnEstopFrameFromElsewhereLatchesAndTheDriverSeesIt) {
     EXPECT_EQ(s.drv->fault(1), Fault::axis_error);
     EXPECT_EQ(s.fb.wheel[1].error, 0x4000u);
     for (int k = 0; k < 200; ++k) s.cycle(2.0, 2.0);
-    EXPECT_EQ(s.emu->status().error[1] & sim::odrive_codes::kAxisEstopRequested, sim::odrive_codes::kAxisEstopRequested);
+    EXPECT_EQ(s.emu->status().error[1] & sim::odrive_codes::kAxisEstopRequested,
+              sim::odrive_codes::kAxisEstopRequested);
     EXPECT_EQ(s.emu->status().state[1], 1u);
     EXPECT_EQ(s.emu->status().commanded_torque_nm[0], 0.0);  // the driver zeroed and e-stopped the other one too
 }

@@ -69,7 +69,8 @@ struct Rig {
     sim::FrameOut out;
     double t = 0.0;
 
-    explicit Rig(const drivers::CanBackendConfig& c = vcan_config(), const sim::OdriveEmulatorOptions& o = {}) : cfg(c) {
+    explicit Rig(const drivers::CanBackendConfig& c = vcan_config(), const sim::OdriveEmulatorOptions& o = {})
+        : cfg(c) {
         sim::PlantConfig pc;
         pc.disturbance.enabled = false;  // a robot at rest stays at rest: exact zero frames
         robot = std::make_unique<sim::SimRobot>(pc, sim::SensorConfig{});
@@ -142,11 +143,11 @@ TEST(OdriveEmulator, CyclicRatesAreTheConfiguredOnes) {
     auto all = r.tick(0.0);
     const auto rest = r.run_until(0.9995);  // 1 s of 2 kHz ticks: t = 0 .. 0.9995
     all.insert(all.end(), rest.begin(), rest.end());
-    EXPECT_EQ(count_id(all, 0x001), 100);   // heartbeat 100 Hz
+    EXPECT_EQ(count_id(all, 0x001), 100);  // heartbeat 100 Hz
     EXPECT_EQ(count_id(all, 0x021), 100);
     EXPECT_EQ(count_id(all, 0x009), 1000);  // encoder estimates 1 kHz
     EXPECT_EQ(count_id(all, 0x029), 1000);
-    EXPECT_EQ(all.size(), 2200u);           // nothing else (Get_Iq / Get_Torques rates are 0)
+    EXPECT_EQ(all.size(), 2200u);  // nothing else (Get_Iq / Get_Torques rates are 0)
 }
 
 TEST(OdriveEmulator, SlowerTicksNeverBurstCyclicFrames) {
@@ -228,10 +229,10 @@ TEST(OdriveEmulator, EncoderEstimatesAreMotorTurnsAndTurnsPerSecond) {
     ASSERT_GT(s1.angle_rad, 0.001);
     // [0..3] position [turns], [4..7] velocity [turns/s] of the MOTOR = wheel × gear × direction / 2π
     const double k0 = 3.0 * 1.0 / (2 * kPi), k1 = 1.0 * -1.0 / (2 * kPi);
-    EXPECT_TRUE(same_frame(a0[0], two_floats(0x009, static_cast<float>(s0.angle_rad * k0),
-                                             static_cast<float>(s0.velocity_rad_s * k0))));
-    EXPECT_TRUE(same_frame(a1[0], two_floats(0x029, static_cast<float>(s1.angle_rad * k1),
-                                             static_cast<float>(s1.velocity_rad_s * k1))));
+    EXPECT_TRUE(same_frame(
+        a0[0], two_floats(0x009, static_cast<float>(s0.angle_rad * k0), static_cast<float>(s0.velocity_rad_s * k0))));
+    EXPECT_TRUE(same_frame(
+        a1[0], two_floats(0x029, static_cast<float>(s1.angle_rad * k1), static_cast<float>(s1.velocity_rad_s * k1))));
     // The cyclic one at the next millisecond has the same layout.
     const auto g = r.tick(0.201);
     ASSERT_NE(last_with_id(g, 0x029), nullptr);
@@ -376,8 +377,8 @@ TEST(OdriveEmulator, WatchdogFromTheConfigurationFedBySetInputTorque) {
     EXPECT_DOUBLE_EQ(emu->status().commanded_torque_nm[0], 2.0);
     tick_to(0.699);  // the last feed at 0.500 s: 199 ms of silence, not yet
     EXPECT_EQ(emu->status().state[0], 8u) << std::hex << emu->status().error[0];
-    tick_to(0.701);  // 201 ms > 200 ms: expired
-    EXPECT_EQ(emu->status().state[0], 1u);  // IDLE
+    tick_to(0.701);                             // 201 ms > 200 ms: expired
+    EXPECT_EQ(emu->status().state[0], 1u);      // IDLE
     EXPECT_EQ(emu->status().error[0], 0x800u);  // WATCHDOG_TIMER_EXPIRED
     EXPECT_EQ(emu->status().commanded_torque_nm[0], 0.0);
     EXPECT_FALSE(emu->status().torque_enabled[0]);
@@ -458,7 +459,7 @@ TEST(OdriveEmulator, ForeignAndMalformedFrames) {
     r.tick(0.0);
     r.send(raw(0x047, {0x08, 0, 0, 0}));  // node 2: not ours, not counted
     can::CanFrame ext = kClosedLoop0;
-    ext.extended = true;                  // a 29-bit id is not CAN Simple for these axes
+    ext.extended = true;  // a 29-bit id is not CAN Simple for these axes
     r.send(ext);
     EXPECT_EQ(r.emu->status().rx_frames, 0u);
     EXPECT_EQ(r.emu->status().state[0], 1u);
@@ -550,9 +551,9 @@ TEST(OdriveEmulator, Firmware06HeartbeatClearErrorsEstopGetErrorAndTorques) {
 TEST(OdriveEmulator, RxIdsAreEveryCommandAndPollOfBothNodes) {
     Rig r;
     const std::vector<std::uint32_t> ids = r.emu->rx_ids();
-    const std::vector<std::uint32_t> want = {
-        0x002, 0x007, 0x00B, 0x00D, 0x00E, 0x00F, 0x018, 0x001, 0x003, 0x009, 0x014, 0x017, 0x01C,
-        0x022, 0x027, 0x02B, 0x02D, 0x02E, 0x02F, 0x038, 0x021, 0x023, 0x029, 0x034, 0x037, 0x03C};
+    const std::vector<std::uint32_t> want = {0x002, 0x007, 0x00B, 0x00D, 0x00E, 0x00F, 0x018, 0x001, 0x003,
+                                             0x009, 0x014, 0x017, 0x01C, 0x022, 0x027, 0x02B, 0x02D, 0x02E,
+                                             0x02F, 0x038, 0x021, 0x023, 0x029, 0x034, 0x037, 0x03C};
     EXPECT_EQ(ids, want);
 }
 

@@ -48,7 +48,8 @@ inline can::CanFrame two_floats(std::uint32_t id, float a, float b) {
 inline std::string hex(const can::CanFrame& f) {
     char b[64];
     int n = std::snprintf(b, sizeof b, "%03X%s%s#", f.id, f.extended ? "x" : "", f.rtr ? "R" : "");
-    for (int i = 0; i < f.dlc && !f.rtr; ++i) n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "%02X", f.data[i]);
+    for (int i = 0; i < f.dlc && !f.rtr; ++i)
+        n += std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "%02X", f.data[i]);
     if (f.rtr) std::snprintf(b + n, sizeof b - static_cast<std::size_t>(n), "%d", f.dlc);
     return b;
 }

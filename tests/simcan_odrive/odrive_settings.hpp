@@ -5,7 +5,9 @@
 
 namespace ddmr::simtest {
 
-inline odrive::OdriveCanSettings& od(drivers::CanBackendConfig& c) { return drivers::settings_of<odrive::OdriveCanSettings>(c); }
+inline odrive::OdriveCanSettings& od(drivers::CanBackendConfig& c) {
+    return drivers::settings_of<odrive::OdriveCanSettings>(c);
+}
 inline const odrive::OdriveCanSettings& od(const drivers::CanBackendConfig& c) {
     return drivers::settings_of<odrive::OdriveCanSettings>(c);
 }

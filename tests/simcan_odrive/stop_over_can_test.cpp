@@ -19,10 +19,10 @@ namespace {
 struct StopResult {
     fw::SupervisorState state = fw::SupervisorState::run;
     fw::FaultReason reason = fw::FaultReason::none;
-    double v_at_idle = 0.0;       // [m/s] true speed when the drives' stop was confirmed
-    double rolled_m = 0.0;        // true distance covered in the 2 s after it
-    double off_path_m = 0.0;      // |y| at the end (the line is y = 0)
-    double x_at_idle = 0.0;       // [m] true position along the line when the stop was confirmed
+    double v_at_idle = 0.0;   // [m/s] true speed when the drives' stop was confirmed
+    double rolled_m = 0.0;    // true distance covered in the 2 s after it
+    double off_path_m = 0.0;  // |y| at the end (the line is y = 0)
+    double x_at_idle = 0.0;   // [m] true position along the line when the stop was confirmed
     bool confirmed = false;
     std::uint32_t axis_state[2] = {0, 0};
 };
@@ -70,9 +70,10 @@ StopResult run_line_and_stop(bool decelerate) {
 
 TEST(OdriveStop, TheDeceleratingStopIdlesTheAxesWithTheRobotAtRestOnItsPath) {
     const StopResult r = run_line_and_stop(true);
-    std::printf("[ measure  ] decelerating stop over CAN: true speed at idle %.5f m/s at x %.4f m, rolled %.4f m in 2 s, "
-                "off path %.4f m\n",
-                r.v_at_idle, r.x_at_idle, r.rolled_m, r.off_path_m);
+    std::printf(
+        "[ measure  ] decelerating stop over CAN: true speed at idle %.5f m/s at x %.4f m, rolled %.4f m in 2 s, "
+        "off path %.4f m\n",
+        r.v_at_idle, r.x_at_idle, r.rolled_m, r.off_path_m);
     EXPECT_EQ(r.state, fw::SupervisorState::safe);
     EXPECT_EQ(r.reason, fw::FaultReason::duration_end);
     EXPECT_TRUE(r.confirmed);
@@ -86,8 +87,8 @@ TEST(OdriveStop, TheDeceleratingStopIdlesTheAxesWithTheRobotAtRestOnItsPath) {
 
 TEST(OdriveStop, TheTorqueRampStopIdlesTheAxesAtSpeedAndTheRobotRollsOn) {
     const StopResult r = run_line_and_stop(false);
-    std::printf("[ measure  ] torque-ramp stop over CAN: true speed at idle %.5f m/s, rolled %.4f m in 2 s\n", r.v_at_idle,
-                r.rolled_m);
+    std::printf("[ measure  ] torque-ramp stop over CAN: true speed at idle %.5f m/s, rolled %.4f m in 2 s\n",
+                r.v_at_idle, r.rolled_m);
     EXPECT_EQ(r.state, fw::SupervisorState::safe);
     EXPECT_TRUE(r.confirmed);
     EXPECT_GT(r.v_at_idle, 0.9);

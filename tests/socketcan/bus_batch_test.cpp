@@ -106,8 +106,9 @@ TEST(BusBatch, DrainFramesIsBoundedByTheMessageLimitAcrossBatches) {
               70u);
     EXPECT_TRUE(in_order);
     EXPECT_EQ(bus.pending_rx(), 30u);
-    EXPECT_EQ(ddmr::can::drain_frames(bus, 1000, [&](const CanFrame& f) { in_order = in_order && f.data[0] == next++; }),
-              30u);
+    EXPECT_EQ(
+        ddmr::can::drain_frames(bus, 1000, [&](const CanFrame& f) { in_order = in_order && f.data[0] == next++; }),
+        30u);
     EXPECT_TRUE(in_order);
     EXPECT_EQ(ddmr::can::drain_frames(bus, 0, [&](const CanFrame&) { ++next; }), 0u);
 }

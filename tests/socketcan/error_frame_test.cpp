@@ -109,9 +109,12 @@ TEST(ErrorFrame, TxTimeoutCountsAsTxError) {
 
 TEST(ErrorFrame, ErrorCountersAloneDecideTheStateByTheKernelThresholds) {
     BusCounters c;
-    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 130}, {7, 0}}), LinkState::error_active, c), LinkState::error_passive);
-    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 0}, {7, 100}}), LinkState::error_active, c), LinkState::error_warning);
-    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 10}, {7, 95}}), LinkState::error_warning, c), LinkState::error_active);
+    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 130}, {7, 0}}), LinkState::error_active, c),
+              LinkState::error_passive);
+    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 0}, {7, 100}}), LinkState::error_active, c),
+              LinkState::error_warning);
+    EXPECT_EQ(apply_error_frame(err(CAN_ERR_CNT, {{6, 10}, {7, 95}}), LinkState::error_warning, c),
+              LinkState::error_active);
     const ErrorFrameInfo i = decode_error_frame(err(CAN_ERR_CNT, {{6, 12}, {7, 34}}));
     EXPECT_EQ(i.tx_error_count, 12);
     EXPECT_EQ(i.rx_error_count, 34);

@@ -53,8 +53,8 @@ RecvResult receive_within(SocketCanBus& bus, CanFrame& out, int ms) {
     return RecvResult::empty;
 }
 
-#define REQUIRE_VCAN()                                                                     \
-    do {                                                                                   \
+#define REQUIRE_VCAN()                                                                       \
+    do {                                                                                     \
         if (!have_can_stack()) GTEST_SKIP() << "no AF_CAN on this kernel (run via can-run)"; \
     } while (0)
 

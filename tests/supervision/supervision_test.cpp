@@ -156,7 +156,7 @@ TEST(DriveCounters, DrainCountsWhatTheHandlerRefusesAndStopsAtTheBound) {
     }
     DriveCounters c;
     const std::uint32_t used = c.drain(bus, 6, [](const can::CanFrame& f) { return f.id % 2 == 0; });
-    EXPECT_EQ(used, 3u);          // ids 2, 4, 6
+    EXPECT_EQ(used, 3u);            // ids 2, 4, 6
     EXPECT_EQ(c.rx_ignored(), 3u);  // ids 1, 3, 5
     EXPECT_EQ(bus.pending_rx(), 4u);
     c.ignored();
@@ -251,7 +251,7 @@ TEST(StopSequence, AThreadPreemptedPastTheDeadlineReadsWhatArrivedBeforeItGivesU
         10'000'000,
         [&] {
             ++asked;
-            if (asked == 3) {        // refused, then preempted: the clock jumps past the deadline
+            if (asked == 3) {  // refused, then preempted: the clock jumps past the deadline
                 clock.t += 800'000'000;
                 arrived = true;  // ... and the confirmation queued meanwhile
                 return false;
@@ -270,7 +270,8 @@ TEST(StopSequence, NothingArrivedIsStillNotConfirmedAtTheDeadlineAfterOneLastLoo
     DriveCounters counters;
     StopSequence seq(bus, clock, counters, 50'000'000, 1'000'000);
     int asked = 0, resent = 0;
-    EXPECT_FALSE(seq.await(10'000'000, [&] { return ++asked < 0; }, [&] { ++resent; }));
+    EXPECT_FALSE(seq.await(
+        10'000'000, [&] { return ++asked < 0; }, [&] { ++resent; }));
     EXPECT_EQ(asked, 52);  // t0, every 1 ms poll to the deadline (50), one last look
     EXPECT_EQ(resent, 4);  // at 10, 20, 30, 40 ms
     EXPECT_EQ(seq.elapsed_ns(), 50'000'000);

@@ -33,7 +33,9 @@ inline Telemetry load_telemetry(const std::string& file) {
         std::vector<double> v;
         std::stringstream ls(line);
         for (std::string c; std::getline(ls, c, ',');) v.push_back(std::stod(c));
-        if (v.size() != i) throw std::runtime_error(file + ": a row of " + std::to_string(v.size()) + " cells, the header has " + std::to_string(i));
+        if (v.size() != i)
+            throw std::runtime_error(file + ": a row of " + std::to_string(v.size()) + " cells, the header has " +
+                                     std::to_string(i));
         t.rows.push_back(std::move(v));
     }
     return t;

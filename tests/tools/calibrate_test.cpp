@@ -42,7 +42,7 @@ void arc(double& x, double& y, double& th, double dR, double dL, double b) {
 // wheels by the same angles. Returns the true end error in the start frame.
 host::EndError exact_square(bool cw, double S, double r0, double b0, double rR, double rL, double bT) {
     double x = 0, y = 0, th = 0;
-    const double phi = S / r0;                       // wheel angle of a side [rad]
+    const double phi = S / r0;                         // wheel angle of a side [rad]
     const double psi = (kPi / 2.0) * (b0 / 2.0) / r0;  // wheel angle of a 90° turn on the spot
     const double s = cw ? -1.0 : 1.0;
     for (int i = 0; i < 4; ++i) {
@@ -84,12 +84,12 @@ TEST(Umbmark, RecoversTheTrueTrackAndWheelRatioOfAnExactSquare) {
 TEST(Umbmark, SeparatesTheTwoErrorTypes) {
     const double S = 4.0;
     const host::UmbmarkResult a = host::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.25, 0.25, 1.96)},
-                                                  {exact_square(false, S, 0.25, 2.0, 0.25, 0.25, 1.96)}, paper());
+                                                {exact_square(false, S, 0.25, 2.0, 0.25, 0.25, 1.96)}, paper());
     EXPECT_LT(a.alpha_rad, 0.0);
     EXPECT_NEAR(a.E_d, 1.0, 1e-4);
     EXPECT_NEAR(a.track_width_m, 1.96, 0.002);
     const host::UmbmarkResult b = host::umbmark(S, {exact_square(true, S, 0.25, 2.0, 0.249, 0.251, 2.0)},
-                                                  {exact_square(false, S, 0.25, 2.0, 0.249, 0.251, 2.0)}, paper());
+                                                {exact_square(false, S, 0.25, 2.0, 0.249, 0.251, 2.0)}, paper());
     EXPECT_LT(b.beta_rad, 0.0);
     EXPECT_NEAR(b.E_b, 1.0, 2e-4);
     EXPECT_NEAR(b.right_radius_m / b.left_radius_m, 0.249 / 0.251, 5e-4);
@@ -131,7 +131,8 @@ TEST(Umbmark, TheSquarePathStartsAndEndsAtTheOriginHeadingAlongX) {
 // the paper's half track still read, both ways at once refused.
 TEST(Umbmark, RobotKeysOfTheMeasuredRobot) {
     const auto parse = [](const std::string& y) { return host::parse_app_config(YAML::Load(y), "t.yaml"); };
-    const host::AppConfig a = parse("robot: {wheel_radius_right_m: 0.251, wheel_radius_left_m: 0.249, track_width_m: 2.1}");
+    const host::AppConfig a =
+        parse("robot: {wheel_radius_right_m: 0.251, wheel_radius_left_m: 0.249, track_width_m: 2.1}");
     EXPECT_DOUBLE_EQ(a.model.wheel_radius_m, 0.25);
     EXPECT_NEAR(a.model.right_radius_m(), 0.251, 1e-15);
     EXPECT_NEAR(a.model.left_radius_m(), 0.249, 1e-15);
@@ -155,12 +156,16 @@ TEST(Umbmark, RobotKeysOfTheMeasuredRobot) {
         }
         return std::string();
     };
-    EXPECT_NE(error_of("robot: {half_track_m: 1, track_width_m: 2}").find("robot.track_width_m: give either"), std::string::npos);
-    EXPECT_NE(error_of("robot: {wheel_radius_m: 0.25, wheel_radius_left_m: 0.25, wheel_radius_right_m: 0.25}").find("not both"),
+    EXPECT_NE(error_of("robot: {half_track_m: 1, track_width_m: 2}").find("robot.track_width_m: give either"),
               std::string::npos);
-    EXPECT_NE(error_of("robot: {wheel_radius_right_m: 0.25}").find("robot.wheel_radius_right_m: needs wheel_radius_left_m"),
+    EXPECT_NE(error_of("robot: {wheel_radius_m: 0.25, wheel_radius_left_m: 0.25, wheel_radius_right_m: 0.25}")
+                  .find("not both"),
               std::string::npos);
-    EXPECT_NE(error_of("sim: {true_robot: {track_width_m: 0}}").find("sim.true_robot.track_width_m"), std::string::npos);
+    EXPECT_NE(
+        error_of("robot: {wheel_radius_right_m: 0.25}").find("robot.wheel_radius_right_m: needs wheel_radius_left_m"),
+        std::string::npos);
+    EXPECT_NE(error_of("sim: {true_robot: {track_width_m: 0}}").find("sim.true_robot.track_width_m"),
+              std::string::npos);
 }
 
 // ---- the procedure on the simulated robot ----
@@ -168,7 +173,7 @@ TEST(Umbmark, RobotKeysOfTheMeasuredRobot) {
 namespace {
 
 struct SquareRun {
-    host::EndError err;  // true end position − the nominal end (the start)
+    host::EndError err;    // true end position − the nominal end (the start)
     double odo_end_m = 0;  // where the firmware's odometry ended, from the start [m]
 };
 
@@ -264,7 +269,9 @@ TEST(UmbmarkOnTheSimulatedRobot, CorrectsAWrongTrackAndUnequalWheels) {
 
 // `ddmr calibrate`: the keys printed, and bad input exit 2 naming the argument.
 TEST(CalibrateCommand, PrintsTheKeysAndRefusesBadInput) {
-    const auto run = [](const std::string& a) { return ddmr::test::run_shell(std::string(DDMR_EXE) + " calibrate " + a); };
+    const auto run = [](const std::string& a) {
+        return ddmr::test::run_shell(std::string(DDMR_EXE) + " calibrate " + a);
+    };
     const auto ok = run("umbmark --side 4 --cw -0.2,-0.2 -0.22,-0.18 --ccw 0.1,-0.1");
     EXPECT_EQ(ok.code, 0) << ok.out;
     EXPECT_NE(ok.out.find("robot:\n  wheel_radius_right_m: "), std::string::npos) << ok.out;
@@ -275,15 +282,14 @@ TEST(CalibrateCommand, PrintsTheKeysAndRefusesBadInput) {
         const char* args;
         const char* names;
     };
-    for (const Bad& b : {Bad{"umbmark --side 4 --ccw 0.1,0.1", "--cw"}, Bad{"umbmark --side 4 --cw 0.1,0.1", "--ccw"},
-                         Bad{"umbmark --side 0 --cw 0.1,0.1 --ccw 0,0", "--side"},
-                         Bad{"umbmark --side four --cw 0.1,0.1 --ccw 0,0", "--side"},
-                         Bad{"umbmark --side 4 --cw 0.1,abc --ccw 0,0", "--cw"},
-                         Bad{"umbmark --side 4 --cw 0.1 --ccw 0,0", "--cw"},
-                         Bad{"umbmark --cw 0.1,0.1 --ccw 0,0", "--side"},
-                         Bad{"umbmark --side 4 --cw 3,3 --ccw 3,-3", "small-angle"},
-                         Bad{"umbmark --side 4 --cw 0,0 --ccw 0,0 --config /nonexistent.yaml", "nonexistent"},
-                         Bad{"", "umbmark"}, Bad{"square --corner-radius 3 --side 4", "--corner-radius"}}) {
+    for (const Bad& b :
+         {Bad{"umbmark --side 4 --ccw 0.1,0.1", "--cw"}, Bad{"umbmark --side 4 --cw 0.1,0.1", "--ccw"},
+          Bad{"umbmark --side 0 --cw 0.1,0.1 --ccw 0,0", "--side"},
+          Bad{"umbmark --side four --cw 0.1,0.1 --ccw 0,0", "--side"},
+          Bad{"umbmark --side 4 --cw 0.1,abc --ccw 0,0", "--cw"}, Bad{"umbmark --side 4 --cw 0.1 --ccw 0,0", "--cw"},
+          Bad{"umbmark --cw 0.1,0.1 --ccw 0,0", "--side"}, Bad{"umbmark --side 4 --cw 3,3 --ccw 3,-3", "small-angle"},
+          Bad{"umbmark --side 4 --cw 0,0 --ccw 0,0 --config /nonexistent.yaml", "nonexistent"}, Bad{"", "umbmark"},
+          Bad{"square --corner-radius 3 --side 4", "--corner-radius"}}) {
         const auto r = run(b.args);
         EXPECT_EQ(r.code, 2) << b.args << "\n" << r.out;
         EXPECT_NE(r.out.find(b.names), std::string::npos) << b.args << "\n" << r.out;

@@ -3,8 +3,8 @@
 #include <sys/wait.h>
 
 #include <cstdio>
-#include <fstream>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -91,7 +91,8 @@ TEST(CheckExe, BadConfigurationIsExit2BeforeAnySocket) {
     const auto dir = std::filesystem::temp_directory_path() / "ddmr_check_cli";
     std::filesystem::create_directories(dir);
     const auto bad = dir / "bad.yaml";
-    std::ofstream(bad) << "base: " << DDMR_SOURCE_DIR << "/config/odrive-vcan.yaml\ncan:\n  wheels:\n    right: {node_id: 99}\n";
+    std::ofstream(bad) << "base: " << DDMR_SOURCE_DIR
+                       << "/config/odrive-vcan.yaml\ncan:\n  wheels:\n    right: {node_id: 99}\n";
     const Result range = run("check --config " + bad.string());
     EXPECT_EQ(range.code, 2) << range.out;
     EXPECT_NE(range.out.find("node_id"), std::string::npos) << range.out;

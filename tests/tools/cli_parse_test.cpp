@@ -41,11 +41,13 @@ TEST(CliParse, RunOptionsLandTyped) {
     const CommandLine d = parsed("run");
     EXPECT_EQ(d.command, Command::run);
     EXPECT_EQ(d.run.config_file, "/cfg/paper.yaml");
-    EXPECT_FALSE(d.run.controller || d.run.kinematic || d.run.trajectory || d.run.duration_s || d.run.seed || d.run.out_dir);
+    EXPECT_FALSE(d.run.controller || d.run.kinematic || d.run.trajectory || d.run.duration_s || d.run.seed ||
+                 d.run.out_dir);
     EXPECT_FALSE(d.run.realtime);
 
-    const CommandLine c = parsed("run --config my.yaml --controller lsm --kinematic pursuit --trajectory path.csv "
-                                 "--duration 2.5 --seed 7 --out o --realtime");
+    const CommandLine c = parsed(
+        "run --config my.yaml --controller lsm --kinematic pursuit --trajectory path.csv "
+        "--duration 2.5 --seed 7 --out o --realtime");
     EXPECT_EQ(c.run.config_file, "my.yaml");
     EXPECT_EQ(c.run.controller, fw::DynamicLaw::lsm);
     EXPECT_EQ(c.run.kinematic, fw::KinematicLaw::pursuit);
@@ -91,7 +93,8 @@ TEST(CliParse, SimNodeOptionsAndFaultSwitches) {
 
     const CommandLine c = parsed(
         "sim-node --config c.yaml --protocol cia402 --interface vcan1 --rate 500 --duration 3 --out o --log-every 4 "
-        "--drop-share 0.25 --drop-any --delay-ms 5 --stop-answering-at 9 --drive-error-at 3.5:left --die-at 8 --seed 42");
+        "--drop-share 0.25 --drop-any --delay-ms 5 --stop-answering-at 9 --drive-error-at 3.5:left --die-at 8 --seed "
+        "42");
     const SimNodeOptions& s = c.sim_node;
     EXPECT_EQ(s.config_file, "c.yaml");
     EXPECT_EQ(s.protocol, std::optional<std::string>("cia402"));
@@ -126,8 +129,9 @@ TEST(CliParse, CompareAndBenchOptions) {
     EXPECT_EQ(c.compare.plot_script, "/study/plot_compare.py");
     EXPECT_TRUE(parsed("compare").compare.figures);
 
-    const CommandLine j = parsed("bench jitter --rate 1000,2000 --seconds 2 --slices 4 --priority 0 --cpu 1 "
-                                 "--cyclictest /x/ct --out o");
+    const CommandLine j = parsed(
+        "bench jitter --rate 1000,2000 --seconds 2 --slices 4 --priority 0 --cpu 1 "
+        "--cyclictest /x/ct --out o");
     EXPECT_EQ(j.command, Command::bench);
     EXPECT_EQ(j.bench.which, Benchmark::jitter);
     EXPECT_EQ(j.bench.jitter.rates, (std::vector<double>{1000.0, 2000.0}));
@@ -140,8 +144,9 @@ TEST(CliParse, CompareAndBenchOptions) {
     EXPECT_EQ(j.bench.jitter.out, "o");
     EXPECT_EQ(parsed("bench jitter").bench.jitter.rates, (std::vector<double>{1000.0, 2000.0, 5000.0}));
 
-    const CommandLine k = parsed("bench can --config c.yaml --seconds 5 --rate 250 --priority 60 --node-priority 90 "
-                                 "--node-rate 1000 --no-sim-node --out o");
+    const CommandLine k = parsed(
+        "bench can --config c.yaml --seconds 5 --rate 250 --priority 60 --node-priority 90 "
+        "--node-rate 1000 --no-sim-node --out o");
     EXPECT_EQ(k.bench.which, Benchmark::can);
     EXPECT_EQ(k.bench.can.config, "c.yaml");
     EXPECT_EQ(k.bench.can.seconds, 5.0);
@@ -155,7 +160,8 @@ TEST(CliParse, CompareAndBenchOptions) {
     // micro: everything from the first argument it does not know on goes to Google Benchmark.
     const CommandLine m = parsed("bench micro --benchmark_filter=Dynamic --benchmark_repetitions=5");
     EXPECT_EQ(m.bench.which, Benchmark::micro);
-    EXPECT_EQ(m.bench.micro_args, (std::vector<std::string>{"--benchmark_filter=Dynamic", "--benchmark_repetitions=5"}));
+    EXPECT_EQ(m.bench.micro_args,
+              (std::vector<std::string>{"--benchmark_filter=Dynamic", "--benchmark_repetitions=5"}));
     EXPECT_TRUE(parsed("bench micro").bench.micro_args.empty());
 }
 
@@ -175,8 +181,9 @@ TEST(CliParse, BenchJitterDdsTraffic) {
     EXPECT_EQ(j.bench.jitter.config, "/cfg/live-dds.yaml") << "the live configuration unless --config";
     EXPECT_EQ(parsed("bench jitter --dds-traffic --config x.yaml").bench.jitter.config, "x.yaml");
     EXPECT_FALSE(parsed("bench jitter").bench.jitter.dds_traffic);
-    for (const char* bad : {"bench jitter --dds-traffic --dds-domain 233", "bench jitter --dds-traffic --dds-cmd-rate 0",
-                            "bench jitter --dds-traffic --dds-path-rate 51"}) {
+    for (const char* bad :
+         {"bench jitter --dds-traffic --dds-domain 233", "bench jitter --dds-traffic --dds-cmd-rate 0",
+          "bench jitter --dds-traffic --dds-path-rate 51"}) {
         const CliOutcome r = parse(bad, cl);
         EXPECT_EQ(r.exit_code, 2) << bad;
         EXPECT_NE(r.text.find("is not in"), std::string::npos) << r.text;
@@ -192,7 +199,8 @@ TEST(CliParse, ARepeatedOptionTakesTheLastValue) {
     EXPECT_EQ(parsed("run --seed 1 --seed 2").run.seed, 2u);
     EXPECT_EQ(parsed("sim-node --rate 100 --rate 200").sim_node.rate_hz, 200.0);
     // a list option too: the last list, not the union of both
-    EXPECT_EQ(parsed("bench jitter --rate 1000 --rate 2000,5000").bench.jitter.rates, (std::vector<double>{2000.0, 5000.0}));
+    EXPECT_EQ(parsed("bench jitter --rate 1000 --rate 2000,5000").bench.jitter.rates,
+              (std::vector<double>{2000.0, 5000.0}));
 }
 
 TEST(CliParse, HelpAsACommandIsTheHelpOfTheCommandAfterIt) {
@@ -228,37 +236,44 @@ INSTANTIATE_TEST_SUITE_P(
                       Refused{"bench jitter --slices 2.7", "ddmr bench jitter: --slices: '2.7' is not an integer"},
                       Refused{"bench jitter --priority 2.7", "--priority: '2.7' is not an integer"},
                       Refused{"bench jitter --cpu 2.7", "--cpu: '2.7' is not an integer"},
-                      Refused{"bench can --config c --priority 2.7", "ddmr bench can: --priority: '2.7' is not an integer"},
+                      Refused{"bench can --config c --priority 2.7",
+                              "ddmr bench can: --priority: '2.7' is not an integer"},
                       Refused{"bench can --config c --node-priority 2.7", "--node-priority: '2.7' is not an integer"}));
 
 INSTANTIATE_TEST_SUITE_P(
     OutOfRange, CliParseRefuses,
-    ::testing::Values(Refused{"run --duration 0", "--duration: 0 is not in (0, 86400]"},
-                      Refused{"run --duration 86401", "--duration: 86401 is not in (0, 86400]"},
-                      Refused{"run --duration nan", "--duration: 'nan' is not a number"},
-                      Refused{"run --duration inf", "--duration: 'inf' is not a number"},
-                      Refused{"run --seed 99999999999999999999", "--seed: 99999999999999999999 is out of range [0, 9223372036854775807]"},
-                      Refused{"sim-node --log-every 0", "--log-every: 0 is not in [1, 1000000]"},
-                      Refused{"sim-node --rate 0.5", "--rate: 0.5 is not in [1, 50000]"},
-                      Refused{"sim-node --drop-share 1.5", "--drop-share: 1.5 is not in [0, 1]"},
-                      Refused{"sim-node --delay-ms -1", "--delay-ms: -1 is not in [0, 1000]"},
-                      Refused{"sim-node --die-at -1", "--die-at: -1 is not in [0, 86400]"},
-                      Refused{"sim-node --drive-error-at -1:left", "--drive-error-at: -1 is not in [0, 86400]"},
-                      Refused{"sim-node --drive-error-at 3:middle", "--drive-error-at: '3:middle': the wheel must be right or left"},
-                      Refused{"sim-node --interface abcdefghijklmnop", "--interface: 'abcdefghijklmnop' must be 1 to 15 characters"},
-                      Refused{"sim-node --protocol canopen", "--protocol: 'canopen' is not one of odrive, cia402"},
-                      Refused{"compare --jobs 257", "--jobs: 257 is not in [1, 256]"},
-                      Refused{"compare --duration 3601", "--duration: 3601 is not in (0, 3600]"},
-                      Refused{"bench jitter --rate 20000", "--rate: 20000 is not in [1, 10000]"},
-                      Refused{"bench jitter --rate 1000,3000", "--rate: 3000: the period 1e6/rate must be a whole number"},
-                      Refused{"bench jitter --priority 100", "--priority: 100 is not in [0, 99]"},
-                      Refused{"bench can --config c --seconds 0", "--seconds: 0 is not in [0.01, 86400]"},
-                      Refused{"bench can --config c --node-rate 60000", "--node-rate: 60000 is not in [1, 50000]"}));
+    ::testing::Values(
+        Refused{"run --duration 0", "--duration: 0 is not in (0, 86400]"},
+        Refused{"run --duration 86401", "--duration: 86401 is not in (0, 86400]"},
+        Refused{"run --duration nan", "--duration: 'nan' is not a number"},
+        Refused{"run --duration inf", "--duration: 'inf' is not a number"},
+        Refused{"run --seed 99999999999999999999",
+                "--seed: 99999999999999999999 is out of range [0, 9223372036854775807]"},
+        Refused{"sim-node --log-every 0", "--log-every: 0 is not in [1, 1000000]"},
+        Refused{"sim-node --rate 0.5", "--rate: 0.5 is not in [1, 50000]"},
+        Refused{"sim-node --drop-share 1.5", "--drop-share: 1.5 is not in [0, 1]"},
+        Refused{"sim-node --delay-ms -1", "--delay-ms: -1 is not in [0, 1000]"},
+        Refused{"sim-node --die-at -1", "--die-at: -1 is not in [0, 86400]"},
+        Refused{"sim-node --drive-error-at -1:left", "--drive-error-at: -1 is not in [0, 86400]"},
+        Refused{"sim-node --drive-error-at 3:middle", "--drive-error-at: '3:middle': the wheel must be right or left"},
+        Refused{"sim-node --interface abcdefghijklmnop", "--interface: 'abcdefghijklmnop' must be 1 to 15 characters"},
+        Refused{"sim-node --protocol canopen", "--protocol: 'canopen' is not one of odrive, cia402"},
+        Refused{"compare --jobs 257", "--jobs: 257 is not in [1, 256]"},
+        Refused{"compare --duration 3601", "--duration: 3601 is not in (0, 3600]"},
+        Refused{"bench jitter --rate 20000", "--rate: 20000 is not in [1, 10000]"},
+        Refused{"bench jitter --rate 1000,3000", "--rate: 3000: the period 1e6/rate must be a whole number"},
+        Refused{"bench jitter --priority 100", "--priority: 100 is not in [0, 99]"},
+        Refused{"bench can --config c --seconds 0", "--seconds: 0 is not in [0.01, 86400]"},
+        Refused{"bench can --config c --node-rate 60000", "--node-rate: 60000 is not in [1, 50000]"}));
 
 INSTANTIATE_TEST_SUITE_P(
     UnknownOrMissing, CliParseRefuses,
-    ::testing::Values(Refused{"", "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys"},
-                      Refused{"fly", "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, teleop, send-path, echo or keys)"},
+    ::testing::Values(Refused{"",
+                              "ddmr: a command is needed: run, compare, sim-node, bench, check, config, calibrate, "
+                              "teleop, send-path, echo or keys"},
+                      Refused{"fly",
+                              "ddmr: unknown command 'fly' (run, compare, sim-node, bench, check, config, calibrate, "
+                              "teleop, send-path, echo or keys)"},
                       Refused{"bench", "ddmr bench: a benchmark is needed: micro, jitter or can"},
                       Refused{"bench fly", "ddmr bench: unknown command 'fly' (micro, jitter or can)"},
                       Refused{"run --speed 3", "ddmr run: unknown option '--speed'"},
@@ -275,23 +290,28 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(CliParse, HelpIsGeneratedForEveryCommand) {
     const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
         {"--help", {"Subcommands:", "run", "compare", "sim-node", "bench", "exit codes"}},
-        {"run --help", {"Usage: ddmr run", "--config", "--controller", "--kinematic", "--trajectory", "--duration",
-                        "--realtime", "--seed", "--out", "(0, 86400]"}},
+        {"run --help",
+         {"Usage: ddmr run", "--config", "--controller", "--kinematic", "--trajectory", "--duration", "--realtime",
+          "--seed", "--out", "(0, 86400]"}},
         {"compare -h", {"Usage: ddmr compare", "--config", "--out", "--duration", "--jobs", "--no-figures"}},
-        {"sim-node --help", {"Usage: ddmr sim-node", "--config", "--protocol", "odrive | cia402", "--interface", "--rate",
-                             "--duration", "--out", "--log-every", "Fault switches", "--drop-share", "--drop-any",
-                             "--delay-ms", "--stop-answering-at", "--drive-error-at", "--die-at", "--seed"}},
+        {"sim-node --help",
+         {"Usage: ddmr sim-node", "--config", "--protocol", "odrive | cia402", "--interface", "--rate", "--duration",
+          "--out", "--log-every", "Fault switches", "--drop-share", "--drop-any", "--delay-ms", "--stop-answering-at",
+          "--drive-error-at", "--die-at", "--seed"}},
         {"bench --help", {"Usage: ddmr bench", "micro", "jitter", "can"}},
-        {"bench jitter --help", {"Usage: ddmr bench jitter", "--rate", "--seconds", "--slices", "--priority", "--cpu",
-                                 "--config", "--cyclictest", "--out", "=1000,2000,5000"}},
-        {"bench can --help", {"Usage: ddmr bench can", "--config", "REQUIRED", "--seconds", "--rate", "--priority",
-                              "--node-priority", "--node-rate", "--no-sim-node", "--out"}},
+        {"bench jitter --help",
+         {"Usage: ddmr bench jitter", "--rate", "--seconds", "--slices", "--priority", "--cpu", "--config",
+          "--cyclictest", "--out", "=1000,2000,5000"}},
+        {"bench can --help",
+         {"Usage: ddmr bench can", "--config", "REQUIRED", "--seconds", "--rate", "--priority", "--node-priority",
+          "--node-rate", "--no-sim-node", "--out"}},
         {"bench micro --help", {"Usage: ddmr bench micro", "Google Benchmark"}},
     };
     for (const auto& [line, expect] : cases) {
         CommandLine cl;
         const CliOutcome r = parse(line, cl);
         EXPECT_EQ(r.exit_code, 0) << line << ": " << r.text;
-        for (const std::string& e : expect) EXPECT_NE(r.text.find(e), std::string::npos) << line << ": " << e << "\n" << r.text;
+        for (const std::string& e : expect)
+            EXPECT_NE(r.text.find(e), std::string::npos) << line << ": " << e << "\n" << r.text;
     }
 }

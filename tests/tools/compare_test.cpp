@@ -1,11 +1,11 @@
 // The paper's claims, from the metrics of `ddmr compare`'s cases (paper circle, 40 s).
 #include <algorithm>
 #include <cmath>
-#include <iterator>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <sys/wait.h>
 
@@ -76,7 +76,8 @@ TEST(PaperClaim, PayloadKeepsTwoTsmWithinTwiceNominal) {
 TEST(PaperClaim, TsmSingularityGuardIsCountedAndPursuitTrailsByVrOverKv) {
     EXPECT_GT(metrics("circle", K::kanayama, D::tsm).guard_hits, 0u);
     EXPECT_EQ(metrics("circle", K::kanayama, D::twotsm).guard_hits, 0u);
-    for (D d : {D::lsm, D::tsm, D::twotsm}) EXPECT_NEAR(metrics("circle", K::pursuit, d).best_rms_distance(), 0.5, 0.05);
+    for (D d : {D::lsm, D::tsm, D::twotsm})
+        EXPECT_NEAR(metrics("circle", K::pursuit, d).best_rms_distance(), 0.5, 0.05);
 }
 
 TEST(CompareTables, OneRowPerCaseWithEveryMetric) {
@@ -116,13 +117,13 @@ TEST(CompareCases, TheExtraScenariosForEveryLawAndEstimator) {
 }
 
 namespace {
-bool debian_matplotlib() {
-    return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0;
-}
+bool debian_matplotlib() { return std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") == 0; }
 }  // namespace
 
 TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
-    if (!debian_matplotlib()) GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3 (tools/setup installs python3-matplotlib): the figure script was NOT tested";
+    if (!debian_matplotlib())
+        GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3 (tools/setup installs python3-matplotlib): "
+                        "the figure script was NOT tested";
     const fs::path d = fs::temp_directory_path() / "ddmr_plot_test";
     fs::remove_all(d);
     // A small study written by the real code: 2 s cases on the circle.
@@ -149,11 +150,13 @@ TEST(FigureScript, ProducesNonEmptyPngsFromASmallGeneratedStudy) {
 }
 
 TEST(FigureScript, BadInputIsNamedWithExitCodeTwo) {
-    if (!debian_matplotlib()) GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3: the figure script was NOT tested";
+    if (!debian_matplotlib())
+        GTEST_SKIP() << "matplotlib is not installed for /usr/bin/python3: the figure script was NOT tested";
     const fs::path d = fs::temp_directory_path() / "ddmr_plot_bad";
     fs::remove_all(d);
     fs::create_directories(d);
-    const std::string cmd = "/usr/bin/python3 " DDMR_SOURCE_DIR "/study/plot_compare.py " + d.string() + " >/dev/null 2>&1";
+    const std::string cmd =
+        "/usr/bin/python3 " DDMR_SOURCE_DIR "/study/plot_compare.py " + d.string() + " >/dev/null 2>&1";
     const int rc = std::system(cmd.c_str());
     EXPECT_TRUE(WIFEXITED(rc) && WEXITSTATUS(rc) == 2);
 }

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "ddmr/host/app_config.hpp"
 #include "ddmr/drivers/can_config.hpp"
-#include "ddmr/settings/config_keys.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/host/runner.hpp"
+#include "ddmr/settings/config_keys.hpp"
 
 using namespace ddmr;
 using settings::ConfigKey;
@@ -30,7 +30,8 @@ YAML::Node document_of_defaults(const KeyTable& t, const std::string& skip_prefi
         if (k.type == KeyType::mapping || k.path.rfind(skip_prefix, 0) == 0) continue;
         std::vector<std::string> parts;
         std::size_t a = 0;
-        for (std::size_t b; (b = k.path.find('.', a)) != std::string::npos; a = b + 1) parts.push_back(k.path.substr(a, b - a));
+        for (std::size_t b; (b = k.path.find('.', a)) != std::string::npos; a = b + 1)
+            parts.push_back(k.path.substr(a, b - a));
         parts.push_back(k.path.substr(a));
         YAML::Node n = root;
         for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
@@ -58,7 +59,8 @@ TEST(ConfigKeys, TheAppParserReadsExactlyTheTableKeys) {
     const KeyTable keys = host::app_key_table();
     host::parse_app_config(YAML::Load(""), "empty.yaml", keys);
     const host::AppConfig full = host::parse_app_config(document_of_defaults(keys, "can."), "full.yaml", keys);
-    host::parse_app_config(YAML::Load("{backend: can, can: {}}"), "can.yaml", keys);  // the can defaults of reference:, stop_mode
+    host::parse_app_config(YAML::Load("{backend: can, can: {}}"), "can.yaml",
+                           keys);  // the can defaults of reference:, stop_mode
     // `base` is the loader's (load_app_config), the only row the parser itself does not read.
     EXPECT_EQ(keys.read, paths_of(keys, "base"));
     // The full file states the rows' defaults: the same configuration as the code's defaults.
@@ -81,10 +83,13 @@ TEST(ConfigKeys, TheCanParserReadsExactlyTheTableKeys) {
         (void)drivers::parse_can_config(m);
     };
     parse("can: {interface: vcan0, protocol: odrive, wheels: {right: {node_id: 0}, left: {node_id: 1}}}");
-    parse("can: {interface: vcan0, protocol: cia402, cia402: {max_torque_nm: 10, wheels: {right: {node: 1}, left: {node: 2}}}}");
-    parse("can: {interface: vcan0, protocol: cia402, cia402: {max_torque_nm: 10, velocity_unit: custom,"
-          " velocity_rev_s_per_unit: 0.01, torque_unit: current, torque_constant_nm_per_a: 0.5,"
-          " wheels: {right: {node: 1}, left: {node: 2}}}}");
+    parse(
+        "can: {interface: vcan0, protocol: cia402, cia402: {max_torque_nm: 10, wheels: {right: {node: 1}, left: {node: "
+        "2}}}}");
+    parse(
+        "can: {interface: vcan0, protocol: cia402, cia402: {max_torque_nm: 10, velocity_unit: custom,"
+        " velocity_rev_s_per_unit: 0.01, torque_unit: current, torque_constant_nm_per_a: 0.5,"
+        " wheels: {right: {node: 1}, left: {node: 2}}}}");
     for (const char* f : {"/config/odrive-vcan.yaml", "/config/cia402-vcan.yaml", "/config/odrive-can0.yaml",
                           "/config/cia402-zlac-can0.yaml"}) {
         const host::AppConfig c = host::load_app_config(std::string(DDMR_SOURCE_DIR) + f);
@@ -103,10 +108,10 @@ TEST(ConfigKeys, AParserThatDisagreesWithItsTableIsAProgrammingError) {
     settings::YamlMap top(doc, "t.yaml", "");
     top.use_keys(&t);
     settings::YamlMap a = top.map("a");
-    EXPECT_EQ(a.number("x_m", 1.0), 2.0);  // the row's range, none given
-    EXPECT_THROW(a.number("y", 0.0), std::logic_error);                              // no row
+    EXPECT_EQ(a.number("x_m", 1.0), 2.0);                // the row's range, none given
+    EXPECT_THROW(a.number("y", 0.0), std::logic_error);  // no row
     EXPECT_THROW(a.number("x_m", 1.0, settings::Range::non_negative()), std::logic_error);  // another range
-    EXPECT_THROW(a.integer("x_m", 1, 0, 5), std::logic_error);                        // another type
+    EXPECT_THROW(a.integer("x_m", 1, 0, 5), std::logic_error);                              // another type
     const YAML::Node empty = YAML::Load("a: {}");
     settings::YamlMap top2(empty, "t.yaml", "");
     top2.use_keys(&t);
@@ -129,11 +134,11 @@ TEST(ConfigKeys, AParserThatDisagreesWithItsTableIsAProgrammingError) {
 // The keys that were accepted and undocumented before the table (issue 14) are in it.
 TEST(ConfigKeys, TheFormerlyUndocumentedKeysHaveRows) {
     const KeyTable keys = host::app_key_table();
-    for (const char* p : {"sim.true_robot.m_c_kg", "sim.payload.time_s", "sim.payload.mass_factor",
-                          "sim.encoder.pll_bandwidth_rad_s", "limits.slew_nm_s", "dynamic.pi_kp", "dynamic.pi_ki",
-                          "dynamic.un_limit_nm", "dynamic.tsm_e_floor", "trajectory.line.start_x_m",
-                          "trajectory.line.heading_rad", "trajectory.waypoints.file",
-                          "trajectory.waypoints.peak_speed_m_s", "output.telemetry_every"}) {
+    for (const char* p :
+         {"sim.true_robot.m_c_kg", "sim.payload.time_s", "sim.payload.mass_factor", "sim.encoder.pll_bandwidth_rad_s",
+          "limits.slew_nm_s", "dynamic.pi_kp", "dynamic.pi_ki", "dynamic.un_limit_nm", "dynamic.tsm_e_floor",
+          "trajectory.line.start_x_m", "trajectory.line.heading_rad", "trajectory.waypoints.file",
+          "trajectory.waypoints.peak_speed_m_s", "output.telemetry_every"}) {
         const ConfigKey* k = keys.find(p);
         ASSERT_NE(k, nullptr) << p;
         EXPECT_FALSE(k->meaning.empty()) << p;
@@ -190,8 +195,7 @@ TEST(ConfigKeys, EachTrajectoryHasItsOwnDefaultStart) {
     EXPECT_EQ(rel.cycle.initial_pose.x_m, 0.0);
 
     // A key given is kept; the others are the default's.
-    const host::AppConfig partial =
-        host::parse_app_config(YAML::Load("initial_pose: {x_m: 7}"), "t.yaml");
+    const host::AppConfig partial = host::parse_app_config(YAML::Load("initial_pose: {x_m: 7}"), "t.yaml");
     host::AppConfig p = partial;
     host::resolve_initial_pose(p);
     EXPECT_EQ(p.cycle.initial_pose.x_m, 7.0);

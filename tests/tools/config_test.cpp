@@ -51,10 +51,11 @@ TEST(Config, InnerEstimatorAndItsGains) {
     EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_v_rad_s, 30.0);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.eso_bandwidth_w_rad_s, 40.0);
     EXPECT_DOUBLE_EQ(d.cycle.estimator.accel_filter_hz, 100.0);
-    const host::AppConfig c = host::parse_app_config(
-        YAML::Load("estimator: {inner: eso, eso_bandwidth_v_rad_s: 35, eso_bandwidth_w_rad_s: 45, levant_l_v_m_s3: 80, levant_l_w_rad_s3: 90}\n"
-                   "dynamic: {accel_filter_hz: 50}"),
-        "t.yaml");
+    const host::AppConfig c =
+        host::parse_app_config(YAML::Load("estimator: {inner: eso, eso_bandwidth_v_rad_s: 35, eso_bandwidth_w_rad_s: "
+                                          "45, levant_l_v_m_s3: 80, levant_l_w_rad_s3: 90}\n"
+                                          "dynamic: {accel_filter_hz: 50}"),
+                               "t.yaml");
     EXPECT_EQ(c.cycle.inner_estimator, fw::InnerEstimator::eso);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.eso_bandwidth_v_rad_s, 35.0);
     EXPECT_DOUBLE_EQ(c.cycle.estimator.eso_bandwidth_w_rad_s, 45.0);
@@ -91,8 +92,7 @@ TEST_P(ConfigRejects, WithAMessageNamingKeyValueAndRange) {
 INSTANTIATE_TEST_SUITE_P(
     Table, ConfigRejects,
     ::testing::Values(
-        BadCase{"colour: red", "colour: unknown key"},
-        BadCase{"robot: {m_c: 70}", "robot.m_c: unknown key"},
+        BadCase{"colour: red", "colour: unknown key"}, BadCase{"robot: {m_c: 70}", "robot.m_c: unknown key"},
         BadCase{"robot: {m_c_kg: -70}", "robot.m_c_kg = -70: must be > 0"},
         BadCase{"robot: {m_c_kg: heavy}", "robot.m_c_kg = 'heavy': not a number"},
         BadCase{"robot: {m_c_kg: 90, mass_kg: 80}", "robot.m_c_kg"},
@@ -115,12 +115,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"backend: serial", "backend = 'serial': must be one of sim, can"},
         BadCase{"estimator: {inner: eso}\nsupervisor: {feedback_timeout_cycles: 32}",
                 "supervisor.feedback_timeout_cycles = 32: must be below 32 with estimator.inner = eso"},
-        BadCase{"estimator: {inner: kalman}", "estimator.inner = 'kalman': must be one of backward_difference, eso, levant"},
-        BadCase{"estimator: {eso_bandwidth_v_rad_s: 0}", "estimator.eso_bandwidth_v_rad_s = 0: must be in [0.1, 10000]"},
+        BadCase{"estimator: {inner: kalman}",
+                "estimator.inner = 'kalman': must be one of backward_difference, eso, levant"},
+        BadCase{"estimator: {eso_bandwidth_v_rad_s: 0}",
+                "estimator.eso_bandwidth_v_rad_s = 0: must be in [0.1, 10000]"},
         BadCase{"estimator: {eso_bandwidth_w_rad_s: fast}", "estimator.eso_bandwidth_w_rad_s = 'fast'"},
         BadCase{"estimator: {eso_bandwidth_rad_s: 20}", "estimator.eso_bandwidth_rad_s: unknown key"},
         BadCase{"estimator: {levant_l_v_m_s3: -5}", "estimator.levant_l_v_m_s3 = -5: must be in [0.001, 1000000]"},
-        BadCase{"estimator: {levant_l_w_rad_s3: 2e6}", "estimator.levant_l_w_rad_s3 = 2e6: must be in [0.001, 1000000]"},
+        BadCase{"estimator: {levant_l_w_rad_s3: 2e6}",
+                "estimator.levant_l_w_rad_s3 = 2e6: must be in [0.001, 1000000]"},
         BadCase{"sim: {seed: -3}", "sim.seed = -3: must be an integer"},
         BadCase{"sim: {seed: 1.5}", "sim.seed = '1.5': must be an integer"},
         BadCase{"sim: {substep_s: 0.002}", "sim.substep_s = 0.002"},
@@ -129,7 +132,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"sim: {true_robot: {wheel_radius_m: 0}}", "sim.true_robot.wheel_radius_m = 0: must be > 0"},
         BadCase{"initial_pose: [1, 2]", "initial_pose: must be a mapping"},
         BadCase{"limits: {torque_nm: .nan}", "limits.torque_nm"},
-        BadCase{"estimator: {latency_compensation: sometimes}", "estimator.latency_compensation = 'sometimes': must be true or false"},
+        BadCase{"estimator: {latency_compensation: sometimes}",
+                "estimator.latency_compensation = 'sometimes': must be true or false"},
         BadCase{"estimator: {predict: true}", "estimator.predict: unknown key"},
         BadCase{"robot: 5", "robot: must be a mapping"}),
     [](const ::testing::TestParamInfo<BadCase>& i) { return "case" + std::to_string(i.index); });

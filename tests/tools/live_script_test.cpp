@@ -41,7 +41,8 @@ TEST(LiveScript, ParsesEveryKind) {
     const fs::path dir = temp("parse");
     write(dir / "p.csv", "x,y\n0,0\n1,0\n2,1\n");
     const auto rows = host::parse_live_script(
-        "# comment\ntime_s, kind, values\n0, arm\n0.5, velocity, 0.5, -0.1  # note\n\n1, path, p.csv\n2, stop\n3, estop\n4, reset\n",
+        "# comment\ntime_s, kind, values\n0, arm\n0.5, velocity, 0.5, -0.1  # note\n\n1, path, p.csv\n2, stop\n3, "
+        "estop\n4, reset\n",
         "c.csv", dir.string());
     ASSERT_EQ(rows.size(), 6u);
     EXPECT_EQ(rows[0].kind, host::ScriptRow::Kind::op);
@@ -59,7 +60,8 @@ TEST(LiveScript, ParsesEveryKind) {
 TEST(LiveScript, EveryBadRowIsNamed) {
     EXPECT_NE(error_of("0, arm\nsoon, stop\n").find("c.csv: row 2: time 'soon' is not a number"), std::string::npos);
     EXPECT_NE(error_of("0, arm\n0, fly\n").find("row 2: unknown kind 'fly'"), std::string::npos);
-    EXPECT_NE(error_of("1, arm\n0.5, stop\n").find("row 2: time 0.5 s is before the previous row's"), std::string::npos);
+    EXPECT_NE(error_of("1, arm\n0.5, stop\n").find("row 2: time 0.5 s is before the previous row's"),
+              std::string::npos);
     EXPECT_NE(error_of("0, velocity, 1\n").find("row 1: velocity takes \"time_s, velocity, v_m_s, omega_rad_s\""),
               std::string::npos);
     EXPECT_NE(error_of("0, velocity, 1, x\n").find("row 1: omega 'x' is not a finite number"), std::string::npos);
@@ -85,7 +87,7 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
     EXPECT_TRUE(r.live_armed);
     EXPECT_EQ(r.state, fw::SupervisorState::safe);
     EXPECT_EQ(r.fault, fw::FaultReason::stop_request);  // the operator's stop
-    EXPECT_LT(r.exec.cycles, 30000u);                     // ended by it, not by the duration
+    EXPECT_LT(r.exec.cycles, 30000u);                   // ended by it, not by the duration
     EXPECT_GT(r.exec.cycles, 14000u);
     EXPECT_TRUE(r.stop.confirmed);
     std::string log;
@@ -93,7 +95,8 @@ TEST(LiveScript, ARunOnTheScriptedProducerArmsDrivesFollowsAPathAndStops) {
     EXPECT_NE(log.find("operator_accepted arm"), std::string::npos) << log;
     EXPECT_NE(log.find("path of 3 points posted"), std::string::npos) << log;
     EXPECT_NE(log.find("path_accepted path 1"), std::string::npos) << log;
-    EXPECT_NE(log.find("path_aborted path 1 (superseded_by_velocity)"), std::string::npos) << log;  // the newest input wins
+    EXPECT_NE(log.find("path_aborted path 1 (superseded_by_velocity)"), std::string::npos)
+        << log;  // the newest input wins
     EXPECT_NE(log.find("operator_refused reset (not_latched)"), std::string::npos) << log;
     EXPECT_NE(log.find("velocity_clamped"), std::string::npos) << log;
     EXPECT_NE(log.find("operator_accepted stop"), std::string::npos) << log;
@@ -162,8 +165,8 @@ TEST(LiveScript, TheCommandLineRefusesABadCommandsFileWithExitCode2) {
                                    (dir / "bad.csv").string() + " --out " + (dir / "o").string());
     EXPECT_EQ(r.code, 2) << r.out;
     EXPECT_NE(r.out.find("bad.csv: row 2: v 'fast' is not a finite number"), std::string::npos) << r.out;
-    const auto r2 = test::run_shell(std::string(DDMR_EXE) + " run --commands " + (dir / "bad.csv").string() + " --out " +
-                                    (dir / "o").string());
+    const auto r2 = test::run_shell(std::string(DDMR_EXE) + " run --commands " + (dir / "bad.csv").string() +
+                                    " --out " + (dir / "o").string());
     EXPECT_EQ(r2.code, 2) << r2.out;
     EXPECT_NE(r2.out.find("needs live.enabled: true"), std::string::npos) << r2.out;
 }

@@ -85,7 +85,8 @@ TEST_F(ConfigSearchLayout, UnreadableSysconfFileIsNamed) {
     fs::permissions(etc / "paper.yaml", fs::perms::none);
     const std::string e = error_of("paper.yaml");
     EXPECT_NE(e.find((etc / "paper.yaml").string() + ": cannot read the configuration file: Permission denied"),
-              std::string::npos) << e;
+              std::string::npos)
+        << e;
 }
 
 // Through load_app_config: the top file from the working directory's view, its `base:` from the
@@ -96,7 +97,7 @@ TEST_F(ConfigSearchLayout, BaseChainFollowsTheOrder) {
     ::setenv("DDMR_SYSCONF_DIR", etc.c_str(), 1);
     host::AppConfig c = host::load_app_config((inc / "robot.yaml").string());
     EXPECT_DOUBLE_EQ(c.duration_s, 7.0);
-    EXPECT_DOUBLE_EQ(c.rate_hz, 500.0);  // from etc/common.yaml
+    EXPECT_DOUBLE_EQ(c.rate_hz, 500.0);                    // from etc/common.yaml
     write(inc / "common.yaml", "loop: {rate_hz: 250}\n");  // next to the including file: wins
     c = host::load_app_config((inc / "robot.yaml").string());
     EXPECT_DOUBLE_EQ(c.rate_hz, 250.0);
@@ -123,8 +124,10 @@ TEST_F(ConfigSearchLayout, OutputDirMustBeWritable) {
         host::check_output_dir((root / "plain-file" / "run").string());
         ADD_FAILURE() << "no error";
     } catch (const settings::ConfigError& e) {
-        EXPECT_NE(std::string(e.what()).find("output.dir = '" + (root / "plain-file" / "run").string() + "': cannot create"),
-                  std::string::npos) << e.what();
+        EXPECT_NE(
+            std::string(e.what()).find("output.dir = '" + (root / "plain-file" / "run").string() + "': cannot create"),
+            std::string::npos)
+            << e.what();
     }
     host::check_output_dir((root / "new" / "run").string());  // creatable: accepted, nothing created
     EXPECT_FALSE(fs::exists(root / "new"));

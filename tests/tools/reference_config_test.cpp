@@ -66,7 +66,8 @@ TEST(ReferenceConfig, ARealBackendStartsFromRestChecksTheOffsetAndDecelerates) {
 
 TEST(ReferenceConfig, EveryKeyIsRead) {
     const host::AppConfig c = parse(
-        "limits: {v_m_s: 1.5, omega_rad_s: 2.5, accel_m_s2: 0.7, alpha_rad_s2: 1.7, jerk_m_s3: 3, angular_jerk_rad_s3: 4}\n"
+        "limits: {v_m_s: 1.5, omega_rad_s: 2.5, accel_m_s2: 0.7, alpha_rad_s2: 1.7, jerk_m_s3: 3, angular_jerk_rad_s3: "
+        "4}\n"
         "reference:\n"
         "  start_from_rest: true\n"
         "  relative_to_start: true\n"
@@ -113,36 +114,39 @@ TEST_P(ReferenceConfigRejects, NamingTheKeyAndWhatIsAllowed) {
 }
 INSTANTIATE_TEST_SUITE_P(
     Table, ReferenceConfigRejects,
-    ::testing::Values(BadKey{"limits: {v_m_s: -1}", "limits.v_m_s = -1: must be >= 0"},
-                      BadKey{"limits: {omega_rad_s: fast}", "limits.omega_rad_s = 'fast': not a number"},
-                      BadKey{"limits: {accel_m_s2: -0.1}", "limits.accel_m_s2 = -0.1"},
-                      BadKey{"limits: {alpha_rad_s2: -2}", "limits.alpha_rad_s2 = -2"},
-                      BadKey{"limits: {jerk_m_s3: -1}", "limits.jerk_m_s3 = -1"},
-                      BadKey{"limits: {angular_jerk_rad_s3: -1}", "limits.angular_jerk_rad_s3 = -1"},
-                      BadKey{"limits: {speed: 1}", "limits.speed: unknown key"},
-                      BadKey{"reference: {start_from_rest: maybe}", "reference.start_from_rest = 'maybe'"},
-                      BadKey{"reference: {relative_to_start: 2}", "reference.relative_to_start"},
-                      BadKey{"reference: {max_start_offset_m: -0.1}", "reference.max_start_offset_m = -0.1"},
-                      BadKey{"reference: {max_start_offset_rad: 5}", "reference.max_start_offset_rad = 5: must be in [0, 4]"},
-                      BadKey{"reference: {start: {accel_m_s2: 0}}", "reference.start.accel_m_s2 = 0: must be in [0.001, 1000]"},
-                      BadKey{"reference: {start: {jerk_m_s3: -1}}", "reference.start.jerk_m_s3 = -1"},
-                      BadKey{"reference: {start: {alpha_rad_s2: 0}}", "reference.start.alpha_rad_s2 = 0"},
-                      BadKey{"reference: {start: {angular_jerk_rad_s3: 1e9}}", "reference.start.angular_jerk_rad_s3"},
-                      BadKey{"reference: {start: {decel_m_s2: 1}}", "reference.start.decel_m_s2: unknown key"},
-                      BadKey{"reference: {stop: {decel_m_s2: 0}}", "reference.stop.decel_m_s2 = 0"},
-                      BadKey{"reference: {stop: {accel_m_s2: 1}}", "reference.stop.accel_m_s2: unknown key"},
-                      BadKey{"reference: {stop: {jerk_m_s3: 0}}", "reference.stop.jerk_m_s3 = 0"},
-                      BadKey{"reference: {stop: 3}", "reference.stop: must be a mapping"},
-                      BadKey{"reference: {hold_s: 1}", "reference.hold_s: unknown key"},
-                      BadKey{"supervisor: {stop_mode: coast}", "supervisor.stop_mode = 'coast': must be one of decelerate, torque_ramp"},
-                      BadKey{"supervisor: {stop_hold_s: -1}", "supervisor.stop_hold_s = -1: must be in [0, 60]"},
-                      BadKey{"supervisor: {stop_timeout_s: 0}", "supervisor.stop_timeout_s = 0: must be in [0.1, 3600]"}),
+    ::testing::Values(
+        BadKey{"limits: {v_m_s: -1}", "limits.v_m_s = -1: must be >= 0"},
+        BadKey{"limits: {omega_rad_s: fast}", "limits.omega_rad_s = 'fast': not a number"},
+        BadKey{"limits: {accel_m_s2: -0.1}", "limits.accel_m_s2 = -0.1"},
+        BadKey{"limits: {alpha_rad_s2: -2}", "limits.alpha_rad_s2 = -2"},
+        BadKey{"limits: {jerk_m_s3: -1}", "limits.jerk_m_s3 = -1"},
+        BadKey{"limits: {angular_jerk_rad_s3: -1}", "limits.angular_jerk_rad_s3 = -1"},
+        BadKey{"limits: {speed: 1}", "limits.speed: unknown key"},
+        BadKey{"reference: {start_from_rest: maybe}", "reference.start_from_rest = 'maybe'"},
+        BadKey{"reference: {relative_to_start: 2}", "reference.relative_to_start"},
+        BadKey{"reference: {max_start_offset_m: -0.1}", "reference.max_start_offset_m = -0.1"},
+        BadKey{"reference: {max_start_offset_rad: 5}", "reference.max_start_offset_rad = 5: must be in [0, 4]"},
+        BadKey{"reference: {start: {accel_m_s2: 0}}", "reference.start.accel_m_s2 = 0: must be in [0.001, 1000]"},
+        BadKey{"reference: {start: {jerk_m_s3: -1}}", "reference.start.jerk_m_s3 = -1"},
+        BadKey{"reference: {start: {alpha_rad_s2: 0}}", "reference.start.alpha_rad_s2 = 0"},
+        BadKey{"reference: {start: {angular_jerk_rad_s3: 1e9}}", "reference.start.angular_jerk_rad_s3"},
+        BadKey{"reference: {start: {decel_m_s2: 1}}", "reference.start.decel_m_s2: unknown key"},
+        BadKey{"reference: {stop: {decel_m_s2: 0}}", "reference.stop.decel_m_s2 = 0"},
+        BadKey{"reference: {stop: {accel_m_s2: 1}}", "reference.stop.accel_m_s2: unknown key"},
+        BadKey{"reference: {stop: {jerk_m_s3: 0}}", "reference.stop.jerk_m_s3 = 0"},
+        BadKey{"reference: {stop: 3}", "reference.stop: must be a mapping"},
+        BadKey{"reference: {hold_s: 1}", "reference.hold_s: unknown key"},
+        BadKey{"supervisor: {stop_mode: coast}",
+               "supervisor.stop_mode = 'coast': must be one of decelerate, torque_ramp"},
+        BadKey{"supervisor: {stop_hold_s: -1}", "supervisor.stop_hold_s = -1: must be in [0, 60]"},
+        BadKey{"supervisor: {stop_timeout_s: 0}", "supervisor.stop_timeout_s = 0: must be in [0.1, 3600]"}),
     [](const ::testing::TestParamInfo<BadKey>& i) { return "case" + std::to_string(i.index); });
 
 TEST(ReferencePlan, ATrajectoryBeyondALimitIsRefusedWithTheTimeAndTheValue) {
     host::AppConfig c = parse("trajectory: {type: circle, circle: {speed_m_s: 1.5}}\nlimits: {v_m_s: 1.0}");
-    EXPECT_NE(plan_error(c).find("test.yaml: trajectory (circle): |v_r| = 1.5 m/s at t = 0.000 s exceeds limits.v_m_s = 1"),
-              std::string::npos)
+    EXPECT_NE(
+        plan_error(c).find("test.yaml: trajectory (circle): |v_r| = 1.5 m/s at t = 0.000 s exceeds limits.v_m_s = 1"),
+        std::string::npos)
         << plan_error(c);
     c = parse("trajectory: {type: eight, eight: {size_m: 5, period_s: 10}}\nlimits: {alpha_rad_s2: 0.5}");
     const std::string m = plan_error(c);
@@ -161,7 +165,7 @@ TEST(ReferencePlan, AWaypointPathIsSlowedToFit) {
     const std::filesystem::path csv = std::filesystem::path(::testing::TempDir()) / "ddmr_fit.csv";
     std::ofstream(csv) << "0,0\n2,0\n4,1\n6,0\n";
     host::AppConfig c = parse("trajectory: {type: waypoints, waypoints: {file: " + csv.string() +
-                               ", peak_speed_m_s: 2.0}}\nlimits: {v_m_s: 0.8, accel_m_s2: 0.5}");
+                              ", peak_speed_m_s: 2.0}}\nlimits: {v_m_s: 0.8, accel_m_s2: 0.5}");
     const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_LE(p.peaks.v, 0.8);
     EXPECT_LE(p.peaks.dv, 0.5);
@@ -181,8 +185,9 @@ TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
               std::string::npos)
         << m;
     // Relative to the start: a line straight ahead begins where the robot stands.
-    c = parse("backend: can\ninitial_pose: {x_m: 3, y_m: 4, theta_rad: 2}\ntrajectory: {type: line}\n"
-              "reference: {relative_to_start: true}");
+    c = parse(
+        "backend: can\ninitial_pose: {x_m: 3, y_m: 4, theta_rad: 2}\ntrajectory: {type: line}\n"
+        "reference: {relative_to_start: true}");
     const host::ReferencePlan p = host::plan_reference(c);
     EXPECT_TRUE(p.time_scaled);
     EXPECT_NE(p.note.find("starts from rest (2.500 s ramp)"), std::string::npos) << p.note;
@@ -195,11 +200,12 @@ TEST(ReferencePlan, TheStartOffsetRefusesToArmNamingBothPoses) {
 TEST(ReferencePlan, TheRampBoundsKeepTheTrajectoryWithinItsLimits) {
     // 0.5 m/s line: the start ramp's s̈ bound is accel / v, the stop's decel / v, capped by what the
     // limit leaves (the line's own acceleration is 0).
-    host::AppConfig c = parse("backend: can\ntrajectory: {type: line, line: {speed_m_s: 0.5}}\n"
-                               "limits: {accel_m_s2: 0.2, jerk_m_s3: 0.4}\n"
-                               "reference: {stop: {decel_m_s2: 0.1, jerk_m_s3: 1.0}}");
+    host::AppConfig c = parse(
+        "backend: can\ntrajectory: {type: line, line: {speed_m_s: 0.5}}\n"
+        "limits: {accel_m_s2: 0.2, jerk_m_s3: 0.4}\n"
+        "reference: {stop: {decel_m_s2: 0.1, jerk_m_s3: 1.0}}");
     const host::ReferencePlan p = host::plan_reference(c);
-    EXPECT_DOUBLE_EQ(p.scaling.start_sdd_max, 0.2 / 0.5);  // min(0.5, 0.2) / 0.5
+    EXPECT_DOUBLE_EQ(p.scaling.start_sdd_max, 0.2 / 0.5);   // min(0.5, 0.2) / 0.5
     EXPECT_DOUBLE_EQ(p.scaling.start_sddd_max, 0.4 / 0.5);  // min(1.0, 0.4) / 0.5
     EXPECT_DOUBLE_EQ(p.scaling.stop_sdd_max, 0.1 / 0.5);
     EXPECT_DOUBLE_EQ(p.scaling.stop_sddd_max, 0.4 / 0.5);
@@ -217,8 +223,9 @@ TEST(ReferencePlan, TheRampBoundsKeepTheTrajectoryWithinItsLimits) {
 TEST(ReferencePlan, AStopLongerThanTheSupervisorsTimeoutIsRefused) {
     // 1 m/s line, decel 0.05 m/s², jerk 1 m/s³: 1/A + A/J = 20.05 s (A = 0.05/s, J = 1/s²), plus
     // the start's unwind 0.5 s, against a 10 s timeout.
-    const host::AppConfig c = parse("backend: can\ntrajectory: {type: line}\n"
-                                     "reference: {stop: {decel_m_s2: 0.05}}\nsupervisor: {stop_timeout_s: 10}");
+    const host::AppConfig c = parse(
+        "backend: can\ntrajectory: {type: line}\n"
+        "reference: {stop: {decel_m_s2: 0.05}}\nsupervisor: {stop_timeout_s: 10}");
     EXPECT_NE(plan_error(c).find("test.yaml: the decelerating stop takes up to 20.550 s, not less than "
                                  "supervisor.stop_timeout_s = 10"),
               std::string::npos)
@@ -228,12 +235,13 @@ TEST(ReferencePlan, AStopLongerThanTheSupervisorsTimeoutIsRefused) {
 
 TEST(ReferencePlan, TheTimeScaledReferenceItselfIsCheckedAgainstTheJerkLimit) {
     // A line (constant speed): the ramp's jerk is v·s⃛ exactly, within the limit it was made from.
-    EXPECT_EQ(plan_error(parse("backend: can\ntrajectory: {type: line}\nlimits: {jerk_m_s3: 1.0, accel_m_s2: 0.6}")), "");
+    EXPECT_EQ(plan_error(parse("backend: can\ntrajectory: {type: line}\nlimits: {jerk_m_s3: 1.0, accel_m_s2: 0.6}")),
+              "");
     // The eight's own speed changes add cross terms (3 v' ṡ s̈ ...) to the ramp's jerk: a jerk limit
     // equal to the ramp's own is exceeded somewhere, named with the phase, time and value.
-    const std::string m = plan_error(parse(
-        "backend: can\ninitial_pose: {theta_rad: 0.7853981633974483}\n"
-        "trajectory: {type: eight, eight: {size_m: 3, period_s: 8}}\nlimits: {jerk_m_s3: 1.0}"));
+    const std::string m =
+        plan_error(parse("backend: can\ninitial_pose: {theta_rad: 0.7853981633974483}\n"
+                         "trajectory: {type: eight, eight: {size_m: 3, period_s: 8}}\nlimits: {jerk_m_s3: 1.0}"));
     EXPECT_NE(m.find("|jerk| = "), std::string::npos) << m;
     EXPECT_NE(m.find("exceeds limits.jerk_m_s3 = 1"), std::string::npos) << m;
     EXPECT_NE(m.find(" at t = "), std::string::npos) << m;
@@ -256,14 +264,14 @@ TEST(ReferenceConfig, TheCan0ExamplesAreSafeFirstMotionConfigurations) {
         EXPECT_LE(c.reference.max_start_offset_m, 0.1);
         EXPECT_EQ(c.trajectory.type, host::TrajectoryType::line);
         EXPECT_GT(c.trajectory.line_speed_m_s, 0.0);
-        EXPECT_LE(c.trajectory.line_speed_m_s, 0.2);                              // slow
-        EXPECT_LE(c.trajectory.line_speed_m_s * c.duration_s, 1.5);              // short [m]
-        EXPECT_LE(c.cycle.torque_limit_nm, 5.0);                                  // low [Nm]
+        EXPECT_LE(c.trajectory.line_speed_m_s, 0.2);                 // slow
+        EXPECT_LE(c.trajectory.line_speed_m_s * c.duration_s, 1.5);  // short [m]
+        EXPECT_LE(c.cycle.torque_limit_nm, 5.0);                     // low [Nm]
         EXPECT_TRUE(c.cycle.supervisor.stop_decelerates);
         EXPECT_GT(c.motion.v_m_s, 0.0);
         EXPECT_GT(c.motion.accel_m_s2, 0.0);
         EXPECT_GT(c.motion.jerk_m_s3, 0.0);
         EXPECT_GT(c.cycle.supervisor.max_wheel_speed_rad_s, 0.0);
-        EXPECT_EQ(plan_error(c), "");                        // motion limits, start offset: arms
+        EXPECT_EQ(plan_error(c), "");  // motion limits, start offset: arms
     }
 }

@@ -58,7 +58,10 @@ void print_table(const CheckTable& t, const std::string& title) {
     }
     std::printf("  %-6s %-*s  %-*s  %s\n", "", static_cast<int>(w0), "item", static_cast<int>(w1), "expected", "found");
     for (const CheckTable::Row& r : t.rows)
-        std::printf("  %-6s %-*s  %-*s  %s\n", r.verdict == Verdict::ok ? "ok" : r.verdict == Verdict::fail ? "FAIL" : "note",
+        std::printf("  %-6s %-*s  %-*s  %s\n",
+                    r.verdict == Verdict::ok     ? "ok"
+                    : r.verdict == Verdict::fail ? "FAIL"
+                                                 : "note",
                     static_cast<int>(w0), r.item.c_str(), static_cast<int>(w1), r.expected.c_str(), r.found.c_str());
     std::fflush(stdout);
 }
@@ -110,10 +113,12 @@ int listen_phase(const CheckOptions& opt, const CheckSetup& s, can::CanListener&
 std::vector<std::uint8_t> enable_order(const drivers::PreflightExpect& e) {
     CheckTable order;
     if (e.wheels_apart) {
-        order.add("enable order", "each wheel in turn", "right alone, then left alone (the other held disabled)", Verdict::ok);
+        order.add("enable order", "each wheel in turn", "right alone, then left alone (the other held disabled)",
+                  Verdict::ok);
     } else {
         order.add("enable order", "each wheel in turn",
-                  "both wheels are enabled together because the drive cannot do otherwise: " + e.together_why, Verdict::note);
+                  "both wheels are enabled together because the drive cannot do otherwise: " + e.together_why,
+                  Verdict::note);
         std::printf("\nenable: both wheels are enabled together because the drive cannot do otherwise (%s)\n",
                     e.together_why.c_str());
     }
@@ -125,8 +130,13 @@ std::vector<std::uint8_t> enable_order(const drivers::PreflightExpect& e) {
 // drained into `during` between cycles (the listener sleeps until each cycle's deadline).
 class ZeroTorqueLoop {
 public:
-    ZeroTorqueLoop(hal::WheelDrives& drives, can::CanListener& listener, const CheckSetup& s, const bool on[2], Heard& during)
-        : drives_(drives), listener_(listener), s_(s), on_{on[0], on[1]}, during_(during),
+    ZeroTorqueLoop(hal::WheelDrives& drives, can::CanListener& listener, const CheckSetup& s, const bool on[2],
+                   Heard& during)
+        : drives_(drives),
+          listener_(listener),
+          s_(s),
+          on_{on[0], on[1]},
+          during_(during),
           period_ns_(static_cast<std::int64_t>(std::llround(1e9 / s.rate_hz))) {}
 
     // Runs for `seconds`, calling each(ns since the start) after every cycle; false once a drive
@@ -182,10 +192,12 @@ private:
 };
 
 // The direction check: the enabled wheel(s) turned forward by hand, the angles printed meanwhile.
-bool direction_step(const CheckOptions& opt, ZeroTorqueLoop& loop, const bool on[2], const std::string& pre, CheckTable& t) {
+bool direction_step(const CheckOptions& opt, ZeroTorqueLoop& loop, const bool on[2], const std::string& pre,
+                    CheckTable& t) {
     const bool both = on[0] && on[1];
     std::printf("\ndirection: turn the %s FORWARD by hand (the robot's forward), at least %.2f rad, within %.0f s\n",
-                both ? "wheels" : (std::string(kWheelName[on[0] ? 0 : 1]) + " wheel").c_str(), opt.turn_min_rad, opt.turn_s);
+                both ? "wheels" : (std::string(kWheelName[on[0] ? 0 : 1]) + " wheel").c_str(), opt.turn_min_rad,
+                opt.turn_s);
     std::fflush(stdout);
     const double a0[2] = {loop.feedback().wheel[0].angle_rad, loop.feedback().wheel[1].angle_rad};
     std::int64_t next_print = 0;
@@ -220,7 +232,8 @@ void host_loss_step(const CheckSetup& s, can::CanListener& listener, const ZeroT
     std::fflush(stdout);
     const auto tested = pf::tested_nodes(e, on);
     const std::int64_t deadline =
-        loop.last_write_ns() + static_cast<std::int64_t>((e.host_loss_timeout_s + pf::host_loss_slack_s(e) + 0.5) * 1e9);
+        loop.last_write_ns() +
+        static_cast<std::int64_t>((e.host_loss_timeout_s + pf::host_loss_slack_s(e) + 0.5) * 1e9);
     const Heard silent = pf::listen_for_host_loss(listener, deadline, tested, *s.proto->preflight, s.can, g_check_stop);
     pf::judge_host_loss(during, silent, loop.last_write_ns(), e, tested, pre, t);
     if (s.proto->preflight->host_loss_reaction == nullptr) return;
@@ -231,7 +244,8 @@ void host_loss_step(const CheckSetup& s, can::CanListener& listener, const ZeroT
             if (!on[w]) continue;
             char msg[200] = {};
             const bool r = s.proto->preflight->host_loss_reaction(s.can, ask, clk, w, msg, sizeof msg);
-            t.add(pre + kWheelName[w] + " host-loss reaction", "the configured one", msg, r ? Verdict::ok : Verdict::fail);
+            t.add(pre + kWheelName[w] + " host-loss reaction", "the configured one", msg,
+                  r ? Verdict::ok : Verdict::fail);
         }
     } catch (const std::exception& ex) {
         t.add(pre + "host-loss reaction", "the configured one", ex.what(), Verdict::fail);
@@ -259,11 +273,11 @@ PhaseOutcome enable_phase(const CheckOptions& opt, const CheckSetup& s, can::Can
         std::fprintf(stderr, "ddmr check: %s\n", e.what());
         return {0, false, false};
     }
-    if (mask == 3)
-        std::printf("\nenable: both drives to torque control at 0 Nm (%g Hz loop)\n", s.rate_hz);
+    if (mask == 3) std::printf("\nenable: both drives to torque control at 0 Nm (%g Hz loop)\n", s.rate_hz);
     else
-        std::printf("\nenable: the %s wheel's drive to torque control at 0 Nm, the %s wheel's held disabled (%g Hz loop)\n",
-                    kWheelName[on[0] ? 0 : 1], kWheelName[on[0] ? 1 : 0], s.rate_hz);
+        std::printf(
+            "\nenable: the %s wheel's drive to torque control at 0 Nm, the %s wheel's held disabled (%g Hz loop)\n",
+            kWheelName[on[0] ? 0 : 1], kWheelName[on[0] ? 1 : 0], s.rate_hz);
     std::fflush(stdout);
     {  // what the bus carried before this phase (the last phase's stop) is not this phase's
         Heard before;
@@ -279,8 +293,9 @@ PhaseOutcome enable_phase(const CheckOptions& opt, const CheckSetup& s, can::Can
     during.witness = false;
     pf::drain_queued(listener, during, pp, s.can);
     during.witness = true;
-    t.add(pre + "zero-torque enable", mask == 3 ? "torque control at 0 Nm" : "torque control at 0 Nm, the other disabled",
-          st.message, st.ok ? Verdict::ok : Verdict::fail);
+    t.add(pre + "zero-torque enable",
+          mask == 3 ? "torque control at 0 Nm" : "torque control at 0 Nm, the other disabled", st.message,
+          st.ok ? Verdict::ok : Verdict::fail);
     ZeroTorqueLoop loop(*drives, listener, s, on, during);
     bool ok = st.ok;
     if (ok) {
@@ -290,7 +305,8 @@ PhaseOutcome enable_phase(const CheckOptions& opt, const CheckSetup& s, can::Can
         for (int w = 0; w < 2; ++w)
             found += std::string(w ? ", " : "") + kWheelName[w] + (fb.wheel[w].valid ? " feedback ok" : " no feedback");
         t.add(pre + "zero torque held " + pf::fmt("%.1f s", opt.hold_s), "no fault, feedback from both",
-              ok ? found : loop.fault_text(), ok && fb.wheel[0].valid && fb.wheel[1].valid ? Verdict::ok : Verdict::fail);
+              ok ? found : loop.fault_text(),
+              ok && fb.wheel[0].valid && fb.wheel[1].valid ? Verdict::ok : Verdict::fail);
     }
     if (ok && opt.turn_s > 0.0) ok = direction_step(opt, loop, on, pre, t);
     if (st.ok) pf::judge_start_heartbeats(during, s.expect, pre, t);
@@ -324,7 +340,8 @@ int run_check(const CheckOptions& opt) {
     try {
         listener = std::make_unique<socketcan::ListenSocket>(s.can.interface);
         // The controller state as the kernel has it (read over netlink: nothing on the bus).
-        std::unique_ptr<socketcan::CanLinkControl> link = socketcan::make_link_control(s.can.interface, s.can.is_virtual);
+        std::unique_ptr<socketcan::CanLinkControl> link =
+            socketcan::make_link_control(s.can.interface, s.can.is_virtual);
         facts.link_virtual = link->is_virtual();
         facts.link_state = link->query_state();
     } catch (const std::exception& e) {
@@ -333,9 +350,10 @@ int run_check(const CheckOptions& opt) {
     }
     int failures = listen_phase(opt, s, *listener, facts);
     if (!opt.enable) {
-        std::printf("\n%s\n", failures == 0 ? "check: everything heard matches the configuration (listen only; --enable "
-                                              "for the enable, direction and host-loss tests)"
-                                            : "check: MISMATCH (the FAIL rows above)");
+        std::printf("\n%s\n", failures == 0
+                                  ? "check: everything heard matches the configuration (listen only; --enable "
+                                    "for the enable, direction and host-loss tests)"
+                                  : "check: MISMATCH (the FAIL rows above)");
         return failures == 0 ? 0 : 1;
     }
     if (failures > 0) {
@@ -349,7 +367,8 @@ int run_check(const CheckOptions& opt) {
         failures += o.failures;
         if (!o.go_on) break;
     }
-    std::printf("\n%s\n", failures == 0 ? "check: everything matches the configuration" : "check: MISMATCH (the FAIL rows above)");
+    std::printf("\n%s\n", failures == 0 ? "check: everything matches the configuration"
+                                        : "check: MISMATCH (the FAIL rows above)");
     return failures == 0 ? 0 : 1;
 }
 

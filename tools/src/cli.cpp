@@ -6,8 +6,8 @@
 #include <CLI/CLI.hpp>
 
 #include <algorithm>
-#include <charconv>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <functional>
@@ -58,7 +58,8 @@ CLI::Validator integer_in(long long lo, long long hi) {
             const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), n);
             if (s.empty() || p != s.data() + s.size() || (ec != std::errc() && ec != std::errc::result_out_of_range))
                 return "'" + s + "' is not an integer";
-            if (ec == std::errc::result_out_of_range) return s + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
+            if (ec == std::errc::result_out_of_range)
+                return s + " is out of range [" + std::to_string(lo) + ", " + std::to_string(hi) + "]";
             if (n < lo || n > hi) return s + " is not " + range;
             return {};
         },
@@ -66,8 +67,7 @@ CLI::Validator integer_in(long long lo, long long hi) {
 }
 
 const CLI::Validator kNonEmpty(
-    [](std::string& s) -> std::string { return s.empty() ? std::string("must not be empty") : std::string(); },
-    "");
+    [](std::string& s) -> std::string { return s.empty() ? std::string("must not be empty") : std::string(); }, "");
 
 std::string joined(const std::vector<std::string>& names, const char* sep) {
     std::string s;
@@ -144,7 +144,9 @@ std::string parse_drive_error_at(const std::string& v, double& at_s, int& wheel)
     return {};
 }
 
-const char* kExitCodes = "exit codes: 0 done, 1 the run faulted, a backend failed or the drives did not confirm the stop, 2 bad input (nothing ran)";
+const char* kExitCodes =
+    "exit codes: 0 done, 1 the run faulted, a backend failed or the drives did not confirm the stop, 2 bad input "
+    "(nothing ran)";
 
 // A command's one-line description (the list in `ddmr --help`) and the paragraph its own help
 // ends with.
@@ -170,12 +172,12 @@ constexpr bool kShowDefault = true;
 const CLI::Validator kAny;
 
 void add_run(CLI::App& app, RunOptions& o, const CliDefaults& d) {
-    CLI::App* run = add_command(
-        app, "run", "the cascade on the simulated robot or on CAN drives",
-        "Runs the kinematic + sliding-mode cascade on the simulated robot (or CAN drives, `backend: can`\n"
-        "in the configuration) and writes telemetry.csv and summary.txt. Each option overrides the\n"
-        "configuration file.",
-        kExitCodes);
+    CLI::App* run =
+        add_command(app, "run", "the cascade on the simulated robot or on CAN drives",
+                    "Runs the kinematic + sliding-mode cascade on the simulated robot (or CAN drives, `backend: can`\n"
+                    "in the configuration) and writes telemetry.csv and summary.txt. Each option overrides the\n"
+                    "configuration file.",
+                    kExitCodes);
     o.config_file = d.config_dir + "/paper.yaml";
     value(*run, "--config", o.config_file, "YAML configuration (default config/paper.yaml)", "FILE");
     add_choice(*run, "--controller", o.controller, choices_of(kDynamicLawNames), "dynamic controller");
@@ -194,7 +196,8 @@ void add_run(CLI::App& app, RunOptions& o, const CliDefaults& d) {
     value(*run, "--trajectory", o.trajectory, joined(shapes, " | ") + " | FILE.csv (waypoints x,y [m])", "NAME",
           shape_or_csv);
     value(*run, "--duration", o.duration_s, "run length [s]", "S", number_in(0.0, 86400.0, true));
-    run->add_flag("--realtime", o.realtime, "real-time clock (CLOCK_MONOTONIC, absolute sleeps); needed by backend: can");
+    run->add_flag("--realtime", o.realtime,
+                  "real-time clock (CLOCK_MONOTONIC, absolute sleeps); needed by backend: can");
     value(*run, "--seed", o.seed, "disturbance noise seed", "N", integer_in(0, std::numeric_limits<long long>::max()));
     value(*run, "--out", o.out_dir, "output folder (default ./out)", "DIR", kNonEmpty);
     value(*run, "--commands", o.commands_file,
@@ -204,11 +207,10 @@ void add_run(CLI::App& app, RunOptions& o, const CliDefaults& d) {
 }
 
 void add_compare(CLI::App& app, CompareOptions& o, const CliDefaults& d) {
-    CLI::App* c = add_command(
-        app, "compare", "the controllers' study in simulation (docs/results.md)",
-        "Runs {LSM, TSM, 2TSM, PI} x {pursuit, kanayama} x {circle, eight, payload, encoder} in\n"
-        "simulation, in parallel, and writes metrics.csv, metrics.md, results.md and figures.",
-        "exit codes: 0 done, 1 a case failed, 2 bad input (nothing ran)");
+    CLI::App* c = add_command(app, "compare", "the controllers' study in simulation (docs/results.md)",
+                              "Runs {LSM, TSM, 2TSM, PI} x {pursuit, kanayama} x {circle, eight, payload, encoder} in\n"
+                              "simulation, in parallel, and writes metrics.csv, metrics.md, results.md and figures.",
+                              "exit codes: 0 done, 1 a case failed, 2 bad input (nothing ran)");
     o.config_file = d.config_dir + "/paper.yaml";
     o.plot_script = d.plot_script;
     value(*c, "--config", o.config_file, "base scenario (default config/paper.yaml)", "FILE");
@@ -216,15 +218,16 @@ void add_compare(CLI::App& app, CompareOptions& o, const CliDefaults& d) {
     value(*c, "--duration", o.duration_s, "run length of every case [s] (default: the config's)", "S",
           number_in(0.0, 3600.0, true));
     value(*c, "--jobs", o.jobs, "parallel cases (default: the machine's cores)", "N", integer_in(1, 256));
-    c->add_flag_callback("--no-figures", [&o] { o.figures = false; }, "tables only");
+    c->add_flag_callback(
+        "--no-figures", [&o] { o.figures = false; }, "tables only");
 }
 
 void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
-    CLI::App* s = add_command(
-        app, "sim-node", "the simulated robot behind emulated CAN drives (HIL)",
-        "The simulated robot (same plant, disturbance, encoders and true parameters as `ddmr run`)\n"
-        "behind emulated wheel drives on a CAN interface, advancing in real time.",
-        "exit codes: 0 stopped (--duration, SIGINT, SIGTERM), 1 the CAN bus failed, 2 bad input");
+    CLI::App* s =
+        add_command(app, "sim-node", "the simulated robot behind emulated CAN drives (HIL)",
+                    "The simulated robot (same plant, disturbance, encoders and true parameters as `ddmr run`)\n"
+                    "behind emulated wheel drives on a CAN interface, advancing in real time.",
+                    "exit codes: 0 stopped (--duration, SIGINT, SIGTERM), 1 the CAN bus failed, 2 bad input");
     o.config_file = d.config_dir + "/odrive-vcan.yaml";
     value(*s, "--config", o.config_file, "configuration with a can: section (default config/odrive-vcan.yaml)", "FILE");
     add_choice(*s, "--protocol", o.protocol, protocol_choices(),
@@ -235,19 +238,24 @@ void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
         },
         "");
     value(*s, "--interface", o.interface, "CAN interface (overrides can.interface)", "IF", if_name);
-    value(*s, "--rate", o.rate_hz, "plant/drive tick rate [Hz] (default 2 x loop.rate_hz)", "HZ", number_in(1.0, 50000.0));
+    value(*s, "--rate", o.rate_hz, "plant/drive tick rate [Hz] (default 2 x loop.rate_hz)", "HZ",
+          number_in(1.0, 50000.0));
     value(*s, "--duration", o.duration_s, "stop after S seconds (default: until SIGINT/SIGTERM)", "S",
           number_in(0.001, 86400.0));
     value(*s, "--out", o.out_dir, "where sim_state.csv (true state) goes", "DIR", kNonEmpty, kShowDefault);
-    value(*s, "--log-every", o.log_every, "one true-state row every N ticks", "N", integer_in(1, 1000000), kShowDefault);
+    value(*s, "--log-every", o.log_every, "one true-state row every N ticks", "N", integer_in(1, 1000000),
+          kShowDefault);
     const char* faults = "Fault switches";
-    value(*s, "--drop-share", o.faults.drop_share, "drop a share P of the drives' feedback frames", "P", number_in(0.0, 1.0))
+    value(*s, "--drop-share", o.faults.drop_share, "drop a share P of the drives' feedback frames", "P",
+          number_in(0.0, 1.0))
         ->group(faults);
-    s->add_flag_callback("--drop-any", [&o] { o.faults.drop_feedback_only = false; },
-                         "--drop-share applies to every frame, not only feedback")
+    s->add_flag_callback(
+         "--drop-any", [&o] { o.faults.drop_feedback_only = false; },
+         "--drop-share applies to every frame, not only feedback")
         ->group(faults);
-    s->add_option_function<double>("--delay-ms", [&o](const double& ms) { o.faults.delay_s = ms * 1e-3; },
-                                   "delay every frame the drives send by D ms")
+    s->add_option_function<double>(
+         "--delay-ms", [&o](const double& ms) { o.faults.delay_s = ms * 1e-3; },
+         "delay every frame the drives send by D ms")
         ->type_name("D")
         ->check(number_in(0.0, 1000.0))
         ->group(faults);
@@ -275,11 +283,13 @@ void add_sim_node(CLI::App& app, SimNodeOptions& o, const CliDefaults& d) {
           "node N is not there (unplugged): its frames are neither taken in nor sent", "N", integer_in(0, 127))
         ->group(faults);
     const char* hand = "A hand on the wheels (the direction test of ddmr check)";
-    value(*s, "--push-torque", o.faults.push_torque_nm, "this torque on both wheels, forward (the robot's forward)", "NM",
-          number_in(-100.0, 100.0))
+    value(*s, "--push-torque", o.faults.push_torque_nm, "this torque on both wheels, forward (the robot's forward)",
+          "NM", number_in(-100.0, 100.0))
         ->group(hand);
-    value(*s, "--push-at", o.faults.push_at_s, "from S seconds on", "S", number_in(0.0, 86400.0), kShowDefault)->group(hand);
-    value(*s, "--push-for", o.faults.push_for_s, "for S seconds", "S", number_in(0.0, 86400.0), kShowDefault)->group(hand);
+    value(*s, "--push-at", o.faults.push_at_s, "from S seconds on", "S", number_in(0.0, 86400.0), kShowDefault)
+        ->group(hand);
+    value(*s, "--push-for", o.faults.push_for_s, "for S seconds", "S", number_in(0.0, 86400.0), kShowDefault)
+        ->group(hand);
     value(*s, "--seed", o.faults.seed, "seed of the drop decisions (the plant's seed is sim.seed)", "N",
           integer_in(0, std::numeric_limits<long long>::max()), kShowDefault)
         ->group(faults);
@@ -302,26 +312,39 @@ const CLI::Validator kEndError(
 
 void add_calibrate(CLI::App& app, CalibrateOptions& o, const CliDefaults& d) {
     CLI::App* c = add_command(
-        app, "calibrate", "UMBmark (Borenstein and Feng): corrected wheel radii and track width from a square driven both ways",
+        app, "calibrate",
+        "UMBmark (Borenstein and Feng): corrected wheel radii and track width from a square driven both ways",
         "Drive the square of `ddmr calibrate square` n times clockwise and n times counter-clockwise (n = 5 in the\n"
         "paper), measure each run's end error (x forward along the first side, y to the left, in metres), then\n"
         "  ddmr calibrate umbmark --side 4 --config my-robot.yaml --cw X,Y X,Y ... --ccw X,Y X,Y ...\n"
         "prints the corrected robot keys (docs/deploy.md, \"Calibration\").",
         "exit codes: 0 done, 2 bad input");
     c->require_subcommand(0, 1);
-    CLI::App* u = c->add_subcommand("umbmark", "the corrected wheel radii and track width from the measured end errors");
-    value(*u, "--side", o.side_m, "the square's side [m] (the one driven)", "S", number_in(0.0, 1000.0, true))->required();
+    CLI::App* u =
+        c->add_subcommand("umbmark", "the corrected wheel radii and track width from the measured end errors");
+    value(*u, "--side", o.side_m, "the square's side [m] (the one driven)", "S", number_in(0.0, 1000.0, true))
+        ->required();
     u->add_option("--cw", o.cw, "the clockwise runs' end errors x,y [m], one per run")
-        ->check(kEndError)->type_name("X,Y")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
+        ->check(kEndError)
+        ->type_name("X,Y")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->required();
     u->add_option("--ccw", o.ccw, "the counter-clockwise runs' end errors x,y [m], one per run")
-        ->check(kEndError)->type_name("X,Y")->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)->required();
+        ->check(kEndError)
+        ->type_name("X,Y")
+        ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
+        ->required();
     o.config_file = d.config_dir + "/paper.yaml";
-    value(*u, "--config", o.config_file, "the configuration the runs were driven with (its robot: section is corrected)", "FILE");
+    value(*u, "--config", o.config_file,
+          "the configuration the runs were driven with (its robot: section is corrected)", "FILE");
     u->callback([&o] { o.which = CalibrateOptions::Which::umbmark; });
-    CLI::App* q = c->add_subcommand("square", "the square as a waypoint CSV (trajectory.waypoints.file, initial_pose 0, 0, 0)");
+    CLI::App* q =
+        c->add_subcommand("square", "the square as a waypoint CSV (trajectory.waypoints.file, initial_pose 0, 0, 0)");
     value(*q, "--side", o.side_m, "the square's side [m]", "S", number_in(0.0, 1000.0, true));
-    q->add_flag_callback("--ccw", [&o] { o.clockwise = false; }, "counter-clockwise (default clockwise)");
-    value(*q, "--corner-radius", o.corner_radius_m, "the corners' rounding radius [m] (below half the side)", "M", number_in(0.0, 100.0, true));
+    q->add_flag_callback(
+        "--ccw", [&o] { o.clockwise = false; }, "counter-clockwise (default clockwise)");
+    value(*q, "--corner-radius", o.corner_radius_m, "the corners' rounding radius [m] (below half the side)", "M",
+          number_in(0.0, 100.0, true));
     value(*q, "--out", o.out_file, "the CSV file (default: stdout)", "FILE");
     q->callback([&o] { o.which = CalibrateOptions::Which::square; });
 }
@@ -355,7 +378,8 @@ void add_check(CLI::App& app, CheckOptions& o, const CliDefaults& d) {
         "together only on a drive with one shared controlword, which the output says): its drive to torque\n"
         "control at 0 Nm, the wheel-direction check (its angle printed live while you turn it forward by hand;\n"
         "forward must count positive) and the host-loss test (the host goes silent; the ODrive watchdog /\n"
-        "CANopen heartbeat consumer must take the torque off within the configured time). Prints a table of what matched\n"
+        "CANopen heartbeat consumer must take the torque off within the configured time). Prints a table of what "
+        "matched\n"
         "(docs/safety.md, \"Preflight: ddmr check\"). Put the robot on blocks before --enable.",
         "exit codes: 0 everything matches the configuration, 1 a mismatch (the FAIL rows) or the bus failed, "
         "2 bad input (nothing sent)");
@@ -368,13 +392,15 @@ void add_check(CLI::App& app, CheckOptions& o, const CliDefaults& d) {
         "");
     value(*c, "--interface", o.interface, "CAN interface (overrides can.interface)", "IF", if_name);
     value(*c, "--listen", o.listen_s, "length of the listen-only phase [s]", "S", number_in(0.2, 600.0), kShowDefault);
-    c->add_flag("--enable", o.enable,
-                "after listening: enable at 0 Nm, direction check, host-loss test (the drives are powered: robot on blocks)");
+    c->add_flag(
+        "--enable", o.enable,
+        "after listening: enable at 0 Nm, direction check, host-loss test (the drives are powered: robot on blocks)");
     value(*c, "--rate", o.rate_hz, "zero-torque loop rate while enabled [Hz] (default loop.rate_hz)", "HZ",
           number_in(10.0, 10000.0));
     value(*c, "--hold", o.hold_s, "zero torque held after the enable [s]", "S", number_in(0.1, 60.0), kShowDefault);
-    value(*c, "--turn-seconds", o.turn_s, "how long the wheel angles are shown for the direction check [s] (0: skip it)",
-          "S", number_in(0.0, 600.0), kShowDefault);
+    value(*c, "--turn-seconds", o.turn_s,
+          "how long the wheel angles are shown for the direction check [s] (0: skip it)", "S", number_in(0.0, 600.0),
+          kShowDefault);
     value(*c, "--turn-min", o.turn_min_rad, "how far forward each wheel must turn [rad]", "RAD", number_in(0.01, 100.0),
           kShowDefault);
 }
@@ -388,19 +414,21 @@ CLI::App* add_benchmark(CLI::App& bench, BenchOptions& o, Benchmark which, const
 }
 
 void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
-    const std::string codes = "exit codes: 0 the measurement ran, 1 it could not (cyclictest or a backend), 2 bad input";
-    CLI::App* b = add_command(app, "bench", "the timing benchmarks: micro, jitter, can",
-                              "The timing benchmarks (docs/benchmarks.md). Benchmarks measure; they never judge.", codes);
+    const std::string codes =
+        "exit codes: 0 the measurement ran, 1 it could not (cyclictest or a backend), 2 bad input";
+    CLI::App* b =
+        add_command(app, "bench", "the timing benchmarks: micro, jitter, can",
+                    "The timing benchmarks (docs/benchmarks.md). Benchmarks measure; they never judge.", codes);
     b->require_subcommand(0, 1);  // none: an error naming the benchmarks (parse_command_line)
     const CLI::Validator priority = integer_in(0, 99);
 
-    CLI::App* micro = add_benchmark(
-        *b, o, Benchmark::micro, "micro", "the cycle's stages in ns per call (Google Benchmark)",
-        "The cycle's stages in ns per call (odometry, reference, each kinematic and dynamic law, one\n"
-        "full cycle on the simulated robot, one cycle's CAN frames for ODrive and CiA 402), heap\n"
-        "allocations counted (must be 0). Every argument from the first one it does not know on\n"
-        "(--benchmark_filter=RE, ...) passes through to Google Benchmark.",
-        codes);
+    CLI::App* micro =
+        add_benchmark(*b, o, Benchmark::micro, "micro", "the cycle's stages in ns per call (Google Benchmark)",
+                      "The cycle's stages in ns per call (odometry, reference, each kinematic and dynamic law, one\n"
+                      "full cycle on the simulated robot, one cycle's CAN frames for ODrive and CiA 402), heap\n"
+                      "allocations counted (must be 0). Every argument from the first one it does not know on\n"
+                      "(--benchmark_filter=RE, ...) passes through to Google Benchmark.",
+                      codes);
     micro->prefix_command();
     micro->callback([&o, micro] {
         o.which = Benchmark::micro;
@@ -462,21 +490,24 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
 #if DDMR_HAVE_DDS
             jo.dds_traffic = true;
 #else
-            throw CLI::ValidationError("--dds-traffic", "this ddmr was built without the DDS interface (CMake option DDMR_DDS off, "
-                                                        "or Cyclone DDS not found): there is no DDS to load the loop with");
+            throw CLI::ValidationError("--dds-traffic",
+                                       "this ddmr was built without the DDS interface (CMake option DDMR_DDS off, "
+                                       "or Cyclone DDS not found): there is no DDS to load the loop with");
 #endif
         },
         "also the loop without and with the DDS interface under traffic (a peer on loopback), side by\n"
         "side, and the command-to-torque latency; --config then defaults to config/live-dds.yaml");
     traffic->group(dg);
-    value(*j, "--dds-cmd-rate", jo.dds_cmd_hz, "the peer's cmd_vel rate [Hz]", "HZ", number_in(1.0, 5000.0), kShowDefault)
-        ->needs(traffic)
-        ->group(dg);
-    value(*j, "--dds-path-rate", jo.dds_path_hz, "the peer's path rate [Hz] (256 poses each; 0 = none)", "HZ", number_in(0.0, 50.0),
+    value(*j, "--dds-cmd-rate", jo.dds_cmd_hz, "the peer's cmd_vel rate [Hz]", "HZ", number_in(1.0, 5000.0),
           kShowDefault)
         ->needs(traffic)
         ->group(dg);
-    value(*j, "--dds-domain", jo.dds_domain, "the DDS domain id of the benchmark (loopback only)", "N", integer_in(0, 232), kShowDefault)
+    value(*j, "--dds-path-rate", jo.dds_path_hz, "the peer's path rate [Hz] (256 poses each; 0 = none)", "HZ",
+          number_in(0.0, 50.0), kShowDefault)
+        ->needs(traffic)
+        ->group(dg);
+    value(*j, "--dds-domain", jo.dds_domain, "the DDS domain id of the benchmark (loopback only)", "N",
+          integer_in(0, 232), kShowDefault)
         ->needs(traffic)
         ->group(dg);
     j->callback([&o, &jo, j, d] {
@@ -485,16 +516,19 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
     });
 
     // The peer process of jitter --dds-traffic (started by it; not in the help).
-    CLI::App* peer = add_benchmark(*b, o, Benchmark::dds_peer, "dds-peer", "the DDS peer of bench jitter --dds-traffic",
-                                   "The DDS peer process of `ddmr bench jitter --dds-traffic` (it starts this itself).", codes);
+    CLI::App* peer =
+        add_benchmark(*b, o, Benchmark::dds_peer, "dds-peer", "the DDS peer of bench jitter --dds-traffic",
+                      "The DDS peer process of `ddmr bench jitter --dds-traffic` (it starts this itself).", codes);
     peer->group("");
     BenchDdsPeerOptions& po = o.dds_peer;
     value(*peer, "--domain", po.domain, "DDS domain id", "N", integer_in(0, 232), kShowDefault);
     value(*peer, "--cmd-rate", po.cmd_hz, "cmd_vel rate [Hz]", "HZ", number_in(1.0, 5000.0), kShowDefault);
     value(*peer, "--path-rate", po.path_hz, "path rate [Hz] (0 = none)", "HZ", number_in(0.0, 50.0), kShowDefault);
-    value(*peer, "--step", po.step_v_m_s, "v alternates between 0 and this [m/s]", "V", number_in(0.0, 1.0, true), kShowDefault);
+    value(*peer, "--step", po.step_v_m_s, "v alternates between 0 and this [m/s]", "V", number_in(0.0, 1.0, true),
+          kShowDefault);
     value(*peer, "--hold", po.hold_s, "each v held this long [s]", "S", number_in(0.001, 10.0), kShowDefault);
-    value(*peer, "--hold-jitter", po.hold_jitter_s, "plus up to this, uniform [s]", "S", number_in(0.0, 10.0), kShowDefault);
+    value(*peer, "--hold-jitter", po.hold_jitter_s, "plus up to this, uniform [s]", "S", number_in(0.0, 10.0),
+          kShowDefault);
     value(*peer, "--seconds", po.seconds, "the longest it runs [s]", "S", number_in(0.1, 86400.0), kShowDefault);
 
     CLI::App* c = add_benchmark(
@@ -504,18 +538,21 @@ void add_bench(CLI::App& app, BenchOptions& o, const CliDefaults& d) {
         "new feedback from both wheels.",
         codes);
     BenchCanOptions& co = o.can;
-    value(*c, "--config", co.config, "a CAN configuration (e.g. config/odrive-vcan.yaml, config/cia402-vcan.yaml)", "FILE")
+    value(*c, "--config", co.config, "a CAN configuration (e.g. config/odrive-vcan.yaml, config/cia402-vcan.yaml)",
+          "FILE")
         ->required();
-    value(*c, "--seconds", co.seconds, "measured cycles = S x loop.rate_hz", "S", number_in(0.01, 86400.0), kShowDefault);
-    value(*c, "--rate", co.rate_hz, "loop rate [Hz] (default loop.rate_hz; ODrive: also the drives' encoder rate)", "HZ",
-          number_in(1.0, 10000.0));
+    value(*c, "--seconds", co.seconds, "measured cycles = S x loop.rate_hz", "S", number_in(0.01, 86400.0),
+          kShowDefault);
+    value(*c, "--rate", co.rate_hz, "loop rate [Hz] (default loop.rate_hz; ODrive: also the drives' encoder rate)",
+          "HZ", number_in(1.0, 10000.0));
     value(*c, "--priority", co.priority, "SCHED_FIFO priority of the measuring thread", "P", priority, kShowDefault);
     value(*c, "--node-priority", co.node_priority, "SCHED_FIFO priority of the sim-node", "P", priority, kShowDefault);
     value(*c, "--node-rate", co.node_rate_hz,
           "the sim-node's tick rate [Hz] (default 2 x the loop rate): a simulated drive answers on its\n"
           "tick, so this bounds the answer time from below",
           "HZ", number_in(1.0, 50000.0));
-    c->add_flag_callback("--no-sim-node", [&co] { co.sim_node = false; }, "do not start sim-node (drives already on the bus)");
+    c->add_flag_callback(
+        "--no-sim-node", [&co] { co.sim_node = false; }, "do not start sim-node (drives already on the bus)");
     value(*c, "--out", co.out, "can.txt, can.csv and the sim-node's output", "DIR", kNonEmpty, kShowDefault);
 }
 
@@ -535,8 +572,10 @@ const CLI::Validator kRosNamespace(
 
 void add_dds_options(CLI::App& c, DdsToolOptions& o) {
     const char* g = "DDS settings (override the --config file's dds.* keys)";
-    value(c, "--config", o.config_file, "a configuration whose dds.* keys are used (default: their defaults)", "FILE")->group(g);
-    value(c, "--domain", o.domain_id, "DDS domain id (dds.domain_id, ROS_DOMAIN_ID)", "N", integer_in(0, 232))->group(g);
+    value(c, "--config", o.config_file, "a configuration whose dds.* keys are used (default: their defaults)", "FILE")
+        ->group(g);
+    value(c, "--domain", o.domain_id, "DDS domain id (dds.domain_id, ROS_DOMAIN_ID)", "N", integer_in(0, 232))
+        ->group(g);
     value(c, "--namespace", o.ns, "ROS namespace (dds.namespace; \"\" = none)", "NS", kRosNamespace)->group(g);
     const CLI::Validator if_name(
         [](std::string& v) -> std::string {
@@ -545,18 +584,24 @@ void add_dds_options(CLI::App& c, DdsToolOptions& o) {
         "");
     value(c, "--interface", o.interface, "network interface (dds.interface; default lo)", "IF", if_name)->group(g);
     value(c, "--peers", o.peers, "discovery peers, comma-separated (dds.peers)", "ADDR[,ADDR]", kNonEmpty)->group(g);
-    value(c, "--keystore", o.keystore, "DDS Security: the SROS2 keystore (dds.security.keystore; `ddmr keys`)", "DIR", kNonEmpty)->group(g);
-    value(c, "--enclave", o.enclave, "DDS Security: this tool's enclave (dds.security.enclave), e.g. /ddmr/operator", "PATH", kNonEmpty)
+    value(c, "--keystore", o.keystore, "DDS Security: the SROS2 keystore (dds.security.keystore; `ddmr keys`)", "DIR",
+          kNonEmpty)
         ->group(g);
-    c.add_flag("--allow-insecure-network", o.allow_insecure_network,
-               "accept an interface other than lo or a non-loopback peer without DDS security (dds.allow_insecure_network:\n"
-               "anyone on that network can command the robot)")
+    value(c, "--enclave", o.enclave, "DDS Security: this tool's enclave (dds.security.enclave), e.g. /ddmr/operator",
+          "PATH", kNonEmpty)
         ->group(g);
-    value(c, "--wait", o.wait_s, "wait this long for the other side to be discovered [s]", "S", number_in(0.0, 600.0), kShowDefault)
+    c.add_flag(
+         "--allow-insecure-network", o.allow_insecure_network,
+         "accept an interface other than lo or a non-loopback peer without DDS security (dds.allow_insecure_network:\n"
+         "anyone on that network can command the robot)")
+        ->group(g);
+    value(c, "--wait", o.wait_s, "wait this long for the other side to be discovered [s]", "S", number_in(0.0, 600.0),
+          kShowDefault)
         ->group(g);
 }
 
-const char* kDdsExitCodes = "exit codes: 0 done, 1 DDS failed or nothing was discovered / received in time, 2 bad input (nothing sent)";
+const char* kDdsExitCodes =
+    "exit codes: 0 done, 1 DDS failed or nothing was discovered / received in time, 2 bad input (nothing sent)";
 
 void add_teleop(CLI::App& app, TeleopOptions& o) {
     CLI::App* c = add_command(
@@ -574,19 +619,22 @@ void add_teleop(CLI::App& app, TeleopOptions& o) {
     value(*c, "--rate", o.rate_hz, "publishing rate [Hz]", "HZ", number_in(0.1, 1000.0), kShowDefault);
     c->add_flag("--keyboard", o.keyboard, "keys change v and omega (see above)");
     value(*c, "--v-step", o.v_step_m_s, "keyboard: v step [m/s]", "M/S", number_in(0.0, 5.0, true), kShowDefault);
-    value(*c, "--omega-step", o.omega_step_rad_s, "keyboard: omega step [rad/s]", "RAD/S", number_in(0.0, 10.0, true), kShowDefault);
+    value(*c, "--omega-step", o.omega_step_rad_s, "keyboard: omega step [rad/s]", "RAD/S", number_in(0.0, 10.0, true),
+          kShowDefault);
     const std::vector<std::string> words{"arm", "stop", "estop", "reset"};
-    CLI::Option* cmd = c->add_option("--command", o.command,
-                                     "instead of velocities: send this operator command once on the command topic (std_msgs/String): " +
-                                         joined(words, " | "))
-                           ->type_name("WORD")
-                           ->check(CLI::Validator(
-                               [words](std::string& s) -> std::string {
-                                   for (const std::string& w : words)
-                                       if (w == s) return {};
-                                   return "'" + s + "' is not one of " + joined(words, ", ");
-                               },
-                               ""));
+    CLI::Option* cmd =
+        c->add_option(
+             "--command", o.command,
+             "instead of velocities: send this operator command once on the command topic (std_msgs/String): " +
+                 joined(words, " | "))
+            ->type_name("WORD")
+            ->check(CLI::Validator(
+                [words](std::string& s) -> std::string {
+                    for (const std::string& w : words)
+                        if (w == s) return {};
+                    return "'" + s + "' is not one of " + joined(words, ", ");
+                },
+                ""));
     cmd->excludes("--keyboard")->excludes("--v")->excludes("--omega");
 }
 
@@ -600,17 +648,20 @@ void add_send_path(CLI::App& app, SendPathOptions& o) {
         kDdsExitCodes);
     add_dds_options(*c, o.dds);
     c->add_option("FILE", o.file, "the waypoint CSV")->required()->type_name("FILE.csv")->check(kNonEmpty);
-    CLI::Option* sp = value(*c, "--speed", o.speed_m_s, "stamps at this speed along the path [m/s]", "M/S", number_in(0.0, 20.0, true));
+    CLI::Option* sp = value(*c, "--speed", o.speed_m_s, "stamps at this speed along the path [m/s]", "M/S",
+                            number_in(0.0, 20.0, true));
     CLI::Option* tm = c->add_flag("--times", o.times, "stamps from the CSV's third column t [s] (increasing, from 0)");
     sp->excludes(tm);
-    value(*c, "--start-delay", o.start_delay_s, "the first pose's stamp is now + this [s]", "S", number_in(0.0, 3600.0), kShowDefault);
+    value(*c, "--start-delay", o.start_delay_s, "the first pose's stamp is now + this [s]", "S", number_in(0.0, 3600.0),
+          kShowDefault);
 }
 
 void add_echo(CLI::App& app, EchoOptions& o) {
-    CLI::App* c = add_command(app, "echo", "print a ROS 2 topic of the robot (cmd_vel, odom, tf, joint_states, diagnostics, ...)",
-                              "Subscribes to TOPIC (the configured name of that topic, under dds.namespace) with its\n"
-                              "ROS 2 QoS and prints each message as YAML, like `ros2 topic echo`.",
-                              "exit codes: 0 done (--count reached, or SIGINT), 1 DDS failed or --timeout passed first, 2 bad input");
+    CLI::App* c = add_command(
+        app, "echo", "print a ROS 2 topic of the robot (cmd_vel, odom, tf, joint_states, diagnostics, ...)",
+        "Subscribes to TOPIC (the configured name of that topic, under dds.namespace) with its\n"
+        "ROS 2 QoS and prints each message as YAML, like `ros2 topic echo`.",
+        "exit codes: 0 done (--count reached, or SIGINT), 1 DDS failed or --timeout passed first, 2 bad input");
     add_dds_options(*c, o.dds);
     std::vector<std::string> names(std::begin(kEchoTopics), std::end(kEchoTopics));
     c->add_option("TOPIC", o.topic, "one of " + joined(names, ", "))
@@ -624,7 +675,8 @@ void add_echo(CLI::App& app, EchoOptions& o) {
             },
             ""));
     value(*c, "--count", o.count, "exit after N messages", "N", integer_in(1, 1000000000));
-    value(*c, "--timeout", o.timeout_s, "exit 1 if --count messages (or one) have not arrived within S [s]", "S", number_in(0.0, 86400.0, true));
+    value(*c, "--timeout", o.timeout_s, "exit 1 if --count messages (or one) have not arrived within S [s]", "S",
+          number_in(0.0, 86400.0, true));
 }
 
 void add_keys(CLI::App& app, KeysOptions& o) {
@@ -639,10 +691,13 @@ void add_keys(CLI::App& app, KeysOptions& o) {
         "(its dds.* keys) or the options. Use with dds.security.keystore / --keystore (docs/ros2.md, Security).",
         "exit codes: 0 created, 2 bad input or DIR exists (nothing written)");
     c->add_option("DIR", o.dir, "the keystore folder to create")->required()->type_name("DIR")->check(kNonEmpty);
-    value(*c, "--config", o.config_file, "a configuration whose dds.* keys (domain, namespace, topics) are used", "FILE");
-    value(*c, "--domain", o.domain_id, "DDS domain id the governance and permissions name (dds.domain_id)", "N", integer_in(0, 232));
+    value(*c, "--config", o.config_file, "a configuration whose dds.* keys (domain, namespace, topics) are used",
+          "FILE");
+    value(*c, "--domain", o.domain_id, "DDS domain id the governance and permissions name (dds.domain_id)", "N",
+          integer_in(0, 232));
     value(*c, "--namespace", o.ns, "ROS namespace of the topics (dds.namespace)", "NS", kRosNamespace);
-    value(*c, "--days", o.days, "validity of the certificates and permissions from now [days]", "DAYS", number_in(0.001, 36500.0), kShowDefault);
+    value(*c, "--days", o.days, "validity of the certificates and permissions from now [days]", "DAYS",
+          number_in(0.001, 36500.0), kShowDefault);
 }
 
 // The chain of subcommands the parse went into: `ddmr`, `ddmr bench`, `ddmr bench jitter`.
@@ -677,13 +732,15 @@ std::string subcommand_names(const CLI::App& app, const char* last_sep) {
 
 CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDefaults& defaults, CommandLine& out) {
     out = CommandLine{};
-    CLI::App app("The firmware core of a differential-drive robot (kinematic + 2TSM torque controller) on the\n"
-                 "simulated robot or on CAN wheel drives, and its tools. `ddmr <command> --help` for each.",
-                 "ddmr");
+    CLI::App app(
+        "The firmware core of a differential-drive robot (kinematic + 2TSM torque controller) on the\n"
+        "simulated robot or on CAN wheel drives, and its tools. `ddmr <command> --help` for each.",
+        "ddmr");
     app.footer(kExitCodes);
     app.set_version_flag("--version", version_string(), "the version and the git revision it was built from");
     app.require_subcommand(0, 1);  // none: an error naming the commands, below
-    app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // the last of a repeated option counts
+    app.option_defaults()->multi_option_policy(
+        CLI::MultiOptionPolicy::TakeLast);  // the last of a repeated option counts
     add_run(app, out.run, defaults);
     add_compare(app, out.compare, defaults);
     add_sim_node(app, out.sim_node, defaults);
@@ -727,7 +784,8 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
                 const std::vector<std::string> left = deepest->remaining(true);
                 for (std::size_t i = depth; i < given.size(); ++i) {
                     if (std::find(left.begin(), left.end(), given[i]) == left.end()) continue;
-                    what = (given[i].rfind('-', 0) == 0 ? "unknown option '" : "unexpected argument '") + given[i] + "'";
+                    what =
+                        (given[i].rfind('-', 0) == 0 ? "unknown option '" : "unexpected argument '") + given[i] + "'";
                     break;
                 }
             }
@@ -748,8 +806,7 @@ CliOutcome parse_command_line(const std::vector<std::string>& args, const CliDef
         if (out.calibrate.which == CalibrateOptions::Which::none)
             return {2, "ddmr calibrate: a calibration is needed: " + subcommand_names(*chosen.front(), " or ") +
                            "\n(see 'ddmr calibrate --help')\n"};
-    }
-    else if (name == "teleop") out.command = Command::teleop;
+    } else if (name == "teleop") out.command = Command::teleop;
     else if (name == "send-path") out.command = Command::send_path;
     else if (name == "echo") out.command = Command::echo;
     else if (name == "keys") out.command = Command::keys;

@@ -20,8 +20,8 @@
 #include "ddmr/dds/participant.hpp"
 #include "ddmr/dds/security.hpp"
 #include "ddmr/host/app_config.hpp"
-#include "ddmr/tools/dds_cli.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/tools/dds_cli.hpp"
 
 namespace ddmr::tools {
 
@@ -64,7 +64,9 @@ dds::Settings resolve(const DdsToolOptions& o, const char* cmd) {
     if (o.enclave) s.security.enclave = *o.enclave;
     if (s.security.enabled()) {
         // The files checked before anything is created (docs/ros2.md "Security").
-        if (const std::string why = dds::check_security(s.security, std::time(nullptr), s.domain_id, dds::command_topics(s)); !why.empty())
+        if (const std::string why =
+                dds::check_security(s.security, std::time(nullptr), s.domain_id, dds::command_topics(s));
+            !why.empty())
             throw Usage{std::string("ddmr ") + cmd + ": DDS Security: " + why};
     } else if (!s.security.enclave.empty()) {
         throw Usage{std::string("ddmr ") + cmd + ": --enclave needs --keystore (or dds.security.keystore)"};
@@ -90,8 +92,7 @@ void sleep_until(std::int64_t mono_ns) {
     timespec t{};
     t.tv_sec = static_cast<time_t>(mono_ns / 1000000000);
     t.tv_nsec = static_cast<long>(mono_ns % 1000000000);
-    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !g_quit.load()) {
-    }
+    while (clock_nanosleep(CLOCK_MONOTONIC, TIMER_ABSTIME, &t, nullptr) == EINTR && !g_quit.load()) {}
 }
 
 // ---- teleop ----
@@ -99,8 +100,10 @@ void sleep_until(std::int64_t mono_ns) {
 class CmdVelWriter {
 public:
     CmdVelWriter(dds::Entity& pp, const dds::Settings& s) : s_(s) {
-        topic_ = dds::create_topic(pp.get(), s.cmd_vel_stamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc,
-                                   s, s.cmd_vel_topic);
+        topic_ = dds::create_topic(
+            pp.get(),
+            s.cmd_vel_stamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc, s,
+            s.cmd_vel_topic);
         writer_ = dds::create_writer(pp.get(), topic_.get(), dds::Profile::default_10);
     }
     void write(double v, double w) {
@@ -166,7 +169,8 @@ int teleop(const TeleopOptions& o) {
     CmdVelWriter w(pp, s);
     const std::string topic = dds::dds_topic_name(s.ns, s.cmd_vel_topic);
     if (dds::wait_matched(w.writer(), true, 1, o.dds.wait_s) < 1)
-        std::fprintf(stderr, "ddmr teleop: no subscriber of %s discovered within %g s; publishing anyway\n", topic.c_str(), o.dds.wait_s);
+        std::fprintf(stderr, "ddmr teleop: no subscriber of %s discovered within %g s; publishing anyway\n",
+                     topic.c_str(), o.dds.wait_s);
     install_quit_handlers();
     const std::int64_t period = static_cast<std::int64_t>(1e9 / o.rate_hz);
     const std::int64_t t0 = dds::mono_now_ns();
@@ -255,7 +259,8 @@ std::vector<Row> read_rows(const std::string& file, bool times, std::size_t max_
                 break;
             }
             if (!std::isfinite(d) || errno == ERANGE)
-                throw Usage{"ddmr send-path: " + file + ": row " + std::to_string(n) + ": '" + c + "' is not a finite number"};
+                throw Usage{"ddmr send-path: " + file + ": row " + std::to_string(n) + ": '" + c +
+                            "' is not a finite number"};
             v.push_back(d);
         }
         const std::string where = "ddmr send-path: " + file + ": row " + std::to_string(n) + ": ";
@@ -265,16 +270,20 @@ std::vector<Row> read_rows(const std::string& file, bool times, std::size_t max_
         }
         if (v.size() != want)
             throw Usage{where + std::to_string(v.size()) + " values, expected " + std::to_string(want) +
-                        (times ? " (x,y,t with --times)" : v.size() == 3 ? " (x,y; give --times to use a third column t)" : " (x,y)")};
+                        (times           ? " (x,y,t with --times)"
+                         : v.size() == 3 ? " (x,y; give --times to use a third column t)"
+                                         : " (x,y)")};
         const Row r{v[0], v[1], times ? v[2] : 0.0};
-        if (!rows.empty() && r.x == rows.back().x && r.y == rows.back().y) throw Usage{where + "repeats the previous waypoint"};
+        if (!rows.empty() && r.x == rows.back().x && r.y == rows.back().y)
+            throw Usage{where + "repeats the previous waypoint"};
         if (times && ((rows.empty() && r.t < 0.0) || (!rows.empty() && !(r.t > rows.back().t))))
             throw Usage{where + "t = " + cells[2] + ": times must start >= 0 and increase"};
         if (rows.size() == max_rows)
             throw Usage{where + "more than " + std::to_string(max_rows) + " waypoints (dds.path_max_poses)"};
         rows.push_back(r);
     }
-    if (rows.size() < 2) throw Usage{"ddmr send-path: " + file + ": needs at least 2 waypoints, found " + std::to_string(rows.size())};
+    if (rows.size() < 2)
+        throw Usage{"ddmr send-path: " + file + ": needs at least 2 waypoints, found " + std::to_string(rows.size())};
     return rows;
 }
 
@@ -286,7 +295,9 @@ int send_path(const SendPathOptions& o) {
     dds::Entity writer = dds::create_writer(pp.get(), topic.get(), dds::Profile::default_10);
     const std::string name = dds::dds_topic_name(s.ns, s.path_topic);
     if (dds::wait_matched(writer.get(), true, 1, o.dds.wait_s) < 1) {
-        std::fprintf(stderr, "ddmr send-path: no subscriber of %s discovered within %g s (is the robot's DDS interface on, same domain and namespace?)\n",
+        std::fprintf(stderr,
+                     "ddmr send-path: no subscriber of %s discovered within %g s (is the robot's DDS interface on, "
+                     "same domain and namespace?)\n",
                      name.c_str(), o.dds.wait_s);
         return 1;
     }
@@ -310,14 +321,17 @@ int send_path(const SendPathOptions& o) {
     nav_msgs_msg_dds__Path_ path{};
     path.header.stamp = dds::to_time(now);
     path.header.frame_id = dds::c_str(s.odom_frame);
-    path.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(poses.data(), static_cast<std::uint32_t>(poses.size()));
+    path.poses = dds::seq_over<dds_sequence_geometry_msgs_msg_dds__PoseStamped_>(
+        poses.data(), static_cast<std::uint32_t>(poses.size()));
     dds::check(dds_write(writer.get(), &path), "DDS write " + name);
     if (dds_wait_for_acks(writer.get(), DDS_SECS(5)) != DDS_RETCODE_OK) {
         std::fprintf(stderr, "ddmr send-path: the path was not acknowledged on %s within 5 s\n", name.c_str());
         return 1;
     }
     std::fprintf(stderr, "ddmr send-path: %zu poses on %s (%s)\n", rows.size(), name.c_str(),
-                 o.speed_m_s ? "timed by --speed" : o.times ? "timed by the t column" : "untimed");
+                 o.speed_m_s ? "timed by --speed"
+                 : o.times   ? "timed by the t column"
+                             : "untimed");
     return 0;
 }
 
@@ -337,7 +351,8 @@ std::string g(double v) {
     return b;
 }
 std::string header_text(const std_msgs_msg_dds__Header_& h, const std::string& ind) {
-    return ind + "header:\n" + ind + "  " + stamp_text(h.stamp) + "\n" + ind + "  frame_id: '" + str(h.frame_id) + "'\n";
+    return ind + "header:\n" + ind + "  " + stamp_text(h.stamp) + "\n" + ind + "  frame_id: '" + str(h.frame_id) +
+           "'\n";
 }
 std::string vec3(const char* name, double x, double y, double z, const std::string& ind) {
     return ind + name + ": {x: " + g(x) + ", y: " + g(y) + ", z: " + g(z) + "}\n";
@@ -346,7 +361,8 @@ std::string quat(const geometry_msgs_msg_dds__Quaternion_& q, const char* name, 
     return ind + name + ": {x: " + g(q.x) + ", y: " + g(q.y) + ", z: " + g(q.z) + ", w: " + g(q.w) + "}\n";
 }
 std::string twist_text(const geometry_msgs_msg_dds__Twist_& t, const std::string& ind) {
-    return vec3("linear", t.linear.x, t.linear.y, t.linear.z, ind) + vec3("angular", t.angular.x, t.angular.y, t.angular.z, ind);
+    return vec3("linear", t.linear.x, t.linear.y, t.linear.z, ind) +
+           vec3("angular", t.angular.x, t.angular.y, t.angular.z, ind);
 }
 std::string pose_text(const geometry_msgs_msg_dds__Pose_& p, const std::string& ind) {
     return vec3("position", p.position.x, p.position.y, p.position.z, ind) + quat(p.orientation, "orientation", ind);
@@ -365,8 +381,9 @@ std::string print_sample(const std::string& topic, const dds::Settings& s, const
     }
     if (topic == "odom") {
         const auto& o = *static_cast<const nav_msgs_msg_dds__Odometry_*>(m);
-        return header_text(o.header, "") + "child_frame_id: '" + str(o.child_frame_id) + "'\npose:\n  pose:\n" + pose_text(o.pose.pose, "    ") +
-               "  covariance: " + doubles(o.pose.covariance, 36) + "\ntwist:\n  twist:\n" + twist_text(o.twist.twist, "    ") +
+        return header_text(o.header, "") + "child_frame_id: '" + str(o.child_frame_id) + "'\npose:\n  pose:\n" +
+               pose_text(o.pose.pose, "    ") + "  covariance: " + doubles(o.pose.covariance, 36) +
+               "\ntwist:\n  twist:\n" + twist_text(o.twist.twist, "    ") +
                "  covariance: " + doubles(o.twist.covariance, 36) + "\n";
     }
     if (topic == "tf") {
@@ -374,8 +391,10 @@ std::string print_sample(const std::string& topic, const dds::Settings& s, const
         std::string o = "transforms:\n";
         for (std::uint32_t k = 0; k < t.transforms._length; ++k) {
             const auto& x = t.transforms._buffer[k];
-            o += "- " + header_text(x.header, "  ").substr(2) + "  child_frame_id: '" + str(x.child_frame_id) + "'\n  transform:\n" +
-                 vec3("translation", x.transform.translation.x, x.transform.translation.y, x.transform.translation.z, "    ") +
+            o += "- " + header_text(x.header, "  ").substr(2) + "  child_frame_id: '" + str(x.child_frame_id) +
+                 "'\n  transform:\n" +
+                 vec3("translation", x.transform.translation.x, x.transform.translation.y, x.transform.translation.z,
+                      "    ") +
                  quat(x.transform.rotation, "rotation", "    ");
         }
         return o;
@@ -384,18 +403,21 @@ std::string print_sample(const std::string& topic, const dds::Settings& s, const
         const auto& j = *static_cast<const sensor_msgs_msg_dds__JointState_*>(m);
         std::string names = "[";
         for (std::uint32_t k = 0; k < j.name._length; ++k) names += (k ? ", " : "") + str(j.name._buffer[k]);
-        return header_text(j.header, "") + "name: " + names + "]\nposition: " + doubles(j.position._buffer, j.position._length) +
-               "\nvelocity: " + doubles(j.velocity._buffer, j.velocity._length) + "\neffort: " + doubles(j.effort._buffer, j.effort._length) + "\n";
+        return header_text(j.header, "") + "name: " + names +
+               "]\nposition: " + doubles(j.position._buffer, j.position._length) +
+               "\nvelocity: " + doubles(j.velocity._buffer, j.velocity._length) +
+               "\neffort: " + doubles(j.effort._buffer, j.effort._length) + "\n";
     }
     if (topic == "diagnostics") {
         const auto& d = *static_cast<const diagnostic_msgs_msg_dds__DiagnosticArray_*>(m);
         std::string o = header_text(d.header, "") + "status:\n";
         for (std::uint32_t k = 0; k < d.status._length; ++k) {
             const auto& st = d.status._buffer[k];
-            o += "- level: " + std::to_string(st.level) + "\n  name: '" + str(st.name) + "'\n  message: '" + str(st.message) +
-                 "'\n  hardware_id: '" + str(st.hardware_id) + "'\n  values:\n";
+            o += "- level: " + std::to_string(st.level) + "\n  name: '" + str(st.name) + "'\n  message: '" +
+                 str(st.message) + "'\n  hardware_id: '" + str(st.hardware_id) + "'\n  values:\n";
             for (std::uint32_t v = 0; v < st.values._length; ++v)
-                o += "  - key: '" + str(st.values._buffer[v].key) + "'\n    value: '" + str(st.values._buffer[v].value) + "'\n";
+                o += "  - key: '" + str(st.values._buffer[v].key) + "'\n    value: '" +
+                     str(st.values._buffer[v].value) + "'\n";
         }
         return o;
     }
@@ -403,14 +425,18 @@ std::string print_sample(const std::string& topic, const dds::Settings& s, const
         const auto& p = *static_cast<const nav_msgs_msg_dds__Path_*>(m);
         std::string o = header_text(p.header, "") + "poses:\n";
         for (std::uint32_t k = 0; k < p.poses._length; ++k)
-            o += "- " + header_text(p.poses._buffer[k].header, "  ").substr(2) + "  pose:\n" + pose_text(p.poses._buffer[k].pose, "    ");
+            o += "- " + header_text(p.poses._buffer[k].header, "  ").substr(2) + "  pose:\n" +
+                 pose_text(p.poses._buffer[k].pose, "    ");
         return o;
     }
     if (topic == "command") return "data: '" + str(static_cast<const std_msgs_msg_dds__String_*>(m)->data) + "'\n";
     const auto& r = *static_cast<const std_msgs_msg_dds__Float64MultiArray_*>(m);  // record
-    return "layout:\n  dim: [" + std::string(r.layout.dim._length > 0 ? "{label: '" + str(r.layout.dim._buffer[0].label) + "', size: " +
-                                                                            std::to_string(r.layout.dim._buffer[0].size) + "}" : "") +
-           "]\n  data_offset: " + std::to_string(r.layout.data_offset) + "\ndata: " + doubles(r.data._buffer, r.data._length) + "\n";
+    return "layout:\n  dim: [" +
+           std::string(r.layout.dim._length > 0 ? "{label: '" + str(r.layout.dim._buffer[0].label) +
+                                                      "', size: " + std::to_string(r.layout.dim._buffer[0].size) + "}"
+                                                : "") +
+           "]\n  data_offset: " + std::to_string(r.layout.data_offset) +
+           "\ndata: " + doubles(r.data._buffer, r.data._length) + "\n";
 }
 
 int echo(const EchoOptions& o) {
@@ -419,15 +445,34 @@ int echo(const EchoOptions& o) {
     std::string name;
     dds::Profile prof = dds::Profile::default_10;
     const std::string& t = o.topic;
-    if (t == "cmd_vel") { desc = s.cmd_vel_stamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc; name = s.cmd_vel_topic; }
-    else if (t == "path") { desc = &nav_msgs_msg_dds__Path__desc; name = s.path_topic; }
-    else if (t == "command") { desc = &std_msgs_msg_dds__String__desc; name = s.command_topic; }
-    else if (t == "odom") { desc = &nav_msgs_msg_dds__Odometry__desc; name = s.odom_topic; }
-    else if (t == "tf") { desc = &tf2_msgs_msg_dds__TFMessage__desc; name = s.tf_topic; prof = dds::Profile::tf; }
-    else if (t == "joint_states") { desc = &sensor_msgs_msg_dds__JointState__desc; name = s.joint_states_topic; }
-    else if (t == "diagnostics") { desc = &diagnostic_msgs_msg_dds__DiagnosticArray__desc; name = s.diagnostics_topic; prof = dds::Profile::diagnostics; }
-    else if (t == "record") { desc = &std_msgs_msg_dds__Float64MultiArray__desc; name = s.record_topic; prof = dds::Profile::sensor_data; }
-    else throw Usage{"ddmr echo: TOPIC '" + t + "' is unknown"};
+    if (t == "cmd_vel") {
+        desc = s.cmd_vel_stamped ? &geometry_msgs_msg_dds__TwistStamped__desc : &geometry_msgs_msg_dds__Twist__desc;
+        name = s.cmd_vel_topic;
+    } else if (t == "path") {
+        desc = &nav_msgs_msg_dds__Path__desc;
+        name = s.path_topic;
+    } else if (t == "command") {
+        desc = &std_msgs_msg_dds__String__desc;
+        name = s.command_topic;
+    } else if (t == "odom") {
+        desc = &nav_msgs_msg_dds__Odometry__desc;
+        name = s.odom_topic;
+    } else if (t == "tf") {
+        desc = &tf2_msgs_msg_dds__TFMessage__desc;
+        name = s.tf_topic;
+        prof = dds::Profile::tf;
+    } else if (t == "joint_states") {
+        desc = &sensor_msgs_msg_dds__JointState__desc;
+        name = s.joint_states_topic;
+    } else if (t == "diagnostics") {
+        desc = &diagnostic_msgs_msg_dds__DiagnosticArray__desc;
+        name = s.diagnostics_topic;
+        prof = dds::Profile::diagnostics;
+    } else if (t == "record") {
+        desc = &std_msgs_msg_dds__Float64MultiArray__desc;
+        name = s.record_topic;
+        prof = dds::Profile::sensor_data;
+    } else throw Usage{"ddmr echo: TOPIC '" + t + "' is unknown"};
     dds::Entity pp = dds::create_participant(s);
     dds::Entity topic = dds::create_topic(pp.get(), desc, s, name);
     dds::Entity reader = dds::create_reader(pp.get(), topic.get(), prof);
@@ -435,7 +480,8 @@ int echo(const EchoOptions& o) {
     const dds_entity_t rc = dds::check(dds_create_readcondition(reader.get(), DDS_ANY_STATE), "DDS read condition");
     dds::check(dds_waitset_attach(ws, rc, 1), "DDS waitset");
     install_quit_handlers();
-    const std::int64_t end = o.timeout_s ? dds::mono_now_ns() + static_cast<std::int64_t>(*o.timeout_s * 1e9) : INT64_MAX;
+    const std::int64_t end =
+        o.timeout_s ? dds::mono_now_ns() + static_cast<std::int64_t>(*o.timeout_s * 1e9) : INT64_MAX;
     const long long want = o.count.value_or(0);
     long long got = 0;
     while (!g_quit.load() && (want == 0 || got < want)) {
@@ -479,8 +525,14 @@ int guarded(F&& f) {
 
 }  // namespace
 
-int run_teleop(const TeleopOptions& o) { return guarded([&] { return teleop(o); }); }
-int run_send_path(const SendPathOptions& o) { return guarded([&] { return send_path(o); }); }
-int run_echo(const EchoOptions& o) { return guarded([&] { return echo(o); }); }
+int run_teleop(const TeleopOptions& o) {
+    return guarded([&] { return teleop(o); });
+}
+int run_send_path(const SendPathOptions& o) {
+    return guarded([&] { return send_path(o); });
+}
+int run_echo(const EchoOptions& o) {
+    return guarded([&] { return echo(o); });
+}
 
 }  // namespace ddmr::tools

@@ -8,10 +8,11 @@ namespace ddmr::tools {
 
 namespace {
 int no_dds(const char* cmd) {
-    std::fprintf(stderr,
-                 "ddmr %s: this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS not "
-                 "found: Debian cyclonedds-dev cyclonedds-tools)\n",
-                 cmd);
+    std::fprintf(
+        stderr,
+        "ddmr %s: this ddmr was built without the DDS interface (CMake option DDMR_DDS off, or Cyclone DDS not "
+        "found: Debian cyclonedds-dev cyclonedds-tools)\n",
+        cmd);
     return 2;
 }
 }  // namespace

@@ -4,8 +4,8 @@
 
 #include "ddmr/dds/security.hpp"
 #include "ddmr/host/app_config.hpp"
-#include "ddmr/tools/keys_cli.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/tools/keys_cli.hpp"
 
 namespace ddmr::tools {
 

@@ -23,19 +23,19 @@
 #include <string>
 #include <vector>
 
+#include "ddmr/drivers/can_config.hpp"
 #include "ddmr/host/app_config.hpp"
 #include "ddmr/host/backends.hpp"
 #include "ddmr/host/board_header.hpp"
-#include "ddmr/tools/cli.hpp"
-#include "ddmr/drivers/can_config.hpp"
-#include "ddmr/study/compare.hpp"
-#include "ddmr/settings/config_keys.hpp"
 #include "ddmr/host/dds_producer.hpp"
 #include "ddmr/host/io.hpp"
 #include "ddmr/host/paths.hpp"
 #include "ddmr/host/runner.hpp"
-#include "ddmr/tools/sim_node_cli.hpp"
+#include "ddmr/settings/config_keys.hpp"
 #include "ddmr/settings/yaml_reader.hpp"
+#include "ddmr/study/compare.hpp"
+#include "ddmr/tools/cli.hpp"
+#include "ddmr/tools/sim_node_cli.hpp"
 
 #ifdef DDMR_WITH_ALLOC_COUNTER
 #include "alloc_counter.hpp"
@@ -66,8 +66,8 @@ void install_signal_handlers() {
 int main(int argc, char** argv) {
     const std::vector<std::string> args(argv + 1, argv + argc);
     ddmr::tools::CommandLine cl;
-    const ddmr::tools::CliOutcome parsed =
-        ddmr::tools::parse_command_line(args, {ddmr::host::shipped_config_dir(), ddmr::host::share_dir() + "/plot_compare.py"}, cl);
+    const ddmr::tools::CliOutcome parsed = ddmr::tools::parse_command_line(
+        args, {ddmr::host::shipped_config_dir(), ddmr::host::share_dir() + "/plot_compare.py"}, cl);
     if (parsed.exit_code >= 0) {
         std::fputs(parsed.text.c_str(), parsed.exit_code == 0 ? stdout : stderr);
         return parsed.exit_code;
@@ -77,13 +77,15 @@ int main(int argc, char** argv) {
         case ddmr::tools::Command::compare: return ddmr::study::run_compare(cl.compare);
         case ddmr::tools::Command::bench: return ddmr::bench::run_bench(cl.bench);
         case ddmr::tools::Command::check: return ddmr::tools::run_check(cl.check);
-        case ddmr::tools::Command::calibrate: return ddmr::host::run_calibrate(cl.calibrate);  // UMBmark (calibrate.hpp)
+        case ddmr::tools::Command::calibrate:
+            return ddmr::host::run_calibrate(cl.calibrate);                            // UMBmark (calibrate.hpp)
         case ddmr::tools::Command::teleop: return ddmr::tools::run_teleop(cl.teleop);  // dds (docs/ros2.md)
         case ddmr::tools::Command::send_path: return ddmr::tools::run_send_path(cl.send_path);
         case ddmr::tools::Command::echo: return ddmr::tools::run_echo(cl.echo);
         case ddmr::tools::Command::keys: return ddmr::tools::run_keys(cl.keys);  // DDS Security keystore
         case ddmr::tools::Command::config: {
-            if (!cl.config.emit_header.empty()) return ddmr::host::emit_board_header(cl.config.config_file, cl.config.emit_header);
+            if (!cl.config.emit_header.empty())
+                return ddmr::host::emit_board_header(cl.config.config_file, cl.config.emit_header);
             ddmr::settings::KeyTable keys = ddmr::host::app_key_table();
             const ddmr::settings::KeyTable can = ddmr::drivers::can_key_table();
             for (const ddmr::settings::ConfigKey& k : can.rows()) keys.add(k);

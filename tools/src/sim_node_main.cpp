@@ -1,7 +1,7 @@
 // `ddmr sim-node`: the simulated robot behind emulated wheel drives on a CAN interface, in real
 // time from its own clock (CLOCK_MONOTONIC, absolute sleeps), logging the plant's true state.
-#include <atomic>
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <csignal>
@@ -11,17 +11,17 @@
 #include <filesystem>
 #include <memory>
 
-#include "ddmr/linux/monotonic_clock.hpp"
+#include "ddmr/drivers/can_config.hpp"
 #include "ddmr/drivers/protocol.hpp"
+#include "ddmr/host/app_config.hpp"
+#include "ddmr/host/io.hpp"
+#include "ddmr/host/runner.hpp"
+#include "ddmr/linux/monotonic_clock.hpp"
+#include "ddmr/settings/yaml_reader.hpp"
 #include "ddmr/sim/can_emulators.hpp"
 #include "ddmr/sim/sim_node.hpp"
 #include "ddmr/socketcan/socketcan_bus.hpp"
-#include "ddmr/host/app_config.hpp"
-#include "ddmr/drivers/can_config.hpp"
-#include "ddmr/host/io.hpp"
-#include "ddmr/host/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
-#include "ddmr/settings/yaml_reader.hpp"
 
 namespace ddmr::tools {
 
@@ -52,7 +52,8 @@ int run_sim_node(const SimNodeOptions& opt) {
     if (faults.silent_node >= 0) {
         const drivers::ProtocolDescriptor& p = drivers::protocol_of(can_cfg);
         if (p.preflight == nullptr) {
-            std::fprintf(stderr, "ddmr sim-node: --silent-node: protocol %s does not say which node a frame is of\n", p.name);
+            std::fprintf(stderr, "ddmr sim-node: --silent-node: protocol %s does not say which node a frame is of\n",
+                         p.name);
             return 2;
         }
         faults.frame_node = p.preflight->node_of;
@@ -85,9 +86,10 @@ int run_sim_node(const SimNodeOptions& opt) {
     }
     static char logbuf[1 << 16];  // 64 KB: a larger flush holds a UML guest for milliseconds
     std::setvbuf(log, logbuf, _IOFBF, sizeof logbuf);
-    std::fputs("t_mono_ns,t[s],x[m],y[m],theta[rad],v[m/s],omega[rad/s],phi_r[rad],phi_l[rad],"
-               "tau_r[Nm],tau_l[Nm],state_r,state_l,error_r,error_l,enabled_r,enabled_l\n",
-               log);
+    std::fputs(
+        "t_mono_ns,t[s],x[m],y[m],theta[rad],v[m/s],omega[rad/s],phi_r[rad],phi_l[rad],"
+        "tau_r[Nm],tau_l[Nm],state_r,state_l,error_r,error_l,enabled_r,enabled_l\n",
+        log);
 
     sim::SimNode node(*robot, *emu, *bus, faults);
     std::signal(SIGINT, on_node_signal);
@@ -100,7 +102,7 @@ int run_sim_node(const SimNodeOptions& opt) {
     std::fflush(stdout);
     std::uint64_t k = 0;
     std::uint64_t overruns = 0;
-    std::int64_t lead_ns = 0;         // [ns] sample → send latency, estimated (below)
+    std::int64_t lead_ns = 0;  // [ns] sample → send latency, estimated (below)
     std::int64_t last_sample_ns = t0;
     while (!g_node_stop.load()) {
         const std::int64_t deadline = t0 + static_cast<std::int64_t>(k) * period_ns;
@@ -146,12 +148,13 @@ int run_sim_node(const SimNodeOptions& opt) {
     const sim::EmulatorStatus& st = emu->status();
     std::printf("sim-node: sampled %.1f us ahead of the clock read (its measured sample -> send latency)\n",
                 static_cast<double>(lead_ns) * 1e-3);
-    std::printf("sim-node: %llu steps (%llu overruns), rx %llu, tx %llu, dropped %llu, tx failed %llu, "
-                "ignored %llu, refused torque %llu\n",
-                static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(overruns),
-                static_cast<unsigned long long>(c.rx_frames), static_cast<unsigned long long>(c.tx_frames),
-                static_cast<unsigned long long>(c.tx_dropped), static_cast<unsigned long long>(c.tx_failed),
-                static_cast<unsigned long long>(st.rx_ignored), static_cast<unsigned long long>(st.refused_torque));
+    std::printf(
+        "sim-node: %llu steps (%llu overruns), rx %llu, tx %llu, dropped %llu, tx failed %llu, "
+        "ignored %llu, refused torque %llu\n",
+        static_cast<unsigned long long>(c.steps), static_cast<unsigned long long>(overruns),
+        static_cast<unsigned long long>(c.rx_frames), static_cast<unsigned long long>(c.tx_frames),
+        static_cast<unsigned long long>(c.tx_dropped), static_cast<unsigned long long>(c.tx_failed),
+        static_cast<unsigned long long>(st.rx_ignored), static_cast<unsigned long long>(st.refused_torque));
     return 0;
 }
 

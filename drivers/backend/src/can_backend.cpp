@@ -42,10 +42,11 @@ void check_bus_budget(const CanBackendConfig& c, double loop_rate_hz) {
         throw CanBackendError(c.interface + ": max_bus_load " + fmt("%g", c.max_bus_load) + " must be in (0, 1]");
     const BusBudget b = can_bus_budget(c, loop_rate_hz);
     if (b.fits()) return;
-    throw CanBackendError(c.interface + ": bus load " + fmt("%.0f", b.bits_per_s) + " bit/s at " + fmt("%g", loop_rate_hz) +
-                          " Hz is " + fmt("%.1f", b.share * 100.0) + " % of " + std::to_string(c.bitrate_bit_s) +
-                          " bit/s, above the allowed " + fmt("%g", b.limit * 100.0) +
-                          " % (can.max_bus_load); lower the loop rate or the drives' cyclic rates, or raise the bitrate");
+    throw CanBackendError(
+        c.interface + ": bus load " + fmt("%.0f", b.bits_per_s) + " bit/s at " + fmt("%g", loop_rate_hz) + " Hz is " +
+        fmt("%.1f", b.share * 100.0) + " % of " + std::to_string(c.bitrate_bit_s) + " bit/s, above the allowed " +
+        fmt("%g", b.limit * 100.0) +
+        " % (can.max_bus_load); lower the loop rate or the drives' cyclic rates, or raise the bitrate");
 }
 
 // ---------------- the owning wrapper ----------------
@@ -67,7 +68,9 @@ hal::StartResult CanWheelDrives::start() {
     if (parts_->bus->link_state() == can::LinkState::bus_off && parts_->link->restart()) parts_->bus->note_restarted();
     return driver_->start();
 }
-hal::LinkStatus CanWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept { return driver_->read(now_ns, out); }
+hal::LinkStatus CanWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback& out) noexcept {
+    return driver_->read(now_ns, out);
+}
 void CanWheelDrives::write(std::int64_t now_ns, const hal::TorqueCommand& cmd) noexcept { driver_->write(now_ns, cmd); }
 hal::StopResult CanWheelDrives::stop() noexcept { return driver_->stop(); }
 const can::BusCounters& CanWheelDrives::bus_counters() const noexcept { return parts_->bus->counters(); }

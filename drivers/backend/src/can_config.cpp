@@ -34,13 +34,18 @@ void reject_foreign_keys(YamlMap& m, const ProtocolDescriptor& p) {
 KeyTable can_key_table() {
     KeyTable t;
     t.add(str_key("can.interface", "(required)", "the CAN interface, e.g. can0 or vcan0 (1 to 15 characters)"));
-    t.add(choice_key("can.protocol", "(required)", drivers::protocol_names(), "the drives' protocol: a name of the protocol table"));
-    t.add(int_key("can.bitrate_bit_s", "1000000", 10'000, 1'000'000, "bit/s", "set on a real link; the bus budget's bitrate on any"));
+    t.add(choice_key("can.protocol", "(required)", drivers::protocol_names(),
+                     "the drives' protocol: a name of the protocol table"));
+    t.add(int_key("can.bitrate_bit_s", "1000000", 10'000, 1'000'000, "bit/s",
+                  "set on a real link; the bus budget's bitrate on any"));
     t.add(bool_key("can.virtual", "false", "vcan/vxcan: no link configuration"));
     t.add(int_key("can.restart_ms", "100", 0, 60'000, "ms", "automatic restart after bus-off (0 = manual)"));
-    t.add(num_key("can.max_bus_load", "0.7", Range{0.0, 1.0, true, false}, "", "allowed share of the bitrate for the cyclic traffic"));
-    t.add(num_key("can.stop_timeout_s", "0.5", Range{0.0, 10.0, true, false}, "s", "stop(): retry refused frames and wait for the drives to confirm, at most this"));
-    t.add(int_key("can.max_consecutive_tx_drops", "5", 1, 1000, "cycles", "cycles in a row whose torque frames the bus refused before the driver trips (tx_dropped)"));
+    t.add(num_key("can.max_bus_load", "0.7", Range{0.0, 1.0, true, false}, "",
+                  "allowed share of the bitrate for the cyclic traffic"));
+    t.add(num_key("can.stop_timeout_s", "0.5", Range{0.0, 10.0, true, false}, "s",
+                  "stop(): retry refused frames and wait for the drives to confirm, at most this"));
+    t.add(int_key("can.max_consecutive_tx_drops", "5", 1, 1000, "cycles",
+                  "cycles in a row whose torque frames the bus refused before the driver trips (tx_dropped)"));
     for (const std::string& name : drivers::protocol_names()) {
         const ProtocolDescriptor& p = *drivers::find_protocol(name);
         if (p.config_keys == nullptr) continue;

@@ -60,7 +60,8 @@ void Heard::take(const PreflightProtocol& p, const CanBackendConfig& cfg, const 
     if (c.host_lost && (c.kind == FrameKind::emergency || c.state_idle)) n.host_lost_idle = true;
 }
 
-void drain(can::CanListener& l, std::int64_t until_ns, Heard& h, const PreflightProtocol& p, const CanBackendConfig& cfg) {
+void drain(can::CanListener& l, std::int64_t until_ns, Heard& h, const PreflightProtocol& p,
+           const CanBackendConfig& cfg) {
     can::CanFrame f;
     for (unsigned n = 1;; ++n) {
         const can::ListenResult r = l.next(until_ns, f);
@@ -135,9 +136,11 @@ void judge_node(const std::string& item, const NodeSeen& n, const PreflightExpec
     const double rate = n.rate_hz();
     const std::string exp = e.heartbeat_hz > 0.0 ? fmt("%g Hz", e.heartbeat_hz) : std::string("none");
     if (e.heartbeat_hz <= 0.0) {
-        t.add(item + " heartbeat", exp, n.heartbeats == 0 ? "none" : fmt("%.1f Hz", rate), n.heartbeats == 0 ? kOk : kNote);
+        t.add(item + " heartbeat", exp, n.heartbeats == 0 ? "none" : fmt("%.1f Hz", rate),
+              n.heartbeats == 0 ? kOk : kNote);
     } else if (n.heartbeats == 0 && e.heartbeat_set_at_start) {
-        t.add(item + " heartbeat", exp, "none yet (the driver sets the rate at start-up; measured with --enable)", kNote);
+        t.add(item + " heartbeat", exp, "none yet (the driver sets the rate at start-up; measured with --enable)",
+              kNote);
     } else if (n.heartbeats < 3) {
         t.add(item + " heartbeat", exp, std::to_string(n.heartbeats) + " heartbeats (too few to measure)", kFail);
     } else {
@@ -145,13 +148,11 @@ void judge_node(const std::string& item, const NodeSeen& n, const PreflightExpec
         t.add(item + " heartbeat", exp + " +-20 %", fmt("%.1f Hz", rate), ok ? kOk : kFail);
     }
     if (n.have_state) t.add(item + " state", "idle (no torque)", p.state_name(n.state), n.state_idle ? kOk : kFail);
-    if (n.drive_error != 0)
-        t.add(item + " error", "none", "drive error " + hex(n.drive_error), kFail);
-    else
-        t.add(item + " error", "none", n.last_error == 0 ? "none" : "error reset (" + hex(n.last_error) + ")", kOk);
+    if (n.drive_error != 0) t.add(item + " error", "none", "drive error " + hex(n.drive_error), kFail);
+    else t.add(item + " error", "none", n.last_error == 0 ? "none" : "error reset (" + hex(n.last_error) + ")", kOk);
     if (n.host_lost)
-        t.add(item + " host loss", "-", std::string(e.host_loss_name) + " reports the silent host (expected while nothing is sent)",
-              kNote);
+        t.add(item + " host loss", "-",
+              std::string(e.host_loss_name) + " reports the silent host (expected while nothing is sent)", kNote);
 }
 
 void judge_bus(const Heard& h, const CanBackendConfig& cfg, const can::CanListener& l, const ListenFacts& facts,
@@ -165,15 +166,16 @@ void judge_bus(const Heard& h, const CanBackendConfig& cfg, const can::CanListen
     const can::BusCounters& c = l.counters();
     std::string errs = std::to_string(c.rx_error_frames) + " error frames";
     if (c.rx_error_frames > 0)
-        errs += " (bus-off " + std::to_string(c.bus_off) + ", passive " + std::to_string(c.error_passive) + ", warning " +
-                std::to_string(c.error_warning) + ", no-ack " + std::to_string(c.no_ack) + ", protocol " +
-                std::to_string(c.protocol_violations) + ")";
+        errs += " (bus-off " + std::to_string(c.bus_off) + ", passive " + std::to_string(c.error_passive) +
+                ", warning " + std::to_string(c.error_warning) + ", no-ack " + std::to_string(c.no_ack) +
+                ", protocol " + std::to_string(c.protocol_violations) + ")";
     if (l.tec() >= 0) errs += ", TEC " + std::to_string(l.tec()) + " REC " + std::to_string(l.rec());
     t.add("bus errors", "0 error frames", errs, c.rx_error_frames == 0 ? kOk : kFail);
-    const double measured = facts.window_s > 0.0 ? h.bits / facts.window_s / static_cast<double>(cfg.bitrate_bit_s) : 0.0;
+    const double measured =
+        facts.window_s > 0.0 ? h.bits / facts.window_s / static_cast<double>(cfg.bitrate_bit_s) : 0.0;
     t.add("bus load (listened)", fmt("<= %.0f %% (can.max_bus_load)", cfg.max_bus_load * 100.0),
-          fmt("%.1f %%", measured * 100.0) + " of " + std::to_string(cfg.bitrate_bit_s) + " bit/s, worst-case stuffed, " +
-              std::to_string(h.frames) + " frames",
+          fmt("%.1f %%", measured * 100.0) + " of " + std::to_string(cfg.bitrate_bit_s) +
+              " bit/s, worst-case stuffed, " + std::to_string(h.frames) + " frames",
           measured <= cfg.max_bus_load ? kOk : kFail);
     const BusBudget& b = facts.budget;
     const double total = measured + (b.tx_bits_per_s > 0.0 ? b.tx_bits_per_s / b.bitrate_bit_s : 0.0);
@@ -181,7 +183,8 @@ void judge_bus(const Heard& h, const CanBackendConfig& cfg, const can::CanListen
           fmt("budget %.1f %% at the loop rate", b.share * 100.0) +
               (b.tx_bits_per_s > 0.0 ? fmt("; heard + host's share %.1f %%", total * 100.0) : std::string()),
           b.fits() && total <= cfg.max_bus_load ? kOk : kFail);
-    if (h.foreign > 0) t.add("other traffic", "-", std::to_string(h.foreign) + " frames no drive of the protocol sends", kNote);
+    if (h.foreign > 0)
+        t.add("other traffic", "-", std::to_string(h.foreign) + " frames no drive of the protocol sends", kNote);
 }
 
 }  // namespace
@@ -192,10 +195,9 @@ void judge_listen(const Heard& h, const PreflightExpect& e, const PreflightProto
         const std::string item = "node " + std::to_string(id) + " (" + wheels + ")";
         auto it = h.nodes.find(id);
         if (it == h.nodes.end())
-            t.add(item, "heard", "not heard in " + fmt("%.1f s", facts.window_s) + " (missing, unpowered, or another node id)",
-                  kFail);
-        else
-            judge_node(item, it->second, e, p, t);
+            t.add(item, "heard",
+                  "not heard in " + fmt("%.1f s", facts.window_s) + " (missing, unpowered, or another node id)", kFail);
+        else judge_node(item, it->second, e, p, t);
     }
     for (const auto& [id, n] : h.nodes) {
         if (id == e.node[0] || id == e.node[1]) continue;
@@ -204,8 +206,9 @@ void judge_listen(const Heard& h, const PreflightExpect& e, const PreflightProto
     }
     judge_bus(h, cfg, l, facts, t);
     t.add(std::string(e.host_loss_name), "configured",
-          e.host_loss_configured ? fmt("%.3f s (tested with --enable)", e.host_loss_timeout_s)
-                                 : std::string("off: the drives keep their last torque when the host dies; ") + e.host_loss_hint,
+          e.host_loss_configured
+              ? fmt("%.3f s (tested with --enable)", e.host_loss_timeout_s)
+              : std::string("off: the drives keep their last torque when the host dies; ") + e.host_loss_hint,
           e.host_loss_configured ? (facts.enable_follows ? kOk : kNote) : kFail);
     add_listener_row(t, "", l.dropped());
 }
@@ -213,8 +216,9 @@ void judge_listen(const Heard& h, const PreflightExpect& e, const PreflightProto
 void add_listener_row(CheckTable& t, const std::string& pre, std::uint32_t lost) {
     t.add(pre + "listener (this check's socket)", "no frame lost",
           lost == 0 ? std::string("none lost")
-                    : std::to_string(lost) + " frames lost: its queue overflowed (a loaded host); the counts above are "
-                                             "incomplete, run the check again",
+                    : std::to_string(lost) +
+                          " frames lost: its queue overflowed (a loaded host); the counts above are "
+                          "incomplete, run the check again",
           lost == 0 ? kOk : kFail);
 }
 
@@ -245,7 +249,8 @@ void judge_witness(const Heard& during, const bool on[2], const std::string& pre
     }
 }
 
-void judge_direction(const double turned_rad[2], const bool on[2], double min_rad, const std::string& pre, CheckTable& t) {
+void judge_direction(const double turned_rad[2], const bool on[2], double min_rad, const std::string& pre,
+                     CheckTable& t) {
     for (int w = 0; w < 2; ++w) {
         if (!on[w]) continue;
         const double d = turned_rad[w];
@@ -253,14 +258,16 @@ void judge_direction(const double turned_rad[2], const bool on[2], double min_ra
         const std::string exp = fmt("turned forward >= +%.2f rad", min_rad);
         if (d >= min_rad) t.add(item, exp, fmt("%+.3f rad", d), kOk);
         else if (d <= -min_rad)
-            t.add(item, exp, fmt("%+.3f rad: counts NEGATIVE going forward; flip this wheel's direction in the can: section", d),
+            t.add(item, exp,
+                  fmt("%+.3f rad: counts NEGATIVE going forward; flip this wheel's direction in the can: section", d),
                   kFail);
         else t.add(item, exp, fmt("%+.3f rad: not turned far enough", d), kFail);
     }
 }
 
-Heard listen_for_host_loss(can::CanListener& l, std::int64_t deadline_ns, const std::vector<std::pair<int, std::string>>& tested,
-                           const PreflightProtocol& p, const CanBackendConfig& cfg, const std::atomic<bool>& stop) {
+Heard listen_for_host_loss(can::CanListener& l, std::int64_t deadline_ns,
+                           const std::vector<std::pair<int, std::string>>& tested, const PreflightProtocol& p,
+                           const CanBackendConfig& cfg, const std::atomic<bool>& stop) {
     Heard silent;
     can::CanFrame f;
     for (;;) {
@@ -303,8 +310,10 @@ void judge_host_loss(const Heard& during, const Heard& silent, std::int64_t last
         const std::string exp = fmt("reacts within %.3f s", to) + fmt(" (+%.3f s reporting)", slack);
         auto it = silent.nodes.find(id);
         if (it == silent.nodes.end() || !it->second.host_lost) {
-            t.add(item, exp, fmt("no reaction within %.3f s: the drive keeps its last torque when the host dies", to + slack + 0.5),
-                  kFail);
+            t.add(
+                item, exp,
+                fmt("no reaction within %.3f s: the drive keeps its last torque when the host dies", to + slack + 0.5),
+                kFail);
             continue;
         }
         const double el = static_cast<double>(it->second.host_lost_ns - t_silent) * 1e-9;

@@ -11,8 +11,8 @@
 
 #include "ddmr/drivers/protocol.hpp"
 
-#define DDMR_DECLARE_PROTOCOL(ns) \
-    namespace ddmr::ns {          \
+#define DDMR_DECLARE_PROTOCOL(ns)                       \
+    namespace ddmr::ns {                                \
     extern const drivers::ProtocolDescriptor kProtocol; \
     }
 DDMR_PROTOCOL_TABLE(DDMR_DECLARE_PROTOCOL)
@@ -57,7 +57,8 @@ std::string protocol_list() {
 const ProtocolDescriptor& protocol_of(const CanBackendConfig& cfg) {
     const ProtocolDescriptor* d = find_protocol(cfg.protocol);
     if (d == nullptr)
-        throw CanBackendError(cfg.interface + ": unknown protocol '" + cfg.protocol + "' (known: " + protocol_list() + ")");
+        throw CanBackendError(cfg.interface + ": unknown protocol '" + cfg.protocol + "' (known: " + protocol_list() +
+                              ")");
     return *d;
 }
 

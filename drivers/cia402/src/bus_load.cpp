@@ -21,9 +21,12 @@ double cia402_bus_load_bits_per_s(const Cia402Config& cfg, double loop_rate_hz) 
     double bits_per_s = 0.0;
     for (int n = 0; n < layout.node_count; ++n) {
         const NodeLayout& nl = layout.node[n];
-        for (int i = 0; i < nl.rpdo_count; ++i) bits_per_s += can::worst_case_frame_bits(nl.rpdo[i].dlc()) * loop_rate_hz;
-        for (int i = 0; i < nl.tpdo_count; ++i) bits_per_s += can::worst_case_frame_bits(nl.tpdo[i].dlc()) * tpdo_rate_hz;
-        if (cfg.heartbeat_producer_ms > 0) bits_per_s += can::worst_case_frame_bits(1) * (1e3 / cfg.heartbeat_producer_ms);
+        for (int i = 0; i < nl.rpdo_count; ++i)
+            bits_per_s += can::worst_case_frame_bits(nl.rpdo[i].dlc()) * loop_rate_hz;
+        for (int i = 0; i < nl.tpdo_count; ++i)
+            bits_per_s += can::worst_case_frame_bits(nl.tpdo[i].dlc()) * tpdo_rate_hz;
+        if (cfg.heartbeat_producer_ms > 0)
+            bits_per_s += can::worst_case_frame_bits(1) * (1e3 / cfg.heartbeat_producer_ms);
     }
     if (cfg.host_heartbeat_ms > 0) bits_per_s += can::worst_case_frame_bits(1) * (1e3 / cfg.host_heartbeat_ms);
     if (cst) bits_per_s += can::worst_case_frame_bits(0) * loop_rate_hz;

@@ -33,12 +33,14 @@ std::uint32_t ms(YamlMap& m, const char* key, std::uint32_t def, long long lo, l
 Cia402Config parse_cia402_config(YamlMap& m) {
     Cia402Config c;
 
-    const std::string mode = m.choice("mode", "cyclic_synchronous_torque", {"cyclic_synchronous_torque", "profile_torque"});
+    const std::string mode =
+        m.choice("mode", "cyclic_synchronous_torque", {"cyclic_synchronous_torque", "profile_torque"});
     c.mode = mode == "profile_torque" ? OperationMode::profile_torque : OperationMode::cyclic_sync_torque;
 
     {
         YamlMap wheels = m.map("wheels");
-        if (!m.has("wheels")) m.fail("wheels", ": missing (a mapping with right: and left:, each {node, channel, direction})");
+        if (!m.has("wheels"))
+            m.fail("wheels", ": missing (a mapping with right: and left:, each {node, channel, direction})");
         parse_wheel(wheels, "right", c.wheel[0]);
         parse_wheel(wheels, "left", c.wheel[1]);
         wheels.finish();
@@ -59,7 +61,9 @@ Cia402Config parse_cia402_config(YamlMap& m) {
     c.encoder_counts_per_rev = m.number("encoder_counts_per_rev", c.encoder_counts_per_rev, Range::positive());
     c.gear_ratio = m.number("gear_ratio", c.gear_ratio, Range::positive());
     const std::string vu = m.choice("velocity_unit", "counts_per_s", {"counts_per_s", "rpm_0_1", "custom"});
-    c.velocity_unit = vu == "rpm_0_1" ? VelocityUnit::rpm_0_1 : vu == "custom" ? VelocityUnit::custom : VelocityUnit::counts_per_s;
+    c.velocity_unit = vu == "rpm_0_1"  ? VelocityUnit::rpm_0_1
+                      : vu == "custom" ? VelocityUnit::custom
+                                       : VelocityUnit::counts_per_s;
     if (c.velocity_unit == VelocityUnit::custom) {
         c.velocity_rev_s_per_unit = m.number_required("velocity_rev_s_per_unit", Range::positive());
     } else if (m.has("velocity_rev_s_per_unit")) {
@@ -71,8 +75,10 @@ Cia402Config parse_cia402_config(YamlMap& m) {
     c.torque_unit = tu == "current" ? TorqueUnit::current : TorqueUnit::per_mille_rated;
     if (c.torque_unit == TorqueUnit::current) {
         c.torque_constant_nm_per_a = m.number_required("torque_constant_nm_per_a", Range::positive());
-        c.target_current_a_per_unit = m.number("target_current_a_per_unit", c.target_current_a_per_unit, Range::positive());
-        c.actual_current_a_per_unit = m.number("actual_current_a_per_unit", c.actual_current_a_per_unit, Range::positive());
+        c.target_current_a_per_unit =
+            m.number("target_current_a_per_unit", c.target_current_a_per_unit, Range::positive());
+        c.actual_current_a_per_unit =
+            m.number("actual_current_a_per_unit", c.actual_current_a_per_unit, Range::positive());
         if (m.has("rated_torque_nm")) {
             m.number("rated_torque_nm", 0.0);
             m.fail("rated_torque_nm", ": only used with torque_unit: per_mille_rated (torque_unit is current)");
@@ -89,13 +95,15 @@ Cia402Config parse_cia402_config(YamlMap& m) {
     c.max_torque_nm = m.number_required("max_torque_nm", Range::positive());
     c.torque_feedback = m.boolean("torque_feedback", c.torque_feedback);
 
-    c.heartbeat_producer_ms = static_cast<std::uint16_t>(m.integer("heartbeat_producer_ms", c.heartbeat_producer_ms, 0, 65535));
+    c.heartbeat_producer_ms =
+        static_cast<std::uint16_t>(m.integer("heartbeat_producer_ms", c.heartbeat_producer_ms, 0, 65535));
     c.heartbeat_timeout_ms = ms(m, "heartbeat_timeout_ms", c.heartbeat_timeout_ms, 0, 600000);
     c.host_node_id = static_cast<std::uint8_t>(m.integer("host_node_id", c.host_node_id, 1, 127));
     c.host_heartbeat_ms = static_cast<std::uint16_t>(m.integer("host_heartbeat_ms", c.host_heartbeat_ms, 0, 65535));
-    c.drive_heartbeat_consumer_ms = static_cast<std::uint16_t>(
-        m.integer("drive_heartbeat_consumer_ms", std::min(65535, 3 * c.host_heartbeat_ms), 0, 65535));  // default 3 periods
-    const std::string ac = m.choice("abort_connection", "quick_stop", {"quick_stop", "fault", "disable_voltage", "keep"});
+    c.drive_heartbeat_consumer_ms = static_cast<std::uint16_t>(m.integer(
+        "drive_heartbeat_consumer_ms", std::min(65535, 3 * c.host_heartbeat_ms), 0, 65535));  // default 3 periods
+    const std::string ac =
+        m.choice("abort_connection", "quick_stop", {"quick_stop", "fault", "disable_voltage", "keep"});
     c.abort_connection = ac == "fault"             ? AbortConnection::fault
                          : ac == "disable_voltage" ? AbortConnection::disable_voltage
                          : ac == "keep"            ? AbortConnection::keep
@@ -106,13 +114,16 @@ Cia402Config parse_cia402_config(YamlMap& m) {
     c.sdo_retries = static_cast<std::uint8_t>(m.integer("sdo_retries", c.sdo_retries, 0, 10));
     c.state_timeout_ms = ms(m, "state_timeout_ms", c.state_timeout_ms, 1, 600000);
     c.state_poll_ms = ms(m, "state_poll_ms", c.state_poll_ms, 0, 10000);
-    c.fault_reset_attempts = static_cast<std::uint8_t>(m.integer("fault_reset_attempts", c.fault_reset_attempts, 0, 10));
+    c.fault_reset_attempts =
+        static_cast<std::uint8_t>(m.integer("fault_reset_attempts", c.fault_reset_attempts, 0, 10));
     c.tpdo_inhibit_100us = static_cast<std::uint16_t>(m.integer("tpdo_inhibit_100us", c.tpdo_inhibit_100us, 0, 65535));
-    c.tpdo_event_timer_ms = static_cast<std::uint16_t>(m.integer("tpdo_event_timer_ms", c.tpdo_event_timer_ms, 0, 65535));
+    c.tpdo_event_timer_ms =
+        static_cast<std::uint16_t>(m.integer("tpdo_event_timer_ms", c.tpdo_event_timer_ms, 0, 65535));
 
     const std::string sn = m.choice("startup_nmt", "reset_communication", {"reset_communication", "pre_operational"});
     c.startup_nmt = sn == "pre_operational" ? StartupNmt::pre_operational : StartupNmt::reset_communication;
-    const std::string sc = m.choice("stop_command", "quick_stop", {"quick_stop", "disable_operation", "disable_voltage"});
+    const std::string sc =
+        m.choice("stop_command", "quick_stop", {"quick_stop", "disable_operation", "disable_voltage"});
     c.stop_command = sc == "disable_operation" ? StopCommand::disable_operation
                      : sc == "disable_voltage" ? StopCommand::disable_voltage
                                                : StopCommand::quick_stop;

@@ -12,10 +12,10 @@ namespace {
 
 constexpr double kTwoPi = 6.283185307179586476925286766559;
 constexpr std::int64_t kNsPerMs = 1'000'000;
-constexpr std::int64_t kIdleNs = 50'000;         // [ns] sleep between polls while waiting
-constexpr int kMaxStartupDrain = 256;            // frames drained per pump_startup() call
-constexpr int kMaxTransitions = 16;              // CiA 402 transitions tried per axis
-constexpr int kSendAttempts = 20;                // start-up: tries per frame on queue_full
+constexpr std::int64_t kIdleNs = 50'000;  // [ns] sleep between polls while waiting
+constexpr int kMaxStartupDrain = 256;     // frames drained per pump_startup() call
+constexpr int kMaxTransitions = 16;       // CiA 402 transitions tried per axis
+constexpr int kSendAttempts = 20;         // start-up: tries per frame on queue_full
 
 // The diagnosis, most specific cause first (hal::DriveFault); any other cause is protocol.
 constexpr drivers::FaultMapping kDiagnosis[] = {
@@ -81,10 +81,11 @@ void Cia402WheelDrives::waiting_heartbeat(bool now_please) noexcept {
     if (cfg_.host_heartbeat_ms == 0) return;
     const std::int64_t t = now();
     if (!now_please && t < wait_heartbeat_next_ns_) return;
-    if (bus_.send(encode_heartbeat(cfg_.host_node_id, NmtState::operational)) != can::SendResult::ok) counters_.dropped();
+    if (bus_.send(encode_heartbeat(cfg_.host_node_id, NmtState::operational)) != can::SendResult::ok)
+        counters_.dropped();
     const std::int64_t period = static_cast<std::int64_t>(cfg_.host_heartbeat_ms) * kNsPerMs;
     wait_heartbeat_next_ns_ = now_please ? t + period : wait_heartbeat_next_ns_ + period;  // no drift
-    if (wait_heartbeat_next_ns_ <= t) wait_heartbeat_next_ns_ = t + period;                 // no burst
+    if (wait_heartbeat_next_ns_ <= t) wait_heartbeat_next_ns_ = t + period;                // no burst
 }
 
 bool Cia402WheelDrives::cycle_heartbeat_due(std::int64_t now_ns) noexcept {
@@ -135,7 +136,8 @@ void Cia402WheelDrives::pump_startup() noexcept {
     }
 }
 
-bool Cia402WheelDrives::run_sdo(int n, const char* op, ObjectAddress a, const char* value_text, const char* what) noexcept {
+bool Cia402WheelDrives::run_sdo(int n, const char* op, ObjectAddress a, const char* value_text,
+                                const char* what) noexcept {
     while (sdo_.busy()) {
         pump_startup();
         if (!sdo_.busy()) break;
@@ -217,7 +219,8 @@ bool Cia402WheelDrives::boot_nodes() noexcept {
             if (missing < 0) return true;
             if (now() >= deadline) {
                 const std::uint8_t id = layout_.node[missing].node_id;
-                fail(missing, "boot-up: no boot-up message (0x%03X#00) within %u ms after NMT reset communication (000#82%02X)",
+                fail(missing,
+                     "boot-up: no boot-up message (0x%03X#00) within %u ms after NMT reset communication (000#82%02X)",
                      heartbeat_id(id), cfg_.boot_timeout_ms, id);
                 return false;
             }
@@ -244,7 +247,8 @@ bool Cia402WheelDrives::configure_pdo(int n, bool tx, int pdo, const PdoMap& map
     std::snprintf(what, sizeof what, "%s%d: disable", name, pdo + 1);
     if (!sdo_download(n, {comm, kPdoCobIdSub}, kPdoDisabled | cob, 4, what)) return false;
     std::snprintf(what, sizeof what, "%s%d: transmission type", name, pdo + 1);
-    if (!sdo_download(n, {comm, kPdoTransmissionTypeSub}, cst ? kTransmissionEverySync : kTransmissionEventProfile, 1, what))
+    if (!sdo_download(n, {comm, kPdoTransmissionTypeSub}, cst ? kTransmissionEverySync : kTransmissionEventProfile, 1,
+                      what))
         return false;
     if (tx && !cst && cfg_.tpdo_inhibit_100us != 0) {
         std::snprintf(what, sizeof what, "%s%d: inhibit time", name, pdo + 1);
@@ -258,7 +262,8 @@ bool Cia402WheelDrives::configure_pdo(int n, bool tx, int pdo, const PdoMap& map
     if (!sdo_download(n, {mapping, 0}, 0, 1, what)) return false;
     for (int j = 0; j < map.count; ++j) {
         std::snprintf(what, sizeof what, "%s%d: mapping entry %d", name, pdo + 1, j + 1);
-        if (!sdo_download(n, {mapping, static_cast<std::uint8_t>(j + 1)}, map.entry[j].encoded(), 4, what)) return false;
+        if (!sdo_download(n, {mapping, static_cast<std::uint8_t>(j + 1)}, map.entry[j].encoded(), 4, what))
+            return false;
     }
     std::snprintf(what, sizeof what, "%s%d: mapping count", name, pdo + 1);
     if (!sdo_download(n, {mapping, 0}, map.count, 1, what)) return false;
@@ -320,7 +325,8 @@ bool Cia402WheelDrives::configure_node(int n) noexcept {
             std::uint32_t mnm = 0;
             if (!sdo_upload(n, a, 4, mnm, "rated torque")) return false;
             if (mnm == 0) {
-                fail(n, "rated torque 0x%04X:%02X reads 0 mNm: set rated_torque_nm in the configuration", a.index, a.sub);
+                fail(n, "rated torque 0x%04X:%02X reads 0 mNm: set rated_torque_nm in the configuration", a.index,
+                     a.sub);
                 return false;
             }
             rated_torque_nm_[w] = shared_value = mnm / 1000.0;
@@ -329,7 +335,8 @@ bool Cia402WheelDrives::configure_node(int n) noexcept {
     }
     for (int w = 0; w < kChannels; ++w) {
         if ((nl.wheel_mask & bit(w)) == 0) continue;
-        if (!sdo_download(n, object_address(cfg_, w, object::kTargetTorque, 0), 0, 2, "target torque 0 before enabling"))
+        if (!sdo_download(n, object_address(cfg_, w, object::kTargetTorque, 0), 0, 2,
+                          "target torque 0 before enabling"))
             return false;
     }
     return true;
@@ -361,13 +368,13 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
                 if (target == DriveState::switched_on) return true;
                 cw[cw_count++] = off ? controlword::kDisableVoltage : controlword::kEnableOperation;
                 break;
-            case DriveState::quick_stop_active:
-                cw[cw_count++] = controlword::kDisableVoltage;
-                break;
+            case DriveState::quick_stop_active: cw[cw_count++] = controlword::kDisableVoltage; break;
             case DriveState::fault:
                 if (resets >= cfg_.fault_reset_attempts) {
                     const NodeState& ns = node_state_[n];
-                    fail(n, "fault reset: drive stays in Fault after %d reset(s) (statusword 0x%04X, last EMCY 0x%04X register 0x%02X)",
+                    fail(n,
+                         "fault reset: drive stays in Fault after %d reset(s) (statusword 0x%04X, last EMCY 0x%04X "
+                         "register 0x%02X)",
                          resets, sw, ns.startup_emcy_code, ns.startup_emcy_register);
                     return false;
                 }
@@ -376,11 +383,8 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
                 cw[cw_count++] = controlword::kFaultReset;      // ... then its rising edge
                 break;
             case DriveState::not_ready_to_switch_on:
-            case DriveState::fault_reaction_active:
-                break;  // the drive leaves these by itself
-            case DriveState::unknown:
-                fail(n, "%s: statusword 0x%04X is no CiA 402 state", step, sw);
-                return false;
+            case DriveState::fault_reaction_active: break;  // the drive leaves these by itself
+            case DriveState::unknown: fail(n, "%s: statusword 0x%04X is no CiA 402 state", step, sw); return false;
         }
         for (int i = 0; i < cw_count; ++i)
             if (!write_controlword(n, wheel, cw[i])) return false;
@@ -407,8 +411,9 @@ bool Cia402WheelDrives::enable_axis(int n, int wheel, DriveState target) noexcep
             }
         }
     }
-    fail(n, "%s: no %s after %d transitions (statusword 0x%04X, %s)", step, off ? "Switch On Disabled" : "Operation Enabled",
-         kMaxTransitions, sw, drive_state_name(decode_statusword(sw)));
+    fail(n, "%s: no %s after %d transitions (statusword 0x%04X, %s)", step,
+         off ? "Switch On Disabled" : "Operation Enabled", kMaxTransitions, sw,
+         drive_state_name(decode_statusword(sw)));
     return false;
 }
 
@@ -419,7 +424,8 @@ bool Cia402WheelDrives::await_first_feedback() noexcept {
     const std::int16_t zero[kChannels] = {0, 0};
     const std::int64_t start_ns = now();
     const std::int64_t deadline = start_ns + static_cast<std::int64_t>(cfg_.state_timeout_ms) * kNsPerMs;
-    const std::int64_t resend_ns = static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
+    const std::int64_t resend_ns =
+        static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
     std::int64_t next_send = start_ns;
     for (;;) {
         const std::int64_t t = now();
@@ -441,7 +447,8 @@ bool Cia402WheelDrives::await_first_feedback() noexcept {
             const WheelState& ws = wheel_[w];
             if (!sup_[w].faulted()) continue;
             fail(layout_.node_of_wheel[w],
-                 "first feedback: the drive reported a fault (causes 0x%02X, statusword 0x%04X, EMCY 0x%04X register 0x%02X)",
+                 "first feedback: the drive reported a fault (causes 0x%02X, statusword 0x%04X, EMCY 0x%04X register "
+                 "0x%02X)",
                  sup_[w].causes(), ws.statusword, ws.emcy_code, ws.emcy_register);
             return false;
         }
@@ -449,10 +456,12 @@ bool Cia402WheelDrives::await_first_feedback() noexcept {
         if (now() >= deadline) {
             const bool cst = cfg_.mode == OperationMode::cyclic_sync_torque;
             fail(layout_.node_of_wheel[missing],
-                 "first feedback: no TPDO with the %s wheel's position and velocity within %u ms after operation enabled%s",
+                 "first feedback: no TPDO with the %s wheel's position and velocity within %u ms after operation "
+                 "enabled%s",
                  missing == 0 ? "right" : "left", cfg_.state_timeout_ms,
                  cst ? " (RPDO + SYNC sent)"
-                     : " (profile torque: event-driven TPDOs come on change or at the event timer; set tpdo_event_timer_ms)");
+                     : " (profile torque: event-driven TPDOs come on change or at the event timer; set "
+                       "tpdo_event_timer_ms)");
             return false;
         }
         idle();
@@ -518,7 +527,8 @@ hal::StartResult Cia402WheelDrives::start() {
         return true;
     };
     if (!each_axis([&](int n, int w) { return enable_axis(n, w, DriveState::switched_on); })) return result_;
-    if (!each_axis([&](int n, int w) { return write_controlword(n, w, controlword::kEnableOperation); })) return result_;
+    if (!each_axis([&](int n, int w) { return write_controlword(n, w, controlword::kEnableOperation); }))
+        return result_;
     if (!each_axis([&](int n, int w) { return enable_axis(n, w, DriveState::operation_enabled); })) return result_;
 
     // Conversions (direction and gear ratio included), now that the rated torque is known.
@@ -548,11 +558,12 @@ hal::StartResult Cia402WheelDrives::start() {
     if (!await_first_feedback()) return result_;
     started_ = true;
     result_.ok = true;
-    std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, %s",
-                  layout_.node_count, cfg_.mode == OperationMode::cyclic_sync_torque ? "cyclic synchronous torque" : "profile torque",
-                  cfg_.enable_mask == 3   ? "operation enabled"
-                  : cfg_.enable_mask == 1 ? "right wheel operation enabled, left wheel held in switch on disabled (confirmed)"
-                                          : "left wheel operation enabled, right wheel held in switch on disabled (confirmed)");
+    std::snprintf(result_.message, sizeof result_.message, "cia402: %d node(s) in %s, %s", layout_.node_count,
+                  cfg_.mode == OperationMode::cyclic_sync_torque ? "cyclic synchronous torque" : "profile torque",
+                  cfg_.enable_mask == 3 ? "operation enabled"
+                  : cfg_.enable_mask == 1
+                      ? "right wheel operation enabled, left wheel held in switch on disabled (confirmed)"
+                      : "left wheel operation enabled, right wheel held in switch on disabled (confirmed)");
     return result_;
 }
 
@@ -601,9 +612,9 @@ void Cia402WheelDrives::apply_tpdo(int n, std::int64_t stamp_ns, const TpdoValue
             const DriveState st = decode_statusword(ws.statusword);
             if (st == DriveState::fault || st == DriveState::fault_reaction_active) sup_[w].latch(kFaultDriveFault);
             else if (!enabled(w)) {
-                if (st != DriveState::switch_on_disabled) sup_[w].latch(kFaultOffNotDisabled);  // held off: must stay so
-            } else if (st != DriveState::operation_enabled && !stopping_)
-                sup_[w].latch(kFaultNotEnabled);
+                if (st != DriveState::switch_on_disabled)
+                    sup_[w].latch(kFaultOffNotDisabled);  // held off: must stay so
+            } else if (st != DriveState::operation_enabled && !stopping_) sup_[w].latch(kFaultNotEnabled);
         }
     }
 }
@@ -666,7 +677,8 @@ hal::LinkStatus Cia402WheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
         }
     }
     // In receive_batch calls (one recvmmsg for a cycle's frames); error frames: counted by the bus.
-    ls.rx_frames = counters_.drain(bus_, kMaxRxPerRead, [&](const can::CanFrame& f) { return handle_frame(now_ns, f); });
+    ls.rx_frames =
+        counters_.drain(bus_, kMaxRxPerRead, [&](const can::CanFrame& f) { return handle_frame(now_ns, f); });
     supervise(now_ns);
 
     for (int w = 0; w < kChannels; ++w) {
@@ -713,11 +725,13 @@ std::size_t Cia402WheelDrives::cycle_frames(std::uint16_t controlword, const std
         for (int i = 0; i < nl.rpdo_count; ++i) out[n_out++] = encode_rpdo(rpdo_id(i, nl.node_id), nl.rpdo[i], v);
     }
     if (cfg_.mode == OperationMode::cyclic_sync_torque) out[n_out++] = encode_sync();
-    if (host_heartbeat) out[n_out++] = encode_heartbeat(cfg_.host_node_id, NmtState::operational);  // after the time-critical ones
+    if (host_heartbeat)
+        out[n_out++] = encode_heartbeat(cfg_.host_node_id, NmtState::operational);  // after the time-critical ones
     return n_out;
 }
 
-bool Cia402WheelDrives::send_cycle(std::uint16_t controlword, const std::int16_t raw[kChannels], bool host_heartbeat) noexcept {
+bool Cia402WheelDrives::send_cycle(std::uint16_t controlword, const std::int16_t raw[kChannels],
+                                   bool host_heartbeat) noexcept {
     can::CanFrame out[kMaxCycleFrames];
     const std::size_t n_out = cycle_frames(controlword, raw, out, host_heartbeat);
     const std::size_t sent = bus_.send_batch(out, n_out);  // in order, one sendmmsg
@@ -750,7 +764,8 @@ bool stop_reached(DriveState s, StopCommand c) noexcept {
     switch (c) {
         case StopCommand::quick_stop: return s == DriveState::quick_stop_active || s == DriveState::switch_on_disabled;
         case StopCommand::disable_operation:
-            return s == DriveState::switched_on || s == DriveState::ready_to_switch_on || s == DriveState::switch_on_disabled;
+            return s == DriveState::switched_on || s == DriveState::ready_to_switch_on ||
+                   s == DriveState::switch_on_disabled;
         case StopCommand::disable_voltage: return s == DriveState::switch_on_disabled;
     }
     return false;
@@ -766,7 +781,8 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
     std::uint16_t stop_cw = controlword::kQuickStop;
     if (cfg_.stop_command == StopCommand::disable_operation) stop_cw = controlword::kDisableOperation;
     if (cfg_.stop_command == StopCommand::disable_voltage) stop_cw = controlword::kDisableVoltage;
-    drivers::StopSequence seq(bus_, clock_, counters_, static_cast<std::int64_t>(cfg_.stop_timeout_ms) * kNsPerMs, kIdleNs);
+    drivers::StopSequence seq(bus_, clock_, counters_, static_cast<std::int64_t>(cfg_.stop_timeout_ms) * kNsPerMs,
+                              kIdleNs);
     const std::int16_t zero[kChannels] = {0, 0};
     can::CanFrame out[kMaxCycleFrames];
     auto send_all = [&](std::uint16_t cw) {
@@ -784,7 +800,8 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
         // afterwards (CST: the stop RPDO + SYNC again every state_poll_ms makes the drives send).
         send_all(controlword::kEnableOperation);
         send_all(stop_cw);
-        const std::int64_t resend_ns = static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
+        const std::int64_t resend_ns =
+            static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
         (void)seq.await(
             resend_ns,
             [&] {
@@ -824,7 +841,8 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
                 done = true;
             }
         }
-        const std::int64_t poll_ns = static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
+        const std::int64_t poll_ns =
+            static_cast<std::int64_t>(cfg_.state_poll_ms > 0 ? cfg_.state_poll_ms : 1) * kNsPerMs;
         std::int64_t next_read = now();
         (void)seq.await(
             0,
@@ -867,11 +885,10 @@ hal::StopResult Cia402WheelDrives::stop() noexcept {
         const char* name = w == 0 ? "right" : "left";
         const unsigned node = layout_.node[layout_.node_of_wheel[w]].node_id;
         const DriveState st = decode_statusword(sw_now[w]);
-        if (res.wheel_confirmed[w])
-            std::snprintf(part[w], sizeof part[w], "%s %s", name, drive_state_name(st));
+        if (res.wheel_confirmed[w]) std::snprintf(part[w], sizeof part[w], "%s %s", name, drive_state_name(st));
         else if (!heard[w])
-            std::snprintf(part[w], sizeof part[w], "%s wheel (node %u): no statusword since the stop controlword 0x%04X", name,
-                          node, stop_cw);
+            std::snprintf(part[w], sizeof part[w],
+                          "%s wheel (node %u): no statusword since the stop controlword 0x%04X", name, node, stop_cw);
         else
             std::snprintf(part[w], sizeof part[w], "%s wheel (node %u) still in %s (statusword 0x%04X)", name, node,
                           drive_state_name(st), sw_now[w]);

@@ -3,7 +3,8 @@
 
 namespace ddmr::cia402 {
 
-ObjectAddress object_address(const Cia402Config& cfg, int wheel, std::uint16_t base, std::uint16_t shared_flag) noexcept {
+ObjectAddress object_address(const Cia402Config& cfg, int wheel, std::uint16_t base,
+                             std::uint16_t shared_flag) noexcept {
     if ((cfg.shared_objects & shared_flag) != 0) return {base, 0};
     const unsigned k = cfg.wheel[wheel].channel;
     if (cfg.addressing == Addressing::subindex) return {base, static_cast<std::uint8_t>(k + 1)};

@@ -72,8 +72,9 @@ drivers::PreflightExpect expect(const drivers::CanBackendConfig& cfg) {
     e.host_loss_hint = "set can.cia402.host_heartbeat_ms > 0, drive_heartbeat_consumer_ms and abort_connection";
     e.wheels_apart = !wheels_enable_together(s);
     if (!e.wheels_apart)
-        e.together_why = "both wheels are node " + std::to_string(s.wheel[0].node_id) +
-                         " with one shared controlword (can.cia402.shared_objects): the drive cannot enable one wheel alone";
+        e.together_why =
+            "both wheels are node " + std::to_string(s.wheel[0].node_id) +
+            " with one shared controlword (can.cia402.shared_objects): the drive cannot enable one wheel alone";
     return e;
 }
 
@@ -88,8 +89,8 @@ const char* state_name(std::uint32_t s) noexcept { return nmt_state_name(static_
 // Active (or Switch On Disabled once a quick-stop option code 1-3 ends the ramp), fault → Fault
 // Reaction Active / Fault, disable voltage → Switch On Disabled, keep → anything but Operation
 // Enabled.
-bool host_loss_reaction(const drivers::CanBackendConfig& cfg, can::CanBus& bus, hal::Clock& clock, int wheel,
-                        char* msg, std::size_t cap) {
+bool host_loss_reaction(const drivers::CanBackendConfig& cfg, can::CanBus& bus, hal::Clock& clock, int wheel, char* msg,
+                        std::size_t cap) {
     const Cia402Config& c = drivers::settings_of<Cia402Config>(cfg);
     const ObjectAddress a = object_address(c, wheel, object::kStatusword, kSharedStatusword);
     const std::uint8_t node = c.wheel[wheel].node_id;
@@ -159,6 +160,7 @@ int wheel_powered(const drivers::CanBackendConfig& cfg, const can::CanFrame& f, 
     return -1;
 }
 
-const drivers::PreflightProtocol kPreflight{expect, classify, frame_node, state_name, host_loss_reaction, wheel_powered};
+const drivers::PreflightProtocol kPreflight{expect,     classify,           frame_node,
+                                            state_name, host_loss_reaction, wheel_powered};
 
 }  // namespace ddmr::cia402

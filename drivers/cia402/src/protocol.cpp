@@ -14,7 +14,8 @@ CanFrame make(std::uint32_t id, std::uint8_t dlc) noexcept {
 
 bool standard_data(const CanFrame& f) noexcept { return !f.extended && !f.rtr; }
 
-CanFrame sdo_frame(std::uint32_t id, std::uint8_t cmd, std::uint16_t index, std::uint8_t sub, std::uint32_t data) noexcept {
+CanFrame sdo_frame(std::uint32_t id, std::uint8_t cmd, std::uint16_t index, std::uint8_t sub,
+                   std::uint32_t data) noexcept {
     CanFrame f = make(id, 8);
     f.data[0] = cmd;
     can::put_u16(f.data, 1, index);
@@ -59,7 +60,11 @@ Decoded<NmtRequest> decode_nmt(const CanFrame& f) noexcept {
         return r;
     }
     switch (f.data[0]) {
-        case 0x01: case 0x02: case 0x80: case 0x81: case 0x82: break;
+        case 0x01:
+        case 0x02:
+        case 0x80:
+        case 0x81:
+        case 0x82: break;
         default: r.error = DecodeError::bad_value; return r;
     }
     if (f.data[1] > 127) {
@@ -110,7 +115,10 @@ Decoded<Heartbeat> decode_heartbeat(const CanFrame& f) noexcept {
         return r;
     }
     switch (f.data[0]) {
-        case 0x00: case 0x04: case 0x05: case 0x7F: break;
+        case 0x00:
+        case 0x04:
+        case 0x05:
+        case 0x7F: break;
         default: r.error = DecodeError::bad_value; return r;
     }
     r.value.node = static_cast<std::uint8_t>(f.id - 0x700);
@@ -164,7 +172,8 @@ CanFrame encode_sdo_upload(std::uint8_t node, std::uint16_t index, std::uint8_t 
     return sdo_frame(sdo_request_id(node), kSdoUploadRequest, index, sub, 0);
 }
 
-CanFrame encode_sdo_client_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code) noexcept {
+CanFrame encode_sdo_client_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub,
+                                 std::uint32_t code) noexcept {
     return sdo_frame(sdo_request_id(node), kSdoAbort, index, sub, code);
 }
 
@@ -185,7 +194,7 @@ Decoded<SdoMessage> decode_sdo_response(const CanFrame& f) noexcept {
         r.value.kind = SdoKind::abort;
         r.value.data = can::get_u32(f.data, 4);
     } else if ((cmd & 0xE0) == 0x40) {  // upload response (scs = 2)
-        if ((cmd & 0x10) != 0) {          // reserved bit
+        if ((cmd & 0x10) != 0) {        // reserved bit
             r.error = DecodeError::bad_value;
             return r;
         }
@@ -220,7 +229,8 @@ CanFrame encode_sdo_upload_response(std::uint8_t node, std::uint16_t index, std:
     return sdo_frame(sdo_response_id(node), sdo_upload_response_command(size), index, sub, mask_to(value, size));
 }
 
-CanFrame encode_sdo_server_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub, std::uint32_t code) noexcept {
+CanFrame encode_sdo_server_abort(std::uint8_t node, std::uint16_t index, std::uint8_t sub,
+                                 std::uint32_t code) noexcept {
     return sdo_frame(sdo_response_id(node), kSdoAbort, index, sub, code);
 }
 
@@ -300,7 +310,8 @@ const char* sdo_abort_name(std::uint32_t code) noexcept {
         case 0x08000000: return "general error";
         case 0x08000020: return "data cannot be transferred or stored to the application";
         case 0x08000021: return "data cannot be transferred or stored to the application because of local control";
-        case 0x08000022: return "data cannot be transferred or stored to the application because of the present device state";
+        case 0x08000022:
+            return "data cannot be transferred or stored to the application because of the present device state";
         case 0x08000023: return "object dictionary dynamic generation fails or no object dictionary is present";
         case 0x08000024: return "no data available";
         default: return "unknown abort code";
@@ -405,7 +416,8 @@ Decoded<TpdoValues> decode_tpdo(const CanFrame& f, std::uint32_t cob_id, const P
         const MappingEntry& e = map.entry[i];
         const std::uint32_t raw = get_signal(f.data, bit, e.bits());
         bit += e.bits();
-        if (e.signal == Signal::statusword && decode_statusword(static_cast<std::uint16_t>(raw)) == DriveState::unknown) {
+        if (e.signal == Signal::statusword &&
+            decode_statusword(static_cast<std::uint16_t>(raw)) == DriveState::unknown) {
             r.error = DecodeError::bad_value;
             return r;
         }

@@ -76,8 +76,7 @@ bool SdoClient::on_frame(const CanFrame& f) noexcept {
             value_size_ = m.size;
             status_ = Status::done;
             return true;
-        default:
-            return false;
+        default: return false;
     }
 }
 

@@ -53,7 +53,8 @@ bool validate_odrive_config(const OdriveConfig& c, char* msg, std::size_t cap) n
         c.stop_timeout_ns <= 0)
         return bad(msg, cap, "odrive: timeouts and the start poll period must be > 0");
     if (static_cast<double>(c.stop_timeout_ns) <= 1e9 / c.heartbeat_rate_hz)
-        return bad(msg, cap, "odrive: stop timeout must be longer than one heartbeat period (a heartbeat confirms the stop)");
+        return bad(msg, cap,
+                   "odrive: stop timeout must be longer than one heartbeat period (a heartbeat confirms the stop)");
     if (static_cast<double>(c.heartbeat_timeout_ns) <= 1e9 / c.heartbeat_rate_hz)
         return bad(msg, cap, "odrive: heartbeat timeout must be longer than one heartbeat period");
     if (static_cast<double>(c.feedback_timeout_ns) <= 1e9 / c.encoder_rate_hz)

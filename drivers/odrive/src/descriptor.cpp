@@ -26,7 +26,8 @@ void parse_wheel(YamlMap& w, OdriveCanWheel& out) {
     if (dir == 0) w.fail("direction", " = 0: must be 1 or -1");
     out.direction = static_cast<int>(dir);
     out.gear_ratio = w.number("gear_ratio", out.gear_ratio, Range::positive());
-    out.torque_constant_nm_per_a = w.number("torque_constant_nm_per_a", out.torque_constant_nm_per_a, Range::non_negative());
+    out.torque_constant_nm_per_a =
+        w.number("torque_constant_nm_per_a", out.torque_constant_nm_per_a, Range::non_negative());
     out.motor_torque_limit_nm = w.number("motor_torque_limit_nm", out.motor_torque_limit_nm, Range::non_negative());
     w.finish();
 }
@@ -46,7 +47,8 @@ void parse(YamlMap& m, drivers::CanBackendConfig& c) {
     parse_wheel(left, o.wheel[1]);
     wheels.finish();
     if (o.wheel[0].node_id == o.wheel[1].node_id)
-        wheels.fail("left.node_id", " = " + std::to_string(o.wheel[1].node_id) + ": must differ from wheels.right.node_id");
+        wheels.fail("left.node_id",
+                    " = " + std::to_string(o.wheel[1].node_id) + ": must differ from wheels.right.node_id");
 
     YamlMap od = m.map("odrive");
     OdriveCanSection& s = o.odrive;
@@ -57,7 +59,8 @@ void parse(YamlMap& m, drivers::CanBackendConfig& c) {
     s.torques_rate_hz = od.number("torques_rate_hz", s.torques_rate_hz, Range::closed(0.0, 10000.0));
     s.iq_rate_hz = od.number("iq_rate_hz", s.iq_rate_hz, Range::closed(0.0, 10000.0));
     s.heartbeat_timeout_s = od.number("heartbeat_timeout_s", s.heartbeat_timeout_s, Range{0.0, 60.0, true, false});
-    s.max_rx_frames_per_read = static_cast<int>(od.integer("max_rx_frames_per_read", s.max_rx_frames_per_read, 1, 1024));
+    s.max_rx_frames_per_read =
+        static_cast<int>(od.integer("max_rx_frames_per_read", s.max_rx_frames_per_read, 1, 1024));
     s.clear_errors_on_start = od.boolean("clear_errors_on_start", s.clear_errors_on_start);
     s.estop_on_fault = od.boolean("estop_on_fault", s.estop_on_fault);
     s.watchdog_enabled = od.boolean("watchdog_enabled", s.watchdog_enabled);
@@ -117,8 +120,8 @@ drivers::DriveTorqueLimit drive_torque_limit(const drivers::CanBackendConfig& c)
         const double nm = w.motor_torque_limit_nm * w.gear_ratio;
         if (out.nm > 0.0 && nm >= out.nm) continue;
         char b[160];
-        std::snprintf(b, sizeof b, "can.wheels.%s.motor_torque_limit_nm = %g × gear_ratio %g", side[i], w.motor_torque_limit_nm,
-                      w.gear_ratio);
+        std::snprintf(b, sizeof b, "can.wheels.%s.motor_torque_limit_nm = %g × gear_ratio %g", side[i],
+                      w.motor_torque_limit_nm, w.gear_ratio);
         out = {nm, b};
     }
     return out;
@@ -134,7 +137,8 @@ OdriveConfig to_odrive_config(const drivers::CanBackendConfig& c) {
     for (int i = 0; i < 2; ++i) {
         const OdriveCanWheel& w = s.wheel[i];
         if (w.node_id < 0 || w.node_id > kMaxNodeId)
-            throw drivers::CanBackendError(c.interface + ": odrive node id " + std::to_string(w.node_id) + " out of range 0..63");
+            throw drivers::CanBackendError(c.interface + ": odrive node id " + std::to_string(w.node_id) +
+                                           " out of range 0..63");
         o.axis[i].node_id = static_cast<std::uint8_t>(w.node_id);
         o.axis[i].direction = w.direction;
         o.axis[i].gear_ratio = w.gear_ratio;
@@ -168,36 +172,56 @@ static std::vector<settings::ConfigKey> config_keys() {
     std::vector<settings::ConfigKey> t;
     const Range timeout{0.0, 60.0, true, false};
     const Range rate{0.0, 10000.0, true, false};
-    t.push_back(num_key("can.start_timeout_s", "2", timeout, "s", "start(): closed loop and the first feedback within this"));
-    t.push_back(num_key("can.feedback_timeout_s", "0.02", Range{0.0, 10.0, true, false}, "s", "no encoder estimate for this long faults (longer than one encoder period)"));
+    t.push_back(
+        num_key("can.start_timeout_s", "2", timeout, "s", "start(): closed loop and the first feedback within this"));
+    t.push_back(num_key("can.feedback_timeout_s", "0.02", Range{0.0, 10.0, true, false}, "s",
+                        "no encoder estimate for this long faults (longer than one encoder period)"));
     for (const char* side : {"right", "left"}) {
         const std::string w = std::string("can.wheels.") + side;
-        t.push_back(int_key(w + ".node_id", "(required)", 0, 63, "", std::string("the ") + side + " axis' CAN node id (distinct)"));
-        t.push_back(int_key(w + ".direction", side[0] == 'r' ? "1" : "-1", -1, 1, "", "1 or -1 (a mirror-mounted motor); 0 is refused"));
+        t.push_back(int_key(w + ".node_id", "(required)", 0, 63, "",
+                            std::string("the ") + side + " axis' CAN node id (distinct)"));
+        t.push_back(int_key(w + ".direction", side[0] == 'r' ? "1" : "-1", -1, 1, "",
+                            "1 or -1 (a mirror-mounted motor); 0 is refused"));
         t.push_back(num_key(w + ".gear_ratio", "1", Range::positive(), "", "motor turns per wheel turn"));
-        t.push_back(num_key(w + ".torque_constant_nm_per_a", "0", Range::non_negative(), "Nm/A", "motor torque constant (0 = unknown)"));
-        t.push_back(num_key(w + ".motor_torque_limit_nm", "0", Range::non_negative(), "Nm", "the axis' own torque limit at the motor as configured on it; × gear_ratio, limits.torque_nm may not exceed it (0 = not stated)"));
+        t.push_back(num_key(w + ".torque_constant_nm_per_a", "0", Range::non_negative(), "Nm/A",
+                            "motor torque constant (0 = unknown)"));
+        t.push_back(num_key(w + ".motor_torque_limit_nm", "0", Range::non_negative(), "Nm",
+                            "the axis' own torque limit at the motor as configured on it; × gear_ratio, "
+                            "limits.torque_nm may not exceed it (0 = not stated)"));
     }
-    t.push_back(choice_key("can.odrive.firmware", "0.5", {"0.5", "0.6"}, "the drives' firmware: heartbeat layout, Clear_Errors payload"));
+    t.push_back(choice_key("can.odrive.firmware", "0.5", {"0.5", "0.6"},
+                           "the drives' firmware: heartbeat layout, Clear_Errors payload"));
     t.push_back(num_key("can.odrive.heartbeat_rate_hz", "10", rate, "Hz", "heartbeat rate the drives send"));
     t.push_back(num_key("can.odrive.encoder_rate_hz", "1000", rate, "Hz", "encoder estimate rate the drives send"));
-    t.push_back(num_key("can.odrive.torques_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz", "cyclic Get_Torques, if enabled on the drives (0 = off)"));
-    t.push_back(num_key("can.odrive.iq_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz", "cyclic Get_Iq, if enabled on the drives (0 = off)"));
-    t.push_back(num_key("can.odrive.heartbeat_timeout_s", "0.35", timeout, "s", "no heartbeat for this long faults (longer than one heartbeat period)"));
-    t.push_back(int_key("can.odrive.max_rx_frames_per_read", "256", 1, 1024, "frames", "bound on the frames one read() takes"));
+    t.push_back(num_key("can.odrive.torques_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz",
+                        "cyclic Get_Torques, if enabled on the drives (0 = off)"));
+    t.push_back(num_key("can.odrive.iq_rate_hz", "0", Range::closed(0.0, 10000.0), "Hz",
+                        "cyclic Get_Iq, if enabled on the drives (0 = off)"));
+    t.push_back(num_key("can.odrive.heartbeat_timeout_s", "0.35", timeout, "s",
+                        "no heartbeat for this long faults (longer than one heartbeat period)"));
+    t.push_back(
+        int_key("can.odrive.max_rx_frames_per_read", "256", 1, 1024, "frames", "bound on the frames one read() takes"));
     t.push_back(bool_key("can.odrive.clear_errors_on_start", "true", "Clear_Errors before closed loop"));
     t.push_back(bool_key("can.odrive.estop_on_fault", "true", "a fault sends Estop to both axes"));
-    t.push_back(bool_key("can.odrive.watchdog_enabled", "false", "the drives' own watchdog as configured on them (the simulated drives enforce it)"));
-    t.push_back(num_key("can.odrive.watchdog_timeout_s", "0.1", timeout, "s", "the drives' watchdog timeout as configured on them"));
+    t.push_back(bool_key("can.odrive.watchdog_enabled", "false",
+                         "the drives' own watchdog as configured on them (the simulated drives enforce it)"));
+    t.push_back(num_key("can.odrive.watchdog_timeout_s", "0.1", timeout, "s",
+                        "the drives' watchdog timeout as configured on them"));
     for (settings::ConfigKey& k : t) k.only = "protocol odrive";
     return t;
 }
 
-drivers::CanBackendConfig odrive_can_config(const OdriveCanSettings& s) { return drivers::can_config_for(kProtocol, s); }
+drivers::CanBackendConfig odrive_can_config(const OdriveCanSettings& s) {
+    return drivers::can_config_for(kProtocol, s);
+}
 
 const drivers::ProtocolDescriptor kProtocol{
-    "odrive", kKeys, parse, validate, rx_ids, bus_load, make_driver, is_feedback_frame, bench_overrides,
-    drive_torque_limit, &kPreflight, config_keys,
+    "odrive",        kKeys,
+    parse,           validate,
+    rx_ids,          bus_load,
+    make_driver,     is_feedback_frame,
+    bench_overrides, drive_torque_limit,
+    &kPreflight,     config_keys,
 };
 
 }  // namespace ddmr::odrive

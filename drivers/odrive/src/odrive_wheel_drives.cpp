@@ -50,8 +50,8 @@ OdriveWheelDrives::OdriveWheelDrives(const OdriveConfig& cfg, can::CanBus& bus, 
 
 Fault OdriveWheelDrives::fault(int wheel) const noexcept {
     const std::uint32_t first = sup_[wheel].first_cause();
-    for (Fault f : {Fault::axis_error, Fault::not_closed_loop, Fault::heartbeat_timeout, Fault::feedback_timeout, Fault::estop,
-                    Fault::tx_lost, Fault::off_not_idle})
+    for (Fault f : {Fault::axis_error, Fault::not_closed_loop, Fault::heartbeat_timeout, Fault::feedback_timeout,
+                    Fault::estop, Fault::tx_lost, Fault::off_not_idle})
         if (first == cause(f)) return f;
     return Fault::none;
 }
@@ -123,8 +123,7 @@ bool OdriveWheelDrives::handle(const can::CanFrame& f, std::int64_t now_ns) noex
             a.bus_voltage_v = d.value.voltage_v;
             return true;
         }
-        default:
-            return false;  // a host → drive command or an unknown id: not ours to read
+        default: return false;  // a host → drive command or an unknown id: not ours to read
     }
 }
 
@@ -144,8 +143,7 @@ void OdriveWheelDrives::supervise(std::int64_t now_ns) noexcept {
             // Held off: idle is what it must report; its watchdog, fed by nothing, may expire.
             if ((a.axis_error & ~wd) != 0) latch(i, Fault::axis_error);
             if (a.axis_state != static_cast<std::uint8_t>(AxisState::idle)) latch(i, Fault::off_not_idle);
-        } else if (a.axis_error != 0)
-            latch(i, Fault::axis_error);
+        } else if (a.axis_error != 0) latch(i, Fault::axis_error);
         else if (a.axis_state != static_cast<std::uint8_t>(AxisState::closed_loop_control))
             latch(i, Fault::not_closed_loop);
         if (a.heartbeat.expired(now_ns, cfg_.heartbeat_timeout_ns)) latch(i, Fault::heartbeat_timeout);
@@ -177,7 +175,8 @@ hal::LinkStatus OdriveWheelDrives::read(std::int64_t now_ns, hal::DriveFeedback&
             w.torque_nm = static_cast<double>(a.torque_estimate_nm) * c.gear_ratio * c.direction;
         } else if (a.iq_seen && c.torque_constant_nm_per_a > 0.0) {
             w.torque_valid = true;
-            w.torque_nm = static_cast<double>(a.iq_measured_a) * c.torque_constant_nm_per_a * c.gear_ratio * c.direction;
+            w.torque_nm =
+                static_cast<double>(a.iq_measured_a) * c.torque_constant_nm_per_a * c.gear_ratio * c.direction;
         }
         // The supervisor's diagnosis (hal::DriveFault) of the first latched cause; an axis error
         // reported while not running (not latched) is a drive error too.
@@ -280,9 +279,11 @@ hal::StopResult OdriveWheelDrives::stop() noexcept {
         const Axis& a = axis_[i];
         const unsigned node = cfg_.axis[i].node_id;
         if (res.wheel_confirmed[i])
-            std::snprintf(part[i], sizeof part[i], "%s idle%s", kWheelName[i], a.axis_error != 0 ? " with an axis error" : "");
+            std::snprintf(part[i], sizeof part[i], "%s idle%s", kWheelName[i],
+                          a.axis_error != 0 ? " with an axis error" : "");
         else if (a.heartbeats == hb_before[i])
-            std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat since the stop request", kWheelName[i], node);
+            std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat since the stop request",
+                          kWheelName[i], node);
         else
             std::snprintf(part[i], sizeof part[i], "%s wheel (node %u) still in state %u (%s)", kWheelName[i], node,
                           a.axis_state, axis_state_name(a.axis_state));
@@ -331,13 +332,14 @@ hal::StartResult OdriveWheelDrives::start() {
         const Axis& a = axis_[i];
         if (!enabled(i))
             return a.hb_seen && (a.axis_error & ~wd) == 0 && a.axis_state == static_cast<std::uint8_t>(AxisState::idle);
-        return a.hb_seen && a.axis_error == 0 && a.axis_state == static_cast<std::uint8_t>(AxisState::closed_loop_control) &&
-               a.enc_seen;
+        return a.hb_seen && a.axis_error == 0 &&
+               a.axis_state == static_cast<std::uint8_t>(AxisState::closed_loop_control) && a.enc_seen;
     };
     auto send_failed = [&](int i) {
         std::snprintf(res.message, sizeof res.message,
-                      "odrive: %s wheel (node %u): could not send the start-up commands (CAN send failed: %s)", kWheelName[i],
-                      cfg_.axis[i].node_id, bus_.link_state() == can::LinkState::bus_off ? "bus-off" : "queue full or link error");
+                      "odrive: %s wheel (node %u): could not send the start-up commands (CAN send failed: %s)",
+                      kWheelName[i], cfg_.axis[i].node_id,
+                      bus_.link_state() == can::LinkState::bus_off ? "bus-off" : "queue full or link error");
         send_zero_and_idle();
         return res;
     };
@@ -368,7 +370,8 @@ hal::StartResult OdriveWheelDrives::start() {
         const std::uint8_t n = cfg_.axis[i].node_id;
         bool sent = true;
         if (cfg_.clear_errors_on_start) sent = sent && send_startup(encode_clear_errors(n, cfg_.firmware), deadline);
-        sent = sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
+        sent =
+            sent && send_startup(encode_set_controller_mode(n, ControlMode::torque, InputMode::passthrough), deadline);
         sent = sent && send_startup(encode_set_input_torque(n, 0.0f), deadline);
         sent = sent && send_startup(encode_set_axis_state(n, AxisState::closed_loop_control), deadline);
         if (!sent) return send_failed(i);
@@ -385,13 +388,15 @@ hal::StartResult OdriveWheelDrives::start() {
                 const unsigned node = cfg_.axis[i].node_id;
                 if (axis_ready(i)) continue;
                 if (enabled(i) && !off_confirmed)
-                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): not asked for closed loop (the held-off wheel first)",
+                    std::snprintf(part[i], sizeof part[i],
+                                  "%s wheel (node %u): not asked for closed loop (the held-off wheel first)",
                                   kWheelName[i], node);
                 else if (!a.hb_seen)
-                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat within %.3f s", kWheelName[i], node,
-                                  static_cast<double>(cfg_.start_timeout_ns) * 1e-9);
+                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no heartbeat within %.3f s",
+                                  kWheelName[i], node, static_cast<double>(cfg_.start_timeout_ns) * 1e-9);
                 else if (!enabled(i))
-                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u, held off): not confirmed idle: state %u (%s), error 0x%08X",
+                    std::snprintf(part[i], sizeof part[i],
+                                  "%s wheel (node %u, held off): not confirmed idle: state %u (%s), error 0x%08X",
                                   kWheelName[i], node, a.axis_state, axis_state_name(a.axis_state), a.axis_error);
                 else if (a.axis_error != 0)
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): axis error 0x%08X in state %u (%s)",
@@ -400,8 +405,9 @@ hal::StartResult OdriveWheelDrives::start() {
                     std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): stayed in state %u (%s), error 0",
                                   kWheelName[i], node, a.axis_state, axis_state_name(a.axis_state));
                 else
-                    std::snprintf(part[i], sizeof part[i], "%s wheel (node %u): no encoder estimates (cyclic message off?)",
-                                  kWheelName[i], node);
+                    std::snprintf(part[i], sizeof part[i],
+                                  "%s wheel (node %u): no encoder estimates (cyclic message off?)", kWheelName[i],
+                                  node);
             }
             std::snprintf(res.message, sizeof res.message, "odrive: %s: %s%s%s",
                           cfg_.enable_mask == 3 ? "closed loop not reached" : "start not reached", part[0],
@@ -423,8 +429,8 @@ hal::StartResult OdriveWheelDrives::start() {
     } else {
         const int on = enabled(0) ? 0 : 1;
         std::snprintf(res.message, sizeof res.message,
-                      "odrive: %s (node %u) in closed-loop torque control, %s (node %u) held idle (confirmed)", kWheelName[on],
-                      cfg_.axis[on].node_id, kWheelName[1 - on], cfg_.axis[1 - on].node_id);
+                      "odrive: %s (node %u) in closed-loop torque control, %s (node %u) held idle (confirmed)",
+                      kWheelName[on], cfg_.axis[on].node_id, kWheelName[1 - on], cfg_.axis[1 - on].node_id);
     }
     return res;
 }

@@ -41,8 +41,7 @@ drivers::FrameClass classify_frame(const can::CanFrame& f, Firmware fw) noexcept
             c.kind = drivers::FrameKind::other;
             c.node = node;
             return c;
-        default:
-            return c;  // a host command (set_*, estop, clear_errors) or an unknown id
+        default: return c;  // a host command (set_*, estop, clear_errors) or an unknown id
     }
 }
 

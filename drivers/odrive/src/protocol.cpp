@@ -234,7 +234,8 @@ CanFrame encode_heartbeat(std::uint8_t node, const Heartbeat& hb, Firmware fw) n
     if (fw == Firmware::v0_5) {
         f.data[5] = hb.motor_error_flag ? 1 : 0;
         f.data[6] = hb.encoder_error_flag ? 1 : 0;
-        f.data[7] = static_cast<std::uint8_t>((hb.controller_error_flag ? 0x01 : 0x00) | (hb.trajectory_done ? 0x80 : 0x00));
+        f.data[7] =
+            static_cast<std::uint8_t>((hb.controller_error_flag ? 0x01 : 0x00) | (hb.trajectory_done ? 0x80 : 0x00));
     } else {
         f.data[5] = hb.procedure_result;
         f.data[6] = hb.trajectory_done ? 1 : 0;

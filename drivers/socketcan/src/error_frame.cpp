@@ -80,7 +80,8 @@ void count_error_frame(const ErrorFrameInfo& info, can::BusCounters& c) noexcept
     if (info.tx_timeout) ++c.tx_errors;
 }
 
-can::LinkState apply_error_frame(const struct can_frame& f, can::LinkState current, can::BusCounters& counters) noexcept {
+can::LinkState apply_error_frame(const struct can_frame& f, can::LinkState current,
+                                 can::BusCounters& counters) noexcept {
     const ErrorFrameInfo info = decode_error_frame(f);
     count_error_frame(info, counters);
     return next_link_state(current, info);

@@ -55,7 +55,9 @@ std::int64_t ListenSocket::now_ns() { return linux_clock::monotonic_now_ns(); }
 can::ListenResult ListenSocket::next(std::int64_t deadline_ns, can::CanFrame& out) {
     for (;;) {
         struct can_frame k {};
-        struct iovec iov {&k, sizeof k};
+        struct iovec iov {
+            &k, sizeof k
+        };
         alignas(struct cmsghdr) char control[kRxControlBytes];
         struct msghdr msg {};
         msg.msg_iov = &iov;
@@ -81,9 +83,13 @@ can::ListenResult ListenSocket::next(std::int64_t deadline_ns, can::CanFrame& ou
         }
         const std::int64_t now = now_ns();
         if (now >= deadline_ns) return can::ListenResult::none;
-        struct pollfd p {fd_, POLLIN, 0};
+        struct pollfd p {
+            fd_, POLLIN, 0
+        };
         const std::int64_t wait = std::min<std::int64_t>(deadline_ns - now, 1'000'000'000);
-        struct timespec ts {0, static_cast<long>(wait)};
+        struct timespec ts {
+            0, static_cast<long>(wait)
+        };
         if (wait >= 1'000'000'000) ts = {1, 0};
         ::ppoll(&p, 1, &ts, nullptr);
     }

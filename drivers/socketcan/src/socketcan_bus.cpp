@@ -47,7 +47,7 @@ struct FdGuard {
 bool to_kernel_frame(const can::CanFrame& in, struct can_frame& out) noexcept {
     if (in.dlc > 8) return false;
     if (in.extended ? in.id > CAN_EFF_MASK : in.id > CAN_SFF_MASK) return false;
-    struct can_frame k{};
+    struct can_frame k {};
     k.can_id = in.id | (in.extended ? CAN_EFF_FLAG : 0u) | (in.rtr ? CAN_RTR_FLAG : 0u);
     k.can_dlc = in.dlc;
     if (!in.rtr) std::memcpy(k.data, in.data, in.dlc);
@@ -236,7 +236,8 @@ struct SocketCanBus::StampOffset {
     std::int64_t offset = 0;  // CLOCK_REALTIME - CLOCK_MONOTONIC
 };
 
-std::int64_t RealtimeOffsetFilter::update(std::int64_t mono1_ns, std::int64_t realtime_ns, std::int64_t mono2_ns) noexcept {
+std::int64_t RealtimeOffsetFilter::update(std::int64_t mono1_ns, std::int64_t realtime_ns,
+                                          std::int64_t mono2_ns) noexcept {
     const std::int64_t gap = mono2_ns - mono1_ns;
     if (min_gap_ns_ < 0 || gap < min_gap_ns_) min_gap_ns_ = gap;
     const std::int64_t offset = realtime_ns - (mono1_ns + gap / 2);
@@ -298,7 +299,7 @@ can::RecvResult SocketCanBus::accept(const struct can_frame& k, const struct msg
 }
 
 can::RecvResult SocketCanBus::receive(can::CanFrame& out) noexcept {
-    struct can_frame k{};
+    struct can_frame k {};
     iovec iov{&k, sizeof k};
     alignas(cmsghdr) unsigned char control[kRxControlBytes];
     msghdr msg{};

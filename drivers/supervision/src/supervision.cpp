@@ -13,8 +13,7 @@ hal::DriveFault diagnose(std::uint32_t causes, std::span<const FaultMapping> tab
 }
 
 void stop_message(hal::StopResult& r, const char* right, const char* left) noexcept {
-    if (r.confirmed)
-        std::snprintf(r.message, sizeof r.message, "%s, %s", right, left);
+    if (r.confirmed) std::snprintf(r.message, sizeof r.message, "%s, %s", right, left);
     else
         std::snprintf(r.message, sizeof r.message, "%s%s%s", r.wheel_confirmed[0] ? "" : right,
                       !r.wheel_confirmed[0] && !r.wheel_confirmed[1] ? "; " : "", r.wheel_confirmed[1] ? "" : left);

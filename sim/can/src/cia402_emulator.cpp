@@ -77,15 +77,18 @@ Cia402Emulator::Cia402Emulator(const Cia402Config& cfg, const Cia402EmulatorOpti
     if (!validate_cia402_config(cfg_, why, sizeof why))
         throw std::invalid_argument(std::string("cia402 emulator: ") + why);
     Layout lay;
-    if (!build_layout(cfg_, lay)) throw std::invalid_argument("cia402 emulator: the configuration does not fit four PDOs");
+    if (!build_layout(cfg_, lay))
+        throw std::invalid_argument("cia402 emulator: the configuration does not fit four PDOs");
     supported_modes_ = opt_.supported_modes;
     if (supported_modes_ == 0) {
         supported_modes_ = static_cast<std::uint16_t>((1u << 1) | (1u << 3) | (1u << 4));
         if (cfg_.mode != OperationMode::profile_torque)
-            supported_modes_ = static_cast<std::uint16_t>(supported_modes_ | (1u << 6) | (1u << 8) | (1u << 9) | (1u << 10));
+            supported_modes_ =
+                static_cast<std::uint16_t>(supported_modes_ | (1u << 6) | (1u << 8) | (1u << 9) | (1u << 10));
     }
     if (opt_.rated_torque_mnm != 0) rated_default_mnm_ = opt_.rated_torque_mnm;
-    else if (cfg_.rated_torque_nm > 0.0) rated_default_mnm_ = static_cast<std::uint32_t>(std::llround(cfg_.rated_torque_nm * 1000.0));
+    else if (cfg_.rated_torque_nm > 0.0)
+        rated_default_mnm_ = static_cast<std::uint32_t>(std::llround(cfg_.rated_torque_nm * 1000.0));
     if (rated_default_mnm_ == 0) rated_default_mnm_ = 1;
     node_count_ = lay.node_count;
     for (int n = 0; n < node_count_; ++n) {
@@ -352,18 +355,18 @@ void Cia402Emulator::apply_controlword(int wheel, std::uint16_t cw, FrameOut& ou
             return;
         case DriveState::fault_reaction_active:
         case DriveState::not_ready_to_switch_on:
-        case DriveState::unknown:
-            return;  // the drive leaves these by itself
-        default:
-            break;
+        case DriveState::unknown: return;  // the drive leaves these by itself
+        default: break;
     }
-    const unsigned cmd = cw & 0x0Fu;  // bit 0 switch on, 1 enable voltage, 2 quick stop (low active), 3 enable operation
+    const unsigned cmd =
+        cw & 0x0Fu;  // bit 0 switch on, 1 enable voltage, 2 quick stop (low active), 3 enable operation
     DriveState& s = a.state;
     if ((cmd & 0x02u) == 0) {  // disable voltage: transitions 7, 9, 10, 12
         s = DriveState::switch_on_disabled;
     } else if ((cmd & 0x04u) == 0) {  // quick stop: 7, 10, 11
         if (s == DriveState::operation_enabled) s = DriveState::quick_stop_active;
-        else if (s == DriveState::ready_to_switch_on || s == DriveState::switched_on) s = DriveState::switch_on_disabled;
+        else if (s == DriveState::ready_to_switch_on || s == DriveState::switched_on)
+            s = DriveState::switch_on_disabled;
     } else if ((cmd & 0x01u) == 0) {  // shutdown: 2, 6, 8
         if (s == DriveState::switch_on_disabled || s == DriveState::switched_on || s == DriveState::operation_enabled)
             s = DriveState::ready_to_switch_on;
@@ -487,7 +490,8 @@ void Cia402Emulator::on_host_heartbeat(const can::CanFrame& f, double t_s) noexc
     for (int i = 0; i < node_count_; ++i) {
         Node& n = node_[i];
         if (n.id == f.id - heartbeat_id(0)) return;  // our own (a bus echo): not a consumer's business
-        if (heartbeat_consumer_time_ms(n.consumer) == 0 || heartbeat_consumer_node(n.consumer) != f.id - heartbeat_id(0))
+        if (heartbeat_consumer_time_ms(n.consumer) == 0 ||
+            heartbeat_consumer_node(n.consumer) != f.id - heartbeat_id(0))
             continue;
         consumed = true;
         if (!d.ok()) continue;
@@ -539,8 +543,7 @@ void Cia402Emulator::emit_tpdos(Node& n, double t_s, FrameOut& out) noexcept {
     for (Pdo& p : n.tpdo) {
         if (!p.enabled() || p.map.count == 0) continue;
         const can::CanFrame f = encode_tpdo(p.id(), p.map, v);
-        const bool changed =
-            !p.sent_once || f.dlc != p.last_dlc || std::memcmp(f.data, p.last_data, f.dlc) != 0;
+        const bool changed = !p.sent_once || f.dlc != p.last_dlc || std::memcmp(f.data, p.last_data, f.dlc) != 0;
         bool send = false;
         if (p.type <= 240) {
             if (p.sync_due > 0) send = p.type != 0 || changed;
@@ -599,9 +602,18 @@ Cia402Emulator::Ref Cia402Emulator::resolve(const Node& n, std::uint16_t index, 
         r.sub = sub;
         r.obj = rx_comm ? Obj::rpdo_comm : Obj::tpdo_comm;
         switch (sub) {
-            case 0: r.size = 1; r.writable = false; return r;  // highest sub-index
-            case kPdoCobIdSub: r.size = 4; r.writable = true; return r;
-            case kPdoTransmissionTypeSub: r.size = 1; r.writable = true; return r;
+            case 0:
+                r.size = 1;
+                r.writable = false;
+                return r;  // highest sub-index
+            case kPdoCobIdSub:
+                r.size = 4;
+                r.writable = true;
+                return r;
+            case kPdoTransmissionTypeSub:
+                r.size = 1;
+                r.writable = true;
+                return r;
             case kPdoInhibitTimeSub:
             case kPdoEventTimerSub:
                 if (tx_comm) {
@@ -698,7 +710,8 @@ std::uint32_t Cia402Emulator::read(const Node& n, const Ref& r, std::uint32_t& v
         case Obj::channel_count: {
             unsigned highest = 0;
             for (int k = 0; k < kChannels; ++k)
-                if ((n.wheels & bit(k)) != 0 && cfg_.wheel[k].channel + 1u > highest) highest = cfg_.wheel[k].channel + 1u;
+                if ((n.wheels & bit(k)) != 0 && cfg_.wheel[k].channel + 1u > highest)
+                    highest = cfg_.wheel[k].channel + 1u;
             value = highest;
             return 0;
         }
@@ -763,7 +776,8 @@ std::uint32_t Cia402Emulator::write(Node& n, const Ref& r, std::uint32_t value, 
             n.next_heartbeat_s = t_s + n.heartbeat_ms * 1e-3;
             return 0;
         case Obj::consumer:
-            if ((value & 0xFF000000u) != 0 || (heartbeat_consumer_time_ms(value) != 0 && !valid_node_id(heartbeat_consumer_node(value))))
+            if ((value & 0xFF000000u) != 0 ||
+                (heartbeat_consumer_time_ms(value) != 0 && !valid_node_id(heartbeat_consumer_node(value))))
                 return abort_code::kValueRange;
             n.consumer = value;
             n.consumer_armed = false;  // armed by the producer's next heartbeat
@@ -838,15 +852,15 @@ std::uint32_t Cia402Emulator::write(Node& n, const Ref& r, std::uint32_t value, 
         }
         case Obj::target_torque:
             for (int w = 0; w < kChannels; ++w)
-                if ((r.wheels & bit(w)) != 0) set_target(w, static_cast<std::int16_t>(static_cast<std::uint16_t>(value)));
+                if ((r.wheels & bit(w)) != 0)
+                    set_target(w, static_cast<std::int16_t>(static_cast<std::uint16_t>(value)));
             return 0;
         case Obj::rated_torque:
             if (value == 0) return abort_code::kValueRange;
             for (int w = 0; w < kChannels; ++w)
                 if ((r.wheels & bit(w)) != 0) axis_[w].rated_mnm = value;
             return 0;
-        default:
-            return abort_code::kReadOnly;
+        default: return abort_code::kReadOnly;
     }
 }
 

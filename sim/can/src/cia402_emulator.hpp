@@ -73,10 +73,10 @@ struct Cia402EmulatorOptions {
     std::uint16_t supported_modes = 0;
     // 0x6076 [mNm] per channel after a reset; 0 = the configuration's rated_torque_nm, or 1 Nm.
     std::uint32_t rated_torque_mnm = 0;
-    std::uint32_t device_type = 0x00020192;          // 0x1000: CiA 402, servo drive
+    std::uint32_t device_type = 0x00020192;           // 0x1000: CiA 402, servo drive
     std::int32_t position_offset_counts[2] = {0, 0};  // 0x6064 at wheel angle 0, per wheel
-    std::uint16_t fault_emcy_code = 0x2310;          // inject_drive_error(): continuous over-current
-    std::uint8_t fault_error_register = 0x03;        // generic + current
+    std::uint16_t fault_emcy_code = 0x2310;           // inject_drive_error(): continuous over-current
+    std::uint8_t fault_error_register = 0x03;         // generic + current
 };
 
 class Cia402Emulator final : public DriveEmulator {
@@ -151,10 +151,10 @@ private:
     struct Pdo {
         std::uint32_t cob = cia402::kPdoDisabled;  // :01 (bit 31 = disabled)
         std::uint8_t type = cia402::kTransmissionEventProfile;
-        std::uint16_t inhibit_100us = 0;  // TPDO :03
-        std::uint16_t event_timer_ms = 0; // TPDO :05
+        std::uint16_t inhibit_100us = 0;                   // TPDO :03
+        std::uint16_t event_timer_ms = 0;                  // TPDO :05
         std::uint32_t entry[cia402::kMaxPdoEntries] = {};  // as written
-        cia402::PdoMap map{};             // resolved, valid for map.count entries
+        cia402::PdoMap map{};                              // resolved, valid for map.count entries
         // TPDO runtime
         std::uint32_t sync_counter = 0;
         int sync_due = 0;
@@ -176,9 +176,9 @@ private:
         std::uint16_t heartbeat_ms = 0;
         double next_heartbeat_s = 0.0;
         bool heartbeat_armed = false;
-        std::uint32_t consumer = 0;       // 0x1016:01
-        bool consumer_armed = false;      // a heartbeat of the consumed node came since
-        double consumer_last_s = 0.0;     // [s] its last heartbeat
+        std::uint32_t consumer = 0;    // 0x1016:01
+        bool consumer_armed = false;   // a heartbeat of the consumed node came since
+        double consumer_last_s = 0.0;  // [s] its last heartbeat
         std::uint8_t error_register = 0;
         Pdo rpdo[kPdos]{};
         Pdo tpdo[kPdos]{};
@@ -192,7 +192,7 @@ private:
         std::uint32_t rated_mnm = 1000;
         std::uint16_t emcy_code = 0;
         std::int16_t abort_connection = 1;  // 0x6007
-        bool fault_reaction = false;  // until the next tick
+        bool fault_reaction = false;        // until the next tick
         // actual values of the last tick
         std::int32_t position = 0;
         std::int32_t velocity = 0;
@@ -222,7 +222,7 @@ private:
     std::uint16_t node_statusword(const Node& n, int wheel) const noexcept;
     void emit_emcy(const Node& n, std::uint16_t code, std::uint8_t reg, FrameOut& out) noexcept;
     void emit_tpdos(Node& n, double t_s, FrameOut& out) noexcept;
-    void on_host_heartbeat(const can::CanFrame& f, double t_s) noexcept;  // consumers fed
+    void on_host_heartbeat(const can::CanFrame& f, double t_s) noexcept;   // consumers fed
     void supervise_consumer(Node& n, double t_s, FrameOut& out) noexcept;  // loss → EMCY 0x8130 + 0x6007
 
     double wheel_nm_per_target_unit(int wheel) const noexcept;

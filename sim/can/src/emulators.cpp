@@ -13,7 +13,8 @@
 
 namespace ddmr::sim {
 
-#define DDMR_EMULATOR_DECLARATION(name) std::unique_ptr<DriveEmulator> make_##name##_emulator(const drivers::CanBackendConfig& cfg);
+#define DDMR_EMULATOR_DECLARATION(name) \
+    std::unique_ptr<DriveEmulator> make_##name##_emulator(const drivers::CanBackendConfig& cfg);
 DDMR_EMULATOR_TABLE(DDMR_EMULATOR_DECLARATION)
 #undef DDMR_EMULATOR_DECLARATION
 
@@ -43,8 +44,8 @@ std::unique_ptr<DriveEmulator> make_drive_emulator(const drivers::CanBackendConf
     std::string known;
     for (const EmulatorDescriptor& d : kBuiltIn) known += (known.empty() ? "" : ", ") + std::string(d.protocol);
     for (const EmulatorDescriptor* d : registered()) known += (known.empty() ? "" : ", ") + std::string(d->protocol);
-    throw std::invalid_argument("protocol " + cfg.protocol + " has no simulated drives (sim/can/src/emulators.cpp has " +
-                                known + ")");
+    throw std::invalid_argument("protocol " + cfg.protocol +
+                                " has no simulated drives (sim/can/src/emulators.cpp has " + known + ")");
 }
 
 std::vector<std::string> emulator_names() {

@@ -77,9 +77,9 @@ std::vector<std::uint32_t> OdriveEmulator::rx_ids() const {
     std::vector<std::uint32_t> ids;
     for (const Axis& a : ax_) {
         // host → drive commands, then the messages that can be polled (RTR, or 0.5's DLC-0 data frame)
-        for (Cmd c : {Cmd::estop, Cmd::set_axis_state, Cmd::set_controller_mode, Cmd::set_input_vel, Cmd::set_input_torque,
-                      Cmd::set_limits, Cmd::clear_errors, Cmd::heartbeat, Cmd::get_error, Cmd::get_encoder_estimates,
-                      Cmd::get_iq, Cmd::get_bus_voltage_current, Cmd::get_torques})
+        for (Cmd c : {Cmd::estop, Cmd::set_axis_state, Cmd::set_controller_mode, Cmd::set_input_vel,
+                      Cmd::set_input_torque, Cmd::set_limits, Cmd::clear_errors, Cmd::heartbeat, Cmd::get_error,
+                      Cmd::get_encoder_estimates, Cmd::get_iq, Cmd::get_bus_voltage_current, Cmd::get_torques})
             ids.push_back(odrive::make_id(a.v.node_id, c));
     }
     return ids;
@@ -92,7 +92,8 @@ int OdriveEmulator::axis_of(std::uint8_t node) const noexcept {
 }
 
 bool OdriveEmulator::torque_mode(const Axis& a) const noexcept {
-    return a.v.state == st(AxisState::closed_loop_control) && a.v.control_mode == ControlMode::torque && a.v.axis_error == 0;
+    return a.v.state == st(AxisState::closed_loop_control) && a.v.control_mode == ControlMode::torque &&
+           a.v.axis_error == 0;
 }
 
 void OdriveEmulator::disarm(Axis& a) noexcept {
@@ -124,7 +125,7 @@ void OdriveEmulator::request_state(Axis& a, std::uint32_t requested, double t_s)
             return;
         }
         a.v.axis_error &= ~codes::kAxisInvalidState;  // 0.5 auto-clears INVALID_STATE on a new request...
-        raise(a, codes::kAxisInvalidState, 0);       // ...and raises it again for a state it does not know
+        raise(a, codes::kAxisInvalidState, 0);        // ...and raises it again for a state it does not know
         ++st_.rx_ignored;
         return;
     }
@@ -198,8 +199,7 @@ bool OdriveEmulator::answer(const Axis& a, Cmd c, FrameOut& out) noexcept {
             out.push(odrive::encode_torques(n, static_cast<float>(a.v.torque_setpoint_nm),
                                             static_cast<float>(a.measured_motor_nm)));
             return true;
-        default:
-            return false;
+        default: return false;
     }
 }
 
@@ -293,9 +293,7 @@ void OdriveEmulator::handle(int ai, const can::CanFrame& f, double t_s, FrameOut
             }
             ++st_.rx_ignored;  // a drive → host message from someone else on our node id
             return;
-        default:
-            ++st_.rx_ignored;
-            return;
+        default: ++st_.rx_ignored; return;
     }
 }
 
@@ -345,17 +343,14 @@ void OdriveEmulator::tick(double t_s, SimRobot& robot, FrameOut& out) noexcept {
         if (torque_mode(a)) {
             const double in = static_cast<double>(a.v.input_torque_nm);
             switch (a.v.input_mode) {
-                case InputMode::inactive:
-                    break;  // setpoint frozen
+                case InputMode::inactive: break;  // setpoint frozen
                 case InputMode::torque_ramp: {
                     const double step = opt_.torque_ramp_rate_nm_s * dt;
                     const double diff = in - a.v.torque_setpoint_nm;
                     a.v.torque_setpoint_nm += diff > step ? step : (diff < -step ? -step : diff);
                     break;
                 }
-                default:
-                    a.v.torque_setpoint_nm = in;
-                    break;
+                default: a.v.torque_setpoint_nm = in; break;
             }
             wheel_nm[i] = a.v.torque_setpoint_nm * a.gear_ratio * a.direction;
         } else {
@@ -379,7 +374,8 @@ void OdriveEmulator::tick(double t_s, SimRobot& robot, FrameOut& out) noexcept {
 
         const std::uint8_t n = a.v.node_id;
         if (due(t_s, a.next_hb_s, hb_period_s_)) out.push(heartbeat(a));
-        if (due(t_s, a.next_enc_s, enc_period_s_)) out.push(odrive::encode_encoder_estimates(n, a.pos_turns, a.vel_turns_s));
+        if (due(t_s, a.next_enc_s, enc_period_s_))
+            out.push(odrive::encode_encoder_estimates(n, a.pos_turns, a.vel_turns_s));
         if (iq_period_s_ > 0.0 && due(t_s, a.next_iq_s, iq_period_s_))
             out.push(odrive::encode_iq(n, static_cast<float>(a.v.torque_setpoint_nm / a.kt),
                                        static_cast<float>(a.measured_motor_nm / a.kt)));

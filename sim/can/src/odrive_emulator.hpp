@@ -70,8 +70,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "ddmr/odrive/descriptor.hpp"
 #include "ddmr/odrive/config.hpp"
+#include "ddmr/odrive/descriptor.hpp"
 #include "ddmr/odrive/protocol.hpp"
 #include "ddmr/sim/drive_emulator.hpp"
 
@@ -125,18 +125,18 @@ public:
     // A look inside one axis (tests, diagnostics).
     struct AxisView {
         std::uint8_t node_id = 0;
-        std::uint8_t state = 1;              // AxisState
-        std::uint32_t axis_error = 0;        // 0.5 axis.error; 0.6 active errors
-        std::uint64_t motor_error = 0;       // 0.5 motor.error
-        std::uint32_t disarm_reason = 0;     // 0.6
-        std::uint8_t procedure_result = 0;   // 0.6
+        std::uint8_t state = 1;             // AxisState
+        std::uint32_t axis_error = 0;       // 0.5 axis.error; 0.6 active errors
+        std::uint64_t motor_error = 0;      // 0.5 motor.error
+        std::uint32_t disarm_reason = 0;    // 0.6
+        std::uint8_t procedure_result = 0;  // 0.6
         odrive::ControlMode control_mode = odrive::ControlMode::position;
         odrive::InputMode input_mode = odrive::InputMode::passthrough;
-        float input_torque_nm = 0.0f;        // [Nm] motor, last accepted
-        double torque_setpoint_nm = 0.0;     // [Nm] motor, after the input mode
+        float input_torque_nm = 0.0f;     // [Nm] motor, last accepted
+        double torque_setpoint_nm = 0.0;  // [Nm] motor, after the input mode
         float input_vel_turns_s = 0.0f;
         float vel_limit_turns_s = 0.0f, current_limit_a = 0.0f;
-        bool hardware_fault = false;         // injected, persistent
+        bool hardware_fault = false;  // injected, persistent
         std::uint64_t watchdog_expiries = 0;
         std::uint64_t polls_answered = 0;
     };
@@ -149,7 +149,7 @@ private:
         AxisView v;
         int direction = 1;
         double gear_ratio = 1.0;
-        double kt = 0.04;                 // [Nm/A] for Get_Iq
+        double kt = 0.04;  // [Nm/A] for Get_Iq
         double procedure_end_s = 0.0;
         double wd_fed_s = 0.0;
         double next_hb_s = 0.0, next_enc_s = 0.0, next_iq_s = 0.0, next_torques_s = 0.0;

@@ -40,9 +40,9 @@ struct BenchJitterOptions {
     // dds_path_hz and reads odom, tf, joint_states, diagnostics and the record; the velocity steps
     // in its cmd_vel give the command-to-torque latency (docs/benchmarks.md).
     bool dds_traffic = false;
-    double dds_cmd_hz = 1000.0;    // [Hz] cmd_vel
-    double dds_path_hz = 2.0;      // [Hz] paths (0 = none)
-    int dds_domain = 230;          // DDS domain id of the benchmark (loopback)
+    double dds_cmd_hz = 1000.0;  // [Hz] cmd_vel
+    double dds_path_hz = 2.0;    // [Hz] paths (0 = none)
+    int dds_domain = 230;        // DDS domain id of the benchmark (loopback)
 };
 
 struct BenchCanOptions {
@@ -62,12 +62,12 @@ struct BenchCanOptions {
 // ("step <CLOCK_MONOTONIC ns> <v>") and its counts, then exits.
 struct BenchDdsPeerOptions {
     int domain = 230;
-    double cmd_hz = 1000.0;      // [Hz] cmd_vel
-    double path_hz = 2.0;        // [Hz] paths of 256 poses, 100 m away (refused by the join check)
-    double step_v_m_s = 0.002;   // [m/s] cmd_vel's v alternates between 0 and this
-    double hold_s = 0.12;        // [s] each value held this long, plus up to hold_jitter_s (uniform)
+    double cmd_hz = 1000.0;     // [Hz] cmd_vel
+    double path_hz = 2.0;       // [Hz] paths of 256 poses, 100 m away (refused by the join check)
+    double step_v_m_s = 0.002;  // [m/s] cmd_vel's v alternates between 0 and this
+    double hold_s = 0.12;       // [s] each value held this long, plus up to hold_jitter_s (uniform)
     double hold_jitter_s = 0.02;
-    double seconds = 600.0;      // [s] the longest it runs
+    double seconds = 600.0;  // [s] the longest it runs
 };
 
 enum class Benchmark { micro, jitter, can, dds_peer };

@@ -24,7 +24,7 @@ struct BusCounters {
     std::uint64_t tx_errors = 0;
     std::uint64_t rx_frames = 0;
     std::uint64_t rx_error_frames = 0;
-    std::uint64_t rx_overflow = 0;    // frames the kernel dropped (SO_RXQ_OVFL)
+    std::uint64_t rx_overflow = 0;  // frames the kernel dropped (SO_RXQ_OVFL)
     std::uint64_t bus_off = 0;
     std::uint64_t error_passive = 0;
     std::uint64_t error_warning = 0;

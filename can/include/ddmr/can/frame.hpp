@@ -12,10 +12,10 @@
 namespace ddmr::can {
 
 struct CanFrame {
-    std::uint32_t id = 0;        // 11-bit (or 29-bit if extended) identifier, no flag bits
-    std::uint8_t dlc = 0;        // 0..8
-    bool extended = false;       // 29-bit identifier
-    bool rtr = false;            // remote transmission request
+    std::uint32_t id = 0;   // 11-bit (or 29-bit if extended) identifier, no flag bits
+    std::uint8_t dlc = 0;   // 0..8
+    bool extended = false;  // 29-bit identifier
+    bool rtr = false;       // remote transmission request
     std::uint8_t data[8] = {};
     std::int64_t timestamp_ns = 0;  // [ns] receive time (kernel timestamp where available), 0 if none
 };
@@ -48,8 +48,12 @@ inline void put_u16(std::uint8_t* d, int off, std::uint16_t v) noexcept {
 inline void put_u32(std::uint8_t* d, int off, std::uint32_t v) noexcept {
     for (int i = 0; i < 4; ++i) d[off + i] = static_cast<std::uint8_t>(v >> (8 * i));
 }
-inline void put_i16(std::uint8_t* d, int off, std::int16_t v) noexcept { put_u16(d, off, static_cast<std::uint16_t>(v)); }
-inline void put_i32(std::uint8_t* d, int off, std::int32_t v) noexcept { put_u32(d, off, static_cast<std::uint32_t>(v)); }
+inline void put_i16(std::uint8_t* d, int off, std::int16_t v) noexcept {
+    put_u16(d, off, static_cast<std::uint16_t>(v));
+}
+inline void put_i32(std::uint8_t* d, int off, std::int32_t v) noexcept {
+    put_u32(d, off, static_cast<std::uint32_t>(v));
+}
 inline void put_f32(std::uint8_t* d, int off, float f) noexcept {
     std::uint32_t u;
     std::memcpy(&u, &f, sizeof u);
@@ -59,8 +63,6 @@ inline void put_f32(std::uint8_t* d, int off, float f) noexcept {
 // Worst-case bits on the wire of one classical data frame with `dlc` bytes, bit stuffing and
 // the 3-bit interframe space included (Davis et al. 2007): 55 + 10·s (11-bit id),
 // 80 + 10·s (29-bit id). A remote frame counts as s = 0. See docs/can-protocols.md §3.
-constexpr int worst_case_frame_bits(int dlc, bool extended = false) noexcept {
-    return (extended ? 80 : 55) + 10 * dlc;
-}
+constexpr int worst_case_frame_bits(int dlc, bool extended = false) noexcept { return (extended ? 80 : 55) + 10 * dlc; }
 
 }  // namespace ddmr::can

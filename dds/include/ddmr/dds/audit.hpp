@@ -47,16 +47,16 @@ struct AuditEntry {
     std::uint64_t count = 0;
 };
 struct AuditSnapshot {
-    std::uint64_t participants = 0;  // refused participants (authentication)
-    std::uint64_t endpoints = 0;     // refused writers, readers, topics (access control)
+    std::uint64_t participants = 0;     // refused participants (authentication)
+    std::uint64_t endpoints = 0;        // refused writers, readers, topics (access control)
     std::uint64_t dropped_entries = 0;  // refusals of a (who, topic) beyond the kept entries: counted above, not kept
     std::vector<AuditEntry> entries;    // at most SecurityAudit::kEntries, oldest first
 };
 
 class SecurityAudit {
 public:
-    static constexpr std::size_t kEntries = 16;       // distinct (kind, who, topic) kept
-    static constexpr std::size_t kFieldChars = 96;    // who and topic are cut to this
+    static constexpr std::size_t kEntries = 16;     // distinct (kind, who, topic) kept
+    static constexpr std::size_t kFieldChars = 96;  // who and topic are cut to this
 
     // The one process-wide audit, installed as Cyclone's log sink (idempotent; before the
     // first participant: the node's constructor).

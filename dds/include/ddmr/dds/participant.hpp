@@ -30,11 +30,11 @@ std::string check_network_settings(const Settings& s);
 
 // ROS 2's QoS profiles, as the ROS 2 publishers of each topic use them.
 enum class Profile {
-    default_10,      // rmw_qos_profile_default: reliable, keep last 10, volatile (cmd_vel, odom, joint_states, path, command)
-    tf,              // tf2_ros::DynamicBroadcasterQoS: reliable, keep last 100, volatile
-    diagnostics,     // diagnostic_updater: reliable, keep last 1, volatile
-    sensor_data,     // rclcpp::SensorDataQoS: best effort, keep last 5, volatile (the record)
-    latched,         // reliable, keep last 1, transient local (the record's columns)
+    default_10,  // rmw_qos_profile_default: reliable, keep last 10, volatile (cmd_vel, odom, joint_states, path, command)
+    tf,          // tf2_ros::DynamicBroadcasterQoS: reliable, keep last 100, volatile
+    diagnostics,  // diagnostic_updater: reliable, keep last 1, volatile
+    sensor_data,  // rclcpp::SensorDataQoS: best effort, keep last 5, volatile (the record)
+    latched,      // reliable, keep last 1, transient local (the record's columns)
 };
 dds_qos_t* make_qos(Profile p);  // the caller deletes it (dds_delete_qos)
 
@@ -87,7 +87,8 @@ void add_security_properties(dds_qos_t* qos, const Settings& s);
 dds_entity_t check(dds_entity_t rc, const std::string& what);
 
 // A topic (ROS 2 name `name` under s.ns) of the type `desc`, a reader and a writer on it.
-Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc, const Settings& s, const std::string& name);
+Entity create_topic(dds_entity_t participant, const dds_topic_descriptor_t* desc, const Settings& s,
+                    const std::string& name);
 Entity create_reader(dds_entity_t participant, dds_entity_t topic, Profile p);
 Entity create_writer(dds_entity_t participant, dds_entity_t topic, Profile p);
 

@@ -44,7 +44,8 @@ std::string check_private_key(const std::string& cert_file, const std::string& k
 std::string check_signed_document(const std::string& ca_file, const std::string& p7s_file, std::time_t now);
 
 //   the same, and the signed content (the XML) into content_out
-std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now, std::string& content_out);
+std::string signed_document_content(const std::string& ca_file, const std::string& p7s_file, std::time_t now,
+                                    std::string& content_out);
 // Whether a governance or permissions document's <domains> name the domain (<id>, <id_range>).
 bool names_domain(const std::string& xml, std::uint32_t domain);
 
@@ -52,7 +53,8 @@ bool names_domain(const std::string& xml, std::uint32_t domain);
 // and the permissions name the domain; the first problem ("" = none).
 // command_topics given (the DDS names, rt/...: command_topics(settings)), the governance must also
 // protect them (governance_problem): a signed but permissive governance is refused, not "security on".
-std::string check_security(const SecuritySettings& s, std::time_t now, std::optional<std::uint32_t> domain_id = std::nullopt,
+std::string check_security(const SecuritySettings& s, std::time_t now,
+                           std::optional<std::uint32_t> domain_id = std::nullopt,
                            const std::vector<std::string>& command_topics = {});
 
 // The DDS topic names the robot takes commands on: rt/[<ns>/]cmd_vel, path, command.
@@ -63,7 +65,8 @@ std::vector<std::string> command_topics(const Settings& s);
 // and for each command topic the first <topic_rule> whose <topic_expression> matches it (fnmatch,
 // as the access control plugin matches) must control writing and encrypt the data. docs/ros2.md
 // "Security": this is what lets a keystore take the place of dds.allow_insecure_network.
-std::string governance_problem(const std::string& xml, std::uint32_t domain, const std::vector<std::string>& command_topics);
+std::string governance_problem(const std::string& xml, std::uint32_t domain,
+                               const std::vector<std::string>& command_topics);
 
 // ---- `ddmr keys` ----
 
@@ -74,21 +77,21 @@ public:
 
 // One enclave of the keystore and the topics its permissions allow (DDS names, "rt/...").
 struct EnclaveGrant {
-    std::string enclave;                 // "/ddmr/planner"
+    std::string enclave;  // "/ddmr/planner"
     std::vector<std::string> publish;
     std::vector<std::string> subscribe;
 };
 
 struct KeystoreSpec {
-    std::string dir;                     // must not exist yet
+    std::string dir;  // must not exist yet
     std::uint32_t domain_id = 0;
-    std::time_t not_before = 0;          // certificates and permissions valid from ...
-    std::time_t not_after = 0;           // ... to
+    std::time_t not_before = 0;  // certificates and permissions valid from ...
+    std::time_t not_after = 0;   // ... to
     std::vector<EnclaveGrant> enclaves;
     // The governance: authentication required (no unauthenticated participant), access control
     // on join and on every topic, these topics' data and metadata encrypted (the rest signed).
     std::vector<std::string> protected_topics;
-    std::string ca_name = "ddmr";        // the CAs' common names: "<ca_name> identity CA", "... permissions CA"
+    std::string ca_name = "ddmr";  // the CAs' common names: "<ca_name> identity CA", "... permissions CA"
 };
 
 // The keystore ddmr uses (docs/ros2.md "Security"): enclaves /ddmr/firmware, /ddmr/operator,

@@ -20,9 +20,9 @@ struct SecuritySettings {
 };
 
 struct Settings {
-    bool enabled = false;          // the interface runs (`ddmr run`)
-    std::uint32_t domain_id = 0;   // ROS_DOMAIN_ID
-    std::string ns;                // ROS namespace without slashes at the ends ("" = none): /<ns>/<topic>
+    bool enabled = false;         // the interface runs (`ddmr run`)
+    std::uint32_t domain_id = 0;  // ROS_DOMAIN_ID
+    std::string ns;               // ROS namespace without slashes at the ends ("" = none): /<ns>/<topic>
     // Network: "lo" (loopback) unless another interface is named explicitly; the peers are the
     // unicast discovery addresses (comma-separated), multicast stays off unless asked for.
     std::string interface = "lo";
@@ -45,19 +45,19 @@ struct Settings {
     std::string base_frame = "base_link";
     std::string right_wheel_joint = "right_wheel_joint";
     std::string left_wheel_joint = "left_wheel_joint";
-    bool cmd_vel_stamped = true;   // geometry_msgs/TwistStamped (else Twist), as use_stamped_vel
-    bool publish_tf = true;        // odom -> base_link on tf (false: another node, e.g. an EKF, does)
-    double odom_rate_hz = 50.0;    // odom, tf, joint_states
+    bool cmd_vel_stamped = true;  // geometry_msgs/TwistStamped (else Twist), as use_stamped_vel
+    bool publish_tf = true;       // odom -> base_link on tf (false: another node, e.g. an EKF, does)
+    double odom_rate_hz = 50.0;   // odom, tf, joint_states
     double diagnostics_rate_hz = 1.0;
     std::uint32_t record_decimation = 10;  // one per-cycle record in N on the record topic (0 = off)
     // Validation of what arrives (docs/ros2.md, "What is refused").
-    double stamp_past_s = 0.5;     // a stamp older than now - this is refused (cmd_vel; a path's first pose)
-    double stamp_future_s = 0.25;  // a stamp later than now + this is refused (cmd_vel)
-    double path_future_s = 10.0;   // a timed path's first pose later than now + this is refused
+    double stamp_past_s = 0.5;             // a stamp older than now - this is refused (cmd_vel; a path's first pose)
+    double stamp_future_s = 0.25;          // a stamp later than now + this is refused (cmd_vel)
+    double path_future_s = 10.0;           // a timed path's first pose later than now + this is refused
     std::uint32_t path_max_poses = 256;    // longer paths are refused (fw::kMaxWaypoints)
     std::uint32_t max_string_bytes = 256;  // frame ids and command words longer are refused
-    bool check_frames = true;      // frame ids must be "" or the configured ones
-    SecuritySettings security;     // dds.security.*
+    bool check_frames = true;              // frame ids must be "" or the configured ones
+    SecuritySettings security;             // dds.security.*
 };
 
 }  // namespace ddmr::dds

@@ -45,6 +45,7 @@
 #include <optional>
 
 #include "ddmr/firmware/dynamic.hpp"
+#include "ddmr/firmware/estimator.hpp"
 #include "ddmr/firmware/kinematic.hpp"
 #include "ddmr/firmware/model.hpp"
 #include "ddmr/firmware/odometry.hpp"
@@ -53,25 +54,24 @@
 #include "ddmr/firmware/telemetry.hpp"
 #include "ddmr/firmware/trajectory.hpp"
 #include "ddmr/hal/clock.hpp"
-#include "ddmr/firmware/estimator.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
 
 namespace ddmr::fw {
 
 struct CycleConfig {
-    double dt_s = 1e-3;                    // [s] fixed step: the one source of the period (above)
-    Pose initial_pose{};                   // odometry starts here
-    double torque_limit_nm = 100.0;        // [Nm] per wheel
-    double slew_limit_nm_s = 0.0;          // [Nm/s] per wheel, 0 = off
-    double transient_s = 5.0;              // [s] metrics ignore the start
-    double converge_tol_v_m_s = 0.01;      // convergence tolerance on |v_e|
-    double converge_tol_w_rad_s = 0.01;    // on |ω_e|
+    double dt_s = 1e-3;                  // [s] fixed step: the one source of the period (above)
+    Pose initial_pose{};                 // odometry starts here
+    double torque_limit_nm = 100.0;      // [Nm] per wheel
+    double slew_limit_nm_s = 0.0;        // [Nm/s] per wheel, 0 = off
+    double transient_s = 5.0;            // [s] metrics ignore the start
+    double converge_tol_v_m_s = 0.01;    // convergence tolerance on |v_e|
+    double converge_tol_w_rad_s = 0.01;  // on |ω_e|
     bool stop_at_trajectory_end = true;
-    bool latency_compensation = true;      // reference and pose at the cycle's actual time (above)
+    bool latency_compensation = true;  // reference and pose at the cycle's actual time (above)
     InnerEstimator inner_estimator = InnerEstimator::backward_difference;  // q̇, q̈ for the inner loop (estimator.hpp)
-    EstimatorGains estimator{};            // the estimators' gains (estimator.hpp)
-    SupervisorConfig supervisor{};         // runs at dt_s
-    std::uint32_t telemetry_every = 1;     // push one record every N cycles (metrics use every cycle)
+    EstimatorGains estimator{};                                            // the estimators' gains (estimator.hpp)
+    SupervisorConfig supervisor{};                                         // runs at dt_s
+    std::uint32_t telemetry_every = 1;  // push one record every N cycles (metrics use every cycle)
 };
 
 // RMS and max of |x| over the samples it was given (allocation-free).
@@ -89,30 +89,30 @@ struct ErrorStat {
 // What the firmware sees: sum_d2/max_d the distance of its (odometry) pose to the reference,
 // sum_ev2/… its measured velocities (the drives' estimates) minus the kinematic command. Where
 // the backend knows the true state (`truth`, hal/ground_truth.hpp: the simulated robot) the
-// robot's own figures too (issue 14, "honest metrics"): the true distance, the odometry's error
+// robot's own figures too ("honest metrics"): the true distance, the odometry's error
 // (estimated against true pose), and the true velocities against the kinematic command and
 // against the trajectory's velocity. best_*(): the truth where there is one, else the estimate.
 struct RunMetrics {
     std::uint64_t cycles = 0;
     std::uint64_t samples_after_transient = 0;
-    double sum_d2 = 0.0, max_d = 0.0;      // estimated pose to the reference [m]
+    double sum_d2 = 0.0, max_d = 0.0;                                 // estimated pose to the reference [m]
     double sum_ev2 = 0.0, sum_ew2 = 0.0, max_ev = 0.0, max_ew = 0.0;  // measured − command
-    ErrorStat ev_traj, ew_traj;            // measured − trajectory's velocity [m/s, rad/s]
-    bool truth = false;                    // the true-state figures below are filled
-    ErrorStat d_true;                      // true pose to the reference [m]
+    ErrorStat ev_traj, ew_traj;                                       // measured − trajectory's velocity [m/s, rad/s]
+    bool truth = false;                                               // the true-state figures below are filled
+    ErrorStat d_true;                                                 // true pose to the reference [m]
     ErrorStat odo_pos, odo_theta;          // odometry: |estimated − true position| [m], heading [rad]
     ErrorStat ev_true, ew_true;            // true − kinematic command [m/s, rad/s]
     ErrorStat ev_traj_true, ew_traj_true;  // true − trajectory's velocity
     double tv_nm = 0.0;                    // Σ|Δτ| over both wheels
     double tv_time_s = 0.0;
     double peak_torque_nm = 0.0;
-    double last_violation_v_s = 0.0;       // last time |v_e| > tol
+    double last_violation_v_s = 0.0;  // last time |v_e| > tol
     double last_violation_w_s = 0.0;
     std::uint64_t guard_hits = 0;
     std::uint64_t saturated_cycles = 0;
     std::uint64_t telemetry_dropped = 0;
-    std::uint32_t bus_rx_ignored = 0;      // backend's count of frames counted and ignored (bad id/DLC/value)
-    std::uint32_t bus_tx_dropped = 0;      // backend's count of frames it could not send
+    std::uint32_t bus_rx_ignored = 0;  // backend's count of frames counted and ignored (bad id/DLC/value)
+    std::uint32_t bus_tx_dropped = 0;  // backend's count of frames it could not send
     double max_lateness_s = 0.0;
     double sum_lateness_s = 0.0;
 
@@ -210,7 +210,6 @@ public:
     std::uint64_t cycle_index() const noexcept { return k_; }
 
 private:
-
     CycleConfig cfg_;
     hal::WheelDrives& drives_;
     std::optional<TrajectorySource> own_source_;  // engaged by the Trajectory constructor
@@ -218,7 +217,7 @@ private:
     KinematicController kin_;
     DynamicController& dyn_;
     TelemetryRing* ring_;
-    hal::Clock* clock_;  // only to time the cycle's I/O and compute parts (may be null)
+    hal::Clock* clock_;              // only to time the cycle's I/O and compute parts (may be null)
     const hal::GroundTruth* truth_;  // the backend's true state (null: none; metrics only)
     Odometry odo_;
     Odometry odo_est_;  // eso / levant: the pose integrated from the estimator's filtered positions
@@ -246,7 +245,8 @@ private:
         StateEstimate est;   // q̇, q̈ (and the disturbance) for the laws
     };
     ReadOut read_step(std::int64_t now_ns, Record& r) noexcept;
-    Estimate estimate_step(std::int64_t now_ns, std::int64_t lateness_ns, double t, bool fb_ok, const Record& r) noexcept;
+    Estimate estimate_step(std::int64_t now_ns, std::int64_t lateness_ns, double t, bool fb_ok,
+                           const Record& r) noexcept;
     Reference reference_step(double t_ref) noexcept;
     // The supervisor's checks on the demand, then the torque limit and slew into cmd_; true while
     // the run is tracking (the metrics' phase).

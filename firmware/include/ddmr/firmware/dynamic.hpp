@@ -32,7 +32,7 @@
 //  - PI (baseline, not in the paper): a = −K_p ė − K_i e, the per-channel PI velocity loop with
 //          the same model feed-forward, for comparison. Anti-windup: e holds while a wheel is
 //          clamped (conditional integration), as any production PI loop does.
-// Anti-windup of e for the sliding-mode laws (issue 14 item 2). While a wheel's torque is clamped
+// Anti-windup of e for the sliding-mode laws. While a wheel's torque is clamped
 // (`saturated`: the magnitude limit or the slew limit, last cycle) the plant does not obey the law,
 // ė grows as the clamp allows, and a running ∫ė would store the whole lag, to be "paid back" by an
 // overshoot of the opposite sign after the release (2TSM at 20 Nm: 24 mm RMS against PI's 0.07).
@@ -84,32 +84,32 @@ double fast_terminal_rate(double kappa1, double kappa2) noexcept;
 // the 100 Hz q̈ filter and the 1 kHz loop. (Before: 20 / 100 here, p = 10, while the study used its
 // sweep's p = 20: a user's `ddmr run --controller pi` then got another PI than the study's.)
 struct DynamicGains {
-    double k = 0.8;             // disturbance bound (N7: ‖M⁻¹ρ‖ for LSM/TSM, ‖M⁻¹ρ̇‖ for 2TSM)
-    double mu = 0.5;            // μ > 0
+    double k = 0.8;   // disturbance bound (N7: ‖M⁻¹ρ‖ for LSM/TSM, ‖M⁻¹ρ̇‖ for 2TSM)
+    double mu = 0.5;  // μ > 0
     double lsm_lambda = 4.0;
     double tsm_lambda = 4.0;
     double tsm_power = 0.6;     // 3/5
     double tsm_e_floor = 1e-4;  // singularity guard on |e|
     double gamma1 = 4.0;
-    double alpha = 0.6;         // 3/5; β and γ2 derived (N4)
-    double pi_kp = 40.0;        // [1/s] K_p = 2p, K_i = p² at p = 20 rad/s (below, docs/results.md)
-    double pi_ki = 400.0;       // [1/s²]
-    double kappa1 = 0.0;        // [1/s]  2TSM fast-terminal linear gain on ė (0 = the paper's form; N7)
-    double kappa2 = 0.0;        // [1/s²] 2TSM fast-terminal linear gain on e
+    double alpha = 0.6;            // 3/5; β and γ2 derived (N4)
+    double pi_kp = 40.0;           // [1/s] K_p = 2p, K_i = p² at p = 20 rad/s (below, docs/results.md)
+    double pi_ki = 400.0;          // [1/s²]
+    double kappa1 = 0.0;           // [1/s]  2TSM fast-terminal linear gain on ė (0 = the paper's form; N7)
+    double kappa2 = 0.0;           // [1/s²] 2TSM fast-terminal linear gain on e
     double kappa1_deadband = 0.0;  // [m/s, rad/s] κ1 acts on |ė| beyond this only
-    double un_limit_nm = 100.0;      // |u_n| bound per wheel (2TSM anti-windup)
+    double un_limit_nm = 100.0;    // |u_n| bound per wheel (2TSM anti-windup)
 };
 
 struct DynamicOutput {
-    Vec2 tau = Vec2::Zero();    // [Nm] (right, left) before limits
-    Vec2 s = Vec2::Zero();      // sliding variable per channel
-    Vec2 e = Vec2::Zero();      // ∫ velocity error [m, rad]
-    Vec2 ed = Vec2::Zero();     // velocity error [m/s, rad/s]
-    Vec2 edd = Vec2::Zero();    // acceleration error [m/s², rad/s²]
-    Vec2 qdd = Vec2::Zero();    // estimated q̈
-    Vec2 u_eq = Vec2::Zero();   // [Nm]
-    Vec2 u_n = Vec2::Zero();    // [Nm]
-    bool guard_hit = false;     // TSM singularity guard active this cycle
+    Vec2 tau = Vec2::Zero();   // [Nm] (right, left) before limits
+    Vec2 s = Vec2::Zero();     // sliding variable per channel
+    Vec2 e = Vec2::Zero();     // ∫ velocity error [m, rad]
+    Vec2 ed = Vec2::Zero();    // velocity error [m/s, rad/s]
+    Vec2 edd = Vec2::Zero();   // acceleration error [m/s², rad/s²]
+    Vec2 qdd = Vec2::Zero();   // estimated q̈
+    Vec2 u_eq = Vec2::Zero();  // [Nm]
+    Vec2 u_n = Vec2::Zero();   // [Nm]
+    bool guard_hit = false;    // TSM singularity guard active this cycle
 };
 
 class DynamicController {

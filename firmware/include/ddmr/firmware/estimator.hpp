@@ -29,11 +29,11 @@ enum class InnerEstimator : std::uint8_t { backward_difference, eso, levant };
 
 // Gains of the estimators (`estimator:` keys, config/paper.yaml).
 struct EstimatorGains {
-    double accel_filter_hz = 100.0;     // backward_difference: q̈ low-pass cut-off (dynamic.accel_filter_hz)
+    double accel_filter_hz = 100.0;       // backward_difference: q̈ low-pass cut-off (dynamic.accel_filter_hz)
     double eso_bandwidth_v_rad_s = 30.0;  // eso: ω₀ of the v channel, its triple pole (bandwidth parameterisation)
     double eso_bandwidth_w_rad_s = 40.0;  // eso: ω₀ of the ω channel
-    double levant_l_v_m_s3 = 500.0;     // levant: L of the v channel, a bound on |d³s/dt³| [m/s³]
-    double levant_l_w_rad_s3 = 500.0;   // levant: L of the ω channel, a bound on |d³ψ/dt³| [rad/s³]
+    double levant_l_v_m_s3 = 500.0;       // levant: L of the v channel, a bound on |d³s/dt³| [m/s³]
+    double levant_l_w_rad_s3 = 500.0;     // levant: L of the ω channel, a bound on |d³ψ/dt³| [rad/s³]
 };
 
 // What the estimators give the laws, at the cycle's time.

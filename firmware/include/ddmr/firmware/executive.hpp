@@ -33,11 +33,11 @@ namespace ddmr::fw {
 
 struct ExecutiveStats {
     std::uint64_t cycles = 0;
-    std::uint64_t overruns = 0;       // wake-ups at least one period late
-    std::uint64_t skipped_slots = 0;  // periods skipped by re-phasing
+    std::uint64_t overruns = 0;        // wake-ups at least one period late
+    std::uint64_t skipped_slots = 0;   // periods skipped by re-phasing
     std::int64_t max_lateness_ns = 0;  // after re-phasing (what the cycle records as lateness)
     bool stopped_by_request = false;
-    bool stopped_now = false;         // *stop_now ended the loop (the ramp was cut short)
+    bool stopped_now = false;  // *stop_now ended the loop (the ramp was cut short)
     bool overrun_budget_tripped = false;
     bool stopped_at_duration_end = false;  // max_cycles reached: a decelerating controlled stop followed
 };
@@ -46,11 +46,11 @@ struct ExecutiveConfig {
     std::uint64_t max_cycles = 0;
     const std::atomic<bool>* stop = nullptr;
     const std::atomic<bool>* stop_now = nullptr;  // set: no further cycle (the caller stops the drives)
-    std::int64_t overrun_budget = -1;     // overruns tolerated per run; the next one faults. < 0: none
-    CycleTiming* timing = nullptr;        // filled per cycle when non-null
-    std::int64_t start_ns = 0;            // [ns] the first cycle's deadline on the clock (slot 0, t = 0); 0 = now.
-                                          // A caller that logs the loop's t0 passes it, so t0 + k·period
-                                          // is the schedule exactly (cycle.begin() takes time before it)
+    std::int64_t overrun_budget = -1;             // overruns tolerated per run; the next one faults. < 0: none
+    CycleTiming* timing = nullptr;                // filled per cycle when non-null
+    std::int64_t start_ns = 0;  // [ns] the first cycle's deadline on the clock (slot 0, t = 0); 0 = now.
+                                // A caller that logs the loop's t0 passes it, so t0 + k·period
+                                // is the schedule exactly (cycle.begin() takes time before it)
 };
 
 namespace detail {

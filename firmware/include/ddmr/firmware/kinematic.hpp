@@ -25,11 +25,11 @@ namespace ddmr::fw {
 enum class KinematicLaw : std::uint8_t { pursuit, kanayama };
 
 struct KinematicGains {
-    double K_v = 2.0;        // [1/s] pursuit
-    double K_w = 4.0;        // [1/s] pursuit
-    double K_x = 2.0;        // [1/s] kanayama
-    double K_y = 4.0;        // [1/m²] kanayama
-    double K_theta = 4.0;    // [1/m] kanayama
+    double K_v = 2.0;                      // [1/s] pursuit
+    double K_w = 4.0;                      // [1/s] pursuit
+    double K_x = 2.0;                      // [1/s] kanayama
+    double K_y = 4.0;                      // [1/m²] kanayama
+    double K_theta = 4.0;                  // [1/m] kanayama
     double pursuit_min_distance_m = 1e-3;  // below this the pursuit heading is held (singular at 0)
 };
 

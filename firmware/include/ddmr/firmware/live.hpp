@@ -60,9 +60,9 @@ namespace ddmr::fw {
 // ---- what crosses from the producer ----
 
 struct VelocityCommand {
-    double v_m_s = 0.0;        // [m/s]
-    double w_rad_s = 0.0;      // [rad/s]
-    bool has_stamp = false;    // the message carried a header stamp
+    double v_m_s = 0.0;           // [m/s]
+    double w_rad_s = 0.0;         // [rad/s]
+    bool has_stamp = false;       // the message carried a header stamp
     std::int64_t stamp_ns = 0;    // [ns] the header stamp (informative)
     std::int64_t receive_ns = 0;  // [ns] receive time on the cycle's clock (LiveInputs::clock_ns)
 };
@@ -105,28 +105,28 @@ const char* to_string(LiveEventKind k) noexcept;
 
 enum class LiveReason : std::uint8_t {
     none = 0,
-    beyond_limits,          // clamped (velocity), or beyond path_max_slowdown after time scaling (path)
+    beyond_limits,  // clamped (velocity), or beyond path_max_slowdown after time scaling (path)
     non_finite,
-    too_few_points,         // a path needs 2
-    too_many_points,        // more than kMaxLivePathPoints
-    repeated_point,         // two consecutive points closer than 1 nm
-    unordered_stamps,       // stamps not strictly increasing
-    mixed_stamps,           // some points stamped, others not
-    bad_speed,              // unstamped path and live path speed not > 0
-    start_too_far,          // value: distance from the current reference [m]
+    too_few_points,    // a path needs 2
+    too_many_points,   // more than kMaxLivePathPoints
+    repeated_point,    // two consecutive points closer than 1 nm
+    unordered_stamps,  // stamps not strictly increasing
+    mixed_stamps,      // some points stamped, others not
+    bad_speed,         // unstamped path and live path speed not > 0
+    start_too_far,     // value: distance from the current reference [m]
     superseded_by_velocity,
     superseded_by_path,
     stop_requested,
-    no_slot,                // producer: every slot busy this instant (retry)
-    already_armed,          // arm in run / stopping / arming
-    latched_reset_first,    // arm in fault / e-stop: reset first
-    session_over,           // arm / stop in safe: the run is over (restart `ddmr run`)
-    not_running,            // stop in fault / e-stop
+    no_slot,              // producer: every slot busy this instant (retry)
+    already_armed,        // arm in run / stopping / arming
+    latched_reset_first,  // arm in fault / e-stop: reset first
+    session_over,         // arm / stop in safe: the run is over (restart `ddmr run`)
+    not_running,          // stop in fault / e-stop
     already_stopping,
-    already_latched,        // e-stop in e-stop / fault (torque already 0)
-    not_latched,            // reset in init / arming / run / stopping
-    before_arm,             // a path or velocity command received before the robot was armed
-    too_far_out,            // a path point beyond kMaxLiveCoordinate_m (value: the point's index)
+    already_latched,  // e-stop in e-stop / fault (torque already 0)
+    not_latched,      // reset in init / arming / run / stopping
+    before_arm,       // a path or velocity command received before the robot was armed
+    too_far_out,      // a path point beyond kMaxLiveCoordinate_m (value: the point's index)
 };
 const char* to_string(LiveReason r) noexcept;
 
@@ -134,9 +134,9 @@ struct LiveEvent {
     LiveEventKind kind = LiveEventKind::velocity_clamped;
     LiveReason reason = LiveReason::none;
     OperatorAction action = OperatorAction::arm;
-    std::uint32_t seq = 0;     // path sequence number (path events)
-    std::uint64_t cycle = 0;   // the cycle it happened in (LiveSource: its step count)
-    double t_s = 0.0;          // [s] the cycle's time it happened at
+    std::uint32_t seq = 0;    // path sequence number (path events)
+    std::uint64_t cycle = 0;  // the cycle it happened in (LiveSource: its step count)
+    double t_s = 0.0;         // [s] the cycle's time it happened at
     double value = 0.0;
 };
 
@@ -157,11 +157,11 @@ struct LiveCounters {
 // ---- limits and configuration (from `limits:` and `live:`; docs/live.md) ----
 
 struct LiveLimits {
-    double v_m_s = 1.0;              // |v_r|
-    double w_rad_s = 1.0;            // |ω_r|
-    double accel_m_s2 = 0.5;         // |v̇_r|
-    double alpha_rad_s2 = 1.0;       // |ω̇_r|
-    double jerk_m_s3 = 1.0;          // |v̈_r|
+    double v_m_s = 1.0;                // |v_r|
+    double w_rad_s = 1.0;              // |ω_r|
+    double accel_m_s2 = 0.5;           // |v̇_r|
+    double alpha_rad_s2 = 1.0;         // |ω̇_r|
+    double jerk_m_s3 = 1.0;            // |v̈_r|
     double angular_jerk_rad_s3 = 2.0;  // |ω̈_r|
 };
 
@@ -193,7 +193,10 @@ public:
     JerkShaper(double x_max, double a_max, double j_max) noexcept : X_(x_max), A_(a_max), J_(j_max) {}
     // Advance by h [s] towards `target` (clamped to ±X). h ≤ 0: no change.
     void step(double target, double h) noexcept;
-    void reset(double x = 0.0, double a = 0.0) noexcept { x_ = x; a_ = a; }
+    void reset(double x = 0.0, double a = 0.0) noexcept {
+        x_ = x;
+        a_ = a;
+    }
     double x() const noexcept { return x_; }
     double a() const noexcept { return a_; }
     bool at_rest() const noexcept { return x_ == 0.0 && a_ == 0.0; }

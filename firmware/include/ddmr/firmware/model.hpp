@@ -14,18 +14,18 @@
 namespace ddmr::fw {
 
 struct RobotParams {
-    double m_c_kg = 70.0;           // body without wheels and actuators
-    double m_a_kg = 5.0;            // each wheel + motor
-    double m_w_kg = 1.0;            // each wheel
-    double wheel_radius_m = 0.25;   // R: the mean of the two wheels' radii
+    double m_c_kg = 70.0;          // body without wheels and actuators
+    double m_a_kg = 5.0;           // each wheel + motor
+    double m_w_kg = 1.0;           // each wheel
+    double wheel_radius_m = 0.25;  // R: the mean of the two wheels' radii
     // Each wheel's radius over R (right R·s_R, left R·s_L): 1, 1 = equal wheels (exactly the paper's
     // arithmetic). Unequal wheels are a calibration result (UMBmark's E_d = s_R/s_L, docs/deploy.md);
     // the kinematics, C and the odometry use them, M keeps the mean R (the wheel-inertia term).
     double right_wheel_scale = 1.0;
     double left_wheel_scale = 1.0;
-    double half_track_m = 1.0;      // L
-    double d_m = 0.15;              // CoG ahead of axle point A
-    double mass_kg = 80.0;          // m (total): m_c + 2 m_a (N2, chosen)
+    double half_track_m = 1.0;            // L
+    double d_m = 0.15;                    // CoG ahead of axle point A
+    double mass_kg = 80.0;                // m (total): m_c + 2 m_a (N2, chosen)
     double wheel_inertia_kgm2 = 0.03125;  // I_w = m_w R²/2 (N2, solid disc)
     double body_inertia_kgm2 = 11.7;      // I = m_c d² + 2 m_a L² + 2 m_w R² (eq. 11 as printed, N2)
 

@@ -41,14 +41,16 @@ public:
     // The pose after further wheel-angle increments (the same exact arc), without taking them in:
     // the pose predicted from the last sample to a later instant, e.g. increments = wheel
     // velocity × the sample's age (latency compensation, cycle.hpp).
-    Pose predicted(double dangle_r_rad, double dangle_l_rad) const noexcept { return arc(pose_, dangle_r_rad, dangle_l_rad); }
+    Pose predicted(double dangle_r_rad, double dangle_l_rad) const noexcept {
+        return arc(pose_, dangle_r_rad, dangle_l_rad);
+    }
     double v_m_s() const noexcept { return v_m_s_; }
     double omega_rad_s() const noexcept { return w_rad_s_; }
 
 private:
     Pose arc(const Pose& p0, double dr, double dl) const noexcept {
-        const double ds = R_ * (sr_ * dr + sl_ * dl) / 2.0;            // [m]
-        const double dth = R_ * (sr_ * dr - sl_ * dl) / (2.0 * L_);    // [rad]
+        const double ds = R_ * (sr_ * dr + sl_ * dl) / 2.0;          // [m]
+        const double dth = R_ * (sr_ * dr - sl_ * dl) / (2.0 * L_);  // [rad]
         const double th0 = p0.theta_rad;
         Pose p = p0;
         if (std::fabs(dth) < 1e-9) {

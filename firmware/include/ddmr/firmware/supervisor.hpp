@@ -29,7 +29,15 @@
 
 namespace ddmr::fw {
 
-enum class SupervisorState : std::uint32_t { run = 0, fault = 1, safe = 2, estop = 3, stopping = 4, arming = 5, init = 6 };
+enum class SupervisorState : std::uint32_t {
+    run = 0,
+    fault = 1,
+    safe = 2,
+    estop = 3,
+    stopping = 4,
+    arming = 5,
+    init = 6
+};
 
 enum class FaultReason : std::uint32_t {
     none = 0,
@@ -50,11 +58,11 @@ enum class FaultReason : std::uint32_t {
     estop_request = 15,      // an e-stop from the drives or an operator
     armed = 16,              // arming succeeded (transition to run)
     arming_started = 17,
-    disabled = 18,           // drives disabled (to safe)
+    disabled = 18,  // drives disabled (to safe)
     reset = 19,
-    tx_dropped = 20,         // the driver's torque frames refused by the bus N cycles in a row (driver-reported)
-    stop_timeout = 21,       // a decelerating stop did not reach rest within stop_timeout_s; value: [s]
-    duration_end = 22,       // the run's duration is over: controlled stop (decelerating stops only)
+    tx_dropped = 20,    // the driver's torque frames refused by the bus N cycles in a row (driver-reported)
+    stop_timeout = 21,  // a decelerating stop did not reach rest within stop_timeout_s; value: [s]
+    duration_end = 22,  // the run's duration is over: controlled stop (decelerating stops only)
 };
 const char* to_string(FaultReason r) noexcept;
 const char* to_string(SupervisorState s) noexcept;
@@ -62,7 +70,7 @@ const char* to_string(SupervisorState s) noexcept;
 // The cycle period is not in here: the Supervisor takes it from its Cycle (CycleConfig::dt_s,
 // the one source of dt).
 struct SupervisorConfig {
-    int feedback_timeout_cycles = 10;     // feedback older than N cycles trips (N·dt)
+    int feedback_timeout_cycles = 10;  // feedback older than N cycles trips (N·dt)
     bool trip_on_error_passive = true;
     double saturation_time_s = 2.0;       // torque demand beyond the limit for longer than this trips; 0 = off
     double max_wheel_speed_rad_s = 40.0;  // runaway: |wheel speed| above this trips; 0 = off
@@ -114,7 +122,9 @@ public:
     double output_scale(std::uint64_t k, bool reference_at_rest = false) noexcept;
 
     SupervisorState state() const noexcept { return state_; }
-    bool torque_allowed() const noexcept { return state_ == SupervisorState::run || state_ == SupervisorState::stopping; }
+    bool torque_allowed() const noexcept {
+        return state_ == SupervisorState::run || state_ == SupervisorState::stopping;
+    }
     bool latched() const noexcept { return state_ == SupervisorState::fault || state_ == SupervisorState::estop; }
     // The reason of the latest trip/stop (what the summary reports), its wheel, value and code.
     FaultReason reason() const noexcept { return reason_; }

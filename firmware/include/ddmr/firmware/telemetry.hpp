@@ -65,15 +65,15 @@ namespace ddmr::fw {
 
 struct Record {
     std::uint64_t cycle = 0;
-    std::uint32_t state = 0;      // SupervisorState
-    std::uint32_t fault = 0;      // FaultReason
-    std::uint32_t flags = 0;      // bit0 TSM guard, bit1 right clamped, bit2 left clamped, bit3 true state known,
-                                  // bit4 / bit5 the fault's wheel is the right / left one
+    std::uint32_t state = 0;  // SupervisorState
+    std::uint32_t fault = 0;  // FaultReason
+    std::uint32_t flags = 0;  // bit0 TSM guard, bit1 right clamped, bit2 left clamped, bit3 true state known,
+                              // bit4 / bit5 the fault's wheel is the right / left one
     // Not CSV columns (telemetry.csv keeps its columns): counters the live diagnostics report.
-    std::uint32_t overruns = 0;       // the executive's overrun count up to this cycle (run_fixed_rate)
-    std::uint32_t bus_rx_ignored = 0; // the backend's LinkStatus of this cycle's read: frames ignored (total)
-    std::uint32_t bus_tx_dropped = 0; // frames the backend could not send (total)
-    std::uint32_t bus_state = 0;      // bit0 link not ok, bit1 error passive, bit2 bus off
+    std::uint32_t overruns = 0;        // the executive's overrun count up to this cycle (run_fixed_rate)
+    std::uint32_t bus_rx_ignored = 0;  // the backend's LinkStatus of this cycle's read: frames ignored (total)
+    std::uint32_t bus_tx_dropped = 0;  // frames the backend could not send (total)
+    std::uint32_t bus_state = 0;       // bit0 link not ok, bit1 error passive, bit2 bus off
 #define DDMR_DECLARE_FIELD(name, unit) double name = 0.0;
     DDMR_TELEMETRY_FIELDS(DDMR_DECLARE_FIELD)
 #undef DDMR_DECLARE_FIELD

@@ -93,7 +93,9 @@ public:
     // Exact extremes and mean [ns]; 0 when empty.
     std::int64_t min_ns() const noexcept { return count_ ? min_ns_ : 0; }
     std::int64_t max_ns() const noexcept { return count_ ? max_ns_ : 0; }
-    double mean_ns() const noexcept { return count_ ? static_cast<double>(sum_ns_) / static_cast<double>(count_) : 0.0; }
+    double mean_ns() const noexcept {
+        return count_ ? static_cast<double>(sum_ns_) / static_cast<double>(count_) : 0.0;
+    }
     // Mean of the samples truncated to whole µs (cyclictest's convention for its "Avg").
     double mean_truncated_us() const noexcept {
         return count_ ? static_cast<double>(sum_trunc_us_) / static_cast<double>(count_) : 0.0;

@@ -30,11 +30,11 @@ namespace ddmr::fw {
 
 struct Reference {
     Pose pose{};
-    double v_m_s = 0.0;       // v_r
-    double w_rad_s = 0.0;     // ω_r
-    double dv_m_s2 = 0.0;     // v̇_r
-    double dw_rad_s2 = 0.0;   // ω̇_r
-    bool finished = false;    // past the end of a finite trajectory (holds the last pose)
+    double v_m_s = 0.0;      // v_r
+    double w_rad_s = 0.0;    // ω_r
+    double dv_m_s2 = 0.0;    // v̇_r
+    double dw_rad_s2 = 0.0;  // ω̇_r
+    bool finished = false;   // past the end of a finite trajectory (holds the last pose)
 };
 
 // p and its first three derivatives with respect to the curve parameter u; u̇, ü of the time law.
@@ -129,11 +129,12 @@ public:
     std::size_t size() const noexcept { return n_; }
 
 private:
-    void eval(double u, Eigen::Vector2d& p, Eigen::Vector2d& d1, Eigen::Vector2d& d2, Eigen::Vector2d& d3) const noexcept;
-    std::size_t n_ = 0;                                      // points in use (0 when invalid)
+    void eval(double u, Eigen::Vector2d& p, Eigen::Vector2d& d1, Eigen::Vector2d& d2,
+              Eigen::Vector2d& d3) const noexcept;
+    std::size_t n_ = 0;  // points in use (0 when invalid)
     std::array<Eigen::Vector2d, kMaxWaypoints> pts_{};
-    std::array<double, kMaxWaypoints> knots_{};              // cumulative chord length [m]
-    std::array<Eigen::Vector2d, kMaxWaypoints> second_{};    // spline second derivatives at the knots
+    std::array<double, kMaxWaypoints> knots_{};            // cumulative chord length [m]
+    std::array<Eigen::Vector2d, kMaxWaypoints> second_{};  // spline second derivatives at the knots
     double S_ = 0.0;
     double T_ = 0.0;
 };

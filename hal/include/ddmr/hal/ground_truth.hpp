@@ -3,7 +3,7 @@
 // A real robot has no oracle: what the firmware knows of its pose and velocities is what it
 // estimates from the drives' encoders (odometry, PLL velocities). A simulated backend owns the
 // plant and can say what the robot really does, so the study and the summary measure the robot,
-// not the estimate of it (issue 14, "honest metrics"). Optional: WheelDrives::ground_truth()
+// not the estimate of it ("honest metrics"). Optional: WheelDrives::ground_truth()
 // returns null for every backend without one (the CAN drives, the simulated robot behind CAN).
 // true_state() is on the cycle's path: noexcept, allocation-free, O(1), no system call.
 #pragma once
@@ -15,7 +15,7 @@ namespace ddmr::hal {
 struct TrueState {
     double x_m = 0.0;
     double y_m = 0.0;
-    double theta_rad = 0.0;    // not wrapped
+    double theta_rad = 0.0;  // not wrapped
     double v_m_s = 0.0;
     double omega_rad_s = 0.0;
 };

@@ -39,19 +39,19 @@ enum class DriveFault : std::uint8_t {
 // the newest sample and the read() call; a backend that has never received data sets
 // `valid = false` and the other fields to 0.
 struct WheelFeedback {
-    double angle_rad = 0.0;        // [rad] wheel angle, accumulated (no wrap)
-    double velocity_rad_s = 0.0;   // [rad/s]
-    double torque_nm = 0.0;        // [Nm] measured/estimated torque, if torque_valid
+    double angle_rad = 0.0;       // [rad] wheel angle, accumulated (no wrap)
+    double velocity_rad_s = 0.0;  // [rad/s]
+    double torque_nm = 0.0;       // [Nm] measured/estimated torque, if torque_valid
     bool torque_valid = false;
-    bool valid = false;            // at least one sample received since start()
-    bool fault = false;            // the drive reports a fault (error != 0 or a latched e-stop)
+    bool valid = false;                        // at least one sample received since start()
+    bool fault = false;                        // the drive reports a fault (error != 0 or a latched e-stop)
     DriveFault fault_kind = DriveFault::none;  // why, when fault (backends that cannot tell: drive_error)
-    std::uint32_t status = 0;      // backend-specific state word (ODrive axis state, CiA 402 statusword)
-    std::uint32_t error = 0;       // backend-specific error code, 0 = none
-    std::int64_t age_ns = 0;       // [ns] age of the sample at read()'s now_ns: now − the sample's
-                                   // receive time; < 0 (by at most the read's own duration) when it
-                                   // arrived during the read
-    std::uint32_t sequence = 0;    // increments with every new sample (detects stale data)
+    std::uint32_t status = 0;                  // backend-specific state word (ODrive axis state, CiA 402 statusword)
+    std::uint32_t error = 0;                   // backend-specific error code, 0 = none
+    std::int64_t age_ns = 0;                   // [ns] age of the sample at read()'s now_ns: now − the sample's
+                                               // receive time; < 0 (by at most the read's own duration) when it
+                                               // arrived during the read
+    std::uint32_t sequence = 0;                // increments with every new sample (detects stale data)
 };
 
 struct DriveFeedback {
@@ -60,7 +60,7 @@ struct DriveFeedback {
 
 // Bus / link level condition reported with each read (CAN: error counters and link state).
 struct LinkStatus {
-    bool ok = true;                // link usable (not bus-off, socket open)
+    bool ok = true;  // link usable (not bus-off, socket open)
     bool error_passive = false;
     bool bus_off = false;
     std::uint32_t rx_frames = 0;   // frames accepted this read
@@ -86,13 +86,13 @@ struct StartResult {
 // left idle" or which wheel stayed in which state). A backend without drives to confirm (the
 // simulated robot) sets confirmed from its own state.
 struct StopResult {
-    bool confirmed = false;                      // every wheel confirmed
+    bool confirmed = false;  // every wheel confirmed
     bool wheel_confirmed[kWheels] = {false, false};
-    std::uint32_t frames_refused = 0;            // send attempts refused by the bus during stop()
-    std::uint32_t frames_given_up = 0;           // stop frames never queued before the deadline
-    std::uint32_t tx_dropped = 0;                // the backend's total dropped frames after stop()
-                                                 // (LinkStatus::tx_dropped, including the last cycle's)
-    std::int64_t elapsed_ns = 0;                 // [ns] from the call to the confirmation / deadline
+    std::uint32_t frames_refused = 0;   // send attempts refused by the bus during stop()
+    std::uint32_t frames_given_up = 0;  // stop frames never queued before the deadline
+    std::uint32_t tx_dropped = 0;       // the backend's total dropped frames after stop()
+                                        // (LinkStatus::tx_dropped, including the last cycle's)
+    std::int64_t elapsed_ns = 0;        // [ns] from the call to the confirmation / deadline
     char message[256] = {};
 };
 

@@ -17,9 +17,9 @@
 #include "ddmr/firmware/dynamic.hpp"
 #include "ddmr/firmware/kinematic.hpp"
 #include "ddmr/firmware/model.hpp"
+#include "ddmr/host/realtime.hpp"
 #include "ddmr/sim/plant.hpp"
 #include "ddmr/sim/sim_robot.hpp"
-#include "ddmr/host/realtime.hpp"
 
 namespace ddmr::settings {
 class KeyTable;
@@ -32,8 +32,7 @@ enum class TrajectoryType { circle, eight, line, waypoints };
 struct TrajectoryConfig {
     TrajectoryType type = TrajectoryType::circle;
     // circle
-    double circle_cx_m = 0.0, circle_cy_m = 0.0, circle_radius_m = 5.0, circle_speed_m_s = 1.0,
-           circle_phase_rad = 0.0;
+    double circle_cx_m = 0.0, circle_cy_m = 0.0, circle_radius_m = 5.0, circle_speed_m_s = 1.0, circle_phase_rad = 0.0;
     // figure-eight
     double eight_cx_m = 0.0, eight_cy_m = 0.0, eight_size_m = 5.0, eight_period_s = 40.0;
     // line
@@ -46,20 +45,20 @@ struct TrajectoryConfig {
 // Limits on the reference (`limits:`; 0 = no limit). A configured trajectory beyond them is
 // refused at load with the time and the value; a waypoint path is slowed to fit (runner.cpp).
 struct MotionLimits {
-    double v_m_s = 0.0;                // |v_r|
-    double omega_rad_s = 0.0;          // |ω_r|
-    double accel_m_s2 = 0.0;           // |v̇_r| (the trajectory's own plus its start / stop ramp)
-    double alpha_rad_s2 = 0.0;         // |ω̇_r|
-    double jerk_m_s3 = 0.0;            // bounds the start / stop ramps' jerk
+    double v_m_s = 0.0;         // |v_r|
+    double omega_rad_s = 0.0;   // |ω_r|
+    double accel_m_s2 = 0.0;    // |v̇_r| (the trajectory's own plus its start / stop ramp)
+    double alpha_rad_s2 = 0.0;  // |ω̇_r|
+    double jerk_m_s3 = 0.0;     // bounds the start / stop ramps' jerk
     double angular_jerk_rad_s3 = 0.0;
 };
 
 // A start or stop ramp of the reference's path time (time_scaling.hpp), in physical units; each
 // further bounded by `limits:` where one is set.
 struct RampConfig {
-    double accel_m_s2 = 0.5;             // |v̇_r| of the ramp term
+    double accel_m_s2 = 0.5;  // |v̇_r| of the ramp term
     double jerk_m_s3 = 1.0;
-    double alpha_rad_s2 = 1.0;           // |ω̇_r| of the ramp term
+    double alpha_rad_s2 = 1.0;  // |ω̇_r| of the ramp term
     double angular_jerk_rad_s3 = 2.0;
 };
 
@@ -109,18 +108,18 @@ struct AppConfig {
     fw::KinematicGains kinematic{};
     fw::DynamicLaw dynamic_law = fw::DynamicLaw::twotsm;
     fw::DynamicGains dynamic{};
-    MotionLimits motion{};             // limits.v_m_s, ... (the torque limits are in cycle)
+    MotionLimits motion{};  // limits.v_m_s, ... (the torque limits are in cycle)
     ReferenceConfig reference{};
     LiveAppConfig live{};
-    std::string live_commands_file;    // `ddmr run --commands FILE.csv` (the scripted producer; not a key)
+    std::string live_commands_file;  // `ddmr run --commands FILE.csv` (the scripted producer; not a key)
 
-    sim::PlantConfig plant{};    // true robot, disturbance, payload, seed
+    sim::PlantConfig plant{};  // true robot, disturbance, payload, seed
     sim::SensorConfig sensors{};
 
     RealtimeConfig rt{};               // `realtime:` — the cycle thread's settings (real-time runs only)
     std::int64_t overrun_budget = -1;  // supervisor.overrun_budget: overruns tolerated, the next faults; -1 = none
 
-    dds::Settings dds{};               // `dds:` — the ROS 2 interface (dds/, docs/ros2.md)
+    dds::Settings dds{};  // `dds:` — the ROS 2 interface (dds/, docs/ros2.md)
 
     YAML::Node can;  // the `can:` section, parsed by the CAN backend when backend == can
 
@@ -157,8 +156,10 @@ struct NamedValue {
     const char* name;
     E value;
 };
-inline constexpr NamedValue<fw::DynamicLaw> kDynamicLawNames[] = {
-    {"lsm", fw::DynamicLaw::lsm}, {"tsm", fw::DynamicLaw::tsm}, {"2tsm", fw::DynamicLaw::twotsm}, {"pi", fw::DynamicLaw::pi}};
+inline constexpr NamedValue<fw::DynamicLaw> kDynamicLawNames[] = {{"lsm", fw::DynamicLaw::lsm},
+                                                                  {"tsm", fw::DynamicLaw::tsm},
+                                                                  {"2tsm", fw::DynamicLaw::twotsm},
+                                                                  {"pi", fw::DynamicLaw::pi}};
 inline constexpr NamedValue<fw::KinematicLaw> kKinematicLawNames[] = {{"pursuit", fw::KinematicLaw::pursuit},
                                                                       {"kanayama", fw::KinematicLaw::kanayama}};
 inline constexpr NamedValue<fw::InnerEstimator> kInnerEstimatorNames[] = {
@@ -200,6 +201,8 @@ inline const char* to_string(fw::KinematicLaw law) { return name_in(kKinematicLa
 inline const char* to_string(fw::InnerEstimator e) { return name_in(kInnerEstimatorNames, e); }
 inline const char* to_string(TrajectoryType t) { return name_in(kTrajectoryTypeNames, t); }
 inline bool parse_dynamic_law(const std::string& s, fw::DynamicLaw& out) { return value_in(kDynamicLawNames, s, out); }
-inline bool parse_kinematic_law(const std::string& s, fw::KinematicLaw& out) { return value_in(kKinematicLawNames, s, out); }
+inline bool parse_kinematic_law(const std::string& s, fw::KinematicLaw& out) {
+    return value_in(kKinematicLawNames, s, out);
+}
 
 }  // namespace ddmr::host

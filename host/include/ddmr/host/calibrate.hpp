@@ -78,11 +78,11 @@ std::vector<std::pair<double, double>> umbmark_square(double side_m, bool clockw
 struct CalibrateOptions {
     enum class Which { none, umbmark, square } which = Which::none;
     double side_m = 4.0;
-    std::vector<std::string> cw, ccw;   // "x,y" [m] each
-    std::string config_file;            // the robot the runs were driven with
-    bool clockwise = true;              // square
-    double corner_radius_m = 0.25;      // square
-    std::string out_file;               // square: the CSV ("" = stdout)
+    std::vector<std::string> cw, ccw;  // "x,y" [m] each
+    std::string config_file;           // the robot the runs were driven with
+    bool clockwise = true;             // square
+    double corner_radius_m = 0.25;     // square
+    std::string out_file;              // square: the CSV ("" = stdout)
 };
 int run_calibrate(const CalibrateOptions& o);
 

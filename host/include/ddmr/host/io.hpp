@@ -55,8 +55,8 @@ struct CycleStats {
 // All lock-free, single producer (the writer), single consumer.
 struct RecordTap {
     static constexpr std::size_t kDecimatedCapacity = 1024;
-    std::uint32_t decimation = 0;         // set before the writer starts
-    std::int64_t poll_ns = 20'000'000;    // [ns] the writer's wake-up period (at most 20 ms)
+    std::uint32_t decimation = 0;       // set before the writer starts
+    std::int64_t poll_ns = 20'000'000;  // [ns] the writer's wake-up period (at most 20 ms)
     fw::LatestValue<fw::Record> latest;
     fw::SpscRing<fw::Record, kDecimatedCapacity> decimated;
     fw::LatestValue<CycleStats> stats;

@@ -28,11 +28,11 @@
 namespace ddmr::host {
 
 struct RealtimeConfig {
-    int sched_fifo_priority = 0;   // 1..99 = SCHED_FIFO at that priority; 0 = not requested (SCHED_OTHER)
-    std::vector<int> cpu_affinity; // CPU numbers; empty = not requested
+    int sched_fifo_priority = 0;    // 1..99 = SCHED_FIFO at that priority; 0 = not requested (SCHED_OTHER)
+    std::vector<int> cpu_affinity;  // CPU numbers; empty = not requested
     bool mlockall = false;
-    int prefault_stack_kb = 0;     // [KiB] 0 = not requested
-    bool required = false;         // a refused setting is a start-up error
+    int prefault_stack_kb = 0;  // [KiB] 0 = not requested
+    bool required = false;      // a refused setting is a start-up error
 
     bool any() const { return sched_fifo_priority > 0 || !cpu_affinity.empty() || mlockall || prefault_stack_kb > 0; }
 };
@@ -42,17 +42,17 @@ struct RealtimeConfig {
 class RtSystem {
 public:
     virtual ~RtSystem() = default;
-    virtual int set_fifo_priority(int priority) = 0;              // pthread_setschedparam(self, SCHED_FIFO)
-    virtual int set_other_policy() = 0;                           // back to SCHED_OTHER (tests, restore)
-    virtual int set_affinity(const std::vector<int>& cpus) = 0;   // pthread_setaffinity_np(self)
-    virtual int lock_memory() = 0;                                // mlockall(MCL_CURRENT | MCL_FUTURE)
-    virtual int unlock_memory() = 0;                              // munlockall()
-    virtual int max_fifo_priority() = 0;                          // sched_get_priority_max(SCHED_FIFO)
-    virtual long rtprio_limit() = 0;                              // RLIMIT_RTPRIO soft limit (-1 = unlimited)
-    virtual long memlock_limit_kb() = 0;                          // RLIMIT_MEMLOCK soft limit [KiB] (-1 = unlimited)
-    virtual std::string online_cpus() = 0;                        // e.g. "0-1"
-    virtual bool preempt_rt() = 0;                                // /sys/kernel/realtime = 1 or uname -v says PREEMPT_RT
-    virtual std::string kernel_release() = 0;                     // uname -r
+    virtual int set_fifo_priority(int priority) = 0;             // pthread_setschedparam(self, SCHED_FIFO)
+    virtual int set_other_policy() = 0;                          // back to SCHED_OTHER (tests, restore)
+    virtual int set_affinity(const std::vector<int>& cpus) = 0;  // pthread_setaffinity_np(self)
+    virtual int lock_memory() = 0;                               // mlockall(MCL_CURRENT | MCL_FUTURE)
+    virtual int unlock_memory() = 0;                             // munlockall()
+    virtual int max_fifo_priority() = 0;                         // sched_get_priority_max(SCHED_FIFO)
+    virtual long rtprio_limit() = 0;                             // RLIMIT_RTPRIO soft limit (-1 = unlimited)
+    virtual long memlock_limit_kb() = 0;                         // RLIMIT_MEMLOCK soft limit [KiB] (-1 = unlimited)
+    virtual std::string online_cpus() = 0;                       // e.g. "0-1"
+    virtual bool preempt_rt() = 0;                               // /sys/kernel/realtime = 1 or uname -v says PREEMPT_RT
+    virtual std::string kernel_release() = 0;                    // uname -r
 };
 // The real system calls.
 RtSystem& linux_rt_system();
@@ -61,7 +61,7 @@ enum class RtStatus { not_requested, applied, refused };
 const char* to_string(RtStatus s);
 
 struct RtSettingReport {
-    std::string name;    // "sched_fifo_priority", "cpu_affinity", "mlockall", "prefault_stack_kb"
+    std::string name;  // "sched_fifo_priority", "cpu_affinity", "mlockall", "prefault_stack_kb"
     RtStatus status = RtStatus::not_requested;
     std::string detail;  // what was applied, or why it was refused and what would permit it
 };
@@ -70,7 +70,7 @@ struct RealtimeReport {
     std::vector<RtSettingReport> settings;  // the four, in the order above
     std::string kernel;                     // uname -r
     bool preempt_rt = false;
-    bool memory_locked = false;             // mlockall succeeded (undone by the thread's end)
+    bool memory_locked = false;  // mlockall succeeded (undone by the thread's end)
 
     bool any_refused() const;
     // "  real-time    sched_fifo_priority 80: applied (SCHED_FIFO 80)" …, one line each, plus the kernel.
@@ -84,8 +84,8 @@ void prefault_stack(std::size_t bytes) noexcept;
 
 struct CycleThreadResult {
     RealtimeReport report;
-    bool ran = false;          // body ran (false: a required setting was refused, or no thread)
-    std::string error;         // why it did not run
+    bool ran = false;   // body ran (false: a required setting was refused, or no thread)
+    std::string error;  // why it did not run
 };
 
 // Runs `body` on a new thread — the cycle thread — and waits for it: mlockall first (process

@@ -34,7 +34,7 @@ namespace ddmr::host {
 //    (ConfigError naming both poses), before any backend is made.
 struct ReferencePlan {
     std::unique_ptr<fw::Trajectory> trajectory;
-    bool time_scaled = false;     // a TimeScaledSource runs it (else the trajectory as it is)
+    bool time_scaled = false;  // a TimeScaledSource runs it (else the trajectory as it is)
     fw::TimeScaling scaling{};
     fw::TrajectoryPeaks peaks{};  // of the trajectory (as run)
     std::string note;             // for the summary ("" = nothing to say)
@@ -60,7 +60,7 @@ struct RunResult {
     fw::RunMetrics metrics{};
     fw::ExecutiveStats exec{};
     fw::SupervisorState state = fw::SupervisorState::run;  // at the end of the loop (before the drives are disabled)
-    fw::Supervisor supervisor{0.0};                         // final supervisor (transition log; state safe); dt 0 until set
+    fw::Supervisor supervisor{0.0};  // final supervisor (transition log; state safe); dt 0 until set
     fw::FaultReason fault = fw::FaultReason::none;
     int fault_wheel = -1;
     std::uint32_t fault_code = 0;
@@ -85,7 +85,7 @@ struct RunResult {
     // live.enabled (docs/live.md): the counters, and what the producer and the cycle reported
     // (accepted / refused commands and paths, timeouts), in order.
     bool live = false;
-    bool live_armed = false;         // the run was armed (not: it ended in the disarmed wait)
+    bool live_armed = false;  // the run was armed (not: it ended in the disarmed wait)
     std::string live_counters;
     std::vector<std::string> live_log;
 };
@@ -97,8 +97,8 @@ struct RunHooks {
     // With it and a producer's RecordTap, the cycle thread's allocations during the loop are
     // counted live into RecordTap::cycle_allocations (the DDS diagnostics).
     void (*mirror_allocations)(std::atomic<std::uint64_t>*) = nullptr;
-    const std::atomic<bool>* stop = nullptr;       // set: controlled stop (ramp), then the drives' stop()
-    const std::atomic<bool>* stop_now = nullptr;   // set: no further cycle, the drives' stop() at once
+    const std::atomic<bool>* stop = nullptr;      // set: controlled stop (ramp), then the drives' stop()
+    const std::atomic<bool>* stop_now = nullptr;  // set: no further cycle, the drives' stop() at once
     // Makes the CAN backend (set by the executable when CAN drivers are built in).
     std::function<std::unique_ptr<hal::WheelDrives>(const AppConfig&)> make_can_backend;
     // The system calls behind the real-time settings (null: the real ones; tests inject refusals).

@@ -41,19 +41,19 @@ enum class KeyType {
 };
 
 struct ConfigKey {
-    std::string path;     // "loop.rate_hz"
+    std::string path;  // "loop.rate_hz"
     KeyType type = KeyType::number;
     // The default as YAML text ("1000", "true", "circle"), checked against the code's default when
     // the key is absent; text in parentheses describes a default that is not one value ("(derived
     // from m_c_kg ..., N2)", "(required)") and is not checked.
     std::string def;
-    std::string def_can;  // the default on `backend: can` when it differs ("" = same as def)
-    Range range{};        // number
-    long long lo = 0, hi = 0;           // integer, cpu_list
-    std::vector<std::string> choices;   // choice
-    std::string unit;     // "s", "Nm/s", "" for none
+    std::string def_can;               // the default on `backend: can` when it differs ("" = same as def)
+    Range range{};                     // number
+    long long lo = 0, hi = 0;          // integer, cpu_list
+    std::vector<std::string> choices;  // choice
+    std::string unit;                  // "s", "Nm/s", "" for none
     std::string meaning;
-    std::string only;     // a condition on where the key applies ("protocol odrive"), "" = always
+    std::string only;  // a condition on where the key applies ("protocol odrive"), "" = always
 };
 
 // Row builders: one line per key in the tables.

@@ -38,9 +38,9 @@ struct EmulatorStatus {
     std::uint32_t error[2] = {0, 0};  // protocol error code per wheel, 0 = none
     bool torque_enabled[2] = {false, false};
     double commanded_torque_nm[2] = {0.0, 0.0};  // [Nm] at the wheel, as applied to the robot
-    std::uint64_t rx_frames = 0;      // frames addressed to the drives
-    std::uint64_t rx_ignored = 0;     // frames a real drive would ignore or reject
-    std::uint64_t refused_torque = 0; // torque commands received outside torque control
+    std::uint64_t rx_frames = 0;                 // frames addressed to the drives
+    std::uint64_t rx_ignored = 0;                // frames a real drive would ignore or reject
+    std::uint64_t refused_torque = 0;            // torque commands received outside torque control
 };
 
 class DriveEmulator {

@@ -18,19 +18,19 @@
 namespace ddmr::sim {
 
 struct DisturbanceConfig {
-    double amplitude = 1.0;        // A [N | Nm] of sin term
-    double frequency_rad_s = 10.0; // Ω
-    double noise = 0.1;            // n_max
+    double amplitude = 1.0;         // A [N | Nm] of sin term
+    double frequency_rad_s = 10.0;  // Ω
+    double noise = 0.1;             // n_max
     bool enabled = true;
 };
 
 struct PlantConfig {
     fw::RobotParams true_params = fw::RobotParams::paper();
-    double torque_max_nm = 100.0;        // per wheel, motor saturation
-    double substep_s = 1e-4;             // RK4 step
+    double torque_max_nm = 100.0;  // per wheel, motor saturation
+    double substep_s = 1e-4;       // RK4 step
     DisturbanceConfig disturbance{};
     std::uint64_t seed = 1;
-    double payload_time_s = -1.0;        // < 0: never
+    double payload_time_s = -1.0;  // < 0: never
     double payload_mass_factor = 1.0;
     fw::Pose initial_pose{};
 };

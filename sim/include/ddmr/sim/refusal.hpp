@@ -10,10 +10,10 @@
 namespace ddmr::sim {
 
 enum class Refusal {
-    substep_not_positive,    // PlantConfig::substep_s <= 0 (value: the sub-step)
-    negative_counts,         // SensorConfig::counts_per_rev < 0
-    negative_delay,          // SensorConfig::feedback_delay_s < 0
-    delay_beyond_line,       // feedback_delay_s (value) beyond what the delay line keeps (bound) [s]
+    substep_not_positive,  // PlantConfig::substep_s <= 0 (value: the sub-step)
+    negative_counts,       // SensorConfig::counts_per_rev < 0
+    negative_delay,        // SensorConfig::feedback_delay_s < 0
+    delay_beyond_line,     // feedback_delay_s (value) beyond what the delay line keeps (bound) [s]
 };
 
 [[noreturn]] void refuse(Refusal why, double value = 0.0, double bound = 0.0);

@@ -18,16 +18,16 @@
 namespace ddmr::sim {
 
 struct FaultSwitches {
-    double drop_share = 0.0;           // [0, 1] share of the drives' outgoing frames dropped
-    bool drop_feedback_only = true;    // drop only cyclic feedback (encoder/PDO), not SDO/NMT replies
-    double delay_s = 0.0;              // [s] every outgoing frame delayed by this
-    double stop_answering_at_s = -1.0; // from then on nothing is received or sent (< 0: never)
-    double drive_error_at_s = -1.0;    // the drive of `drive_error_wheel` reports an error (< 0: never)
+    double drop_share = 0.0;            // [0, 1] share of the drives' outgoing frames dropped
+    bool drop_feedback_only = true;     // drop only cyclic feedback (encoder/PDO), not SDO/NMT replies
+    double delay_s = 0.0;               // [s] every outgoing frame delayed by this
+    double stop_answering_at_s = -1.0;  // from then on nothing is received or sent (< 0: never)
+    double drive_error_at_s = -1.0;     // the drive of `drive_error_wheel` reports an error (< 0: never)
     int drive_error_wheel = 0;
-    std::uint64_t seed = 1;            // for the drop decisions
+    std::uint64_t seed = 1;  // for the drop decisions
     // A node that is not there (unplugged, unpowered): its frames are neither taken in nor sent.
     // `frame_node` is the protocol's rule for a frame's node (PreflightProtocol::node_of).
-    int silent_node = -1;              // (< 0: none)
+    int silent_node = -1;  // (< 0: none)
     int (*frame_node)(const can::CanFrame& f) noexcept = nullptr;
     // A hand on the wheels: this torque [Nm] on both wheels, each forward (the robot's forward),
     // from push_at_s for push_for_s, on top of what the drives apply (ddmr check's direction test).
@@ -40,8 +40,8 @@ struct SimNodeCounters {
     std::uint64_t steps = 0;
     std::uint64_t rx_frames = 0;
     std::uint64_t tx_frames = 0;
-    std::uint64_t tx_dropped = 0;       // by the drop switch
-    std::uint64_t tx_failed = 0;        // the bus refused (queue full)
+    std::uint64_t tx_dropped = 0;  // by the drop switch
+    std::uint64_t tx_failed = 0;   // the bus refused (queue full)
     std::uint64_t tx_delay_overflow = 0;
     std::uint64_t emulator_overflow = 0;
     bool answering = true;

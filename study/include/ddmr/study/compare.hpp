@@ -2,8 +2,8 @@
 //
 // Every combination of dynamic controller {LSM, TSM, 2TSM, PI} × kinematic law {pursuit,
 // Kanayama} × scenario {paper circle, figure-eight, payload +50 % from mid-run (model unchanged),
-// 4096-count encoders with 2 ms feedback delay}, and with Kanayama's law the extra scenarios of
-// issue 14 (encoder ablation: quantisation only / delay only / both at 1024, 4096, 16384 counts;
+// 4096-count encoders with 2 ms feedback delay}, and with Kanayama's law the extra scenarios
+// (encoder ablation: quantisation only / delay only / both at 1024, 4096, 16384 counts;
 // a 20 Nm torque limit; a start 2 m off the path; the eight twice as fast), each with every
 // inner-loop estimator, is run in parallel on the machine's cores. The
 // PI baseline is tuned first by a documented sweep (double pole p: K_p = 2p, K_i = p²; the p
@@ -21,17 +21,17 @@
 namespace ddmr::study {
 
 struct CompareOptions {
-    std::string config_file;   // base scenario (config/paper.yaml)
+    std::string config_file;  // base scenario (config/paper.yaml)
     std::string out_dir = "out/compare";
-    double duration_s = 0.0;   // 0: the config's
-    int jobs = 0;              // 0: hardware threads
+    double duration_s = 0.0;  // 0: the config's
+    int jobs = 0;             // 0: hardware threads
     bool figures = true;
-    std::string plot_script;   // path of plot_compare.py
+    std::string plot_script;  // path of plot_compare.py
 };
 
 struct CaseSpec {
-    std::string name;          // e.g. "circle-kanayama-2tsm", "encoder-kanayama-2tsm-eso" (estimator other than the first)
-    std::string scenario;      // kPaperScenarios or kExtraScenarios (compare.cpp)
+    std::string name;      // e.g. "circle-kanayama-2tsm", "encoder-kanayama-2tsm-eso" (estimator other than the first)
+    std::string scenario;  // kPaperScenarios or kExtraScenarios (compare.cpp)
     fw::InnerEstimator estimator = fw::InnerEstimator::backward_difference;
     fw::DynamicLaw dynamic;
     fw::KinematicLaw kinematic;
@@ -41,14 +41,14 @@ struct CaseSpec {
 struct CaseResult {
     CaseSpec spec;
     host::RunResult run;
-    std::string error;         // non-empty if the case could not run
+    std::string error;  // non-empty if the case could not run
 };
 
-// The scenarios. The paper's four run with both kinematic laws; the extra ones (issue 14: the
+// The scenarios. The paper's four run with both kinematic laws; the extra ones (the
 // encoder ablation, the torque limit, the large initial error, the fast eight) with Kanayama's.
 // Every case runs once per inner-loop estimator (kInnerEstimatorNames).
 inline constexpr const char* kPaperScenarios[] = {"circle", "eight", "payload", "encoder"};
-inline constexpr const char* kExtraScenarios[] = {"quant1024", "quant4096", "quant16384", "delay2ms", "enc1024",
+inline constexpr const char* kExtraScenarios[] = {"quant1024", "quant4096", "quant16384", "delay2ms",  "enc1024",
                                                   "enc16384",  "torque20",  "offpath2m",  "eight_fast"};
 bool is_paper_scenario(const std::string& scenario);
 // The scenario applied to a base configuration.

@@ -23,14 +23,14 @@
 #include <string>
 #include <vector>
 
-#include "ddmr/host/app_config.hpp"
 #include "ddmr/bench/bench.hpp"
+#include "ddmr/host/app_config.hpp"
 #include "ddmr/host/calibrate.hpp"
-#include "ddmr/tools/check_cli.hpp"
+#include "ddmr/host/runner.hpp"
 #include "ddmr/study/compare.hpp"
+#include "ddmr/tools/check_cli.hpp"
 #include "ddmr/tools/dds_cli.hpp"
 #include "ddmr/tools/keys_cli.hpp"
-#include "ddmr/host/runner.hpp"
 #include "ddmr/tools/sim_node_cli.hpp"
 
 namespace ddmr::tools {
@@ -50,8 +50,8 @@ struct RunOptions {
 
 // `ddmr config`: the key table (config_keys.hpp).
 struct ConfigOptions {
-    bool list = false;      // the only action today (also without the flag)
-    bool markdown = false;  // docs/config.md
+    bool list = false;        // the only action today (also without the flag)
+    bool markdown = false;    // docs/config.md
     std::string emit_header;  // --emit-header FILE: the parsed --config as a C++ header (board_header.hpp)
     std::string config_file;  // for --emit-header (default config/paper.yaml)
 };

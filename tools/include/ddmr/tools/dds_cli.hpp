@@ -24,33 +24,34 @@ struct DdsToolOptions {
 
 struct TeleopOptions {
     DdsToolOptions dds;
-    double v_m_s = 0.0;          // --v
-    double omega_rad_s = 0.0;    // --omega
+    double v_m_s = 0.0;                // --v
+    double omega_rad_s = 0.0;          // --omega
     std::optional<double> duration_s;  // --duration (default 1 s; --keyboard: until q or end of input)
-    double rate_hz = 10.0;       // --rate
-    bool keyboard = false;       // --keyboard
-    double v_step_m_s = 0.05;    // keyboard steps
+    double rate_hz = 10.0;             // --rate
+    bool keyboard = false;             // --keyboard
+    double v_step_m_s = 0.05;          // keyboard steps
     double omega_step_rad_s = 0.1;
     std::optional<std::string> command;  // --command arm|stop|estop|reset: send it once (no velocities)
 };
 
 struct SendPathOptions {
     DdsToolOptions dds;
-    std::string file;                    // FILE.csv: x,y [m] (with --times: x,y,t [s])
-    std::optional<double> speed_m_s;     // --speed: stamps from the distance along the path
-    bool times = false;                  // --times: stamps from the third column
-    double start_delay_s = 0.5;          // --start-delay: the first pose's stamp is now + this
+    std::string file;                 // FILE.csv: x,y [m] (with --times: x,y,t [s])
+    std::optional<double> speed_m_s;  // --speed: stamps from the distance along the path
+    bool times = false;               // --times: stamps from the third column
+    double start_delay_s = 0.5;       // --start-delay: the first pose's stamp is now + this
 };
 
 struct EchoOptions {
     DdsToolOptions dds;
-    std::string topic;                   // cmd_vel | path | command | odom | tf | joint_states | diagnostics | record
-    std::optional<long long> count;      // --count: exit 0 after N messages
-    std::optional<double> timeout_s;     // --timeout: exit 1 if fewer than --count (or none) arrived by then
+    std::string topic;                // cmd_vel | path | command | odom | tf | joint_states | diagnostics | record
+    std::optional<long long> count;   // --count: exit 0 after N messages
+    std::optional<double> timeout_s;  // --timeout: exit 1 if fewer than --count (or none) arrived by then
 };
 
 // The topic names `ddmr echo` knows.
-inline constexpr const char* kEchoTopics[] = {"cmd_vel", "path", "command", "odom", "tf", "joint_states", "diagnostics", "record"};
+inline constexpr const char* kEchoTopics[] = {"cmd_vel", "path",         "command",     "odom",
+                                              "tf",      "joint_states", "diagnostics", "record"};
 
 int run_teleop(const TeleopOptions& o);
 int run_send_path(const SendPathOptions& o);

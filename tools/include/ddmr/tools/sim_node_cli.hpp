@@ -14,13 +14,13 @@ namespace ddmr::tools {
 
 struct SimNodeOptions {
     std::string config_file;
-    std::optional<std::string> protocol;           // overrides can.protocol (a name of the protocol table)
-    std::optional<std::string> interface;          // overrides can.interface
-    double rate_hz = 0.0;                          // [Hz] 0: 2 × loop.rate_hz
-    double duration_s = 0.0;                       // [s] 0: until SIGINT/SIGTERM
+    std::optional<std::string> protocol;   // overrides can.protocol (a name of the protocol table)
+    std::optional<std::string> interface;  // overrides can.interface
+    double rate_hz = 0.0;                  // [Hz] 0: 2 × loop.rate_hz
+    double duration_s = 0.0;               // [s] 0: until SIGINT/SIGTERM
     std::string out_dir = "out";
-    int log_every = 1;                             // true-state CSV: one row every N steps
-    double die_at_s = -1.0;                        // [s] "go silent": the process kills itself (SIGKILL)
+    int log_every = 1;       // true-state CSV: one row every N steps
+    double die_at_s = -1.0;  // [s] "go silent": the process kills itself (SIGKILL)
     sim::FaultSwitches faults{};
 };
 

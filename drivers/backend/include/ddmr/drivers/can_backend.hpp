@@ -25,21 +25,20 @@
 #include <string>
 
 #include "ddmr/can/bus.hpp"
+#include "ddmr/drivers/protocol.hpp"
 #include "ddmr/hal/clock.hpp"
 #include "ddmr/hal/wheel_drives.hpp"
-#include "ddmr/drivers/protocol.hpp"
-
 
 namespace ddmr::drivers {
 
 // The bus budget of a configuration at a loop rate.
 struct BusBudget {
-    double bits_per_s = 0.0;   // worst case, both directions
+    double bits_per_s = 0.0;     // worst case, both directions
     double tx_bits_per_s = 0.0;  // host → drives (0 when the protocol reports only the total)
     double rx_bits_per_s = 0.0;  // drives → host (idem)
     double bitrate_bit_s = 0.0;
-    double share = 0.0;        // bits_per_s / bitrate
-    double limit = 0.0;        // max_bus_load
+    double share = 0.0;  // bits_per_s / bitrate
+    double limit = 0.0;  // max_bus_load
     bool fits() const noexcept { return share <= limit; }
 };
 // Pure: the numbers, no check. Throws CanBackendError for an unknown protocol, settings that

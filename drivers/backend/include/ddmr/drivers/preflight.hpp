@@ -39,19 +39,19 @@ enum class FrameKind : std::uint8_t {
 
 struct FrameClass {
     FrameKind kind = FrameKind::none;
-    int node = -1;              // the sending drive's node id (-1 with kind none)
-    std::uint32_t state = 0;    // heartbeat: ODrive axis state / CANopen NMT state
-    std::uint32_t error = 0;    // heartbeat: ODrive axis error; emergency: EMCY error code
-    bool state_idle = false;    // heartbeat: the drive applies no torque (ODrive idle; CANopen: not operational)
-    bool drive_error = false;   // an error other than host_lost
-    bool host_lost = false;     // the error is the drive's reaction to the host's silence
-                                // (ODrive WATCHDOG_TIMER_EXPIRED, CANopen EMCY 0x8130)
+    int node = -1;             // the sending drive's node id (-1 with kind none)
+    std::uint32_t state = 0;   // heartbeat: ODrive axis state / CANopen NMT state
+    std::uint32_t error = 0;   // heartbeat: ODrive axis error; emergency: EMCY error code
+    bool state_idle = false;   // heartbeat: the drive applies no torque (ODrive idle; CANopen: not operational)
+    bool drive_error = false;  // an error other than host_lost
+    bool host_lost = false;    // the error is the drive's reaction to the host's silence
+                               // (ODrive WATCHDOG_TIMER_EXPIRED, CANopen EMCY 0x8130)
 };
 
 // What a configuration expects to hear.
 struct PreflightExpect {
-    int node[2] = {-1, -1};           // per wheel (0 right, 1 left); equal for one dual-channel node
-    double heartbeat_hz = 0.0;        // [Hz] the drives' heartbeat rate; 0 = no heartbeat expected
+    int node[2] = {-1, -1};               // per wheel (0 right, 1 left); equal for one dual-channel node
+    double heartbeat_hz = 0.0;            // [Hz] the drives' heartbeat rate; 0 = no heartbeat expected
     bool heartbeat_set_at_start = false;  // the driver writes the rate at start-up (CANopen 0x1017):
                                           // a drive may be silent before, the listen phase only
                                           // notes it and --enable measures it

@@ -32,11 +32,11 @@ struct NodeSeen {
     bool have_state = false;
     std::uint32_t state = 0;
     bool state_idle = true;
-    std::uint32_t last_error = 0;    // last heartbeat error / EMCY code
-    std::uint32_t drive_error = 0;   // a drive error seen and not reset since
+    std::uint32_t last_error = 0;   // last heartbeat error / EMCY code
+    std::uint32_t drive_error = 0;  // a drive error seen and not reset since
     bool host_lost = false;
-    std::int64_t host_lost_ns = 0;   // [ns] the first host-loss report
-    bool host_lost_idle = false;     // ... in a heartbeat saying idle (or an EMCY)
+    std::int64_t host_lost_ns = 0;         // [ns] the first host-loss report
+    bool host_lost_idle = false;           // ... in a heartbeat saying idle (or an EMCY)
     std::vector<std::int64_t> hb_gaps_ns;  // [ns] between consecutive heartbeats
     // [Hz] 1 / the median gap: an extra heartbeat on an NMT state change (CiA 301 producers send
     // one) or a late one does not move it, a wrong producer period does. 0 below two gaps.
@@ -56,7 +56,8 @@ struct Heard {
 // Until `until_ns` (listener time). A bus that never falls silent (a dual-channel drive's
 // event-driven TPDOs every 2 ms) must not hold a caller's zero-torque cycle past its deadline (the
 // host heartbeat rides on it), so the clock is read every 16 messages too.
-void drain(can::CanListener& l, std::int64_t until_ns, Heard& h, const PreflightProtocol& p, const CanBackendConfig& cfg);
+void drain(can::CanListener& l, std::int64_t until_ns, Heard& h, const PreflightProtocol& p,
+           const CanBackendConfig& cfg);
 // Everything already queued on the listener, however many frames: a phase's boundary. Bounded
 // by kMaxQueued, more than a default receive buffer holds (a flood refills it).
 void drain_queued(can::CanListener& l, Heard& h, const PreflightProtocol& p, const CanBackendConfig& cfg);
@@ -88,11 +89,11 @@ std::vector<std::pair<int, std::string>> tested_nodes(const PreflightExpect& e, 
 // when running, traffic of no drive; then whether the host-loss reaction is configured
 // (`enable_follows`: it is tested next, a note otherwise).
 struct ListenFacts {
-    double window_s = 0.0;             // [s] how long the phase listened
-    bool link_virtual = false;         // vcan: no controller state
+    double window_s = 0.0;                                     // [s] how long the phase listened
+    bool link_virtual = false;                                 // vcan: no controller state
     can::LinkState link_state = can::LinkState::error_active;  // the kernel's, over netlink
-    BusBudget budget;                  // the configuration at the loop rate
-    bool enable_follows = false;       // --enable
+    BusBudget budget;                                          // the configuration at the loop rate
+    bool enable_follows = false;                               // --enable
 };
 void judge_listen(const Heard& h, const PreflightExpect& e, const PreflightProtocol& p, const CanBackendConfig& cfg,
                   const can::CanListener& l, const ListenFacts& facts, CheckTable& t);
@@ -112,8 +113,9 @@ void judge_direction(const double turned_rad[2], const bool on[2], double min_ra
 //   loss in an idle state, `deadline_ns` or `stop`; then judges each tested node's report
 //   against the configured timeout. The silence starts at `last_write_ns` (the host's last
 //   frame), or at the host's own last heartbeat where the protocol has one (host_node).
-Heard listen_for_host_loss(can::CanListener& l, std::int64_t deadline_ns, const std::vector<std::pair<int, std::string>>& tested,
-                           const PreflightProtocol& p, const CanBackendConfig& cfg, const std::atomic<bool>& stop);
+Heard listen_for_host_loss(can::CanListener& l, std::int64_t deadline_ns,
+                           const std::vector<std::pair<int, std::string>>& tested, const PreflightProtocol& p,
+                           const CanBackendConfig& cfg, const std::atomic<bool>& stop);
 // [s] the reporting slack allowed beyond the timeout: the report rides on the next heartbeat / EMCY.
 double host_loss_slack_s(const PreflightExpect& e);
 void judge_host_loss(const Heard& during, const Heard& silent, std::int64_t last_write_ns, const PreflightExpect& e,

@@ -40,7 +40,7 @@
 namespace ddmr::settings {
 class YamlMap;
 struct ConfigKey;
-}
+}  // namespace ddmr::settings
 
 namespace ddmr::drivers {
 

@@ -42,10 +42,10 @@ enum class Addressing : std::uint8_t {
 
 // Objects that may be per node instead of per channel (bit flags for `shared_objects`).
 enum SharedObject : std::uint16_t {
-    kSharedControlword = 1u << 0,    // 0x6040
-    kSharedStatusword = 1u << 1,     // 0x6041
+    kSharedControlword = 1u << 0,      // 0x6040
+    kSharedStatusword = 1u << 1,       // 0x6041
     kSharedModeOfOperation = 1u << 2,  // 0x6060
-    kSharedRatedTorque = 1u << 3,    // 0x6076
+    kSharedRatedTorque = 1u << 3,      // 0x6076
     kSharedAll = 0x000F,
 };
 
@@ -82,10 +82,10 @@ enum class StopNmt : std::uint8_t {
 // or one configured by its vendor tool); 0 (no action) is not offered: it would let a drive
 // keep its last torque after the host died.
 enum class AbortConnection : std::int8_t {
-    keep = -1,           // 0x6007 not written
-    fault = 1,           // fault signal: the drive goes to Fault (fault reaction)
-    disable_voltage = 2, // disable voltage command: Switch On Disabled, motor free
-    quick_stop = 3,      // quick stop command: Quick Stop Active (braked to standstill)
+    keep = -1,            // 0x6007 not written
+    fault = 1,            // fault signal: the drive goes to Fault (fault reaction)
+    disable_voltage = 2,  // disable voltage command: Switch On Disabled, motor free
+    quick_stop = 3,       // quick stop command: Quick Stop Active (braked to standstill)
 };
 
 struct WheelChannel {
@@ -107,14 +107,14 @@ struct Cia402Config {
     double encoder_counts_per_rev = 4096.0;  // [counts / motor revolution] of 0x6064
     double gear_ratio = 1.0;                 // [motor revolutions / wheel revolution]
     VelocityUnit velocity_unit = VelocityUnit::counts_per_s;
-    double velocity_rev_s_per_unit = 1.0;    // [motor rev/s per unit] when velocity_unit == custom
+    double velocity_rev_s_per_unit = 1.0;  // [motor rev/s per unit] when velocity_unit == custom
     TorqueUnit torque_unit = TorqueUnit::per_mille_rated;
-    double rated_torque_nm = 0.0;            // [Nm] motor rated torque; 0 = read 0x6076 (mNm) over SDO
-    double torque_constant_nm_per_a = 0.0;   // [Nm/A] motor torque constant (torque_unit == current)
+    double rated_torque_nm = 0.0;              // [Nm] motor rated torque; 0 = read 0x6076 (mNm) over SDO
+    double torque_constant_nm_per_a = 0.0;     // [Nm/A] motor torque constant (torque_unit == current)
     double target_current_a_per_unit = 0.001;  // [A per unit] of 0x6071 in current mode (mA: 0.001)
     double actual_current_a_per_unit = 0.001;  // [A per unit] of 0x6077 in current mode (ZLAC: 0.1)
-    double max_torque_nm = 1.0;              // [Nm] at the wheel: commands are clamped to ±this
-    bool torque_feedback = true;             // map 0x6077 torque actual into a TPDO
+    double max_torque_nm = 1.0;                // [Nm] at the wheel: commands are clamped to ±this
+    bool torque_feedback = true;               // map 0x6077 torque actual into a TPDO
 
     // --- timing and supervision ---
     std::uint16_t heartbeat_producer_ms = 100;  // [ms] written to 0x1017; 0 = heartbeat off
@@ -124,17 +124,18 @@ struct Cia402Config {
     // host_node_id << 16 | drive_heartbeat_consumer_ms) and on its loss does `abort_connection`
     // (0x6007). host_heartbeat_ms = 0: no host heartbeat, no consumer written (the drives then
     // keep their last torque when the host dies; docs/safety.md).
-    std::uint8_t host_node_id = 127;                 // 1..127, no drive's node id
-    std::uint16_t host_heartbeat_ms = 100;           // [ms] host heartbeat period; 0 = off
-    std::uint16_t drive_heartbeat_consumer_ms = 300; // [ms] the drives' consumer time, > host_heartbeat_ms
+    std::uint8_t host_node_id = 127;                  // 1..127, no drive's node id
+    std::uint16_t host_heartbeat_ms = 100;            // [ms] host heartbeat period; 0 = off
+    std::uint16_t drive_heartbeat_consumer_ms = 300;  // [ms] the drives' consumer time, > host_heartbeat_ms
     AbortConnection abort_connection = AbortConnection::quick_stop;
-    std::uint32_t feedback_timeout_ms = 0;      // [ms] no TPDO for this long (from the first read() after start()) → fault (0 = off)
-    std::uint32_t boot_timeout_ms = 2000;       // [ms] wait for boot-up (or presence) per start()
-    std::uint32_t sdo_timeout_ms = 100;         // [ms] per SDO attempt
-    std::uint8_t sdo_retries = 2;               // extra attempts after an SDO timeout (not after an abort)
-    std::uint32_t state_timeout_ms = 500;       // [ms] per CiA 402 state transition (and per fault reset)
-    std::uint32_t state_poll_ms = 2;            // [ms] between statusword reads while waiting for a state
-    std::uint8_t fault_reset_attempts = 1;      // fault resets tried before start() gives up
+    std::uint32_t feedback_timeout_ms =
+        0;  // [ms] no TPDO for this long (from the first read() after start()) → fault (0 = off)
+    std::uint32_t boot_timeout_ms = 2000;   // [ms] wait for boot-up (or presence) per start()
+    std::uint32_t sdo_timeout_ms = 100;     // [ms] per SDO attempt
+    std::uint8_t sdo_retries = 2;           // extra attempts after an SDO timeout (not after an abort)
+    std::uint32_t state_timeout_ms = 500;   // [ms] per CiA 402 state transition (and per fault reset)
+    std::uint32_t state_poll_ms = 2;        // [ms] between statusword reads while waiting for a state
+    std::uint8_t fault_reset_attempts = 1;  // fault resets tried before start() gives up
     // Event-driven TPDOs (profile torque only): inhibit time 0x1800+i:03 [100 µs] and event timer
     // 0x1800+i:05 [ms]; 0 = do not write that object (drive default).
     std::uint16_t tpdo_inhibit_100us = 0;
@@ -143,12 +144,12 @@ struct Cia402Config {
     StartupNmt startup_nmt = StartupNmt::reset_communication;
     StopCommand stop_command = StopCommand::quick_stop;
     StopNmt stop_nmt = StopNmt::pre_operational;
-    std::uint32_t stop_settle_ms = 10;  // [ms] between the stop controlword and the NMT command
-    std::uint32_t stop_timeout_ms = 500;  // [ms] stop(): retry refused frames and wait for the statusword
-                                          // (from can.stop_timeout_s)
+    std::uint32_t stop_settle_ms = 10;           // [ms] between the stop controlword and the NMT command
+    std::uint32_t stop_timeout_ms = 500;         // [ms] stop(): retry refused frames and wait for the statusword
+                                                 // (from can.stop_timeout_s)
     std::uint32_t max_consecutive_tx_drops = 5;  // cycles in a row with a frame refused by the bus → fault
                                                  // (from can.max_consecutive_tx_drops; 0 = never)
-    bool disable_unused_tpdos = true;   // clear the TPDOs this driver does not use (bus load)
+    bool disable_unused_tpdos = true;            // clear the TPDOs this driver does not use (bus load)
     // The wheels start() enables (bit 0 right, bit 1 left; 1..3): 3 for every run, not a YAML key
     // (from CanBackendConfig::enable_mask). `ddmr check --enable` enables one wheel at a time
     // where each wheel has its own controlword; the other is held in Switch On Disabled

@@ -98,14 +98,14 @@ namespace ddmr::cia402 {
 
 // Fault causes, the top byte of WheelFeedback::error.
 enum FaultCause : std::uint32_t {
-    kFaultEmcy = 1u << 0,               // EMCY with a non-zero error code
-    kFaultHeartbeatTimeout = 1u << 1,   // no heartbeat for heartbeat_timeout_ms
-    kFaultNmtState = 1u << 2,           // heartbeat reports a state other than operational
-    kFaultDriveFault = 1u << 3,         // statusword Fault / Fault reaction active
-    kFaultNotEnabled = 1u << 4,         // statusword left Operation Enabled
-    kFaultFeedbackTimeout = 1u << 5,    // no TPDO for feedback_timeout_ms
-    kFaultTxLost = 1u << 6,             // the cycle's frames refused by the bus max_consecutive_tx_drops cycles in a row
-    kFaultOffNotDisabled = 1u << 7,     // a wheel held off (enable_mask) left Switch On Disabled
+    kFaultEmcy = 1u << 0,              // EMCY with a non-zero error code
+    kFaultHeartbeatTimeout = 1u << 1,  // no heartbeat for heartbeat_timeout_ms
+    kFaultNmtState = 1u << 2,          // heartbeat reports a state other than operational
+    kFaultDriveFault = 1u << 3,        // statusword Fault / Fault reaction active
+    kFaultNotEnabled = 1u << 4,        // statusword left Operation Enabled
+    kFaultFeedbackTimeout = 1u << 5,   // no TPDO for feedback_timeout_ms
+    kFaultTxLost = 1u << 6,            // the cycle's frames refused by the bus max_consecutive_tx_drops cycles in a row
+    kFaultOffNotDisabled = 1u << 7,    // a wheel held off (enable_mask) left Switch On Disabled
 };
 
 // Bus load [bits/s] of this configuration's cyclic traffic at `loop_rate_hz`, with worst-case
@@ -117,7 +117,7 @@ double cia402_bus_load_bits_per_s(const Cia402Config& cfg, double loop_rate_hz) 
 
 class Cia402WheelDrives final : public hal::WheelDrives {
 public:
-    static constexpr int kMaxRxPerRead = 64;  // frames drained per read() at most
+    static constexpr int kMaxRxPerRead = 64;                          // frames drained per read() at most
     static constexpr int kMaxCycleFrames = kMaxNodes * kMaxPdos + 2;  // RPDOs of every node + SYNC + host heartbeat
 
     // No I/O. `cfg` is copied and validated in start(). `bus` and `clock` must outlive the driver.
@@ -174,13 +174,14 @@ private:
     bool sdo_download(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;
     bool sdo_upload(int n, ObjectAddress a, std::uint8_t size, std::uint32_t& value, const char* what) noexcept;
     // Download, upload the same object, compare (low `size` bytes); a mismatch fails start().
-    bool sdo_download_verified(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size, const char* what) noexcept;
+    bool sdo_download_verified(int n, ObjectAddress a, std::uint32_t value, std::uint8_t size,
+                               const char* what) noexcept;
     bool write_controlword(int n, int wheel, std::uint16_t cw) noexcept;
     bool read_statusword(int n, int wheel, std::uint16_t& sw) noexcept;
     bool run_sdo(int n, const char* op, ObjectAddress a, const char* value_text, const char* what) noexcept;
     void send_startup(const can::CanFrame& f) noexcept;
     void pump_startup() noexcept;  // drain frames while waiting: SDO → client; boot-up and EMCY noted
-    void idle() noexcept;  // also sends the host heartbeat when due (waiting_heartbeat)
+    void idle() noexcept;          // also sends the host heartbeat when due (waiting_heartbeat)
     void waiting_heartbeat(bool now_please) noexcept;
     bool cycle_heartbeat_due(std::int64_t now_ns) noexcept;  // write(): the host heartbeat goes with this cycle
     std::int64_t now() noexcept { return clock_.now_ns(); }
@@ -189,7 +190,7 @@ private:
     void reset_runtime() noexcept;
 
     // cycle helpers
-    bool handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;  // true = accepted
+    bool handle_frame(std::int64_t now_ns, const can::CanFrame& f) noexcept;      // true = accepted
     void apply_tpdo(int n, std::int64_t stamp_ns, const TpdoValues& v) noexcept;  // stamp_ns: frame_stamp_ns
     void supervise(std::int64_t now_ns) noexcept;
     void latch_node_fault(int n, std::uint32_t cause) noexcept;
@@ -214,18 +215,18 @@ private:
     // precomputed conversions per wheel (direction and gear ratio included)
     double rad_per_count_[kChannels] = {0.0, 0.0};
     double rad_s_per_velocity_unit_[kChannels] = {0.0, 0.0};
-    double nm_per_torque_unit_[kChannels] = {0.0, 0.0};   // torque actual → wheel Nm
-    double torque_unit_per_nm_[kChannels] = {0.0, 0.0};   // wheel Nm → target torque unit
+    double nm_per_torque_unit_[kChannels] = {0.0, 0.0};  // torque actual → wheel Nm
+    double torque_unit_per_nm_[kChannels] = {0.0, 0.0};  // wheel Nm → target torque unit
 
     SdoClient sdo_;
     hal::StartResult result_{};
     bool layout_ok_ = false;
-    bool nmt_started_ = false;  // NMT start was sent by the last start()
-    bool started_ = false;      // start() succeeded and stop() has not run
+    bool nmt_started_ = false;                  // NMT start was sent by the last start()
+    bool started_ = false;                      // start() succeeded and stop() has not run
     std::int64_t wait_heartbeat_next_ns_ = 0;   // [ns, start-up clock] next host heartbeat while waiting
     bool cycle_heartbeat_based_ = false;        // write() has sent its first host heartbeat
     std::int64_t cycle_heartbeat_next_ns_ = 0;  // [ns, cycle's now_ns] next host heartbeat from write()
-    bool stopping_ = false;     // inside stop(): a statusword out of Operation Enabled is the answer, no fault
+    bool stopping_ = false;  // inside stop(): a statusword out of Operation Enabled is the answer, no fault
     drivers::DriveCounters counters_;
     drivers::TxDropStreak tx_streak_;
 };

@@ -39,7 +39,8 @@ struct Layout {
 
 // Address of `base` for `wheel` under the config's addressing; `shared_flag` is the
 // SharedObject bit of that object (0 = never shared).
-ObjectAddress object_address(const Cia402Config& cfg, int wheel, std::uint16_t base, std::uint16_t shared_flag) noexcept;
+ObjectAddress object_address(const Cia402Config& cfg, int wheel, std::uint16_t base,
+                             std::uint16_t shared_flag) noexcept;
 
 // False (and `out` unspecified) if the mapping does not fit the four standard PDOs.
 bool build_layout(const Cia402Config& cfg, Layout& out) noexcept;

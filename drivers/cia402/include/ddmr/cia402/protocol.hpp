@@ -24,8 +24,12 @@ using can::CanFrame;
 inline constexpr std::uint32_t kNmtId = 0x000;
 inline constexpr std::uint32_t kSyncId = 0x080;
 constexpr std::uint32_t emcy_id(std::uint8_t node) noexcept { return 0x080u + node; }
-constexpr std::uint32_t tpdo_id(int pdo, std::uint8_t node) noexcept { return 0x180u + 0x100u * static_cast<std::uint32_t>(pdo) + node; }  // pdo 0..3
-constexpr std::uint32_t rpdo_id(int pdo, std::uint8_t node) noexcept { return 0x200u + 0x100u * static_cast<std::uint32_t>(pdo) + node; }  // pdo 0..3
+constexpr std::uint32_t tpdo_id(int pdo, std::uint8_t node) noexcept {
+    return 0x180u + 0x100u * static_cast<std::uint32_t>(pdo) + node;
+}  // pdo 0..3
+constexpr std::uint32_t rpdo_id(int pdo, std::uint8_t node) noexcept {
+    return 0x200u + 0x100u * static_cast<std::uint32_t>(pdo) + node;
+}  // pdo 0..3
 constexpr std::uint32_t sdo_response_id(std::uint8_t node) noexcept { return 0x580u + node; }  // server → client
 constexpr std::uint32_t sdo_request_id(std::uint8_t node) noexcept { return 0x600u + node; }   // client → server
 constexpr std::uint32_t heartbeat_id(std::uint8_t node) noexcept { return 0x700u + node; }
@@ -185,13 +189,13 @@ inline constexpr std::uint16_t kControlword = 0x6040;        // u16
 inline constexpr std::uint16_t kStatusword = 0x6041;         // u16
 inline constexpr std::uint16_t kModesOfOperation = 0x6060;   // i8
 inline constexpr std::uint16_t kModesOfOperationDisplay = 0x6061;
-inline constexpr std::uint16_t kPositionActual = 0x6064;     // i32 [counts]
-inline constexpr std::uint16_t kVelocityActual = 0x606C;     // i32 [vendor units]
-inline constexpr std::uint16_t kTargetTorque = 0x6071;       // i16 [‰ of rated torque]
-inline constexpr std::uint16_t kMaxTorque = 0x6072;          // u16 [‰]
-inline constexpr std::uint16_t kRatedTorque = 0x6076;        // u32 [mNm]
-inline constexpr std::uint16_t kTorqueActual = 0x6077;       // i16 [‰ of rated torque]
-inline constexpr std::uint16_t kChannelOffset = 0x800;       // multi-axis: axis k at base + k·0x800
+inline constexpr std::uint16_t kPositionActual = 0x6064;  // i32 [counts]
+inline constexpr std::uint16_t kVelocityActual = 0x606C;  // i32 [vendor units]
+inline constexpr std::uint16_t kTargetTorque = 0x6071;    // i16 [‰ of rated torque]
+inline constexpr std::uint16_t kMaxTorque = 0x6072;       // u16 [‰]
+inline constexpr std::uint16_t kRatedTorque = 0x6076;     // u32 [mNm]
+inline constexpr std::uint16_t kTorqueActual = 0x6077;    // i16 [‰ of rated torque]
+inline constexpr std::uint16_t kChannelOffset = 0x800;    // multi-axis: axis k at base + k·0x800
 }  // namespace object
 
 // 0x1016:01 heartbeat consumer entry (CiA 301): bits 23..16 the producer's node-ID, 15..0 the
@@ -199,16 +203,20 @@ inline constexpr std::uint16_t kChannelOffset = 0x800;       // multi-axis: axis
 constexpr std::uint32_t heartbeat_consumer_entry(std::uint8_t producer_node, std::uint16_t time_ms) noexcept {
     return (static_cast<std::uint32_t>(producer_node) << 16) | time_ms;
 }
-constexpr std::uint8_t heartbeat_consumer_node(std::uint32_t entry) noexcept { return static_cast<std::uint8_t>(entry >> 16); }
-constexpr std::uint16_t heartbeat_consumer_time_ms(std::uint32_t entry) noexcept { return static_cast<std::uint16_t>(entry); }
+constexpr std::uint8_t heartbeat_consumer_node(std::uint32_t entry) noexcept {
+    return static_cast<std::uint8_t>(entry >> 16);
+}
+constexpr std::uint16_t heartbeat_consumer_time_ms(std::uint32_t entry) noexcept {
+    return static_cast<std::uint16_t>(entry);
+}
 // EMCY error code of a heartbeat consumer timeout (CiA 301: "life guard error or heartbeat error").
 inline constexpr std::uint16_t kEmcyHeartbeatLost = 0x8130;
 
 // PDO communication parameter sub-indices and values.
 inline constexpr std::uint8_t kPdoCobIdSub = 1;
 inline constexpr std::uint8_t kPdoTransmissionTypeSub = 2;
-inline constexpr std::uint8_t kPdoInhibitTimeSub = 3;  // u16 [100 µs]
-inline constexpr std::uint8_t kPdoEventTimerSub = 5;   // u16 [ms]
+inline constexpr std::uint8_t kPdoInhibitTimeSub = 3;       // u16 [100 µs]
+inline constexpr std::uint8_t kPdoEventTimerSub = 5;        // u16 [ms]
 inline constexpr std::uint32_t kPdoDisabled = 0x80000000u;  // COB-ID bit 31
 inline constexpr std::uint8_t kTransmissionEverySync = 1;
 inline constexpr std::uint8_t kTransmissionEventManufacturer = 254;

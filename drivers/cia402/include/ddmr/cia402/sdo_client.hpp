@@ -40,8 +40,8 @@ public:
 
     Status status() const noexcept { return status_; }
     bool busy() const noexcept { return status_ == Status::busy; }
-    std::uint32_t value() const noexcept { return value_; }          // upload result
-    std::uint8_t value_size() const noexcept { return value_size_; } // 0 = not indicated
+    std::uint32_t value() const noexcept { return value_; }           // upload result
+    std::uint8_t value_size() const noexcept { return value_size_; }  // 0 = not indicated
     std::uint32_t abort_code() const noexcept { return abort_code_; }
     bool local_abort() const noexcept { return local_abort_; }
     int attempts() const noexcept { return attempts_; }

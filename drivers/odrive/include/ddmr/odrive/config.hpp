@@ -18,10 +18,10 @@
 namespace ddmr::odrive {
 
 struct OdriveAxisConfig {
-    std::uint8_t node_id = 0;              // CAN Simple node id 0..63
-    int direction = +1;                    // +1: positive motor turns drive this wheel forward; -1: mirrored
-    double gear_ratio = 1.0;               // [motor turns / wheel turn], > 0
-    double torque_constant_nm_per_a = 0.0; // [Nm/A] motor; > 0: torque feedback from Get_Iq when no Get_Torques
+    std::uint8_t node_id = 0;               // CAN Simple node id 0..63
+    int direction = +1;                     // +1: positive motor turns drive this wheel forward; -1: mirrored
+    double gear_ratio = 1.0;                // [motor turns / wheel turn], > 0
+    double torque_constant_nm_per_a = 0.0;  // [Nm/A] motor; > 0: torque feedback from Get_Iq when no Get_Torques
 };
 
 struct OdriveConfig {
@@ -29,24 +29,24 @@ struct OdriveConfig {
     Firmware firmware = Firmware::v0_5;
 
     // Drive → host cyclic messages [Hz] (0 = not sent).
-    double heartbeat_rate_hz = 10.0;   // > 0 (the heartbeat is supervised)
-    double encoder_rate_hz = 1000.0;   // > 0 (the encoder estimates are the feedback)
-    double torques_rate_hz = 0.0;      // Get_Torques (0.6)
-    double iq_rate_hz = 0.0;           // Get_Iq
+    double heartbeat_rate_hz = 10.0;  // > 0 (the heartbeat is supervised)
+    double encoder_rate_hz = 1000.0;  // > 0 (the encoder estimates are the feedback)
+    double torques_rate_hz = 0.0;     // Get_Torques (0.6)
+    double iq_rate_hz = 0.0;          // Get_Iq
 
     // Start-up and supervision [ns].
-    std::int64_t start_timeout_ns = 2'000'000'000;     // wait for closed loop + first encoder estimate, per start()
-    std::int64_t start_poll_ns = 1'000'000;            // between bus polls while waiting
-    std::int64_t heartbeat_timeout_ns = 350'000'000;   // no heartbeat for this long while running → fault
-    std::int64_t feedback_timeout_ns = 20'000'000;     // no encoder estimate for this long while running → fault
-    std::int64_t stop_timeout_ns = 500'000'000;        // stop(): retry refused frames and wait for idle, at most
+    std::int64_t start_timeout_ns = 2'000'000'000;    // wait for closed loop + first encoder estimate, per start()
+    std::int64_t start_poll_ns = 1'000'000;           // between bus polls while waiting
+    std::int64_t heartbeat_timeout_ns = 350'000'000;  // no heartbeat for this long while running → fault
+    std::int64_t feedback_timeout_ns = 20'000'000;    // no encoder estimate for this long while running → fault
+    std::int64_t stop_timeout_ns = 500'000'000;       // stop(): retry refused frames and wait for idle, at most
 
     int max_rx_frames_per_read = 256;  // frames drained per read() at most (bounded work: 8 recvmmsg)
     // Cycles in a row with a Set_Input_Torque refused by the bus before Fault::tx_lost latches
     // (can.max_consecutive_tx_drops; 0 = never).
     std::uint32_t max_consecutive_tx_drops = 5;
-    bool clear_errors_on_start = true; // send Clear_Errors before requesting closed loop
-    bool estop_on_fault = true;        // send Estop (0x02) to every axis when a fault latches
+    bool clear_errors_on_start = true;  // send Clear_Errors before requesting closed loop
+    bool estop_on_fault = true;         // send Estop (0x02) to every axis when a fault latches
     // The wheels start() brings to closed-loop torque control (bit 0 right, bit 1 left; 1..3).
     // 3 (both) for every run; `ddmr check --enable` enables one wheel at a time (docs/safety.md
     // "Preflight: ddmr check"): the other axis is sent idle, confirmed idle by its heartbeat, then

@@ -54,8 +54,8 @@ struct OdriveCanSection {
 // The protocol's settings (CanBackendConfig::settings), in the YAML's units.
 struct OdriveCanSettings {
     OdriveCanWheel wheel[2] = {{0, +1, 1.0, 0.0, 0.0}, {1, -1, 1.0, 0.0, 0.0}};
-    double start_timeout_s = 2.0;     // [s] closed loop + first feedback
-    double feedback_timeout_s = 0.02; // [s] encoder estimates stop → fault
+    double start_timeout_s = 2.0;      // [s] closed loop + first feedback
+    double feedback_timeout_s = 0.02;  // [s] encoder estimates stop → fault
     OdriveCanSection odrive{};
 };
 

@@ -75,13 +75,13 @@ namespace ddmr::odrive {
 
 enum class Fault : std::uint8_t {
     none,
-    axis_error,         // heartbeat axis error != 0
-    not_closed_loop,    // heartbeat state != 8 while running
+    axis_error,       // heartbeat axis error != 0
+    not_closed_loop,  // heartbeat state != 8 while running
     heartbeat_timeout,
-    feedback_timeout,   // encoder estimates stopped
-    estop,              // estop() called
-    tx_lost,            // the cycle's Set_Input_Torque refused by the bus max_consecutive_tx_drops cycles in a row
-    off_not_idle,       // an axis off in enable_mask reports a state other than idle
+    feedback_timeout,  // encoder estimates stopped
+    estop,             // estop() called
+    tx_lost,           // the cycle's Set_Input_Torque refused by the bus max_consecutive_tx_drops cycles in a row
+    off_not_idle,      // an axis off in enable_mask reports a state other than idle
 };
 const char* fault_name(Fault f) noexcept;
 
@@ -120,7 +120,7 @@ private:
         float pos_turns = 0.0f;
         float vel_turns_s = 0.0f;
         drivers::Watchdog encoder;
-        bool torque_seen = false;   // Get_Torques
+        bool torque_seen = false;  // Get_Torques
         float torque_estimate_nm = 0.0f;
         bool iq_seen = false;
         float iq_measured_a = 0.0f;

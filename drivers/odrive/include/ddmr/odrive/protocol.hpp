@@ -97,15 +97,14 @@ constexpr std::uint32_t watchdog_bit(Firmware fw) noexcept {
     return fw == Firmware::v0_5 ? kWatchdogTimerExpired05 : kWatchdogTimerExpired06;
 }
 
-
 // ---- decode results ----
 enum class DecodeError : std::uint8_t {
     ok = 0,
     not_standard_data,  // extended id or remote frame
     wrong_cmd,          // id's command is not the message asked for
     wrong_dlc,
-    not_finite,         // a float field is NaN or ±Inf
-    bad_value,          // unknown axis state / control mode / input mode
+    not_finite,  // a float field is NaN or ±Inf
+    bad_value,   // unknown axis state / control mode / input mode
 };
 const char* decode_error_name(DecodeError e) noexcept;
 
@@ -135,16 +134,16 @@ struct ErrorStatus {  // Get_Error (0.6)
     std::uint32_t disarm_reason = 0;
 };
 struct EncoderEstimates {
-    float pos_turns = 0.0f;     // [turns] motor
-    float vel_turns_s = 0.0f;   // [turns/s] motor
+    float pos_turns = 0.0f;    // [turns] motor
+    float vel_turns_s = 0.0f;  // [turns/s] motor
 };
 struct ControllerMode {
     ControlMode control_mode = ControlMode::torque;
     InputMode input_mode = InputMode::passthrough;
 };
 struct InputVel {
-    float vel_turns_s = 0.0f;     // [turns/s]
-    float torque_ff_nm = 0.0f;    // [Nm]
+    float vel_turns_s = 0.0f;   // [turns/s]
+    float torque_ff_nm = 0.0f;  // [Nm]
 };
 struct Limits {
     float vel_limit_turns_s = 0.0f;  // [turns/s]

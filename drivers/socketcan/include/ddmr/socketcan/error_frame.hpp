@@ -34,27 +34,27 @@ namespace ddmr::socketcan {
 // (then every other field is false / 0).
 struct ErrorFrameInfo {
     bool valid = false;
-    bool tx_timeout = false;          // CAN_ERR_TX_TIMEOUT
-    bool lost_arbitration = false;    // CAN_ERR_LOSTARB
+    bool tx_timeout = false;                // CAN_ERR_TX_TIMEOUT
+    bool lost_arbitration = false;          // CAN_ERR_LOSTARB
     std::uint8_t lost_arbitration_bit = 0;  // data[0]: bit number, 0 = unspecified
-    bool controller_problem = false;  // CAN_ERR_CRTL
-    bool rx_buffer_overflow = false;  // data[1] & CAN_ERR_CRTL_RX_OVERFLOW (controller, not socket)
-    bool tx_buffer_overflow = false;  // data[1] & CAN_ERR_CRTL_TX_OVERFLOW
-    bool warning = false;             // data[1] & (RX_WARNING | TX_WARNING)
-    bool passive = false;             // data[1] & (RX_PASSIVE | TX_PASSIVE)
-    bool back_to_active = false;      // data[1] & CAN_ERR_CRTL_ACTIVE
-    bool protocol_violation = false;  // CAN_ERR_PROT
-    std::uint8_t protocol_type = 0;     // data[2] (CAN_ERR_PROT_BIT, _FORM, _STUFF, ...)
-    std::uint8_t protocol_location = 0; // data[3] (CAN_ERR_PROT_LOC_*)
-    bool transceiver = false;         // CAN_ERR_TRX
-    std::uint8_t transceiver_status = 0;  // data[4]
-    bool no_ack = false;              // CAN_ERR_ACK
-    bool bus_off = false;             // CAN_ERR_BUSOFF
-    bool bus_error = false;           // CAN_ERR_BUSERROR
-    bool restarted = false;           // CAN_ERR_RESTARTED
-    bool counters_present = false;    // CAN_ERR_CNT
-    std::uint8_t tx_error_count = 0;  // data[6] when counters_present
-    std::uint8_t rx_error_count = 0;  // data[7] when counters_present
+    bool controller_problem = false;        // CAN_ERR_CRTL
+    bool rx_buffer_overflow = false;        // data[1] & CAN_ERR_CRTL_RX_OVERFLOW (controller, not socket)
+    bool tx_buffer_overflow = false;        // data[1] & CAN_ERR_CRTL_TX_OVERFLOW
+    bool warning = false;                   // data[1] & (RX_WARNING | TX_WARNING)
+    bool passive = false;                   // data[1] & (RX_PASSIVE | TX_PASSIVE)
+    bool back_to_active = false;            // data[1] & CAN_ERR_CRTL_ACTIVE
+    bool protocol_violation = false;        // CAN_ERR_PROT
+    std::uint8_t protocol_type = 0;         // data[2] (CAN_ERR_PROT_BIT, _FORM, _STUFF, ...)
+    std::uint8_t protocol_location = 0;     // data[3] (CAN_ERR_PROT_LOC_*)
+    bool transceiver = false;               // CAN_ERR_TRX
+    std::uint8_t transceiver_status = 0;    // data[4]
+    bool no_ack = false;                    // CAN_ERR_ACK
+    bool bus_off = false;                   // CAN_ERR_BUSOFF
+    bool bus_error = false;                 // CAN_ERR_BUSERROR
+    bool restarted = false;                 // CAN_ERR_RESTARTED
+    bool counters_present = false;          // CAN_ERR_CNT
+    std::uint8_t tx_error_count = 0;        // data[6] when counters_present
+    std::uint8_t rx_error_count = 0;        // data[7] when counters_present
 };
 
 // Decodes the error classes and details. Data bytes beyond can_dlc read as 0 (the kernel always

@@ -155,7 +155,7 @@ struct RxControl {
     bool has_timestamp = false;
     std::int64_t timestamp_realtime_ns = 0;  // SCM_TIMESTAMPNS [ns since the epoch]
     bool has_overflow = false;
-    std::uint32_t overflow_total = 0;        // SO_RXQ_OVFL: frames dropped since socket open
+    std::uint32_t overflow_total = 0;  // SO_RXQ_OVFL: frames dropped since socket open
 };
 // Walks the control messages of a received msghdr (SOL_SOCKET: SCM_TIMESTAMPNS, SO_RXQ_OVFL;
 // others ignored).

@@ -125,17 +125,17 @@ public:
     std::uint32_t drain(can::CanBus& bus, std::size_t max_frames, Handle&& handle) noexcept {
         std::uint32_t accepted = 0;
         can::drain_frames(bus, max_frames, [&](const can::CanFrame& f) {
-            if (handle(f))
-                ++accepted;
-            else
-                ++rx_ignored_;
+            if (handle(f)) ++accepted;
+            else ++rx_ignored_;
         });
         return accepted;
     }
     void ignored() noexcept { ++rx_ignored_; }
     // One frame that could not be sent / a batch of `attempted` of which `sent` went out.
     void dropped() noexcept { ++tx_dropped_; }
-    void sent(std::size_t attempted, std::size_t sent) noexcept { tx_dropped_ += static_cast<std::uint32_t>(attempted - sent); }
+    void sent(std::size_t attempted, std::size_t sent) noexcept {
+        tx_dropped_ += static_cast<std::uint32_t>(attempted - sent);
+    }
     // bus.send(f), counted; true when it went out.
     bool send(can::CanBus& bus, const can::CanFrame& f) noexcept {
         if (bus.send(f) == can::SendResult::ok) return true;
@@ -200,8 +200,12 @@ class StopSequence {
 public:
     StopSequence(can::CanBus& bus, hal::Clock& clock, DriveCounters& counters, std::int64_t timeout_ns,
                  std::int64_t poll_ns) noexcept
-        : bus_(bus), clock_(clock), counters_(counters), t0_(clock.now_ns()),
-          deadline_(t0_ + (timeout_ns > 0 ? timeout_ns : 0)), poll_ns_(poll_ns > 0 ? poll_ns : 1) {}
+        : bus_(bus),
+          clock_(clock),
+          counters_(counters),
+          t0_(clock.now_ns()),
+          deadline_(t0_ + (timeout_ns > 0 ? timeout_ns : 0)),
+          poll_ns_(poll_ns > 0 ? poll_ns : 1) {}
 
     // Queues `f`, retrying while the bus says queue full, until the deadline. False when it was
     // never queued (deadline passed, or a transport error).
@@ -272,9 +276,9 @@ private:
     can::CanBus& bus_;
     hal::Clock& clock_;
     DriveCounters& counters_;
-    std::int64_t t0_;        // [ns]
-    std::int64_t deadline_;  // [ns]
-    std::int64_t poll_ns_;   // [ns]
+    std::int64_t t0_;           // [ns]
+    std::int64_t deadline_;     // [ns]
+    std::int64_t poll_ns_;      // [ns]
     std::int64_t done_ns_ = 0;  // [ns] when await() ended
     bool done_ = false;
     std::uint32_t refused_ = 0;
