@@ -17,7 +17,6 @@
 
 namespace ddmr::tools {
 
-using namespace ddmr::settings;
 using namespace ddmr::host;
 using namespace ddmr::study;
 using namespace ddmr::bench;
